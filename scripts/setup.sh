@@ -1,0 +1,90 @@
+#!/usr/bin/env bash
+# Installs everything swarm-seek needs into .venv at the repository root:
+# Debian build tools, the pinned Python dependencies (ROS 2 Jazzy from PyPI
+# wheels included), the swarm_msgs interface package (built with cmake against
+# the wheels) and the project's Python packages. Idempotent: a second run with
+# nothing to do takes a few seconds. Usage: scripts/setup.sh [--quiet]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+ROOT=$(pwd)
+VENV="$ROOT/.venv"
+STAMP_DIR="$VENV/.swarm-seek"
+QUIET=0
+[[ "${1:-}" == "--quiet" ]] && QUIET=1
+
+say() { [[ $QUIET == 1 ]] || echo "setup: $*"; }
+fail() { echo "setup: FAILED at step '$1'. $2" >&2; exit 1; }
+# A stamp file holds the hash of a step's inputs: the step re-runs only when they change.
+inputs_hash() { cat "$@" | sha256sum | cut -d' ' -f1; }
+is_current() { [[ -f "$STAMP_DIR/$1" && "$(cat "$STAMP_DIR/$1")" == "$2" ]]; }
+mark_done() { mkdir -p "$STAMP_DIR"; echo "$2" >"$STAMP_DIR/$1"; }
+
+# 1. Debian build tools for the message package.
+missing=()
+for tool in cmake g++ make; do command -v "$tool" >/dev/null || missing+=("$tool"); done
+if ((${#missing[@]})); then
+  say "installing Debian packages: cmake g++ make"
+  pkgs=(cmake g++ make)
+  if [[ $(id -u) == 0 ]]; then SUDO=(); else SUDO=(sudo); fi
+  { "${SUDO[@]}" apt-get update -qq && "${SUDO[@]}" apt-get install -y -qq "${pkgs[@]}" >/dev/null; } ||
+    fail "debian-tools" "Install them by hand: apt-get install ${pkgs[*]}"
+fi
+
+# 2. The virtual environment.
+if [[ ! -x "$VENV/bin/python" ]]; then
+  say "creating $VENV"
+  python3 -m venv "$VENV" || fail "venv" "Python 3.11 with the venv module is needed (apt-get install python3-venv)."
+fi
+PY="$VENV/bin/python"
+"$PY" -c 'import sys; sys.exit(sys.version_info[:2] != (3, 11))' ||
+  fail "venv" "The ROS 2 Jazzy wheels are built for CPython 3.11; $VENV uses $("$PY" -V). Remove .venv and run with python3.11 as python3."
+
+# 3. Pinned Python dependencies.
+req_hash=$(inputs_hash requirements.txt)
+if ! is_current requirements "$req_hash"; then
+  say "installing pinned Python dependencies from requirements.txt"
+  "$PY" -m pip install --disable-pip-version-check -q -r requirements.txt ||
+    fail "pip-install" "pip could not install requirements.txt; check the package index is reachable and re-run."
+  mark_done requirements "$req_hash"
+fi
+
+# 4. swarm_msgs, built with cmake against the wheels and installed into the venv.
+msgs_hash=$(inputs_hash requirements.txt src/swarm_msgs/package.xml src/swarm_msgs/CMakeLists.txt src/swarm_msgs/msg/*.msg)
+if ! is_current swarm_msgs "$msgs_hash"; then
+  say "building src/swarm_msgs"
+  site=$("$PY" -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')
+  incl=$("$PY" -c 'import sysconfig; print(sysconfig.get_paths()["include"])')
+  npinc=$("$PY" -c 'import numpy; print(numpy.get_include())')
+  # The wheels' CMake exports hard-code the Python paths of the machine that built them.
+  { grep -rlZ --include='*.cmake' -e '/opt/python/cp311-cp311' "$VENV/share" 2>/dev/null || true; } |
+    xargs -0 -r sed -i \
+      -e "s#/opt/python/cp311-cp311/lib/python3.11/site-packages/numpy/_core/include#$npinc#g" \
+      -e "s#/opt/python/cp311-cp311/include/python3.11#$incl#g" \
+      -e "s#/opt/python/cp311-cp311/lib/python3.11/site-packages#$site#g"
+  build="$ROOT/build/swarm_msgs"
+  rm -rf "$build"
+  log="$ROOT/build/swarm_msgs.log"
+  mkdir -p "$build"
+  (
+    export _ROS_WHEELS_BOOTSTRAP_COMPLETE=1 LD_LIBRARY_PATH="$VENV/lib" \
+      AMENT_PREFIX_PATH="$VENV" CMAKE_PREFIX_PATH="$VENV" PATH="$VENV/bin:$PATH"
+    cmake -S src/swarm_msgs -B "$build" -DCMAKE_INSTALL_PREFIX="$VENV" \
+      -DPython3_EXECUTABLE="$PY" -DBUILD_TESTING=OFF &&
+      cmake --build "$build" -j2 &&
+      cmake --install "$build"
+  ) >"$log" 2>&1 || { tail -20 "$log" >&2; fail "build-swarm_msgs" "See $log; a .msg syntax error or a missing build package (requirements.txt) is the usual cause."; }
+  "$PY" -c 'from swarm_msgs.msg import Concentration, ConsensusState' ||
+    fail "build-swarm_msgs" "swarm_msgs built but does not import; see $log."
+  mark_done swarm_msgs "$msgs_hash"
+fi
+
+# 5. The project's Python packages (editable, so the working tree is what runs).
+pkg_hash=$(inputs_hash src/swarm_agent/setup.py src/field_server/setup.py)
+if ! is_current python_packages "$pkg_hash"; then
+  say "installing src/swarm_agent and src/field_server (editable)"
+  "$PY" -m pip install --disable-pip-version-check -q --no-deps --no-build-isolation \
+    -e src/swarm_agent -e src/field_server ||
+    fail "install-packages" "pip could not install the project's packages; check src/*/setup.py."
+  mark_done python_packages "$pkg_hash"
+fi
+say "ready ($VENV)"

@@ -1,0 +1,29 @@
+# What agent i shares with its neighbours every control step so that they can
+# run the consensus filters of thesis eqs. (3.22)/(3.23) and the damping term
+# of eqs. (4.28)/(7.2): the raw inputs it fed into its filters, the filters'
+# states, and its velocity. The raw inputs travel here too (not only on the
+# odometry and concentration topics) so that u_j and x_j of the same step
+# arrive together.
+
+# stamp: time of the control step; frame_id: the world frame of positions.
+std_msgs/Header header
+
+# The agent's id (1-based, as in the scenario) and its control step index.
+uint32 agent_id
+uint64 step
+
+# Concentration filter (3.22): raw measured input u_i and filter state x_i.
+float64 concentration_input
+float64 concentration_state
+
+# Position filter (3.23): raw measured position input and filter state [m].
+geometry_msgs/Point position_input
+geometry_msgs/Point position_state
+
+# Velocity used by the neighbours' damping term [m/s].
+geometry_msgs/Vector3 velocity
+
+# The agent's current gradient estimate (for monitoring and analysis only)
+# and whether its neighbourhood allowed one this step.
+geometry_msgs/Vector3 gradient
+bool gradient_valid
