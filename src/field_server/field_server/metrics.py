@@ -1,0 +1,94 @@
+"""Run summaries from trajectories (the keys of summary.json).
+
+Both the batch simulator and the ROS runtime write these keys; a key that
+does not apply to a run is None (null in JSON). Definitions:
+- formation_rms_error: RMS over agents and the last 10 s of
+  ||(r_i - centroid) - (r_Fi - mean r_F)|| [m];
+- level_error_*: |psi(centroid) - psi_ref| over the second half of every
+  level-curve phase (after convergence) [field units];
+- min_interagent_distance / min_obstacle_clearance: over t > 0 [m].
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from field_server.fields import GaussianField
+from swarm_agent.core.scenario import Scenario
+
+SUMMARY_KEYS = (
+    "scenario", "n_agents", "model", "mode", "duration_s", "control_period_s", "final_centroid",
+    "source_position", "final_distance_to_source", "time_to_within_2m_s", "formation_rms_error",
+    "mean_speed_last_10s", "level_error_mean", "level_error_max", "min_interagent_distance",
+    "min_obstacle_clearance", "steps", "wall_time_s", "realtime_factor",
+)  # fmt: skip
+
+LAST_WINDOW_S = 10.0
+WITHIN_M = 2.0
+
+
+def source_track(field: GaussianField, time: np.ndarray) -> np.ndarray:
+    """Source position at every time (K+1, 2)."""
+    return np.array([field.source_position(t) for t in time])
+
+
+def level_errors(scenario: Scenario, field: GaussianField, time: np.ndarray, centroid: np.ndarray) -> np.ndarray | None:
+    """|psi(centroid) - psi_ref| at the samples after convergence, or None without level tracking."""
+    phases = scenario.mode.phases
+    errors = []
+    for k, phase in enumerate(phases):
+        if phase.law != "level_curve":
+            continue
+        end = phases[k + 1].start_s if k + 1 < len(phases) else scenario.duration_s
+        window = (time >= phase.start_s + 0.5 * (end - phase.start_s)) & (time <= end)
+        for t, c in zip(time[window], centroid[window]):
+            errors.append(abs(float(field.value(c, t)) - phase.psi_ref))
+    return np.array(errors) if errors else None
+
+
+def summarise(scenario: Scenario, time: np.ndarray, positions: np.ndarray, velocities: np.ndarray, wall_time_s: float) -> dict[str, Any]:
+    """The summary.json dictionary of a run from its true trajectories."""
+    field = GaussianField(scenario.field)
+    centroid = positions.mean(axis=1)
+    sources = source_track(field, time)
+    dist = np.linalg.norm(centroid - sources, axis=-1)
+    within = np.flatnonzero(dist <= WITHIN_M)
+    last = time >= time[-1] - LAST_WINDOW_S
+    offsets = np.array(scenario.offsets)
+    shape_err = (positions - centroid[:, None]) - (offsets - offsets.mean(axis=0))
+    formation_rms = float(np.sqrt(np.mean(np.sum(shape_err[last] ** 2, axis=-1))))
+    speed = float(np.linalg.norm(velocities[last], axis=-1).mean())
+    levels = level_errors(scenario, field, time, centroid)
+    after_start = positions[1:]
+    pair = np.linalg.norm(after_start[:, :, None] - after_start[:, None, :], axis=-1)
+    n = scenario.n_agents
+    pair[:, np.arange(n), np.arange(n)] = np.inf
+    clearance = None
+    if scenario.obstacles:
+        centres = np.array([o.center for o in scenario.obstacles])
+        radii = np.array([o.radius for o in scenario.obstacles])
+        clearance = float((np.linalg.norm(after_start[:, :, None] - centres, axis=-1) - radii).min())
+    duration = float(time[-1])
+    return {
+        "scenario": scenario.name,
+        "n_agents": n,
+        "model": scenario.model,
+        "mode": scenario.mode.kind,
+        "duration_s": duration,
+        "control_period_s": scenario.control_period_s,
+        "final_centroid": centroid[-1].tolist(),
+        "source_position": sources[-1].tolist(),
+        "final_distance_to_source": float(dist[-1]),
+        "time_to_within_2m_s": float(time[within[0]]) if len(within) else None,
+        "formation_rms_error": formation_rms,
+        "mean_speed_last_10s": speed,
+        "level_error_mean": float(levels.mean()) if levels is not None else None,
+        "level_error_max": float(levels.max()) if levels is not None else None,
+        "min_interagent_distance": float(pair.min()),
+        "min_obstacle_clearance": clearance,
+        "steps": scenario.steps,
+        "wall_time_s": wall_time_s,
+        "realtime_factor": duration / wall_time_s if wall_time_s > 0 else None,
+    }

@@ -1,0 +1,56 @@
+"""Figures of a run (the project's only matplotlib importer).
+
+Takes arrays, returns nothing but files: trajectories over the field's
+contours and the distance to the source (or the level error) against time.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from field_server.fields import GaussianField  # noqa: E402
+from field_server.metrics import source_track  # noqa: E402
+from swarm_agent.core.scenario import Scenario  # noqa: E402
+
+
+def plot_run(scenario: Scenario, time: np.ndarray, positions: np.ndarray, velocities: np.ndarray, path: Path) -> None:
+    """Write a two-panel PNG: trajectories over contours; distance to source and speed vs time."""
+    field = GaussianField(scenario.field)
+    sources = source_track(field, time)
+    centroid = positions.mean(axis=1)
+    fig, (ax_xy, ax_t) = plt.subplots(1, 2, figsize=(13, 5.5))
+    lo = np.minimum(positions.reshape(-1, 2).min(axis=0), sources.min(axis=0)) - 15
+    hi = np.maximum(positions.reshape(-1, 2).max(axis=0), sources.max(axis=0)) + 15
+    gx, gy = np.meshgrid(np.linspace(lo[0], hi[0], 200), np.linspace(lo[1], hi[1], 200))
+    psi = field.value(np.stack([gx, gy], axis=-1), time[-1])
+    cs = ax_xy.contour(gx, gy, psi, levels=12, cmap="viridis", linewidths=0.8)
+    ax_xy.clabel(cs, fontsize=7)
+    for i in range(scenario.n_agents):
+        ax_xy.plot(positions[:, i, 0], positions[:, i, 1], lw=1, label=f"agent {i + 1}")
+    ax_xy.plot(positions[-1, :, 0], positions[-1, :, 1], "ko", ms=3)
+    ax_xy.plot(sources[:, 0], sources[:, 1], "r--", lw=1)
+    ax_xy.plot(*sources[-1], "r*", ms=12, label="source")
+    for o in scenario.obstacles:
+        ax_xy.add_patch(plt.Circle(o.center, o.radius, color="grey", alpha=0.6))
+    ax_xy.set(xlabel="x [m]", ylabel="y [m]", title=f"{scenario.name}: trajectories", aspect="equal")
+    ax_xy.legend(fontsize=7, loc="best")
+    dist = np.linalg.norm(centroid - sources, axis=-1)
+    ax_t.plot(time, dist, "k", label="centroid to source [m]")
+    ax_t.plot(time, np.linalg.norm(velocities, axis=-1).mean(axis=1), "b", lw=0.8, label="mean speed [m/s]")
+    if any(p.law == "level_curve" for p in scenario.mode.phases):
+        ax_level = ax_t.twinx()
+        level = [field.value(c, t) for c, t in zip(centroid, time)]
+        ax_level.plot(time, level, "g", lw=0.8, label="psi(centroid)")
+        ax_level.set_ylabel("psi at centroid", color="g")
+    ax_t.set(xlabel="t [s]", title="distance to source and speed")
+    ax_t.grid(alpha=0.3)
+    ax_t.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

@@ -1,0 +1,91 @@
+"""Distributed consensus filters for noisy measurements (thesis Ch. 3).
+
+Each agent i keeps a filter state x_i per measured signal (its concentration,
+eq. (3.22), and its position, eq. (3.23)) and updates it from its own raw
+input u_i and its neighbours' inputs u_j and states x_j. Time is discrete:
+the continuous filters are integrated by forward Euler with the control
+period T, x_i[k+1] = x_i[k] + T xdot_i(x[k], u[k]), which is what a node can
+do with the data of one step; it is stable for T < 2 / (beta lambda_max),
+see ``euler_stability_limit``.
+
+Signals may be scalars or vectors (shape (p,)); neighbour arrays stack them
+along axis 0.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from swarm_agent.core.graph import degree_matrix, laplacian
+
+KINDS = ("modified", "olfati_saber")
+
+
+def modified_filter_rate(x_i, u_i, x_nb, u_nb, beta: float) -> np.ndarray:
+    """Modified consensus filter of thesis eq. (3.4) for agent i.
+
+    xdot_i = beta [sum_j (u_i - u_j) - sum_j (x_i - x_j) + (1 + d_i)(u_i - x_i)].
+    In vector form xdot = -beta (I + Delta + L)(x - u) (eq. (3.5)): every
+    agent tracks its OWN input with unit DC gain.
+    """
+    x_i, u_i = np.asarray(x_i, float), np.asarray(u_i, float)
+    x_nb, u_nb = np.asarray(x_nb, float), np.asarray(u_nb, float)
+    d_i = len(x_nb)
+    return beta * ((u_i - u_nb).sum(axis=0) - (x_i - x_nb).sum(axis=0) + (1 + d_i) * (u_i - x_i))
+
+
+def olfati_saber_rate(x_i, u_i, x_nb, u_nb) -> np.ndarray:
+    """Low-pass consensus filter of Olfati-Saber & Shamma (2005), thesis eq. (3.3).
+
+    xdot_i = -sum_j (u_i - u_j) - sum_j (x_i - x_j) + (1 + d_i)(u_i - x_i).
+    """
+    x_i, u_i = np.asarray(x_i, float), np.asarray(u_i, float)
+    x_nb, u_nb = np.asarray(x_nb, float), np.asarray(u_nb, float)
+    d_i = len(x_nb)
+    return -(u_i - u_nb).sum(axis=0) - (x_i - x_nb).sum(axis=0) + (1 + d_i) * (u_i - x_i)
+
+
+def filter_step(kind: str, x_i, u_i, x_nb, u_nb, beta: float, period: float) -> np.ndarray:
+    """One Euler step of agent i's filter: x_i[k+1] = x_i[k] + T xdot_i."""
+    rate = modified_filter_rate(x_i, u_i, x_nb, u_nb, beta) if kind == "modified" else olfati_saber_rate(x_i, u_i, x_nb, u_nb)
+    return np.asarray(x_i, float) + period * rate
+
+
+def filter_matrices(kind: str, adjacency: np.ndarray, beta: float) -> tuple[np.ndarray, np.ndarray]:
+    """(F, G) with xdot = F x + G u for the whole network (eqs. (3.5) and (3.3)).
+
+    Modified: F = -beta (I + Delta + L), G = -F. Olfati-Saber & Shamma:
+    F = -(I + Delta + L), G = I + Delta - L.
+    """
+    n = len(adjacency)
+    lap, deg = laplacian(adjacency), degree_matrix(adjacency)
+    a = np.eye(n) + deg + lap
+    if kind == "modified":
+        return -beta * a, beta * a
+    return -a, np.eye(n) + deg - lap
+
+
+def filter_step_all(kind: str, x: np.ndarray, u: np.ndarray, adjacency: np.ndarray, beta: float, period: float) -> np.ndarray:
+    """Matrix form of ``filter_step`` for all agents: x[k+1] = x + T (F x + G u).
+
+    ``x`` and ``u`` are (N,) or (N, p) (one row per agent).
+    """
+    f, g = filter_matrices(kind, adjacency, beta)
+    return x + period * (f @ x + g @ u)
+
+
+def modified_filter_bandwidth(adjacency: np.ndarray, beta: float) -> float:
+    """omega_c,max = beta (1 + lambda_max(Delta + L)) in rad/s (thesis Sec. 3.2.1)."""
+    m = degree_matrix(adjacency) + laplacian(adjacency)
+    return float(beta * (1.0 + np.linalg.eigvalsh(m)[-1]))
+
+
+def euler_stability_limit(kind: str, adjacency: np.ndarray, beta: float) -> float:
+    """Largest period T for which the Euler-discretised filter is stable [s].
+
+    The discrete filter x+ = (I + T F) x + T G u is stable iff every eigenvalue
+    of I + T F lies inside the unit circle; F is symmetric negative definite,
+    so T < 2 / |lambda_min(F)|.
+    """
+    f, _ = filter_matrices(kind, adjacency, beta)
+    return float(2.0 / abs(np.linalg.eigvalsh(f)[0]))

@@ -1,0 +1,138 @@
+"""Distributed control laws (thesis Chs. 4, 6 and 7).
+
+Every law is written for one agent i and, because it only uses elementwise
+arithmetic on the last axis, works unchanged on stacked (N, p) arrays for
+all agents at once (the batch simulator's use). The graph enters only
+through the formation error e_i and the velocity disagreement, computed
+per agent from the neighbours' data (``formation_error``) or for all agents
+from the Laplacian (``formation_errors_all``).
+
+Positions in metres, velocities in m/s, commands in m/s (single
+integrator, unicycle v), m/s^2 (double integrator) and rad/s (unicycle w).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from swarm_agent.core.graph import laplacian
+
+# Counter-clockwise rotation by 90 degrees, the matrix T of eq. (7.2).
+ROTATE_CCW = np.array([[0.0, -1.0], [1.0, 0.0]])
+
+
+def formation_error(r_i, r_nb, offset_i, offset_nb) -> np.ndarray:
+    """e_i = sum_j [(r_Fi - r_Fj) - (r_i - r_j)], the formation term of eqs. (4.2), (4.28), (6.2)."""
+    r_i, r_nb = np.asarray(r_i, float), np.asarray(r_nb, float)
+    offset_i, offset_nb = np.asarray(offset_i, float), np.asarray(offset_nb, float)
+    return ((offset_i - offset_nb) - (r_i - r_nb)).sum(axis=0)
+
+
+def velocity_disagreement(v_i, v_nb) -> np.ndarray:
+    """sum_j (v_i - v_j), the damping term of eqs. (4.28) and (7.2)."""
+    return (np.asarray(v_i, float) - np.asarray(v_nb, float)).sum(axis=0)
+
+
+def formation_errors_all(positions: np.ndarray, offsets: np.ndarray, adjacency: np.ndarray) -> np.ndarray:
+    """Batched ``formation_error``: e = L (r_F - r), one row per agent (eq. (4.3))."""
+    return laplacian(adjacency) @ (offsets - positions)
+
+
+def velocity_disagreements_all(velocities: np.ndarray, adjacency: np.ndarray) -> np.ndarray:
+    """Batched ``velocity_disagreement``: L v."""
+    return laplacian(adjacency) @ velocities
+
+
+def normalised(g: np.ndarray) -> np.ndarray:
+    """g / ||g|| along the last axis (Sec. 4.2); a zero gradient stays zero."""
+    g = np.asarray(g, float)
+    norm = np.linalg.norm(g, axis=-1, keepdims=True)
+    return np.divide(g, norm, out=np.zeros_like(g), where=norm > 0.0)
+
+
+def single_integrator_command(e_i, g_i, k_f: float, k_t: float) -> np.ndarray:
+    """Velocity command of thesis eq. (4.2): u_i = k_F e_i + k_T g_i."""
+    return k_f * np.asarray(e_i) + k_t * np.asarray(g_i)
+
+
+def double_integrator_command(e_i, dv_i, v_i, g_i, k_f: float, k_t: float, gamma: float, theta: float) -> np.ndarray:
+    """Acceleration command of thesis eq. (4.28).
+
+    u_i = k_F (e_i - theta sum_j (v_i - v_j)) + k_T (g_i - gamma v_i); the
+    formation moves at g/gamma (1/gamma m/s with a normalised gradient).
+    """
+    return k_f * (np.asarray(e_i) - theta * np.asarray(dv_i)) + k_t * (np.asarray(g_i) - gamma * np.asarray(v_i))
+
+
+def level_curve_command(
+    e_i, dv_i, v_i, g_i, psi_i, psi_ref: float, k_f: float, k_psi: float, k_t: float, gamma: float, theta: float,
+    clockwise: bool = False,
+) -> np.ndarray:
+    """Acceleration command of thesis eq. (7.2), level-curve tracking in the plane.
+
+    u_i = k_F (e_i - theta sum_j (v_i - v_j)) + k_psi (psi_ref - psi_i) n_i
+          + k_T T n_i - gamma v_i,   n_i = g_i / ||g_i||,
+    T the counter-clockwise quarter turn (or -T, ``clockwise``). Along the
+    curve the formation moves at k_T / gamma.
+    """
+    n_i = normalised(g_i)
+    rotation = -ROTATE_CCW if clockwise else ROTATE_CCW
+    psi_err = np.asarray(psi_ref - np.asarray(psi_i, float))[..., None]
+    return (
+        k_f * (np.asarray(e_i) - theta * np.asarray(dv_i))
+        + k_psi * psi_err * n_i
+        + k_t * n_i @ rotation.T
+        - gamma * np.asarray(v_i)
+    )
+
+
+def avoidance_push(offsets, clearances, s: float, big_s: float, cap: float) -> np.ndarray:
+    """Repulsion -dV/dr_i from detected objects, thesis eq. (6.3) corrected.
+
+    V = (min{0, (d^2 - S^2)/(d^2 - s^2)})^2 (the printed denominator
+    ``d - s^2`` is an erratum), so for s < d < S
+    -dV/dr_i = 4 (S^2 - s^2)(S^2 - d^2) / (d^2 - s^2)^3 (r_i - r_a),
+    which points AWAY from the object (the printed ``+ k_a dV/dr`` attracts).
+    ``offsets`` (m, p) are r_i - r_a (to an obstacle's centre), ``clearances``
+    (m,) the distances d to each object's surface. Each object's push is
+    capped at ``cap``; inside the avoidance radius (d <= s), where the
+    printed gradient vanishes, the capped push keeps acting so an agent that
+    got inside is always pushed out. Returns the summed (p,) push.
+    """
+    offsets = np.atleast_2d(np.asarray(offsets, float))
+    d = np.asarray(clearances, float)
+    centre_dist = np.linalg.norm(offsets, axis=-1)
+    unit = np.divide(offsets, centre_dist[:, None], out=np.zeros_like(offsets), where=centre_dist[:, None] > 0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        magnitude = 4 * (big_s**2 - s**2) * (big_s**2 - d**2) * d / (d**2 - s**2) ** 3
+    magnitude = np.where(d <= s, cap, np.minimum(magnitude, cap))
+    magnitude = np.where(d >= big_s, 0.0, magnitude)
+    return (magnitude[:, None] * unit).sum(axis=0)
+
+
+def unicycle_direction(e_i, g_i, push_agents, push_obstacles, k_f: float, k_t: float, k_a: float, k_o: float) -> np.ndarray:
+    """E_i = k_F e_i + k_T g_i + k_a push_a + k_o push_o, the desired velocity of eq. (6.2)."""
+    return k_f * np.asarray(e_i) + k_t * np.asarray(g_i) + k_a * np.asarray(push_agents) + k_o * np.asarray(push_obstacles)
+
+
+def wrap_angle(a):
+    """Angle(s) wrapped to [-pi, pi)."""
+    return (np.asarray(a, float) + np.pi) % (2 * np.pi) - np.pi
+
+
+def unicycle_command(direction, heading, previous_desired_heading, k_phi: float, period: float):
+    """Unicycle inputs of thesis eq. (6.2) from the desired velocity E_i.
+
+    phi_d = atan2(E_y, E_x), D = ||E||, e_phi = phi - phi_d,
+    v = cos(e_phi) D, w = -k_phi e_phi + dphi_d/dt, where dphi_d/dt is the
+    backward difference of phi_d over one control period. Where E = 0 the
+    desired heading is kept. Returns (v, w, phi_d); phi_d is the agent's
+    controller state for the next step. Works on (N, 2) arrays too.
+    """
+    e = np.asarray(direction, float)
+    magnitude = np.linalg.norm(e, axis=-1)
+    phi_d = np.where(magnitude > 0, np.arctan2(e[..., 1], e[..., 0]), previous_desired_heading)
+    e_phi = wrap_angle(np.asarray(heading) - phi_d)
+    v = np.cos(e_phi) * magnitude
+    w = -k_phi * e_phi + wrap_angle(phi_d - previous_desired_heading) / period
+    return v, w, phi_d

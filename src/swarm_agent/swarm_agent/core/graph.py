@@ -1,0 +1,124 @@
+"""Communication graphs: adjacency, Laplacians, connectivity (thesis Sec. 1.3).
+
+Agents are numbered 1..N in scenarios and messages; arrays here are 0-based.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+
+import numpy as np
+
+# Fig. 1.4: the ring 2-3-4-5-6-7-2 plus spokes from the centre agent 1 to
+# agents 2, 4 and 6. The thesis does not print the edges; this is the
+# hexagon graph whose lambda_2(L) is the quoted 1.382 (READING_NOTES.md).
+THESIS_FIG_1_4_EDGES: tuple[tuple[int, int], ...] = (
+    (2, 3), (3, 4), (4, 5), (5, 6), (6, 7), (7, 2),
+    (1, 2), (1, 4), (1, 6),
+)  # fmt: skip
+
+
+def adjacency(n_agents: int, edges: Iterable[Sequence[int]]) -> np.ndarray:
+    """Symmetric 0/1 adjacency matrix A = [a_ij] of an undirected graph (Sec. 1.3).
+
+    ``edges`` holds 1-based agent pairs; duplicates are harmless. Returns an
+    (N, N) float array with a zero diagonal.
+    """
+    a = np.zeros((n_agents, n_agents))
+    for i, j in edges:
+        a[i - 1, j - 1] = a[j - 1, i - 1] = 1.0
+    np.fill_diagonal(a, 0.0)
+    return a
+
+
+def degree_matrix(a: np.ndarray) -> np.ndarray:
+    """Delta = diag(A 1), the agents' degrees d_i on the diagonal (Sec. 1.3)."""
+    return np.diag(a.sum(axis=1))
+
+
+def laplacian(a: np.ndarray) -> np.ndarray:
+    """Graph Laplacian L = Delta - A (Sec. 1.3)."""
+    return degree_matrix(a) - a
+
+
+def normalised_laplacian(a: np.ndarray) -> np.ndarray:
+    """Normalised Laplacian L_bar = I - A_bar, a_bar_ij = 1/|N_i| (Sec. 1.3, Fax & Murray)."""
+    deg = a.sum(axis=1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        a_bar = np.where(deg[:, None] > 0, a / deg[:, None], 0.0)
+    return np.eye(len(a)) - a_bar
+
+
+def laplacian_spectrum(a: np.ndarray) -> np.ndarray:
+    """Eigenvalues of L in ascending order (L is symmetric for undirected graphs)."""
+    return np.linalg.eigvalsh(laplacian(a))
+
+
+def algebraic_connectivity(a: np.ndarray) -> float:
+    """lambda_2(L): positive if and only if the graph is connected (Sec. 1.3)."""
+    if len(a) < 2:
+        return 0.0
+    return float(laplacian_spectrum(a)[1])
+
+
+def connected_components(a: np.ndarray) -> list[list[int]]:
+    """The graph's connected components as sorted lists of 1-based agent ids."""
+    n = len(a)
+    seen = np.zeros(n, dtype=bool)
+    components = []
+    for start in range(n):
+        if seen[start]:
+            continue
+        stack, members = [start], []
+        seen[start] = True
+        while stack:
+            k = stack.pop()
+            members.append(k + 1)
+            for j in np.flatnonzero(a[k]):
+                if not seen[j]:
+                    seen[j] = True
+                    stack.append(int(j))
+        components.append(sorted(members))
+    return components
+
+
+def is_connected(a: np.ndarray) -> bool:
+    """True if every agent can reach every other one through the graph."""
+    return len(connected_components(a)) == 1
+
+
+def neighbour_lists(a: np.ndarray) -> list[list[int]]:
+    """N_i for every agent i, as 0-based index lists in ascending order."""
+    return [np.flatnonzero(row).tolist() for row in a]
+
+
+def assumption_1_violations(a: np.ndarray, formation: np.ndarray, tol: float = 1e-9) -> list[str]:
+    """Check thesis Assumption 1 on the desired formation; one message per violation.
+
+    Each agent needs |N_i| >= p neighbours, and agent i with its neighbours
+    must not be collinear (p = 2) or coincident (p = 1) in the formation
+    offsets ``formation`` (N, p): the matrix R_i of eq. (2.2) must have
+    rank p. Also N >= p + 1 and the graph connected. Returns [] if it holds.
+    """
+    n, p = formation.shape
+    problems = []
+    if n < p + 1:
+        problems.append(f"{n} agents cannot estimate a {p}-D gradient (need at least {p + 1})")
+    if not is_connected(a):
+        comps = " and ".join(str(c) for c in connected_components(a))
+        problems.append(f"the graph is not connected: {comps} share no edge")
+    for i, nbrs in enumerate(neighbour_lists(a)):
+        if len(nbrs) < p:
+            problems.append(
+                f"agent {i + 1} has {len(nbrs)} neighbour(s) {[j + 1 for j in nbrs]}; "
+                f"a {p}-D gradient needs at least {p}"
+            )
+            continue
+        z = formation[i] - formation[nbrs]
+        sv = np.linalg.svd(z, compute_uv=False)
+        if sv[-1] <= tol * max(sv[0], 1.0):
+            problems.append(
+                f"agent {i + 1} and its neighbours {[j + 1 for j in nbrs]} are collinear "
+                "in the formation, so its gradient is not determined"
+            )
+    return problems

@@ -1,0 +1,73 @@
+"""Sampled-data stability of the linear part of the closed loop.
+
+The thesis works in continuous time; agents sample. With a zero-order hold
+and control period T, the formation dynamics of eqs. (4.3)/(4.29)/(7.3)
+decouple along the Laplacian's eigenvectors (Sec. 4.3): for each eigenvalue
+lambda of L, the double integrator mode obeys
+    rddot = -k_F lambda r - (k_F theta lambda + c) rdot,
+c = k_T gamma for source seeking (4.28) and c = gamma for level tracking
+(7.2); the single integrator mode rdot = -k_F lambda r (4.2). This module
+discretises each mode exactly, takes the spectral radius of the sampled
+closed loop, and finds the largest stable T. The centroid's position mode
+(lambda = 0, eigenvalue exactly 1) is driven by the gradient, not by the
+linear part, and is left out. The Euler-integrated consensus filters and the
+unicycle heading loop (e_phi[k+1] = (1 - k_phi T) e_phi[k]) are checked too.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from swarm_agent.core.dynamics import double_integrator, zero_order_hold
+
+
+@dataclass(frozen=True)
+class LoopCheck:
+    """Spectral radius of one sampled loop at a control period."""
+
+    name: str  # which loop, e.g. "formation mode lambda=5.414"
+    radius: float  # spectral radius of the sampled closed loop (< 1: stable)
+
+
+def single_integrator_radius(lam: float, k_f: float, period: float) -> float:
+    """|1 - T k_F lambda|, the sampled mode of eq. (4.3) (exact for a single integrator)."""
+    return abs(1.0 - period * k_f * lam)
+
+
+def double_integrator_radius(lam: float, k_f: float, theta: float, damping: float, period: float) -> float:
+    """Spectral radius of the ZOH-sampled mode of eq. (4.29)/(7.3) for eigenvalue lambda.
+
+    ``damping`` is the velocity feedback besides the graph (k_T gamma or gamma).
+    For lambda = 0 the eigenvalue 1 of the centroid position is excluded.
+    """
+    model = double_integrator(1)
+    a_d, b_d = zero_order_hold(model.a, model.b, period)
+    gain = np.array([[k_f * lam, k_f * theta * lam + damping]])
+    eig = np.linalg.eigvals(a_d - b_d @ gain)
+    if lam == 0.0:
+        eig = eig[np.argsort(np.abs(eig - 1.0))][1:]
+    return float(np.max(np.abs(eig)))
+
+
+def euler_radius(rate: float, period: float) -> float:
+    """|1 - T rate|: forward-Euler sampling of xdot = -rate x (filters, heading loop)."""
+    return abs(1.0 - period * rate)
+
+
+def largest_stable_period(radius_at: Callable[[float], float], upper: float = 10.0) -> float:
+    """Largest T in (0, upper] below which ``radius_at(T) < 1`` holds, by scan and bisection [s]."""
+    grid = np.geomspace(1e-6, upper, 400)
+    stable = np.array([radius_at(t) < 1.0 for t in grid])
+    if stable.all():
+        return upper
+    first_bad = int(np.argmin(stable))
+    if first_bad == 0:
+        return 0.0
+    lo, hi = grid[first_bad - 1], grid[first_bad]
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if radius_at(mid) < 1.0 else (lo, mid)
+    return float(lo)

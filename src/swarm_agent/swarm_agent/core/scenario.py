@@ -1,0 +1,588 @@
+"""Scenario files: YAML -> validated, frozen dataclasses.
+
+A scenario describes one run: the agents (model, initial states), formation
+offsets, communication graph, field, noise, filters, estimator, controller
+gains, mode, obstacles, disturbances, control period, duration and seed.
+Every error names the field, the bad value and what is allowed; unknown
+keys are errors. See docs/scenarios.md for the schema.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from swarm_agent.core import consensus, graph, sampled_data
+from swarm_agent.core.dynamics import MODELS
+from swarm_agent.core.errors import SampledDataUnstableError, ScenarioError
+from swarm_agent.core.gradient import FALLBACKS, METHODS
+
+DIMENSION = 2  # agents move in the plane (the quadrotor issue adds altitude)
+LAWS = ("source_seeking", "level_curve")
+MODE_KINDS = ("source_seeking", "level_curve", "combined")
+
+# Field presets of the thesis (READING_NOTES.md): (amplitude, centre, sigma) per Gaussian.
+FIELD_PRESETS: dict[str, tuple[tuple[float, tuple[float, float], tuple[float, float]], ...]] = {
+    # eq. (1.8), used in Chs. 4, 5 and 7: A0 = 3, source at (40, 80).
+    "thesis_eq_1_8": ((3.0, (40.0, 80.0), (30.0, 75.0)), (3.0, (40.0, 80.0), (80.0, 25.0))),
+    # Sec. 2.3: one circular Gaussian, A = 10, sigma = 20, source at (60, 60).
+    "thesis_ch2": ((10.0, (60.0, 60.0), (20.0, 20.0)),),
+    # Sec. 6.5 (centred at r_s, see the erratum): A0 = 0.5, source at (70, 70).
+    "thesis_ch6": ((0.5, (70.0, 70.0), (30.0, 75.0)), (0.5, (70.0, 70.0), (80.0, 25.0))),
+}
+GRAPH_PRESETS = {"thesis_fig_1_4": graph.THESIS_FIG_1_4_EDGES}
+
+
+@dataclass(frozen=True)
+class GaussianComponent:
+    """A psi(r) = A exp(-1/2 (r-c)^T R S^-2 R^T (r-c)) term; sigma along the rotated axes [m]."""
+
+    amplitude: float
+    center: tuple[float, float]
+    sigma: tuple[float, float]
+    rotation_deg: float = 0.0
+
+
+@dataclass(frozen=True)
+class FieldConfig:
+    components: tuple[GaussianComponent, ...]
+    source_velocity: tuple[float, float] = (0.0, 0.0)  # every centre moves at this velocity [m/s]
+    spread_rate: float = 0.0  # sigmas scale by (1 + spread_rate t): > 0 expands, < 0 contracts [1/s]
+
+
+@dataclass(frozen=True)
+class NoiseConfig:
+    """Per-agent variances of white Gaussian noise, one sample per control period."""
+
+    position_variance: tuple[float, ...]  # [m^2] per axis
+    concentration_variance: tuple[float, ...]  # [field unit^2]
+    velocity_variance: tuple[float, ...]  # [(m/s)^2] per axis
+
+    @property
+    def enabled(self) -> bool:
+        return any(v > 0 for v in self.position_variance + self.concentration_variance + self.velocity_variance)
+
+
+@dataclass(frozen=True)
+class FilterConfig:
+    enabled: bool
+    kind: str  # consensus.KINDS
+    beta_concentration: float  # beta_phi of eq. (3.22)
+    beta_position: float  # beta_nu of eq. (3.23)
+    initial_state: str  # "zero" (thesis) or "first_measurement"
+
+
+@dataclass(frozen=True)
+class EstimatorConfig:
+    method: str  # gradient.METHODS
+    fallback: str  # gradient.FALLBACKS
+    normalise: bool  # use g/||g|| in the control law
+
+
+@dataclass(frozen=True)
+class ControllerConfig:
+    k_f: float
+    k_t: float
+    gamma: float
+    theta: float
+    k_psi: float
+    k_phi: float
+    k_a: float
+    k_o: float
+    avoidance_radius: float  # s of eq. (6.3) [m]
+    detection_radius: float  # S of eq. (6.3) [m]
+    avoidance_cap: float  # largest push of one object [m/s]
+
+
+@dataclass(frozen=True)
+class Phase:
+    """One stretch of the mission: a control law from ``start_s`` on."""
+
+    start_s: float
+    law: str  # LAWS
+    psi_ref: float | None
+    k_t: float
+    gamma: float
+
+
+@dataclass(frozen=True)
+class ModeConfig:
+    kind: str  # MODE_KINDS
+    phases: tuple[Phase, ...]
+    clockwise: bool = False
+
+    def phase_at(self, t: float) -> Phase:
+        """The phase active at time t [s] (the last one started)."""
+        active = self.phases[0]
+        for phase in self.phases:
+            if phase.start_s <= t + 1e-12:
+                active = phase
+        return active
+
+
+@dataclass(frozen=True)
+class Obstacle:
+    center: tuple[float, float]
+    radius: float
+
+
+@dataclass(frozen=True)
+class Disturbance:
+    """A step displacement of some agents' true positions at ``time_s``."""
+
+    time_s: float
+    agents: tuple[int, ...]  # 1-based
+    displacement: tuple[float, float]
+
+
+@dataclass(frozen=True)
+class Scenario:
+    name: str
+    description: str
+    model: str
+    initial_positions: tuple[tuple[float, ...], ...]
+    initial_velocities: tuple[tuple[float, ...], ...]
+    initial_headings_deg: tuple[float, ...]
+    offsets: tuple[tuple[float, ...], ...]
+    edges: tuple[tuple[int, int], ...]
+    field: FieldConfig
+    noise: NoiseConfig
+    filters: FilterConfig
+    estimator: EstimatorConfig
+    controller: ControllerConfig
+    mode: ModeConfig
+    obstacles: tuple[Obstacle, ...]
+    disturbances: tuple[Disturbance, ...]
+    control_period_s: float
+    duration_s: float
+    seed: int
+    source: str = field(default="<memory>", compare=False)
+
+    @property
+    def n_agents(self) -> int:
+        return len(self.initial_positions)
+
+    @property
+    def steps(self) -> int:
+        return int(round(self.duration_s / self.control_period_s))
+
+    def adjacency(self) -> np.ndarray:
+        return graph.adjacency(self.n_agents, self.edges)
+
+    def neighbours(self) -> list[list[int]]:
+        return graph.neighbour_lists(self.adjacency())
+
+
+# --------------------------------------------------------------------------
+# Reading with precise errors.
+
+_REQUIRED = object()
+
+
+class _Section:
+    """A YAML mapping being read; records which keys were used."""
+
+    def __init__(self, data: Any, path: str):
+        if not isinstance(data, dict):
+            raise ScenarioError(f"{path or 'scenario'}: expected a mapping of keys, got {data!r}")
+        self.data, self.path, self.used = data, path, set()
+
+    def where(self, key: str) -> str:
+        return f"{self.path}.{key}" if self.path else key
+
+    def has(self, key: str) -> bool:
+        return key in self.data
+
+    def raw(self, key: str, default: Any = _REQUIRED) -> Any:
+        self.used.add(key)
+        if key not in self.data or self.data[key] is None:
+            if default is _REQUIRED:
+                raise ScenarioError(f"{self.where(key)}: missing (required)")
+            return default
+        return self.data[key]
+
+    def number(self, key: str, default: Any = _REQUIRED, minimum: float | None = None, positive: bool = False) -> float:
+        value = self.raw(key, default)
+        return _number(value, self.where(key), minimum, positive)
+
+    def integer(self, key: str, default: Any = _REQUIRED) -> int:
+        value = self.raw(key, default)
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise ScenarioError(f"{self.where(key)}: {value!r} is not an integer")
+        return value
+
+    def choice(self, key: str, choices: tuple[str, ...], default: Any = _REQUIRED) -> str:
+        value = self.raw(key, default)
+        if value not in choices:
+            raise ScenarioError(f"{self.where(key)}: {value!r} is not allowed; choose one of {', '.join(choices)}")
+        return value
+
+    def flag(self, key: str, default: Any = _REQUIRED) -> bool:
+        value = self.raw(key, default)
+        if not isinstance(value, bool):
+            raise ScenarioError(f"{self.where(key)}: {value!r} is not true or false")
+        return value
+
+    def text(self, key: str, default: Any = _REQUIRED) -> str:
+        value = self.raw(key, default)
+        if not isinstance(value, str):
+            raise ScenarioError(f"{self.where(key)}: {value!r} is not a string")
+        return value
+
+    def section(self, key: str, default: Any = _REQUIRED) -> _Section:
+        return _Section(self.raw(key, default), self.where(key))
+
+    def items(self, key: str, default: Any = _REQUIRED) -> list[Any]:
+        value = self.raw(key, default)
+        if not isinstance(value, list):
+            raise ScenarioError(f"{self.where(key)}: expected a list, got {value!r}")
+        return value
+
+    def finish(self) -> None:
+        unknown = sorted(set(self.data) - self.used, key=str)
+        if unknown:
+            known = ", ".join(sorted(self.used)) or "none"
+            raise ScenarioError(f"{self.where(str(unknown[0]))}: unknown key (known keys here: {known})")
+
+
+def _number(value: Any, where: str, minimum: float | None = None, positive: bool = False) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise ScenarioError(f"{where}: {value!r} is not a finite number")
+    if positive and value <= 0:
+        raise ScenarioError(f"{where}: {value!r} must be positive")
+    if minimum is not None and value < minimum:
+        raise ScenarioError(f"{where}: {value!r} must be at least {minimum}")
+    return float(value)
+
+
+def _vector(value: Any, where: str, length: int = DIMENSION) -> tuple[float, ...]:
+    if not isinstance(value, list) or len(value) != length:
+        raise ScenarioError(f"{where}: expected a list of {length} numbers, got {value!r}")
+    return tuple(_number(v, f"{where}[{k}]") for k, v in enumerate(value))
+
+
+def _points(values: list[Any], where: str, count: int) -> tuple[tuple[float, ...], ...]:
+    if len(values) != count:
+        raise ScenarioError(f"{where}: {len(values)} entries given, but agents.count is {count}")
+    return tuple(_vector(v, f"{where}[{k}]") for k, v in enumerate(values))
+
+
+def _per_agent(section: _Section, key: str, count: int, default: float = 0.0) -> tuple[float, ...]:
+    value = section.raw(key, default)
+    where = section.where(key)
+    if isinstance(value, list):
+        if len(value) != count:
+            raise ScenarioError(f"{where}: {len(value)} values given for {count} agents (give one per agent or one number)")
+        return tuple(_number(v, f"{where}[{k}]", minimum=0.0) for k, v in enumerate(value))
+    return (_number(value, where, minimum=0.0),) * count
+
+
+def _read_field(sec: _Section) -> FieldConfig:
+    if sec.has("preset") == sec.has("components"):
+        raise ScenarioError(f"{sec.path}: give exactly one of 'preset' ({', '.join(FIELD_PRESETS)}) or 'components'")
+    components: list[GaussianComponent] = []
+    if sec.has("preset"):
+        for amp, c, sig in FIELD_PRESETS[sec.choice("preset", tuple(FIELD_PRESETS))]:
+            components.append(GaussianComponent(amp, c, sig))
+    for k, item in enumerate(sec.items("extra_components", []) + (sec.items("components") if sec.has("components") else [])):
+        where = f"{sec.path}.components[{k}]" if sec.has("components") else f"{sec.path}.extra_components[{k}]"
+        c = _Section(item, where)
+        sigma = _vector(c.raw("sigma"), c.where("sigma"))
+        if min(sigma) <= 0:
+            raise ScenarioError(f"{c.where('sigma')}: {list(sigma)} must be positive")
+        components.append(
+            GaussianComponent(
+                amplitude=c.number("amplitude", positive=True),
+                center=_vector(c.raw("center"), c.where("center")),  # type: ignore[arg-type]
+                sigma=sigma,  # type: ignore[arg-type]
+                rotation_deg=c.number("rotation_deg", 0.0),
+            )
+        )
+        c.finish()
+    velocity = _vector(sec.raw("source_velocity", [0.0, 0.0]), sec.where("source_velocity"))
+    spread = sec.number("spread_rate", 0.0)
+    sec.finish()
+    return FieldConfig(tuple(components), velocity, spread)  # type: ignore[arg-type]
+
+
+def _read_mode(sec: _Section, ctrl: ControllerConfig) -> ModeConfig:
+    kind = sec.choice("kind", MODE_KINDS)
+    clockwise = sec.flag("clockwise", False)
+    if kind == "combined":
+        phases = []
+        for k, item in enumerate(sec.items("phases")):
+            p = _Section(item, f"{sec.path}.phases[{k}]")
+            law = p.choice("law", LAWS)
+            phases.append(
+                Phase(
+                    start_s=p.number("start_s", minimum=0.0),
+                    law=law,
+                    psi_ref=p.number("psi_ref") if law == "level_curve" else None,
+                    k_t=p.number("k_t", ctrl.k_t, positive=True),
+                    gamma=p.number("gamma", ctrl.gamma, positive=True),
+                )
+            )
+            p.finish()
+        if not phases or phases[0].start_s != 0.0:
+            raise ScenarioError(f"{sec.where('phases')}: the first phase must have start_s: 0")
+        if any(b.start_s <= a.start_s for a, b in zip(phases, phases[1:])):
+            raise ScenarioError(f"{sec.where('phases')}: start_s must increase from phase to phase")
+    else:
+        psi_ref = sec.number("psi_ref") if kind == "level_curve" else None
+        phases = [Phase(0.0, kind, psi_ref, ctrl.k_t, ctrl.gamma)]
+    sec.finish()
+    return ModeConfig(kind, tuple(phases), clockwise)
+
+
+def scenario_from_dict(data: Any, source: str = "<memory>") -> Scenario:
+    """Build and validate a Scenario from parsed YAML; raises ScenarioError."""
+    top = _Section(data, "")
+    name = top.text("name")
+    description = top.text("description", "")
+
+    ag = top.section("agents")
+    model = ag.choice("model", MODELS)
+    positions = ag.items("initial_positions")
+    n = len(positions)
+    if n < DIMENSION + 1:
+        raise ScenarioError(f"agents.initial_positions: {n} agent(s); a {DIMENSION}-D gradient needs at least {DIMENSION + 1}")
+    initial_positions = _points(positions, ag.where("initial_positions"), n)
+    initial_velocities = _points(ag.items("initial_velocities", [[0.0] * DIMENSION] * n), ag.where("initial_velocities"), n)
+    headings = ag.items("initial_headings_deg", [0.0] * n)
+    if len(headings) != n:
+        raise ScenarioError(f"agents.initial_headings_deg: {len(headings)} entries for {n} agents")
+    initial_headings = tuple(_number(h, f"agents.initial_headings_deg[{k}]") for k, h in enumerate(headings))
+    ag.finish()
+
+    fo = top.section("formation")
+    offsets = _points(fo.items("offsets"), fo.where("offsets"), n)
+    fo.finish()
+
+    gr = top.section("graph")
+    if gr.has("preset") == gr.has("edges"):
+        raise ScenarioError(f"graph: give exactly one of 'preset' ({', '.join(GRAPH_PRESETS)}) or 'edges'")
+    if gr.has("preset"):
+        preset = gr.choice("preset", tuple(GRAPH_PRESETS))
+        edges = GRAPH_PRESETS[preset]
+        if max(max(e) for e in edges) != n:
+            raise ScenarioError(f"graph.preset: {preset} is a graph of 7 agents, but {n} agents are given")
+    else:
+        edges = []
+        for k, e in enumerate(gr.items("edges")):
+            where = f"graph.edges[{k}]"
+            if not isinstance(e, list) or len(e) != 2 or not all(isinstance(v, int) and not isinstance(v, bool) for v in e):
+                raise ScenarioError(f"{where}: expected a pair of agent ids like [1, 2], got {e!r}")
+            for v in e:
+                if not 1 <= v <= n:
+                    raise ScenarioError(f"{where}: agent {v} does not exist (agents are 1..{n})")
+            if e[0] == e[1]:
+                raise ScenarioError(f"{where}: an edge from agent {e[0]} to itself is not allowed")
+            edges.append((e[0], e[1]))
+        edges = tuple(edges)
+    gr.finish()
+
+    field_cfg = _read_field(top.section("field"))
+
+    no = top.section("noise", {})
+    noise = NoiseConfig(
+        _per_agent(no, "position_variance", n), _per_agent(no, "concentration_variance", n), _per_agent(no, "velocity_variance", n)
+    )
+    no.finish()
+
+    fi = top.section("filters", {"enabled": False})
+    filters = FilterConfig(
+        enabled=fi.flag("enabled"),
+        kind=fi.choice("kind", consensus.KINDS, "modified"),
+        beta_concentration=fi.number("beta_concentration", 1.0, positive=True),
+        beta_position=fi.number("beta_position", 1.2, positive=True),
+        initial_state=fi.choice("initial_state", ("zero", "first_measurement"), "zero"),
+    )
+    fi.finish()
+
+    es = top.section("estimator", {})
+    estimator = EstimatorConfig(
+        method=es.choice("method", METHODS, "unweighted"),
+        fallback=es.choice("fallback", FALLBACKS, "average"),
+        normalise=es.flag("normalise", True),
+    )
+    es.finish()
+
+    co = top.section("controller")
+    controller = ControllerConfig(
+        k_f=co.number("k_f", positive=True),
+        k_t=co.number("k_t", minimum=0.0),
+        gamma=co.number("gamma", 1.0, positive=True),
+        theta=co.number("theta", 0.0, minimum=0.0),
+        k_psi=co.number("k_psi", 0.0, minimum=0.0),
+        k_phi=co.number("k_phi", 0.0, minimum=0.0),
+        k_a=co.number("k_a", 0.0, minimum=0.0),
+        k_o=co.number("k_o", 0.0, minimum=0.0),
+        avoidance_radius=co.number("avoidance_radius", 1.0, positive=True),
+        detection_radius=co.number("detection_radius", 3.0, positive=True),
+        avoidance_cap=co.number("avoidance_cap", 20.0, positive=True),
+    )
+    co.finish()
+    mode = _read_mode(top.section("mode", {"kind": "source_seeking"}), controller)
+
+    obstacles = []
+    for k, item in enumerate(top.items("obstacles", [])):
+        o = _Section(item, f"obstacles[{k}]")
+        obstacles.append(Obstacle(_vector(o.raw("center"), o.where("center")), o.number("radius", minimum=0.0)))  # type: ignore[arg-type]
+        o.finish()
+    disturbances = []
+    for k, item in enumerate(top.items("disturbances", [])):
+        d = _Section(item, f"disturbances[{k}]")
+        ids = d.items("agents")
+        for v in ids:
+            if not isinstance(v, int) or not 1 <= v <= n:
+                raise ScenarioError(f"disturbances[{k}].agents: {v!r} is not an agent id (agents are 1..{n})")
+        disturbances.append(
+            Disturbance(d.number("time_s", minimum=0.0), tuple(ids), _vector(d.raw("displacement"), d.where("displacement")))  # type: ignore[arg-type]
+        )
+        d.finish()
+
+    scenario = Scenario(
+        name=name,
+        description=description,
+        model=model,
+        initial_positions=initial_positions,
+        initial_velocities=initial_velocities,
+        initial_headings_deg=initial_headings,
+        offsets=offsets,
+        edges=edges,
+        field=field_cfg,
+        noise=noise,
+        filters=filters,
+        estimator=estimator,
+        controller=controller,
+        mode=mode,
+        obstacles=tuple(obstacles),
+        disturbances=tuple(disturbances),
+        control_period_s=top.number("control_period_s", positive=True),
+        duration_s=top.number("duration_s", positive=True),
+        seed=top.integer("seed", 0),
+        source=source,
+    )
+    top.finish()
+    _check_consistency(scenario)
+    return scenario
+
+
+def _check_consistency(s: Scenario) -> None:
+    """Checks across sections: graph, start positions, modes, stability."""
+    a = s.adjacency()
+    offsets = np.array(s.offsets)
+    if s.estimator.method == "average":
+        problems = [p for p in graph.assumption_1_violations(a, offsets[:, :1]) if "collinear" not in p]
+    else:
+        problems = graph.assumption_1_violations(a, offsets)
+    if problems:
+        raise ScenarioError(
+            "graph: thesis Assumption 1 does not hold: " + "; ".join(problems)
+            + ". Add edges so every agent has at least 2 non-collinear neighbours in the formation."
+        )
+    start = np.array(s.initial_positions)
+    dist = np.linalg.norm(start[:, None] - start[None, :], axis=-1) + np.diag(np.full(s.n_agents, np.inf))
+    i, j = np.unravel_index(np.argmin(dist), dist.shape)
+    if dist[i, j] == 0.0:
+        raise ScenarioError(
+            f"agents.initial_positions: agents {i + 1} and {j + 1} both start at {list(start[i])}; "
+            "two agents cannot share a point (move one of them)"
+        )
+    if s.model == "unicycle" and s.controller.k_a > 0 and dist[i, j] <= s.controller.avoidance_radius:
+        raise ScenarioError(
+            f"agents.initial_positions: agents {i + 1} and {j + 1} start {dist[i, j]:.3g} m apart, inside the "
+            f"avoidance radius controller.avoidance_radius = {s.controller.avoidance_radius} m"
+        )
+    c = s.controller
+    if c.detection_radius <= c.avoidance_radius:
+        raise ScenarioError(
+            f"controller.detection_radius: {c.detection_radius} must exceed controller.avoidance_radius ({c.avoidance_radius})"
+        )
+    if s.model == "unicycle":
+        if c.k_phi <= 0:
+            raise ScenarioError("controller.k_phi: must be positive for unicycle agents (heading gain of eq. (6.2))")
+        if s.mode.kind != "source_seeking":
+            raise ScenarioError(f"mode.kind: {s.mode.kind!r} is not available for unicycle agents (only source_seeking)")
+    elif s.obstacles or c.k_a or c.k_o:
+        raise ScenarioError(f"obstacles / controller.k_a / controller.k_o: avoidance is implemented for unicycle agents only, not {s.model}")
+    if s.model == "single_integrator" and s.mode.kind != "source_seeking":
+        raise ScenarioError("mode.kind: level-curve tracking (eq. (7.2)) needs double_integrator agents")
+    if any(p.law == "level_curve" for p in s.mode.phases) and c.k_psi <= 0:
+        raise ScenarioError("controller.k_psi: must be positive for level-curve tracking (eq. (7.2))")
+    if 1.0 + s.field.spread_rate * s.duration_s <= 0.1:
+        raise ScenarioError(
+            f"field.spread_rate: {s.field.spread_rate} shrinks the field to nothing within duration_s = {s.duration_s}; "
+            f"use a rate above {-0.9 / s.duration_s:.3g}"
+        )
+    for k, d in enumerate(s.disturbances):
+        if d.time_s > s.duration_s:
+            raise ScenarioError(f"disturbances[{k}].time_s: {d.time_s} is after the end of the run (duration_s = {s.duration_s})")
+    if abs(s.steps * s.control_period_s - s.duration_s) > 1e-9 * s.duration_s:
+        raise ScenarioError(f"duration_s: {s.duration_s} is not a whole number of control periods ({s.control_period_s} s)")
+    check_sampled_stability(s)
+
+
+def sampled_loop_radii(s: Scenario, period: float) -> list[sampled_data.LoopCheck]:
+    """Spectral radii of every sampled linear loop of scenario ``s`` at control period ``period``."""
+    c = s.controller
+    lams = graph.laplacian_spectrum(s.adjacency())
+    checks = []
+    for phase in {(p.law, p.k_t, p.gamma) for p in s.mode.phases}:
+        law, k_t, gamma = phase
+        for lam in lams:
+            lam = 0.0 if abs(lam) < 1e-9 else float(lam)
+            if s.model == "double_integrator":
+                damping = k_t * gamma if law == "source_seeking" else gamma
+                radius = sampled_data.double_integrator_radius(lam, c.k_f, c.theta, damping, period)
+            elif lam == 0.0:
+                continue  # the centroid of kinematic agents is moved by the gradient only
+            else:
+                radius = sampled_data.single_integrator_radius(lam, c.k_f, period)
+            checks.append(sampled_data.LoopCheck(f"formation mode lambda={lam:.3f} ({law})", radius))
+    if s.model == "unicycle":
+        checks.append(sampled_data.LoopCheck("heading loop k_phi", sampled_data.euler_radius(c.k_phi, period)))
+    if s.filters.enabled:
+        for label, beta in (("concentration", s.filters.beta_concentration), ("position", s.filters.beta_position)):
+            f, _ = consensus.filter_matrices(s.filters.kind, s.adjacency(), beta)
+            fastest = float(abs(np.linalg.eigvalsh(f)[0]))
+            checks.append(sampled_data.LoopCheck(f"{label} consensus filter", sampled_data.euler_radius(fastest, period)))
+    return checks
+
+
+def check_sampled_stability(s: Scenario) -> None:
+    """Refuse a (gains, graph, control period) whose sampled linear loop is unstable."""
+    bad = [c for c in sampled_loop_radii(s, s.control_period_s) if c.radius >= 1.0]
+    if bad:
+        worst = max(bad, key=lambda c: c.radius)
+        limit = sampled_data.largest_stable_period(lambda t: max(c.radius for c in sampled_loop_radii(s, t)))
+        raise SampledDataUnstableError(
+            f"control_period_s: {s.control_period_s} s makes the sampled closed loop unstable "
+            f"(spectral radius {worst.radius:.3f} >= 1 in the {worst.name}). The largest stable control period "
+            f"for these gains and this graph is {limit:.4g} s: set control_period_s below it, or lower the gains."
+        )
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Read and validate a scenario YAML file; every problem is a ScenarioError."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise ScenarioError(f"{path}: cannot read the scenario file ({exc.strerror})") from None
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        at = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
+        problem = getattr(exc, "problem", None) or str(exc)
+        raise ScenarioError(f"{path}: not valid YAML{at}: {problem}") from None
+    try:
+        return scenario_from_dict(data, str(path))
+    except ScenarioError as exc:
+        raise type(exc)(f"{path}: {exc}") from None
