@@ -21,7 +21,7 @@ controller:
   theta: 1.0
   gamma: 1.5
   k_t: 0.6
-  k_psi: 2.0
+  k_psi: 1.0
 mode:
   kind: level_curve
   psi_ref: 1.0

@@ -1,7 +1,8 @@
 # Thesis Ch. 7 (Fig. 7.2): double integrators tracking the level curve
 # psi = 1 of eq. (1.8) with eq. (7.2), noise and consensus filters as in Sec. 7.5.
 # Noise slows the formation along the curve: the normalised gradients of
-# the agents disagree, so their average is shorter than 1. k_F = 1, theta = 1, gamma = 1.5 are the thesis' values; it gives
+# the agents disagree, so their average is shorter than 1.
+# k_F = 1, theta = 1, gamma = 1.5 are the thesis' values; it gives
 # only k_T / gamma = 0.4 m/s, so k_T = 0.6; k_psi = 1 is our choice.
 name: level_curve_noisy
 description: Thesis Ch. 7 level-curve tracking at psi_ref = 1, double integrators, noise and consensus filters.

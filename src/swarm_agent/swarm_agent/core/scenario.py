@@ -196,7 +196,7 @@ class _Section:
         return f"{self.path}.{key}" if self.path else key
 
     def has(self, key: str) -> bool:
-        return key in self.data
+        return self.data.get(key) is not None
 
     def raw(self, key: str, default: Any = _REQUIRED) -> Any:
         self.used.add(key)

@@ -1,0 +1,116 @@
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from field_server.fields import GaussianField
+from swarm_agent.core import graph
+from swarm_agent.core.errors import RankDeficientNeighbourhoodError
+from swarm_agent.core.gradient import (
+    GradientStatus,
+    estimate_all,
+    estimate_with_fallback,
+    gradient_average,
+    gradient_unweighted,
+    gradient_weighted,
+)
+from swarm_agent.core.scenario import FieldConfig, GaussianComponent
+
+HEXAGON = np.array([[0, 0], [-3, 6], [-6, 0], [-3, -6], [3, -6], [6, 0], [3, 6]], float)
+ADJ = graph.adjacency(7, graph.THESIS_FIG_1_4_EDGES)
+NEIGHBOURS = graph.neighbour_lists(ADJ)
+CH2_FIELD = GaussianField(FieldConfig((GaussianComponent(10.0, (60.0, 60.0), (20.0, 20.0)),)))
+
+
+@pytest.mark.parametrize("estimator", [gradient_unweighted, gradient_weighted])
+def test_least_squares_estimators_are_exact_on_linear_fields(estimator):
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        slope, offset = rng.normal(size=2), rng.normal()
+        pts = rng.normal(scale=5.0, size=(5, 2))
+        psi = pts @ slope + offset
+        assert_allclose(estimator(pts[0], pts[1:], psi[0], psi[1:]), slope, atol=1e-10)
+
+
+def _unweighted_error(points, neighbours):
+    psi = CH2_FIELD.value(points)
+    est = [gradient_unweighted(points[i], points[n], psi[i], psi[n]) for i, n in enumerate(neighbours)]
+    return np.linalg.norm(np.array(est) - CH2_FIELD.gradient(points)[: len(est)])
+
+
+def test_unweighted_error_bound_2_5_scales_with_the_spacing():
+    """Eq. (2.5): the Taylor residual e_d grows like l_a^2 but ||(R^T R)^-1 R^T||
+    falls like 1/l_a, so on the thesis graph the error is first order in l_a;
+    where the neighbourhood is centrally symmetric the second-order residual
+    cancels and the error falls like l_a^2."""
+    centre = np.array([35.0, 48.0])
+    thesis = [_unweighted_error(centre + scale * HEXAGON, NEIGHBOURS) for scale in (2.0, 1.0, 0.5)]
+    assert_allclose(np.array(thesis[:-1]) / np.array(thesis[1:]), 2.0, rtol=0.2)
+    wheel = [[1, 2, 3, 4, 5, 6]]  # agent 1 with the whole ring: symmetric about it
+    symmetric = [_unweighted_error(centre + scale * HEXAGON, wheel) for scale in (2.0, 1.0, 0.5)]
+    assert_allclose(np.array(symmetric[:-1]) / np.array(symmetric[1:]), 4.0, rtol=0.15)
+
+
+def test_average_estimator_is_about_half_the_gradient_for_a_symmetric_neighbourhood():
+    ring = 6.0 * np.array([[np.cos(a), np.sin(a)] for a in np.linspace(0, 2 * np.pi, 6, endpoint=False)])
+    slope = np.array([0.3, -0.2])
+    g = gradient_average(np.zeros(2), ring, 0.0, ring @ slope)
+    assert_allclose(g, slope / 2, atol=1e-12)
+
+
+def test_rank_deficient_neighbourhoods_raise_and_fall_back_explicitly():
+    line = np.array([[1.0, 0.0], [2.0, 0.0]])
+    with pytest.raises(RankDeficientNeighbourhoodError, match="collinear"):
+        gradient_unweighted(np.zeros(2), line, 0.0, np.array([1.0, 2.0]))
+    with pytest.raises(RankDeficientNeighbourhoodError, match="1 neighbour"):
+        gradient_weighted(np.zeros(2), line[:1], 0.0, np.array([1.0]))
+    g, status = estimate_with_fallback("unweighted", "average", np.zeros(2), line, 0.0, np.array([1.0, 2.0]))
+    assert status == GradientStatus.FALLBACK_AVERAGE and np.all(np.isfinite(g))
+    g, status = estimate_with_fallback("unweighted", "zero", np.zeros(2), line, 0.0, np.array([1.0, 2.0]))
+    assert status == GradientStatus.FALLBACK_ZERO and np.all(g == 0)
+    g, status = estimate_with_fallback("weighted", "average", np.zeros(2), np.zeros((2, 2)), 0.0, np.zeros(2))
+    assert status == GradientStatus.FALLBACK_ZERO and np.all(g == 0)
+    with pytest.raises(RankDeficientNeighbourhoodError):
+        estimate_with_fallback("unweighted", "none", np.zeros(2), line, 0.0, np.array([1.0, 2.0]))
+
+
+@pytest.mark.parametrize("method", ["unweighted", "weighted", "average"])
+def test_batched_estimates_equal_the_per_agent_ones(method):
+    rng = np.random.default_rng(5)
+    pts = HEXAGON + rng.normal(scale=0.3, size=HEXAGON.shape)
+    pts[2] = pts[1]  # agent 3 coincides with agent 2: degenerate for weighted/average
+    psi = rng.normal(size=7)
+    g, status = estimate_all(method, "average", pts, psi, ADJ)
+    for i, n in enumerate(NEIGHBOURS):
+        gi, si = estimate_with_fallback(method, "average", pts[i], pts[n], psi[i], psi[n])
+        assert_allclose(g[i], gi, rtol=1e-12, atol=1e-12)
+        assert status[i] == si
+
+
+def test_chapter_2_experiment_error_of_each_estimator():
+    """Sec. 2.3: the formation crosses the circular field at constant velocity, fixed shape.
+
+    Reports (prints) the RMS error and the mean direction error of each method
+    against the true gradient for agent 1 and for all agents; unweighted and
+    weighted are close to the truth and the average gradient is clearly worse.
+    """
+    path = np.linspace([0.0, 10.0], [120.0, 110.0], 241)
+    rms = {}
+    for method in ("unweighted", "weighted", "average"):
+        err, ang = [], []
+        for c in path:
+            pts = c + HEXAGON
+            est, _ = estimate_all(method, "none", pts, CH2_FIELD.value(pts), ADJ)
+            true = CH2_FIELD.gradient(pts)
+            err.append(np.linalg.norm(est - true, axis=1))
+            norms = np.linalg.norm(est, axis=1) * np.linalg.norm(true, axis=1)
+            cos = np.sum(est * true, axis=1) / np.where(norms > 0, norms, 1.0)
+            ang.append(np.where(norms > 1e-9, np.degrees(np.arccos(np.clip(cos, -1, 1))), 0.0))
+        err, ang = np.array(err), np.array(ang)
+        rms[method] = float(np.sqrt(np.mean(err**2)))
+        print(
+            f"{method:>10}: RMS error agent 1 {np.sqrt(np.mean(err[:, 0] ** 2)):.4f}, all agents {rms[method]:.4f}; "
+            f"mean direction error {ang.mean():.2f} deg"
+        )
+    peak = np.max(np.linalg.norm(CH2_FIELD.gradient(path), axis=1))
+    assert rms["unweighted"] < 0.2 * peak and rms["weighted"] < 0.2 * peak
+    assert rms["average"] > 1.5 * max(rms["unweighted"], rms["weighted"])

@@ -1,0 +1,89 @@
+"""Scenario validation: every shipped scenario loads; bad input gives one
+clear paragraph, exit code 2, no traceback and no output files."""
+
+import subprocess
+
+import pytest
+import yaml
+
+from conftest import ROOT, SCENARIOS
+from swarm_agent.core.errors import SampledDataUnstableError, ScenarioError
+from swarm_agent.core.scenario import load_scenario, scenario_from_dict
+
+SHIPPED = sorted(SCENARIOS.rglob("*.yaml"))
+
+
+@pytest.mark.parametrize("path", SHIPPED, ids=[p.stem for p in SHIPPED])
+def test_shipped_scenarios_load(path):
+    s = load_scenario(path)
+    assert s.n_agents == len(s.offsets) and s.steps > 0
+
+
+def default_dict():
+    return yaml.safe_load((SCENARIOS / "default.yaml").read_text())
+
+
+def edit(change):
+    data = default_dict()
+    change(data)
+    return data
+
+
+BAD = {
+    "unknown_key": (lambda d: d["controller"].update(k_ff=1.0), r"controller\.k_ff: unknown key"),
+    "disconnected": (
+        lambda d: d.update(graph={"edges": [[1, 2], [2, 3], [3, 1], [4, 5], [5, 6], [6, 7], [7, 4]]}),
+        r"graph: .*not connected",
+    ),
+    "one_neighbour": (
+        lambda d: d.update(graph={"edges": [[1, 2], [2, 3], [3, 1], [3, 4], [4, 5], [5, 6], [6, 4], [6, 7]]}),
+        r"agent 7 has 1 neighbour",
+    ),
+    "unstable_period": (lambda d: d.update(control_period_s=0.2), r"control_period_s: 0.2 s makes the sampled closed loop unstable.*largest stable control period"),
+    "negative_gain": (lambda d: d["controller"].update(k_f=-1.0), r"controller\.k_f: -1\.0 must be positive"),
+    "same_start": (lambda d: d["agents"]["initial_positions"].__setitem__(3, [0, 1]), r"agents 2 and 4 both start at"),
+    "missing_agent_offset": (lambda d: d["formation"]["offsets"].pop(), r"formation\.offsets: 6 entries given, but agents\.count is 7"),
+    "bad_edge": (lambda d: d.update(graph={"edges": [[1, 9]]}), r"graph\.edges\[0\]: agent 9 does not exist \(agents are 1\.\.7\)"),
+    "bad_model": (lambda d: d["agents"].update(model="tank"), r"agents\.model: 'tank' is not allowed; choose one of"),
+}
+
+
+@pytest.mark.parametrize("case", list(BAD))
+def test_bad_scenarios_name_the_field(case):
+    change, message = BAD[case]
+    with pytest.raises(ScenarioError, match=message):
+        scenario_from_dict(edit(change))
+
+
+def test_unstable_period_is_its_own_error_type():
+    with pytest.raises(SampledDataUnstableError):
+        scenario_from_dict(edit(lambda d: d.update(control_period_s=0.2)))
+
+
+CLI_CASES = {
+    "broken_yaml": "name: x\nagents: [unclosed\n",
+    "unknown_key": yaml.safe_dump(edit(lambda d: d.update(colour="red"))),
+    "disconnected": yaml.safe_dump(edit(BAD["disconnected"][0])),
+    "one_neighbour": yaml.safe_dump(edit(BAD["one_neighbour"][0])),
+    "unstable_period": yaml.safe_dump(edit(BAD["unstable_period"][0])),
+    "negative_gain": yaml.safe_dump(edit(BAD["negative_gain"][0])),
+    "same_start": yaml.safe_dump(edit(BAD["same_start"][0])),
+}
+
+
+@pytest.mark.parametrize("case", list(CLI_CASES))
+def test_simulate_script_rejects_bad_input_with_exit_2_and_writes_nothing(case, tmp_path):
+    scenario = tmp_path / "bad.yaml"
+    scenario.write_text(CLI_CASES[case])
+    out = tmp_path / "out"
+    proc = subprocess.run([str(ROOT / "scripts" / "simulate.sh"), str(scenario), "--out", str(out)], capture_output=True, text=True)
+    assert proc.returncode == 2, proc.stderr
+    assert "Traceback" not in proc.stderr and "Traceback" not in proc.stdout
+    lines = [line for line in proc.stderr.splitlines() if line.strip()]
+    assert len(lines) == 1 and lines[0].startswith("error: ") and "bad.yaml" in lines[0]
+    assert not out.exists()
+
+
+def test_missing_file_is_a_clear_error(tmp_path):
+    with pytest.raises(ScenarioError, match="cannot read the scenario file"):
+        load_scenario(tmp_path / "nope.yaml")
