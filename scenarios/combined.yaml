@@ -1,6 +1,8 @@
 # Thesis Sec. 7.5.1 (Fig. 7.3): seek the source with eq. (4.28) at
 # 1/gamma = 0.66 m/s, switch to level-curve tracking (7.2) at t = 150 s at
-# k_T/gamma = 0.5 m/s, and switch psi_ref between 1 and 2.
+# k_T/gamma = 0.5 m/s, and switch psi_ref between 1 and 2. k_psi = 3 (not
+# given in the thesis) pulls the formation between the two curves within
+# about a minute where the field is flat.
 name: combined
 description: Thesis Sec. 7.5.1 combined mode, seek then track with psi_ref switching 1 -> 2 -> 1.
 agents:
@@ -26,7 +28,7 @@ controller:
   theta: 1.0
   gamma: 1.5
   k_t: 1.0
-  k_psi: 1.0
+  k_psi: 3.0
 mode:
   kind: combined
   phases:

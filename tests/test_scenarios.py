@@ -39,11 +39,20 @@ BAD = {
         lambda d: d.update(graph={"edges": [[1, 2], [2, 3], [3, 1], [3, 4], [4, 5], [5, 6], [6, 4], [6, 7]]}),
         r"agent 7 has 1 neighbour",
     ),
-    "unstable_period": (lambda d: d.update(control_period_s=0.2), r"control_period_s: 0.2 s makes the sampled closed loop unstable.*largest stable control period"),
+    "unstable_period": (
+        lambda d: d.update(control_period_s=0.2),
+        r"control_period_s: 0.2 s makes the sampled closed loop unstable.*largest stable control period",
+    ),
     "negative_gain": (lambda d: d["controller"].update(k_f=-1.0), r"controller\.k_f: -1\.0 must be positive"),
     "same_start": (lambda d: d["agents"]["initial_positions"].__setitem__(3, [0, 1]), r"agents 2 and 4 both start at"),
-    "missing_agent_offset": (lambda d: d["formation"]["offsets"].pop(), r"formation\.offsets: 6 entries given, but agents\.count is 7"),
-    "bad_edge": (lambda d: d.update(graph={"edges": [[1, 9]]}), r"graph\.edges\[0\]: agent 9 does not exist \(agents are 1\.\.7\)"),
+    "missing_agent_offset": (
+        lambda d: d["formation"]["offsets"].pop(),
+        r"formation\.offsets: 6 entries given, but agents\.count is 7",
+    ),
+    "bad_edge": (
+        lambda d: d.update(graph={"edges": [[1, 9]]}),
+        r"graph\.edges\[0\]: agent 9 does not exist \(agents are 1\.\.7\)",
+    ),
     "bad_model": (lambda d: d["agents"].update(model="tank"), r"agents\.model: 'tank' is not allowed; choose one of"),
 }
 
@@ -76,7 +85,9 @@ def test_simulate_script_rejects_bad_input_with_exit_2_and_writes_nothing(case, 
     scenario = tmp_path / "bad.yaml"
     scenario.write_text(CLI_CASES[case])
     out = tmp_path / "out"
-    proc = subprocess.run([str(ROOT / "scripts" / "simulate.sh"), str(scenario), "--out", str(out)], capture_output=True, text=True)
+    proc = subprocess.run(
+        [str(ROOT / "scripts" / "simulate.sh"), str(scenario), "--out", str(out)], capture_output=True, text=True
+    )
     assert proc.returncode == 2, proc.stderr
     assert "Traceback" not in proc.stderr and "Traceback" not in proc.stdout
     lines = [line for line in proc.stderr.splitlines() if line.strip()]

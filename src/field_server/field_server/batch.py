@@ -148,7 +148,7 @@ def run_batch(scenario: Scenario) -> BatchResult:
                 vel = cmd
             else:
                 dv = lap @ meas_vel
-                if phase.law == "source_seeking":
+                if phase.psi_ref is None:  # source seeking
                     cmd = control.double_integrator_command(e, dv, meas_vel, g_used, c.k_f, phase.k_t, phase.gamma, c.theta)
                 else:
                     cmd = control.level_curve_command(e, dv, meas_vel, g, est_psi, phase.psi_ref, c.k_f, c.k_psi, phase.k_t,

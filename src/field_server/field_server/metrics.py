@@ -39,16 +39,18 @@ def level_errors(scenario: Scenario, field: GaussianField, time: np.ndarray, cen
     phases = scenario.mode.phases
     errors = []
     for k, phase in enumerate(phases):
-        if phase.law != "level_curve":
+        if phase.psi_ref is None:  # not a level-curve phase
             continue
         end = phases[k + 1].start_s if k + 1 < len(phases) else scenario.duration_s
         window = (time >= phase.start_s + 0.5 * (end - phase.start_s)) & (time <= end)
-        for t, c in zip(time[window], centroid[window]):
+        for t, c in zip(time[window], centroid[window], strict=True):
             errors.append(abs(float(field.value(c, t)) - phase.psi_ref))
     return np.array(errors) if errors else None
 
 
-def summarise(scenario: Scenario, time: np.ndarray, positions: np.ndarray, velocities: np.ndarray, wall_time_s: float) -> dict[str, Any]:
+def summarise(
+    scenario: Scenario, time: np.ndarray, positions: np.ndarray, velocities: np.ndarray, wall_time_s: float
+) -> dict[str, Any]:
     """The summary.json dictionary of a run from its true trajectories."""
     field = GaussianField(scenario.field)
     centroid = positions.mean(axis=1)

@@ -45,7 +45,7 @@ def plot_run(scenario: Scenario, time: np.ndarray, positions: np.ndarray, veloci
     ax_t.plot(time, np.linalg.norm(velocities, axis=-1).mean(axis=1), "b", lw=0.8, label="mean speed [m/s]")
     if any(p.law == "level_curve" for p in scenario.mode.phases):
         ax_level = ax_t.twinx()
-        level = [field.value(c, t) for c, t in zip(centroid, time)]
+        level = [field.value(c, t) for c, t in zip(centroid, time, strict=True)]
         ax_level.plot(time, level, "g", lw=0.8, label="psi(centroid)")
         ax_level.set_ylabel("psi at centroid", color="g")
     ax_t.set(xlabel="t [s]", title="distance to source and speed")

@@ -65,7 +65,17 @@ def double_integrator_command(e_i, dv_i, v_i, g_i, k_f: float, k_t: float, gamma
 
 
 def level_curve_command(
-    e_i, dv_i, v_i, g_i, psi_i, psi_ref: float, k_f: float, k_psi: float, k_t: float, gamma: float, theta: float,
+    e_i,
+    dv_i,
+    v_i,
+    g_i,
+    psi_i,
+    psi_ref: float,
+    k_f: float,
+    k_psi: float,
+    k_t: float,
+    gamma: float,
+    theta: float,
     clockwise: bool = False,
 ) -> np.ndarray:
     """Acceleration command of thesis eq. (7.2), level-curve tracking in the plane.

@@ -157,7 +157,5 @@ def estimate_all(
     status = np.zeros(n, dtype=int)
     for i in np.flatnonzero(~valid):
         nbrs = np.flatnonzero(linked[i])
-        g[i], status[i] = estimate_with_fallback(
-            method, fallback, positions[i], positions[nbrs], values[i], values[nbrs]
-        )
+        g[i], status[i] = estimate_with_fallback(method, fallback, positions[i], positions[nbrs], values[i], values[nbrs])
     return g, status

@@ -110,8 +110,7 @@ def assumption_1_violations(a: np.ndarray, formation: np.ndarray, tol: float = 1
     for i, nbrs in enumerate(neighbour_lists(a)):
         if len(nbrs) < p:
             problems.append(
-                f"agent {i + 1} has {len(nbrs)} neighbour(s) {[j + 1 for j in nbrs]}; "
-                f"a {p}-D gradient needs at least {p}"
+                f"agent {i + 1} has {len(nbrs)} neighbour(s) {[j + 1 for j in nbrs]}; a {p}-D gradient needs at least {p}"
             )
             continue
         z = formation[i] - formation[nbrs]

@@ -9,8 +9,9 @@ keys are errors. See docs/scenarios.md for the schema.
 
 from __future__ import annotations
 
+import dataclasses
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -161,7 +162,7 @@ class Scenario:
     control_period_s: float
     duration_s: float
     seed: int
-    source: str = field(default="<memory>", compare=False)
+    source: str = dataclasses.field(default="<memory>", compare=False)
 
     @property
     def n_agents(self) -> int:
@@ -190,7 +191,8 @@ class _Section:
     def __init__(self, data: Any, path: str):
         if not isinstance(data, dict):
             raise ScenarioError(f"{path or 'scenario'}: expected a mapping of keys, got {data!r}")
-        self.data, self.path, self.used = data, path, set()
+        self.data, self.path = data, path
+        self.used: set[str] = set()
 
     def where(self, key: str) -> str:
         return f"{self.path}.{key}" if self.path else key
@@ -287,8 +289,8 @@ def _read_field(sec: _Section) -> FieldConfig:
         raise ScenarioError(f"{sec.path}: give exactly one of 'preset' ({', '.join(FIELD_PRESETS)}) or 'components'")
     components: list[GaussianComponent] = []
     if sec.has("preset"):
-        for amp, c, sig in FIELD_PRESETS[sec.choice("preset", tuple(FIELD_PRESETS))]:
-            components.append(GaussianComponent(amp, c, sig))
+        for amp, centre, sig in FIELD_PRESETS[sec.choice("preset", tuple(FIELD_PRESETS))]:
+            components.append(GaussianComponent(amp, centre, sig))
     for k, item in enumerate(sec.items("extra_components", []) + (sec.items("components") if sec.has("components") else [])):
         where = f"{sec.path}.components[{k}]" if sec.has("components") else f"{sec.path}.extra_components[{k}]"
         c = _Section(item, where)
@@ -330,7 +332,7 @@ def _read_mode(sec: _Section, ctrl: ControllerConfig) -> ModeConfig:
             p.finish()
         if not phases or phases[0].start_s != 0.0:
             raise ScenarioError(f"{sec.where('phases')}: the first phase must have start_s: 0")
-        if any(b.start_s <= a.start_s for a, b in zip(phases, phases[1:])):
+        if any(b.start_s <= a.start_s for a, b in zip(phases, phases[1:], strict=False)):
             raise ScenarioError(f"{sec.where('phases')}: start_s must increase from phase to phase")
     else:
         psi_ref = sec.number("psi_ref") if kind == "level_curve" else None
@@ -372,7 +374,7 @@ def scenario_from_dict(data: Any, source: str = "<memory>") -> Scenario:
         if max(max(e) for e in edges) != n:
             raise ScenarioError(f"graph.preset: {preset} is a graph of 7 agents, but {n} agents are given")
     else:
-        edges = []
+        edge_list: list[tuple[int, int]] = []
         for k, e in enumerate(gr.items("edges")):
             where = f"graph.edges[{k}]"
             if not isinstance(e, list) or len(e) != 2 or not all(isinstance(v, int) and not isinstance(v, bool) for v in e):
@@ -382,15 +384,17 @@ def scenario_from_dict(data: Any, source: str = "<memory>") -> Scenario:
                     raise ScenarioError(f"{where}: agent {v} does not exist (agents are 1..{n})")
             if e[0] == e[1]:
                 raise ScenarioError(f"{where}: an edge from agent {e[0]} to itself is not allowed")
-            edges.append((e[0], e[1]))
-        edges = tuple(edges)
+            edge_list.append((e[0], e[1]))
+        edges = tuple(edge_list)
     gr.finish()
 
     field_cfg = _read_field(top.section("field"))
 
     no = top.section("noise", {})
     noise = NoiseConfig(
-        _per_agent(no, "position_variance", n), _per_agent(no, "concentration_variance", n), _per_agent(no, "velocity_variance", n)
+        _per_agent(no, "position_variance", n),
+        _per_agent(no, "concentration_variance", n),
+        _per_agent(no, "velocity_variance", n),
     )
     no.finish()
 
@@ -483,7 +487,8 @@ def _check_consistency(s: Scenario) -> None:
         problems = graph.assumption_1_violations(a, offsets)
     if problems:
         raise ScenarioError(
-            "graph: thesis Assumption 1 does not hold: " + "; ".join(problems)
+            "graph: thesis Assumption 1 does not hold: "
+            + "; ".join(problems)
             + ". Add edges so every agent has at least 2 non-collinear neighbours in the formation."
         )
     start = np.array(s.initial_positions)
@@ -510,7 +515,9 @@ def _check_consistency(s: Scenario) -> None:
         if s.mode.kind != "source_seeking":
             raise ScenarioError(f"mode.kind: {s.mode.kind!r} is not available for unicycle agents (only source_seeking)")
     elif s.obstacles or c.k_a or c.k_o:
-        raise ScenarioError(f"obstacles / controller.k_a / controller.k_o: avoidance is implemented for unicycle agents only, not {s.model}")
+        raise ScenarioError(
+            f"obstacles / controller.k_a / controller.k_o: avoidance is implemented for unicycle agents only, not {s.model}"
+        )
     if s.model == "single_integrator" and s.mode.kind != "source_seeking":
         raise ScenarioError("mode.kind: level-curve tracking (eq. (7.2)) needs double_integrator agents")
     if any(p.law == "level_curve" for p in s.mode.phases) and c.k_psi <= 0:

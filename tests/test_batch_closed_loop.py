@@ -1,0 +1,98 @@
+"""Closed-loop acceptance of the batch simulator on the shipped scenarios."""
+
+import dataclasses
+import json
+import subprocess
+
+import numpy as np
+import pytest
+
+from conftest import ROOT
+from field_server.batch import run_batch
+from field_server.fields import GaussianField
+from field_server.metrics import SUMMARY_KEYS, summarise
+
+
+def summary_of(scenario):
+    r = run_batch(scenario)
+    return r, summarise(scenario, r.time, r.positions, r.velocities, r.wall_time_s)
+
+
+def test_default_scenario_with_noise_reaches_the_source_in_formation(scenario_named):
+    _, s = summary_of(scenario_named("default"))
+    print(json.dumps(s, indent=1))
+    assert s["final_distance_to_source"] < 1.0
+    assert s["formation_rms_error"] < 0.5
+    assert s["source_position"] == [40.0, 80.0]
+
+
+def test_default_scenario_without_noise_ends_within_0_3_m(scenario_named):
+    sc = scenario_named("default")
+    quiet = dataclasses.replace(
+        sc,
+        noise=dataclasses.replace(sc.noise, position_variance=(0.0,) * 7, concentration_variance=(0.0,) * 7),
+        filters=dataclasses.replace(sc.filters, enabled=False),
+    )
+    _, s = summary_of(quiet)
+    assert s["final_distance_to_source"] < 0.3
+    assert s["formation_rms_error"] < 0.5
+
+
+def test_runs_are_deterministic_for_a_seed(scenario_named):
+    sc = dataclasses.replace(scenario_named("default"), duration_s=20.0)
+    a, b = run_batch(sc), run_batch(sc)
+    assert np.array_equal(a.positions, b.positions)
+    c = run_batch(dataclasses.replace(sc, seed=sc.seed + 1))
+    assert not np.array_equal(a.positions, c.positions)
+
+
+def test_level_curve_centroid_tracks_psi_ref_at_the_commanded_speed(scenario_named):
+    sc = scenario_named("level_curve")
+    r, s = summary_of(sc)
+    assert s["level_error_mean"] < 0.05
+    phase = sc.mode.phases[0]
+    centroid = r.positions.mean(axis=1)
+    late = r.time >= sc.duration_s / 2
+    speed = np.linalg.norm(np.diff(centroid[late], axis=0), axis=1).mean() / sc.control_period_s
+    assert speed == pytest.approx(phase.k_t / phase.gamma, rel=0.1)
+    field = GaussianField(sc.field)
+    agent_err = np.abs(field.value(r.positions[late], 0.0) - phase.psi_ref).mean()
+    print(f"centroid level error {s['level_error_mean']:.4f}, agents' {agent_err:.3f}, speed {speed:.3f} m/s")
+
+
+def test_combined_mode_switches_from_seeking_to_tracking_both_levels(scenario_named):
+    sc = scenario_named("combined")
+    r, s = summary_of(sc)
+    field = GaussianField(sc.field)
+    centroid = r.positions.mean(axis=1)
+    for k, phase in enumerate(sc.mode.phases[1:], start=1):
+        end = sc.mode.phases[k + 1].start_s if k + 1 < len(sc.mode.phases) else sc.duration_s
+        late = (r.time > (phase.start_s + end) / 2) & (r.time <= end)
+        assert np.abs(field.value(centroid[late]) - phase.psi_ref).mean() < 0.1, f"phase {k}"
+    assert s["level_error_max"] < 0.5
+
+
+def test_unicycles_reach_the_source_without_entering_the_avoidance_radius(scenario_named):
+    sc = scenario_named("unicycle")
+    _, s = summary_of(sc)
+    print(json.dumps(s, indent=1))
+    assert s["final_distance_to_source"] < 1.0
+    assert s["min_interagent_distance"] > sc.controller.avoidance_radius
+    assert s["min_obstacle_clearance"] > sc.controller.avoidance_radius
+
+
+def test_single_integrators_reach_the_source(scenario_named):
+    _, s = summary_of(scenario_named("single_integrator"))
+    assert s["final_distance_to_source"] < 1.0
+
+
+def test_simulate_script_writes_trajectories_summary_and_plot(tmp_path):
+    out = tmp_path / "run"
+    proc = subprocess.run([str(ROOT / "scripts" / "simulate.sh"), "--out", str(out)], capture_output=True, text=True, check=True)
+    assert "final_distance_to_source" in proc.stdout
+    summary = json.loads((out / "summary.json").read_text())
+    assert tuple(summary) == SUMMARY_KEYS
+    assert summary["scenario"] == "default" and summary["steps"] == 6000
+    data = np.load(out / "trajectories.npz")
+    assert data["positions"].shape == (6001, 7, 2)
+    assert (out / "trajectories.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

@@ -1,0 +1,115 @@
+"""swarm_msgs and the standard types of the topic contract: CDR round trips
+through rclpy.serialization, and publish/subscribe between two processes."""
+
+import os
+import random
+import subprocess
+import sys
+import textwrap
+
+import pytest
+import rclpy
+import rclpy.executors
+from geometry_msgs.msg import AccelStamped, TwistStamped
+from nav_msgs.msg import Odometry
+from rclpy.serialization import deserialize_message, serialize_message
+
+from swarm_msgs.msg import Concentration, ConsensusState
+
+
+def filled_consensus_state():
+    m = ConsensusState()
+    m.header.stamp.sec, m.header.stamp.nanosec, m.header.frame_id = 12, 345, "world"
+    m.agent_id, m.step = 3, 2**40 + 7
+    m.concentration_input, m.concentration_state = 2.5, -1.25
+    m.position_input.x, m.position_input.y, m.position_state.z = 40.0, 80.0, 1e-9
+    m.velocity.x, m.gradient.y, m.gradient_valid = 0.66, -0.01, True
+    return m
+
+
+def filled_concentration():
+    m = Concentration()
+    m.header.frame_id, m.value, m.variance = "agent_3/base_link", 5.75, 0.23
+    return m
+
+
+def filled_odometry():
+    m = Odometry()
+    m.header.frame_id, m.child_frame_id = "world", "agent_3/base_link"
+    m.pose.pose.position.x, m.twist.twist.linear.y = 1.5, -0.25
+    return m
+
+
+def filled_accel():
+    m = AccelStamped()
+    m.accel.linear.x = 3.0
+    return m
+
+
+def filled_twist():
+    m = TwistStamped()
+    m.twist.linear.x, m.twist.angular.z = 1.0, -0.2
+    return m
+
+
+@pytest.mark.parametrize("factory", [filled_consensus_state, filled_concentration, filled_odometry, filled_accel, filled_twist])
+def test_round_trip_through_cdr(factory):
+    msg = factory()
+    data = serialize_message(msg)
+    assert deserialize_message(data, type(msg)) == msg
+
+
+SUBSCRIBER = textwrap.dedent(
+    """
+    import sys, rclpy
+    from rclpy.qos import QoSProfile, ReliabilityPolicy, DurabilityPolicy
+    from swarm_msgs.msg import ConsensusState, Concentration
+    rclpy.init()
+    node = rclpy.create_node("listener")
+    qos = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    got = {}
+    node.create_subscription(ConsensusState, "/agent_3/consensus", lambda m: got.setdefault("c", m), qos)
+    node.create_subscription(Concentration, "/agent_3/concentration", lambda m: got.setdefault("p", m), qos)
+    print("ready", flush=True)
+    deadline = node.get_clock().now().nanoseconds + 20e9
+    while len(got) < 2 and node.get_clock().now().nanoseconds < deadline:
+        rclpy.spin_once(node, timeout_sec=0.1)
+    if len(got) < 2:
+        sys.exit("timed out")
+    c, p = got["c"], got["p"]
+    print(c.agent_id, c.step, c.concentration_state, c.position_input.y, c.gradient_valid, p.value, p.variance)
+    node.destroy_node(); rclpy.shutdown()
+    """
+)
+
+
+def test_publish_and_subscribe_between_two_processes():
+    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+
+    domain = random.randint(100, 200)
+    env = dict(os.environ, ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
+    cmd = [sys.executable, "-c", SUBSCRIBER]
+    with subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) as listener:
+        try:
+            assert listener.stdout.readline().strip() == "ready"
+            context = rclpy.Context()
+            rclpy.init(context=context, domain_id=domain)
+            try:
+                node = rclpy.create_node("talker", context=context)
+                qos = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+                node.create_publisher(ConsensusState, "/agent_3/consensus", qos).publish(filled_consensus_state())
+                node.create_publisher(Concentration, "/agent_3/concentration", qos).publish(filled_concentration())
+                executor = rclpy.executors.SingleThreadedExecutor(context=context)
+                executor.add_node(node)
+                while listener.poll() is None:
+                    executor.spin_once(timeout_sec=0.1)
+                out, err = listener.communicate(timeout=5)
+                executor.shutdown()
+                node.destroy_node()
+            finally:
+                rclpy.shutdown(context=context)
+        finally:
+            if listener.poll() is None:
+                listener.kill()
+    assert listener.returncode == 0, err
+    assert out.split() == ["3", str(2**40 + 7), "-1.25", "80.0", "True", "5.75", "0.23"]
