@@ -6,7 +6,7 @@ set -euo pipefail
 caller=$(pwd)
 absolute() { if [[ "$1" == /* ]]; then echo "$1"; else echo "$caller/$1"; fi; }
 cd "$(dirname "$0")/.."
-scripts/setup.sh --quiet
+scripts/setup.sh
 scenario=scenarios/default.yaml
 if [[ $# -gt 0 && "$1" != --* ]]; then scenario=$(absolute "$1"); shift; fi
 out="runs/$(basename "${scenario%.*}")/batch"

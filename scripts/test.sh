@@ -3,7 +3,7 @@
 # types and the test suite. Extra arguments go to pytest (e.g. -k gradient).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-scripts/setup.sh --quiet
+scripts/setup.sh
 # Tests that start ROS processes see only this machine, on a domain of their own.
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
 echo "== ruff"
