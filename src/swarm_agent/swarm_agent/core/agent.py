@@ -1,0 +1,212 @@
+"""One agent's controller: what an agent node runs each control step.
+
+Pure and message-free: the node converts messages to ``SharedState`` /
+arrays, calls ``share`` then ``act``, and converts back. A step k is:
+
+1. ``share``: the agent's own measurements of step k become the inputs u_i
+   of its consensus filters; it shares them with its filter states x_i[k]
+   and its measured velocity (thesis eqs. (3.22)/(3.23) need both u_j and
+   x_j of the neighbours, eq. (4.28) their velocities).
+2. ``act``: with its neighbours' shared states of step k, it estimates the
+   gradient from the states x[k] (eqs. (3.25)/(3.27); raw measurements when
+   filters are off), steps its filters to x_i[k+1], and computes the
+   command of the active control law.
+
+The batch simulator runs the same equations for all agents at once
+(field_server.batch); tests check that both agree.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from swarm_agent.core import consensus, control, gradient
+from swarm_agent.core.scenario import ControllerConfig, EstimatorConfig, FilterConfig, ModeConfig, Obstacle, Scenario
+
+
+@dataclass(frozen=True)
+class AgentConfig:
+    """Everything agent ``agent_id`` needs to know, taken from a scenario."""
+
+    agent_id: int  # 1-based
+    neighbour_ids: tuple[int, ...]  # 1-based, ascending
+    offset: tuple[float, ...]  # own formation offset r_Fi
+    neighbour_offsets: tuple[tuple[float, ...], ...]  # in neighbour_ids order
+    model: str
+    estimator: EstimatorConfig
+    filters: FilterConfig
+    controller: ControllerConfig
+    mode: ModeConfig
+    obstacles: tuple[Obstacle, ...]
+    control_period_s: float
+
+    @classmethod
+    def from_scenario(cls, scenario: Scenario, agent_id: int) -> AgentConfig:
+        if not 1 <= agent_id <= scenario.n_agents:
+            raise ValueError(f"agent_id {agent_id} does not exist (agents are 1..{scenario.n_agents})")
+        nbrs = tuple(j + 1 for j in scenario.neighbours()[agent_id - 1])
+        return cls(
+            agent_id=agent_id,
+            neighbour_ids=nbrs,
+            offset=scenario.offsets[agent_id - 1],
+            neighbour_offsets=tuple(scenario.offsets[j - 1] for j in nbrs),
+            model=scenario.model,
+            estimator=scenario.estimator,
+            filters=scenario.filters,
+            controller=scenario.controller,
+            mode=scenario.mode,
+            obstacles=scenario.obstacles,
+            control_period_s=scenario.control_period_s,
+        )
+
+
+@dataclass(frozen=True)
+class SharedState:
+    """What an agent shares with its neighbours at a step (swarm_msgs/ConsensusState)."""
+
+    agent_id: int
+    step: int
+    position_input: np.ndarray  # u_r,i: measured position (2,) [m]
+    position_state: np.ndarray  # nu_i: position filter state (2,) [m]
+    concentration_input: float  # u_psi,i: measured concentration
+    concentration_state: float  # phi_i: concentration filter state
+    velocity: np.ndarray  # measured velocity (2,) [m/s]
+    gradient: np.ndarray  # the gradient estimate of the previous step (monitoring)
+    gradient_valid: bool
+
+
+@dataclass(frozen=True)
+class AgentOutput:
+    command: np.ndarray  # (2,): acceleration, velocity, or (v, w) for unicycles
+    gradient: np.ndarray  # (2,) the estimate used this step
+    status: gradient.GradientStatus
+
+
+class AgentController:
+    """The per-agent state machine: filter states and the unicycle's desired heading."""
+
+    def __init__(self, config: AgentConfig):
+        self.config = config
+        self._position_state = np.zeros(2)
+        self._concentration_state = 0.0
+        self._desired_heading: float | None = None
+        self._last_gradient = np.zeros(2)
+        self._last_valid = False
+
+    def share(self, step: int, position, velocity, concentration: float) -> SharedState:
+        """Step 1: the own measurements of ``step`` and the current filter states."""
+        position = np.asarray(position, dtype=float)
+        if step == 0 and self.config.filters.enabled and self.config.filters.initial_state == "first_measurement":
+            self._position_state, self._concentration_state = position.copy(), float(concentration)
+        return SharedState(
+            agent_id=self.config.agent_id,
+            step=step,
+            position_input=position,
+            position_state=self._position_state.copy(),
+            concentration_input=float(concentration),
+            concentration_state=float(self._concentration_state),
+            velocity=np.asarray(velocity, dtype=float),
+            gradient=self._last_gradient.copy(),
+            gradient_valid=self._last_valid,
+        )
+
+    def act(self, time: float, own: SharedState, heading: float, neighbours: list[SharedState], nearby_agents) -> AgentOutput:
+        """Step 2: gradient, filter update and command from the step's shared states.
+
+        ``neighbours`` in ``config.neighbour_ids`` order; ``nearby_agents``
+        (m, 2) are the offsets r_i - r_j of agents the proximity sensor sees
+        within the detection radius (unicycles; empty otherwise).
+        """
+        cfg, c = self.config, self.config.controller
+        flt = cfg.filters
+        nb_pos_in = np.array([n.position_input for n in neighbours])
+        nb_psi_in = np.array([n.concentration_input for n in neighbours])
+        if flt.enabled:
+            nb_pos_state = np.array([n.position_state for n in neighbours])
+            nb_psi_state = np.array([n.concentration_state for n in neighbours])
+            est_pos, est_psi, nb_est_pos, nb_est_psi = own.position_state, own.concentration_state, nb_pos_state, nb_psi_state
+            period = cfg.control_period_s
+            self._position_state = consensus.filter_step(
+                flt.kind, own.position_state, own.position_input, nb_pos_state, nb_pos_in, flt.beta_position, period
+            )
+            self._concentration_state = float(
+                consensus.filter_step(
+                    flt.kind,
+                    own.concentration_state,
+                    own.concentration_input,
+                    nb_psi_state,
+                    nb_psi_in,
+                    flt.beta_concentration,
+                    period,
+                )
+            )
+        else:
+            est_pos, est_psi, nb_est_pos, nb_est_psi = own.position_input, own.concentration_input, nb_pos_in, nb_psi_in
+        g, status = gradient.estimate_with_fallback(
+            cfg.estimator.method, cfg.estimator.fallback, est_pos, nb_est_pos, est_psi, nb_est_psi
+        )
+        g_used = control.normalised(g) if cfg.estimator.normalise else g
+        self._last_gradient, self._last_valid = g, status == gradient.GradientStatus.OK
+
+        phase = cfg.mode.phase_at(time)
+        e = control.formation_error(own.position_input, nb_pos_in, cfg.offset, np.array(cfg.neighbour_offsets))
+        if cfg.model == "unicycle":
+            near = np.asarray(nearby_agents, dtype=float).reshape(-1, 2)
+            push_a = control.avoidance_push(
+                near, np.linalg.norm(near, axis=-1), c.avoidance_radius, c.detection_radius, c.avoidance_cap
+            )
+            push_o = self._obstacle_push(own.position_input)
+            direction = control.unicycle_direction(e, g_used, push_a, push_o, c.k_f, phase.k_t, c.k_a, c.k_o)
+            if self._desired_heading is None:
+                norm = np.linalg.norm(direction)
+                self._desired_heading = float(np.arctan2(direction[1], direction[0])) if norm > 0 else heading
+            v, w, phi_d = control.unicycle_command(direction, heading, self._desired_heading, c.k_phi, cfg.control_period_s)
+            self._desired_heading = float(phi_d)
+            command = np.array([float(v), float(w)])
+        elif cfg.model == "single_integrator":
+            command = control.single_integrator_command(e, g_used, c.k_f, phase.k_t)
+        else:
+            dv = control.velocity_disagreement(own.velocity, np.array([n.velocity for n in neighbours]))
+            if phase.psi_ref is None:
+                command = control.double_integrator_command(e, dv, own.velocity, g_used, c.k_f, phase.k_t, phase.gamma, c.theta)
+            else:
+                command = control.level_curve_command(
+                    e,
+                    dv,
+                    own.velocity,
+                    g,
+                    est_psi,
+                    phase.psi_ref,
+                    c.k_f,
+                    c.k_psi,
+                    phase.k_t,
+                    phase.gamma,
+                    c.theta,
+                    cfg.mode.clockwise,
+                )
+        return AgentOutput(np.asarray(command, dtype=float), g, status)
+
+    def _obstacle_push(self, position: np.ndarray) -> np.ndarray:
+        """Push from the mapped obstacles (scenario), seen from the measured position."""
+        c = self.config.controller
+        if not self.config.obstacles:
+            return np.zeros(2)
+        offsets, clearances = obstacle_offsets(position[None, :], self.config.obstacles, c.detection_radius)[0]
+        return control.avoidance_push(offsets, clearances, c.avoidance_radius, c.detection_radius, c.avoidance_cap)
+
+
+def obstacle_offsets(
+    positions: np.ndarray, obstacles: tuple[Obstacle, ...], detection_radius: float
+) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Per position: offsets r - c to each obstacle centre and clearances to its surface, within S."""
+    centres = np.array([o.center for o in obstacles]).reshape(-1, 2)
+    radii = np.array([o.radius for o in obstacles])
+    out = []
+    for r in positions:
+        offsets = r - centres
+        clearance = np.linalg.norm(offsets, axis=-1) - radii
+        near = clearance < detection_radius
+        out.append((offsets[near], clearance[near]))
+    return out

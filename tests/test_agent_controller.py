@@ -1,0 +1,38 @@
+"""The per-agent controller (what each agent node runs) reproduces the
+vectorised batch simulator when every agent only sees its neighbours' data."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from field_server.batch import run_batch
+from field_server.truth import TruthSimulator
+from swarm_agent.core.agent import AgentConfig, AgentController
+
+
+def run_distributed(scenario):
+    truth = TruthSimulator(scenario)
+    agents = [AgentController(AgentConfig.from_scenario(scenario, i + 1)) for i in range(scenario.n_agents)]
+    positions = [truth.positions.copy()]
+    while not truth.done:
+        m = truth.measure()
+        shared = [a.share(m.step, m.positions[i], m.velocities[i], m.concentrations[i]) for i, a in enumerate(agents)]
+        nearby = truth.nearby_agents()
+        commands = []
+        for i, a in enumerate(agents):
+            nbrs = [shared[j - 1] for j in a.config.neighbour_ids]
+            commands.append(a.act(m.time, shared[i], m.headings[i], nbrs, nearby[i]).command)
+        truth.advance(np.array(commands))
+        positions.append(truth.positions.copy())
+    return np.array(positions)
+
+
+@pytest.mark.parametrize("name", ["default", "single_integrator", "unicycle", "level_curve", "combined"])
+def test_per_agent_controllers_equal_the_batch_run(scenario_named, name):
+    sc = scenario_named(name)
+    sc = dataclasses.replace(sc, duration_s=min(sc.duration_s, 200 * sc.control_period_s if name != "combined" else 200.0))
+    batch = run_batch(sc).positions
+    distributed = run_distributed(sc)
+    assert distributed.shape == batch.shape
+    assert np.max(np.abs(distributed - batch)) < 1e-9
