@@ -76,11 +76,11 @@ if ! is_current swarm_msgs "$msgs_hash"; then
 fi
 
 # 5. The project's Python packages (editable, so the working tree is what runs).
-pkg_hash=$(inputs_hash src/swarm_agent/setup.py src/field_server/setup.py)
+pkg_hash=$(inputs_hash src/swarm_agent/setup.py src/field_server/setup.py src/swarm_runtime/setup.py)
 if ! is_current python_packages "$pkg_hash"; then
-  say "installing src/swarm_agent and src/field_server (editable)"
+  say "installing src/swarm_agent, src/field_server and src/swarm_runtime (editable)"
   "$PY" -m pip install --disable-pip-version-check -q --no-deps --no-build-isolation \
-    -e src/swarm_agent -e src/field_server ||
+    -e src/swarm_agent -e src/field_server -e src/swarm_runtime ||
     fail "install-packages" "pip could not install the project's packages; check src/*/setup.py."
   mark_done python_packages "$pkg_hash"
 fi

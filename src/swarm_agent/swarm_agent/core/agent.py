@@ -89,6 +89,7 @@ class AgentController:
 
     def __init__(self, config: AgentConfig):
         self.config = config
+        self._offsets = dict(zip(config.neighbour_ids, config.neighbour_offsets, strict=True))
         self._position_state = np.zeros(2)
         self._concentration_state = 0.0
         self._desired_heading: float | None = None
@@ -115,16 +116,18 @@ class AgentController:
     def act(self, time: float, own: SharedState, heading: float, neighbours: list[SharedState], nearby_agents) -> AgentOutput:
         """Step 2: gradient, filter update and command from the step's shared states.
 
-        ``neighbours`` in ``config.neighbour_ids`` order; ``nearby_agents``
+        ``neighbours``: the states of this step, normally all of
+        ``config.neighbour_ids`` in that order (real time may pass a subset:
+        stale neighbours are left out); ``nearby_agents``
         (m, 2) are the offsets r_i - r_j of agents the proximity sensor sees
         within the detection radius (unicycles; empty otherwise).
         """
         cfg, c = self.config, self.config.controller
         flt = cfg.filters
-        nb_pos_in = np.array([n.position_input for n in neighbours])
+        nb_pos_in = np.array([n.position_input for n in neighbours]).reshape(-1, 2)
         nb_psi_in = np.array([n.concentration_input for n in neighbours])
         if flt.enabled:
-            nb_pos_state = np.array([n.position_state for n in neighbours])
+            nb_pos_state = np.array([n.position_state for n in neighbours]).reshape(-1, 2)
             nb_psi_state = np.array([n.concentration_state for n in neighbours])
             est_pos, est_psi, nb_est_pos, nb_est_psi = own.position_state, own.concentration_state, nb_pos_state, nb_psi_state
             period = cfg.control_period_s
@@ -151,7 +154,8 @@ class AgentController:
         self._last_gradient, self._last_valid = g, status == gradient.GradientStatus.OK
 
         phase = cfg.mode.phase_at(time)
-        e = control.formation_error(own.position_input, nb_pos_in, cfg.offset, np.array(cfg.neighbour_offsets))
+        nb_offsets = np.array([self._offsets[n.agent_id] for n in neighbours]).reshape(-1, 2)
+        e = control.formation_error(own.position_input, nb_pos_in, cfg.offset, nb_offsets)
         if cfg.model == "unicycle":
             near = np.asarray(nearby_agents, dtype=float).reshape(-1, 2)
             push_a = control.avoidance_push(
@@ -168,7 +172,7 @@ class AgentController:
         elif cfg.model == "single_integrator":
             command = control.single_integrator_command(e, g_used, c.k_f, phase.k_t)
         else:
-            dv = control.velocity_disagreement(own.velocity, np.array([n.velocity for n in neighbours]))
+            dv = control.velocity_disagreement(own.velocity, np.array([n.velocity for n in neighbours]).reshape(-1, 2))
             if phase.psi_ref is None:
                 command = control.double_integrator_command(e, dv, own.velocity, g_used, c.k_f, phase.k_t, phase.gamma, c.theta)
             else:

@@ -1,0 +1,208 @@
+"""The field-and-dynamics simulator node: the ground truth of a ROS run.
+
+Per control step it publishes, for every agent, the measured odometry and
+concentration (and for unicycles the proximity sensor's nearby agents),
+the ground truth on ``ground_truth/odom`` (for recording and analysis only),
+and ``/clock``; it integrates each agent's command. All numbers come from
+field_server.truth.TruthSimulator, the same object the batch simulator uses.
+
+Lockstep (default): step k+1 is published only when every agent's command
+stamped t_k has arrived, so a run is deterministic and equals the batch run.
+An agent that does not answer within ``step_timeout_s`` stops the run with
+an error naming it (exit code 3). Real time: the simulator integrates the
+latest commands against the wall clock at the control rate.
+
+Progress is printed to stdout as JSON lines for the launcher.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from functools import partial
+
+import numpy as np
+import rclpy
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock
+
+from field_server.truth import TruthSimulator
+from swarm_agent import conversions, topics
+from swarm_agent.core.errors import ScenarioError
+from swarm_agent.core.scenario import load_scenario
+from swarm_agent.spinning import init_without_signal_handlers, spin_until
+from swarm_msgs.msg import Concentration
+
+EXIT_AGENT_TIMEOUT = 3
+PROGRESS_PERIOD_S = 0.5
+
+
+class SimulatorNode(Node):
+    def __init__(self, scenario_file: str, expect_recorder: bool = True, realtime: bool = False,
+                 step_timeout_s: float = 10.0, handshake_timeout_s: float = 60.0):  # fmt: skip
+        super().__init__("field_server", start_parameter_services=False, enable_rosout=False)
+        self.scenario = load_scenario(scenario_file)
+        s = self.scenario
+        self.truth = TruthSimulator(s)
+        self.n, self.model = s.n_agents, s.model
+        self.period_ns = int(round(s.control_period_s * 1e9))
+        self.realtime = realtime
+        self.step_timeout_s, self.handshake_timeout_s = step_timeout_s, handshake_timeout_s
+        extra = 1 if expect_recorder else 0
+        self.exit_code: int | None = None
+        self._variances = np.array(s.noise.concentration_variance)
+
+        self.clock_pub = self.create_publisher(Clock, topics.CLOCK, topics.CLOCK_QOS)
+        self.odom_pubs, self.conc_pubs, self.truth_pubs, self.nearby_pubs = [], [], [], []
+        cmd_name, cmd_type = topics.command_topic(self.model)
+        self._commands: dict[int, np.ndarray] = {}
+        self._latest_commands = np.zeros((self.n, 2))
+        for i in range(1, self.n + 1):
+            self.odom_pubs.append(self.create_publisher(topics.Odometry, topics.topic(i, topics.ODOM), topics.RELIABLE))
+            self.conc_pubs.append(self.create_publisher(Concentration, topics.topic(i, topics.CONCENTRATION), topics.RELIABLE))
+            self.truth_pubs.append(
+                self.create_publisher(topics.Odometry, topics.topic(i, topics.GROUND_TRUTH_ODOM), topics.RELIABLE)
+            )
+            if self.model == "unicycle":
+                self.nearby_pubs.append(
+                    self.create_publisher(topics.PoseArray, topics.topic(i, topics.NEARBY_AGENTS), topics.RELIABLE)
+                )
+            self.create_subscription(cmd_type, topics.topic(i, cmd_name), partial(self.on_command, i), topics.RELIABLE)
+        # Who must be listening before step 0: the agent (measurements) and the recorder (everything).
+        self._expected = [(p, 1 + extra) for p in self.odom_pubs + self.conc_pubs + self.nearby_pubs]
+        self._expected += [(p, extra) for p in self.truth_pubs]
+        self._started_wall = time.monotonic()
+        self._run_wall = 0.0
+        self._last_step_wall = self._last_progress = 0.0
+        self._handshake = self.create_timer(0.02, self.complete_handshake)
+        self._watchdog = self.create_timer(0.5, self.check_progress)
+
+    # -- start-up ----------------------------------------------------------------
+    def complete_handshake(self) -> None:
+        missing = [p.topic_name for p, need in self._expected if p.get_subscription_count() < need]
+        if missing:
+            if time.monotonic() - self._started_wall > self.handshake_timeout_s:
+                agents = sorted({name.split("/")[1] for name in missing})
+                self.fail(
+                    EXIT_AGENT_TIMEOUT,
+                    f"not ready after {self.handshake_timeout_s:.0f} s: nobody listens on {missing[:4]} ({', '.join(agents)})",
+                )
+            return
+        self._handshake.cancel()
+        self._run_started = time.monotonic()
+        self._last_step_wall = self._run_started
+        if self.realtime:
+            self.create_timer(self.scenario.control_period_s, self.on_realtime_tick)
+        self.publish_step()
+
+    # -- stepping ----------------------------------------------------------------
+    def publish_step(self) -> None:
+        """Publish /clock, the truth, and (unless finished) the measurements of the current step."""
+        stamp = self.truth.step * self.period_ns
+        clock = Clock()
+        clock.clock = conversions.stamp_from_ns(stamp)
+        self.clock_pub.publish(clock)
+        truth = self.truth
+        for i in range(self.n):
+            frame = f"agent_{i + 1}/base_link"
+            self.truth_pubs[i].publish(
+                conversions.odometry(stamp, frame, truth.positions[i], truth.velocities[i], truth.headings[i])
+            )
+        if truth.done:
+            return
+        m = truth.measure()
+        nearby = truth.nearby_agents() if self.model == "unicycle" else None
+        for i in range(self.n):
+            frame = f"agent_{i + 1}/base_link"
+            self.odom_pubs[i].publish(conversions.odometry(stamp, frame, m.positions[i], m.velocities[i], m.headings[i]))
+            self.conc_pubs[i].publish(conversions.concentration(stamp, frame, m.concentrations[i], self._variances[i]))
+            if nearby is not None:
+                self.nearby_pubs[i].publish(conversions.pose_array(stamp, frame, nearby[i]))
+
+    def on_command(self, agent_id: int, msg) -> None:
+        command = conversions.command_array(self.model, msg)
+        if not np.all(np.isfinite(command)):
+            self.get_logger().error(f"agent {agent_id} sent a non-finite command {command.tolist()}; holding zero")
+            command = np.zeros(2)
+        if self.realtime:
+            self._latest_commands[agent_id - 1] = command
+            return
+        if conversions.ns_from_stamp(msg.header.stamp) != self.truth.step * self.period_ns:
+            return  # a command for another step (cannot happen in lockstep; ignore)
+        self._commands[agent_id] = command
+        if len(self._commands) == self.n:
+            commands = np.array([self._commands[i] for i in range(1, self.n + 1)])
+            self._commands.clear()
+            self.advance(commands)
+
+    def on_realtime_tick(self) -> None:
+        if self.exit_code is None:
+            self.advance(self._latest_commands.copy())
+
+    def advance(self, commands: np.ndarray) -> None:
+        self.truth.advance(commands)
+        self._last_step_wall = time.monotonic()
+        self.publish_step()
+        if self.truth.done:
+            self._run_wall = time.monotonic() - self._run_started
+            self.report(final=True)
+            self.exit_code = 0
+        elif self._last_step_wall - self._last_progress >= PROGRESS_PERIOD_S:
+            self.report()
+
+    # -- reporting ---------------------------------------------------------------
+    def report(self, final: bool = False) -> None:
+        self._last_progress = time.monotonic()
+        wall = self._last_progress - self._run_started
+        centroid = self.truth.positions.mean(axis=0)
+        source = self.truth.field.source_position(self.truth.time)
+        line = {
+            "t": self.truth.time,
+            "duration": self.scenario.duration_s,
+            "distance": float(np.linalg.norm(centroid - source)),
+            "realtime_factor": self.truth.time / wall if wall > 0 else None,
+            "steps_per_s": self.truth.step / wall if wall > 0 else None,
+            "wall_time_s": wall,
+            "final": final,
+        }
+        print(json.dumps(line), flush=True)
+
+    def check_progress(self) -> None:
+        if self._handshake.is_canceled() and self.exit_code is None and not self.realtime:
+            if time.monotonic() - self._last_step_wall > self.step_timeout_s:
+                silent = [i for i in range(1, self.n + 1) if i not in self._commands]
+                self.fail(
+                    EXIT_AGENT_TIMEOUT,
+                    f"agent(s) {silent} sent no command for t = {self.truth.time:.3f} s within {self.step_timeout_s:.0f} s",
+                )
+
+    def fail(self, code: int, message: str) -> None:
+        print(f"field_server: error: {message}", file=sys.stderr, flush=True)
+        self.exit_code = code
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = rclpy.utilities.remove_ros_args(argv if argv is not None else sys.argv)
+    parser = argparse.ArgumentParser(prog="simulator_node", description="swarm-seek field and dynamics simulator")
+    parser.add_argument("scenario_file")
+    parser.add_argument("--no-recorder", action="store_true")
+    parser.add_argument("--realtime", action="store_true")
+    parser.add_argument("--step-timeout", type=float, default=10.0)
+    opts = parser.parse_args(args[1:])
+    stop = init_without_signal_handlers(argv)
+    try:
+        node = SimulatorNode(opts.scenario_file, not opts.no_recorder, opts.realtime, opts.step_timeout)
+    except ScenarioError as exc:
+        print(f"field_server: error: {exc}", file=sys.stderr)
+        rclpy.try_shutdown()
+        return 2
+    spin_until(node, stop, done=lambda: node.exit_code is not None)
+    if stop.stopped:
+        return 128 + stop.signal_number
+    return node.exit_code
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,211 @@
+"""The agent node: one swarm agent as a ROS 2 node (lockstep or real time).
+
+It subscribes only to its own measurement topics (odom, concentration, and
+for unicycles nearby_agents) and to its neighbours' consensus topics; it
+publishes its consensus state and its command. Everything it computes comes
+from swarm_agent.core.agent.AgentController; this module only converts
+messages and keeps the step bookkeeping.
+
+Lockstep: step k starts when its own odom and concentration stamped t_k
+arrive; it shares its state, waits for every neighbour's state of step k,
+then publishes its command stamped t_k. Real time: a timer at the control
+rate acts on the newest data and treats neighbour data older than
+``max_age_s`` as missing (those neighbours are left out of the step).
+"""
+
+from __future__ import annotations
+
+import sys
+
+import numpy as np
+import rclpy
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+
+from swarm_agent import conversions, topics
+from swarm_agent.core.agent import AgentConfig, AgentController, SharedState
+from swarm_agent.core.errors import ScenarioError
+from swarm_agent.core.gradient import GradientStatus
+from swarm_agent.core.scenario import load_scenario
+from swarm_agent.spinning import init_without_signal_handlers, spin_until
+from swarm_msgs.msg import Concentration, ConsensusState
+
+HANDSHAKE_PERIOD_S = 0.02
+
+
+class AgentNode(Node):
+    """Agent ``agent_id`` of the scenario in parameter ``scenario_file``."""
+
+    def __init__(self, scenario_file: str, agent_id: int, expect_recorder: bool = True, realtime: bool = False,
+                 max_age_s: float = 0.5):  # fmt: skip
+        super().__init__(
+            f"agent_{agent_id}",
+            namespace=topics.namespace(agent_id),
+            start_parameter_services=False,
+            enable_rosout=False,
+            parameter_overrides=[Parameter("use_sim_time", value=not realtime)],
+        )
+        scenario = load_scenario(scenario_file)
+        self.config = AgentConfig.from_scenario(scenario, agent_id)
+        self.controller = AgentController(self.config)
+        self.model = self.config.model
+        self.period_ns = int(round(self.config.control_period_s * 1e9))
+        self.frame = f"agent_{agent_id}/base_link"
+        self.realtime, self.max_age_ns = realtime, int(max_age_s * 1e9)
+        extra = 1 if expect_recorder else 0
+        self._expected_consensus_subs = len(self.config.neighbour_ids) + extra
+        self._expected_cmd_subs = 1 + extra
+
+        self.consensus_pub = self.create_publisher(ConsensusState, topics.CONSENSUS, topics.RELIABLE)
+        cmd_name, cmd_type = topics.command_topic(self.model)
+        self.cmd_pub = self.create_publisher(cmd_type, cmd_name, topics.RELIABLE)
+        for j in self.config.neighbour_ids:
+            self.create_subscription(ConsensusState, topics.topic(j, topics.CONSENSUS), self.on_neighbour_state, topics.RELIABLE)
+        # Step bookkeeping, keyed by stamp [ns].
+        self._odom: dict[int, tuple[np.ndarray, np.ndarray, float]] = {}
+        self._concentration: dict[int, float] = {}
+        self._nearby: dict[int, np.ndarray] = {}
+        self._own: dict[int, SharedState] = {}
+        self._neighbours: dict[int, dict[int, SharedState]] = {}
+        self._latest_neighbour: dict[int, tuple[int, SharedState]] = {}
+        self._warned_fallback = False
+        # A steady clock: under use_sim_time a ROS-time timer would wait for /clock forever.
+        self._handshake = self.create_timer(
+            HANDSHAKE_PERIOD_S, self.complete_handshake, clock=Clock(clock_type=ClockType.STEADY_TIME)
+        )
+
+    def complete_handshake(self) -> None:
+        """Subscribe to the measurements only once everyone who needs our output is listening.
+
+        The simulator waits for these subscriptions before its first step, so
+        no message of step 0 can be lost on a reliable, volatile topic.
+        """
+        if self.consensus_pub.get_subscription_count() < self._expected_consensus_subs:
+            return
+        if self.cmd_pub.get_subscription_count() < self._expected_cmd_subs:
+            return
+        self._handshake.cancel()
+        self.create_subscription(topics.Odometry, topics.ODOM, self.on_odom, topics.RELIABLE)
+        self.create_subscription(Concentration, topics.CONCENTRATION, self.on_concentration, topics.RELIABLE)
+        if self.model == "unicycle":
+            self.create_subscription(topics.PoseArray, topics.NEARBY_AGENTS, self.on_nearby, topics.RELIABLE)
+        if self.realtime:
+            self.create_timer(self.config.control_period_s, self.on_control_timer)
+        self.get_logger().info(f"ready: neighbours {list(self.config.neighbour_ids)}")
+
+    # -- measurements ------------------------------------------------------
+    def on_odom(self, msg) -> None:
+        position, velocity, heading = conversions.odometry_arrays(msg)
+        if not (np.all(np.isfinite(position)) and np.all(np.isfinite(velocity)) and np.isfinite(heading)):
+            self.get_logger().warning(f"non-finite odometry at {conversions.ns_from_stamp(msg.header.stamp)} ns ignored")
+            return
+        stamp = conversions.ns_from_stamp(msg.header.stamp)
+        self._odom[stamp] = (position, velocity, heading)
+        self._start_step(stamp)
+
+    def on_concentration(self, msg: Concentration) -> None:
+        if not np.isfinite(msg.value):
+            self.get_logger().warning("non-finite concentration ignored")
+            return
+        stamp = conversions.ns_from_stamp(msg.header.stamp)
+        self._concentration[stamp] = msg.value
+        self._start_step(stamp)
+
+    def on_nearby(self, msg) -> None:
+        stamp = conversions.ns_from_stamp(msg.header.stamp)
+        self._nearby[stamp] = conversions.nearby_offsets(msg)
+        self._start_step(stamp)
+
+    def _start_step(self, stamp: int) -> None:
+        """Share the own state of a step once all its measurements are in (lockstep)."""
+        if self.realtime or stamp not in self._odom or stamp not in self._concentration:
+            return
+        if self.model == "unicycle" and stamp not in self._nearby:
+            return
+        position, velocity, _ = self._odom[stamp]
+        own = self.controller.share(stamp // self.period_ns, position, velocity, self._concentration[stamp])
+        self._own[stamp] = own
+        self.consensus_pub.publish(conversions.consensus_state(stamp, own))
+        self._try_act(stamp)
+
+    def on_neighbour_state(self, msg: ConsensusState) -> None:
+        if not all(np.isfinite(v) for v in (msg.concentration_input, msg.concentration_state, msg.position_input.x,
+                                             msg.position_input.y, msg.position_state.x, msg.position_state.y)):  # fmt: skip
+            self.get_logger().warning(f"non-finite state from agent {msg.agent_id} ignored")
+            return
+        stamp = conversions.ns_from_stamp(msg.header.stamp)
+        state = conversions.shared_state(msg)
+        self._latest_neighbour[msg.agent_id] = (stamp, state)
+        if not self.realtime:
+            self._neighbours.setdefault(stamp, {})[msg.agent_id] = state
+            self._try_act(stamp)
+
+    # -- acting ---------------------------------------------------------------
+    def _try_act(self, stamp: int) -> None:
+        own, states = self._own.get(stamp), self._neighbours.get(stamp, {})
+        if own is None or len(states) < len(self.config.neighbour_ids):
+            return
+        neighbours = [states[j] for j in self.config.neighbour_ids]
+        self._act(stamp, own, neighbours)
+        for book in (self._odom, self._concentration, self._nearby, self._own, self._neighbours):
+            for old in [s for s in book if s <= stamp]:
+                del book[old]
+
+    def _act(self, stamp: int, own: SharedState, neighbours: list[SharedState]) -> None:
+        heading = self._odom[stamp][2] if stamp in self._odom else 0.0
+        nearby = self._nearby.get(stamp, np.zeros((0, 2)))
+        out = self.controller.act(stamp / 1e9, own, heading, neighbours, nearby)
+        if out.status != GradientStatus.OK and not self._warned_fallback:
+            self._warned_fallback = True
+            self.get_logger().warning(
+                f"gradient not determined at t = {stamp / 1e9:.3f} s; fallback {out.status.name} (reported once)"
+            )
+        self.cmd_pub.publish(conversions.command_message(self.model, stamp, self.frame, out.command))
+
+    def on_control_timer(self) -> None:
+        """Real time: act on the newest own data and the neighbours' data that is fresh enough."""
+        if not self._odom or not self._concentration:
+            return
+        stamp = max(self._odom)
+        now = self.get_clock().now().nanoseconds
+        position, velocity, _ = self._odom[stamp]
+        own = self.controller.share(stamp // self.period_ns, position, velocity, self._concentration[max(self._concentration)])
+        self.consensus_pub.publish(conversions.consensus_state(stamp, own))
+        fresh = [
+            s for j, (t, s) in self._latest_neighbour.items() if now - t <= self.max_age_ns and j in self.config.neighbour_ids
+        ]
+        fresh.sort(key=lambda s: s.agent_id)
+        self._odom = {stamp: self._odom[stamp]}
+        self._concentration = {max(self._concentration): self._concentration[max(self._concentration)]}
+        if len(fresh) < len(self.config.neighbour_ids):
+            self.get_logger().warning(
+                f"{len(self.config.neighbour_ids) - len(fresh)} neighbour(s) stale", throttle_duration_sec=2.0
+            )
+        self._act(stamp, own, fresh)
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = rclpy.utilities.remove_ros_args(argv if argv is not None else sys.argv)
+    import argparse
+
+    parser = argparse.ArgumentParser(prog="agent_node", description="One swarm-seek agent.")
+    parser.add_argument("scenario_file")
+    parser.add_argument("agent_id", type=int)
+    parser.add_argument("--no-recorder", action="store_true", help="do not wait for a recorder's subscriptions")
+    parser.add_argument("--realtime", action="store_true")
+    parser.add_argument("--max-age", type=float, default=0.5, help="real time: neighbour data older than this is missing [s]")
+    opts = parser.parse_args(args[1:])
+    stop = init_without_signal_handlers(argv)
+    try:
+        node = AgentNode(opts.scenario_file, opts.agent_id, not opts.no_recorder, opts.realtime, opts.max_age)
+    except (ScenarioError, ValueError) as exc:
+        print(f"agent {opts.agent_id}: error: {exc}", file=sys.stderr)
+        rclpy.try_shutdown()
+        return 2
+    spin_until(node, stop)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,58 @@
+"""Running a node until it is done or asked to stop (shared by every node's main).
+
+rclpy's own signal handling is replaced (``init_without_signal_handlers``):
+SIGINT and SIGTERM only set a flag, the spin loop returns, and the caller
+destroys its node and shuts down cleanly, with no KeyboardInterrupt landing
+in the middle of cleanup.
+"""
+
+from __future__ import annotations
+
+import signal
+from collections.abc import Callable
+
+import rclpy
+import rclpy.experimental
+from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
+
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+
+class StopFlag:
+    """Set by SIGINT/SIGTERM; ``signal_number`` tells which."""
+
+    def __init__(self) -> None:
+        self.signal_number: int | None = None
+        for sig in STOP_SIGNALS:
+            signal.signal(sig, self._handle)
+
+    def _handle(self, number, _frame) -> None:
+        self.signal_number = number
+
+    @property
+    def stopped(self) -> bool:
+        return self.signal_number is not None
+
+
+def init_without_signal_handlers(argv: list[str] | None = None) -> StopFlag:
+    rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
+    return StopFlag()
+
+
+def spin_until(node: Node, stop: StopFlag, done: Callable[[], bool] = lambda: False) -> None:
+    """Spin ``node`` on an EventsExecutor until ``done()`` or a stop signal, then clean up.
+
+    EventsExecutor gives ~2.7x the message throughput of the default
+    executor; its spin() never fires timers in rclpy 7.1.6, so spin_once in
+    a loop.
+    """
+    executor = rclpy.experimental.EventsExecutor()
+    executor.add_node(node)
+    try:
+        while not stop.stopped and not done() and rclpy.ok():
+            executor.spin_once(timeout_sec=0.05)
+    finally:
+        executor.shutdown()
+        node.destroy_node()
+        rclpy.try_shutdown()

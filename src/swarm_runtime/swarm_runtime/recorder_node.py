@@ -1,0 +1,92 @@
+"""The recorder node: every topic of a run into one MCAP bag (rosbag2 layout).
+
+Subscribes, raw (no deserialisation), to the run's topics (computed from the
+scenario, so it is listening before the first step), stamps each message
+with its receive time (log and publish time), and writes it through BagWriter. SIGINT/SIGTERM
+finalise the bag. Prints ``ready`` on stdout once subscribed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from functools import partial
+from pathlib import Path
+
+import rclpy
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, LivelinessPolicy, QoSProfile, ReliabilityPolicy
+
+from swarm_agent import topics
+from swarm_agent.core.errors import ScenarioError
+from swarm_agent.core.scenario import load_scenario
+from swarm_agent.spinning import init_without_signal_handlers, spin_until
+from swarm_runtime.bag_writer import BagWriter, QosDescription
+from swarm_runtime.ros2msg import full_type_name
+
+RECORD_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST, depth=1000, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE
+)
+
+
+def offered_qos(node: Node, topic: str) -> list[QosDescription]:
+    """The QoS its publishers offer, as discovered (rosbag2 records the same)."""
+    out = []
+    for info in node.get_publishers_info_by_topic(topic):
+        q = info.qos_profile
+        out.append(
+            QosDescription(
+                history=HistoryPolicy(q.history).name.lower(),
+                depth=q.depth,
+                reliability=ReliabilityPolicy(q.reliability).name.lower(),
+                durability=DurabilityPolicy(q.durability).name.lower(),
+                liveliness=LivelinessPolicy(q.liveliness).name.lower(),
+            )
+        )
+    return out or [QosDescription()]
+
+
+class RecorderNode(Node):
+    def __init__(self, topic_types: dict[str, type], bag: BagWriter):
+        super().__init__("recorder", start_parameter_services=False, enable_rosout=False)
+        self.bag = bag
+        self._type_names = {t: full_type_name(c) for t, c in topic_types.items()}
+        for topic, msg_type in topic_types.items():
+            # partial, not a lambda with a default: rclpy counts parameters to decide on message info.
+            self.create_subscription(msg_type, topic, partial(self.on_message, topic), RECORD_QOS, raw=True)
+
+    def on_message(self, topic: str, data: bytes) -> None:
+        # rosbag2 takes publish_time from the message info's source timestamp;
+        # rclpy 7.1.6's EventsExecutor fails on callbacks that take the info,
+        # so publish time = receive time here (as rosbag2 did before Iron).
+        received = time.time_ns()
+        if not self.bag.has_topic(topic):
+            self.bag.add_topic(topic, self._type_names[topic], offered_qos(self, topic))
+        self.bag.write(topic, data, received, received)
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = rclpy.utilities.remove_ros_args(argv if argv is not None else sys.argv)
+    parser = argparse.ArgumentParser(prog="recorder", description="Record a swarm-seek run to MCAP.")
+    parser.add_argument("scenario_file")
+    parser.add_argument("bag", help="output .mcap file")
+    opts = parser.parse_args(args[1:])
+    try:
+        scenario = load_scenario(opts.scenario_file)
+    except ScenarioError as exc:
+        print(f"recorder: error: {exc}", file=sys.stderr)
+        return 2
+    stop = init_without_signal_handlers(argv)
+    bag = BagWriter(Path(opts.bag))
+    node = RecorderNode(topics.run_topics(scenario.n_agents, scenario.model), bag)
+    print("ready", flush=True)
+    try:
+        spin_until(node, stop)
+    finally:
+        bag.close()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
