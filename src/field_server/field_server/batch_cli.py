@@ -20,17 +20,6 @@ from swarm_agent.core.scenario import load_scenario
 EXIT_BAD_INPUT = 2
 
 
-def print_summary(summary: dict) -> None:
-    """The summary as an aligned two-column table."""
-    width = max(len(k) for k in summary)
-    for key, value in summary.items():
-        if isinstance(value, float):
-            value = f"{value:.4g}"
-        elif isinstance(value, list):
-            value = "[" + ", ".join(f"{v:.3f}" for v in value) + "]"
-        print(f"  {key:<{width}}  {value}")
-
-
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="simulate.sh", description=__doc__.splitlines()[0])
     parser.add_argument("scenario", help="scenario YAML file")
@@ -43,7 +32,7 @@ def main(argv: list[str] | None = None) -> int:
         return EXIT_BAD_INPUT
 
     from field_server.batch import run_batch
-    from field_server.metrics import summarise
+    from field_server.metrics import summarise, summary_table
     from field_server.plotting import plot_run
 
     result = run_batch(scenario)
@@ -58,7 +47,7 @@ def main(argv: list[str] | None = None) -> int:
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     plot_run(scenario, result.time, result.positions, result.velocities, out / "trajectories.png")
     print(f"batch run of {scenario.name} ({scenario.source}):")
-    print_summary(summary)
+    print(summary_table(summary))
     print(f"wrote {out}/trajectories.npz, summary.json, trajectories.png")
     return 0
 

@@ -94,3 +94,16 @@ def summarise(
         "wall_time_s": wall_time_s,
         "realtime_factor": duration / wall_time_s if wall_time_s > 0 else None,
     }
+
+
+def summary_table(summary: dict[str, Any]) -> str:
+    """The summary as an aligned two-column table (floats to 4 significant digits)."""
+    width = max(len(k) for k in summary)
+    lines = []
+    for key, value in summary.items():
+        if isinstance(value, float):
+            value = f"{value:.4g}"
+        elif isinstance(value, list):
+            value = "[" + ", ".join(f"{v:.3f}" for v in value) + "]"
+        lines.append(f"  {key:<{width}}  {value}")
+    return "\n".join(lines)

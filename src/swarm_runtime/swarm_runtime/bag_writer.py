@@ -84,6 +84,11 @@ class BagWriter:
         }
         self._counts[topic] = 0
 
+    def add_metadata(self, name: str, data: dict[str, str]) -> None:
+        """An MCAP metadata record (rosbag2 ignores names other than 'rosbag2')."""
+        self._writer.add_metadata(name, data)
+        self._file.flush()
+
     def has_topic(self, topic: str) -> bool:
         return topic in self._channels
 

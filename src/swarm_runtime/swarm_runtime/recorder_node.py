@@ -22,6 +22,7 @@ from swarm_agent import topics
 from swarm_agent.core.errors import ScenarioError
 from swarm_agent.core.scenario import load_scenario
 from swarm_agent.spinning import init_without_signal_handlers, spin_until
+from swarm_runtime.bag_reader import SCENARIO_METADATA
 from swarm_runtime.bag_writer import BagWriter, QosDescription
 from swarm_runtime.ros2msg import full_type_name
 
@@ -79,6 +80,9 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     stop = init_without_signal_handlers(argv)
     bag = BagWriter(Path(opts.bag))
+    bag.add_metadata(
+        SCENARIO_METADATA, {"scenario_file": str(opts.scenario_file), "scenario_yaml": Path(opts.scenario_file).read_text()}
+    )
     node = RecorderNode(topics.run_topics(scenario.n_agents, scenario.model), bag)
     print("ready", flush=True)
     try:

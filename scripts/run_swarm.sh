@@ -1,0 +1,20 @@
+#!/usr/bin/env bash
+# The main job: a swarm run as ROS 2 processes (simulator, one process per
+# agent, recorder), recorded to MCAP.
+# Usage: scripts/run_swarm.sh [SCENARIO] [--out DIR] [--realtime] [--domain-id N] [--step-timeout S]
+# Defaults: scenarios/default.yaml, runs/<scenario>/<date-time>.
+set -euo pipefail
+caller=$(pwd)
+absolute() { if [[ "$1" == /* ]]; then echo "$1"; else echo "$caller/$1"; fi; }
+cd "$(dirname "$0")/.."
+scripts/setup.sh
+scenario=scenarios/default.yaml
+if [[ $# -gt 0 && "$1" != -* ]]; then scenario=$(absolute "$1"); shift; fi
+args=()
+while [[ $# -gt 0 ]]; do
+  case "$1" in
+    --out) args+=(--out "$(absolute "${2:?--out needs a directory}")"); shift 2 ;;
+    *) args+=("$1"); shift ;;
+  esac
+done
+exec .venv/bin/python -m swarm_runtime.launcher "$scenario" "${args[@]}"

@@ -1,0 +1,72 @@
+"""Reading swarm-seek bags back: messages, the run's scenario, trajectories."""
+
+from __future__ import annotations
+
+import importlib
+from collections.abc import Iterator
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import yaml
+from mcap.reader import make_reader
+from rclpy.serialization import deserialize_message
+
+from swarm_agent import conversions, topics
+from swarm_agent.core.scenario import Scenario, scenario_from_dict
+
+SCENARIO_METADATA = "swarm_seek"  # MCAP metadata record holding the run's scenario
+
+
+def message_class(type_name: str) -> type:
+    """The Python class of 'pkg/msg/Type'."""
+    pkg, sub, name = type_name.split("/")
+    return getattr(importlib.import_module(f"{pkg}.{sub}"), name)
+
+
+def read_messages(path: Path, wanted: set[str] | None = None) -> Iterator[tuple[str, int, object]]:
+    """(topic, log_time_ns, message) in log-time order, optionally only ``wanted`` topics."""
+    classes: dict[str, type] = {}
+    with open(path, "rb") as f:
+        reader = make_reader(f)
+        for schema, channel, message in reader.iter_messages(topics=sorted(wanted) if wanted else None, log_time_order=True):
+            cls = classes.get(schema.name) or classes.setdefault(schema.name, message_class(schema.name))
+            yield channel.topic, message.log_time, deserialize_message(message.data, cls)
+
+
+def read_raw(path: Path) -> Iterator[tuple[str, str, int, bytes]]:
+    """(topic, type name, log_time_ns, CDR bytes) in log-time order."""
+    with open(path, "rb") as f:
+        for schema, channel, message in make_reader(f).iter_messages(log_time_order=True):
+            yield channel.topic, schema.name, message.log_time, message.data
+
+
+def bag_scenario(path: Path) -> Scenario:
+    """The scenario the run was started with (stored in the bag by the recorder)."""
+    with open(path, "rb") as f:
+        for record in make_reader(f).iter_metadata():
+            if record.name == SCENARIO_METADATA:
+                return scenario_from_dict(yaml.safe_load(record.metadata["scenario_yaml"]), record.metadata["scenario_file"])
+    raise ValueError(f"{path}: no '{SCENARIO_METADATA}' metadata record: not a swarm-seek run bag")
+
+
+@dataclass(frozen=True)
+class Trajectories:
+    time: np.ndarray  # (K+1,) sim time [s]
+    positions: np.ndarray  # (K+1, N, 2) true positions [m]
+    velocities: np.ndarray  # (K+1, N, 2)
+    headings: np.ndarray  # (K+1, N)
+
+
+def ground_truth(path: Path, n_agents: int) -> Trajectories:
+    """True states from the ground_truth/odom topics, one row per simulated step."""
+    wanted = {topics.topic(i, topics.GROUND_TRUTH_ODOM): i - 1 for i in range(1, n_agents + 1)}
+    rows: dict[int, dict[int, tuple]] = {}
+    for topic, _, msg in read_messages(path, set(wanted)):
+        stamp = conversions.ns_from_stamp(msg.header.stamp)
+        rows.setdefault(stamp, {})[wanted[topic]] = conversions.odometry_arrays(msg)
+    stamps = sorted(s for s, r in rows.items() if len(r) == n_agents)
+    pos = np.array([[rows[s][i][0] for i in range(n_agents)] for s in stamps]).reshape(-1, n_agents, 2)
+    vel = np.array([[rows[s][i][1] for i in range(n_agents)] for s in stamps]).reshape(-1, n_agents, 2)
+    head = np.array([[rows[s][i][2] for i in range(n_agents)] for s in stamps]).reshape(-1, n_agents)
+    return Trajectories(np.array(stamps) / 1e9, pos, vel, head)

@@ -1,0 +1,336 @@
+"""Launching a swarm run: ``scripts/run_swarm.sh [SCENARIO] [--out DIR] [--realtime] ...``.
+
+Validates the scenario first (a bad one: one error line, exit 2, nothing
+started). Then, on a ROS domain of its own and localhost-only discovery, it
+starts the recorder (and waits for its ``ready``), one process per agent and
+the simulator; shows a progress line; when the simulator finishes it stops
+the agents and the recorder (SIGINT: the bag is finalised) and writes
+DIR/run.mcap, DIR/metadata.yaml, DIR/summary.json and DIR/trajectories.png
+from the bag, and prints the summary.
+
+Every process it started is stopped, by PID, on every exit path: normal end,
+Ctrl-C / SIGTERM (exit 130 / 143), an agent or the recorder that dies
+(reported by name, exit 1), a simulator error (its message, exit 1). Children
+also get SIGTERM if the launcher itself is killed (PR_SET_PDEATHSIG).
+"""
+
+from __future__ import annotations
+
+import argparse
+import ctypes
+import fcntl
+import json
+import os
+import selectors
+import signal
+import subprocess
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import IO
+
+from swarm_agent.core.errors import ScenarioError
+from swarm_agent.core.scenario import Scenario, load_scenario
+
+EXIT_FAILED, EXIT_BAD_INPUT = 1, 2
+DOMAIN_IDS = range(10, 101)  # ROS_DOMAIN_IDs the launcher picks from (0..101 are safe with default ports)
+READY_TIMEOUT_S = 60.0
+STOP_GRACE_S = 10.0
+PR_SET_PDEATHSIG = 1
+
+
+class RunError(RuntimeError):
+    """The run failed; the message says which process and why."""
+
+
+def _die_with_parent() -> None:
+    """In the child, before exec: get SIGTERM when the launcher dies (Linux)."""
+    try:
+        ctypes.CDLL("libc.so.6", use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGTERM)
+    except OSError:
+        pass
+
+
+@dataclass
+class Child:
+    name: str
+    process: subprocess.Popen
+    log: IO | None = None
+
+
+@dataclass
+class ProcessSet:
+    """The processes of one run; ``stop_all`` ends every one of them."""
+
+    children: list[Child] = field(default_factory=list)
+
+    def start(self, name: str, argv: list[str], env: dict, log_path: Path, stdout_pipe: bool = False) -> Child:
+        log = open(log_path, "w")  # noqa: SIM115 - closed in stop_all
+        process = subprocess.Popen(
+            argv,
+            env=env,
+            stdout=subprocess.PIPE if stdout_pipe else log,
+            stderr=log,
+            stdin=subprocess.DEVNULL,
+            text=True,
+            preexec_fn=_die_with_parent,
+        )
+        child = Child(name, process, log)
+        self.children.append(child)
+        return child
+
+    def first_dead(self) -> Child | None:
+        return next((c for c in self.children if c.process.poll() is not None), None)
+
+    def stop(self, children: list[Child]) -> None:
+        """SIGCONT (in case it was stopped) and SIGINT; SIGKILL whoever is left after the grace period."""
+        for c in children:
+            if c.process.poll() is None:
+                c.process.send_signal(signal.SIGCONT)
+                c.process.send_signal(signal.SIGINT)
+        deadline = time.monotonic() + STOP_GRACE_S
+        for c in children:
+            try:
+                c.process.wait(timeout=max(0.1, deadline - time.monotonic()))
+            except subprocess.TimeoutExpired:
+                c.process.kill()
+                c.process.wait()
+
+    def stop_all(self) -> None:
+        self.stop(self.children)
+        for c in self.children:
+            if c.process.stdout:
+                c.process.stdout.close()
+            if c.log:
+                c.log.close()
+
+
+class DomainLock:
+    """Holds a ROS_DOMAIN_ID for this run so that concurrent runs never share one."""
+
+    def __init__(self, requested: int | None):
+        self.file = None
+        candidates = [requested] if requested is not None else list(DOMAIN_IDS)
+        start = os.getpid() % len(candidates)
+        for domain in candidates[start:] + candidates[:start]:
+            f = open(f"/tmp/swarm-seek-domain-{domain}.lock", "w")  # noqa: SIM115 - held for the run
+            try:
+                fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                f.close()
+                continue
+            self.file, self.domain = f, domain
+            return
+        raise RunError(
+            f"ROS_DOMAIN_ID {requested} is in use by another swarm-seek run"
+            if requested is not None
+            else "every ROS_DOMAIN_ID in 10..100 is in use by other swarm-seek runs"
+        )
+
+    def release(self) -> None:
+        if self.file:
+            self.file.close()
+
+
+def _agent_name(child: Child) -> str:
+    return child.name.replace("_", " ")
+
+
+def _exit_reason(code: int) -> str:
+    return f"was killed by signal {signal.Signals(-code).name}" if code < 0 else f"exited with code {code}"
+
+
+class Progress:
+    """The live progress line: sim time, distance to source, real-time factor."""
+
+    def __init__(self, stream: IO):
+        self.stream, self.tty = stream, stream.isatty()
+        self._last_print = 0.0
+
+    def show(self, p: dict) -> None:
+        rtf = p.get("realtime_factor") or 0.0
+        text = (
+            f"t = {p['t']:7.1f} / {p['duration']:.0f} s   distance to source {p['distance']:7.2f} m   "
+            f"{rtf:5.2f}x real time   {p.get('steps_per_s') or 0:6.1f} steps/s"
+        )
+        if self.tty:
+            self.stream.write("\r" + text)
+            self.stream.flush()
+        elif time.monotonic() - self._last_print > 5.0 or p.get("final"):
+            self._last_print = time.monotonic()
+            print(text, file=self.stream, flush=True)
+
+    def done(self) -> None:
+        if self.tty:
+            self.stream.write("\n")
+
+
+def run(
+    scenario: Scenario,
+    scenario_path: Path,
+    out: Path,
+    realtime: bool,
+    domain: int | None,
+    step_timeout: float,
+    interrupted: list[int],
+) -> dict:
+    """Start, watch and stop one run; returns the simulator's final progress record."""
+    out.mkdir(parents=True, exist_ok=True)
+    logs = out / "logs"
+    logs.mkdir(exist_ok=True)
+    lock = DomainLock(domain)
+    env = dict(os.environ, ROS_DOMAIN_ID=str(lock.domain), PYTHONUNBUFFERED="1")
+    env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    py = sys.executable
+    procs = ProcessSet()
+    mode = ["--realtime"] if realtime else []
+    final: dict = {}
+    try:
+        print(f"run {scenario.name}: ROS_DOMAIN_ID={lock.domain}, {scenario.n_agents} agents, logs in {logs}", flush=True)
+        recorder = procs.start(
+            "recorder",
+            [py, "-m", "swarm_runtime.recorder_node", str(scenario_path), str(out / "run.mcap")],
+            env,
+            logs / "recorder.log",
+            stdout_pipe=True,
+        )
+        _wait_for_line(recorder, "ready", procs, interrupted)
+        agents = [
+            procs.start(
+                f"agent_{i}",
+                [py, "-m", "swarm_agent.agent_node", str(scenario_path), str(i), *mode],
+                env,
+                logs / f"agent_{i}.log",
+            )
+            for i in range(1, scenario.n_agents + 1)
+        ]
+        sim = procs.start(
+            "field_server",
+            [py, "-m", "field_server.simulator_node", str(scenario_path), "--step-timeout", str(step_timeout), *mode],
+            env,
+            logs / "field_server.log",
+            stdout_pipe=True,
+        )
+        final = _watch(sim, procs, interrupted)
+        procs.stop(agents + [recorder])
+        for c in agents + [recorder]:
+            if c.process.returncode not in (0, -signal.SIGINT):
+                raise RunError(f"{_agent_name(c)} {_exit_reason(c.process.returncode)} while stopping; see {c.log.name}")
+    finally:
+        procs.stop_all()
+        lock.release()
+    return final
+
+
+def _wait_for_line(child: Child, expected: str, procs: ProcessSet, interrupted: list[int]) -> None:
+    deadline = time.monotonic() + READY_TIMEOUT_S
+    sel = selectors.DefaultSelector()
+    sel.register(child.process.stdout, selectors.EVENT_READ)
+    while time.monotonic() < deadline:
+        if interrupted:
+            raise KeyboardInterrupt
+        if sel.select(timeout=0.2):
+            line = child.process.stdout.readline()
+            if line.strip() == expected:
+                return
+            if line == "":
+                break
+    raise RunError(f"{child.name} did not start (no '{expected}' within {READY_TIMEOUT_S:.0f} s); see {child.log.name}")
+
+
+def _watch(sim: Child, procs: ProcessSet, interrupted: list[int]) -> dict:
+    """Show progress until the simulator ends; fail fast if any process dies."""
+    progress = Progress(sys.stdout)
+    sel = selectors.DefaultSelector()
+    sel.register(sim.process.stdout, selectors.EVENT_READ)
+    last: dict = {}
+    try:
+        while True:
+            if interrupted:
+                raise KeyboardInterrupt
+            for _ in sel.select(timeout=0.2):
+                line = sim.process.stdout.readline()
+                if line.startswith("{"):
+                    last = json.loads(line)
+                    progress.show(last)
+            dead = procs.first_dead()
+            if dead is None:
+                continue
+            if dead is sim:
+                for line in sim.process.stdout:  # the final progress lines, if any
+                    if line.startswith("{"):
+                        last = json.loads(line)
+                if sim.process.returncode == 0 and last.get("final"):
+                    return last
+                reason = _last_error(Path(sim.log.name)) or _exit_reason(sim.process.returncode)
+                raise RunError(f"the simulator failed: {reason}")
+            raise RunError(
+                f"{_agent_name(dead)} (pid {dead.process.pid}) {_exit_reason(dead.process.returncode)}; see {dead.log.name}"
+            )
+    finally:
+        progress.done()
+
+
+def _last_error(log: Path) -> str | None:
+    lines = [line.strip() for line in log.read_text().splitlines() if "error" in line.lower()]
+    return lines[-1] if lines else None
+
+
+def write_results(scenario: Scenario, out: Path, final: dict) -> dict:
+    """summary.json and the figures, from the bag alone."""
+    from field_server.metrics import summarise
+    from field_server.plotting import plot_run
+    from swarm_runtime.bag_reader import ground_truth
+
+    traj = ground_truth(out / "run.mcap", scenario.n_agents)
+    if len(traj.time) != scenario.steps + 1:
+        raise RunError(f"the bag holds {len(traj.time)} ground-truth steps, expected {scenario.steps + 1}")
+    summary = summarise(scenario, traj.time, traj.positions, traj.velocities, float(final.get("wall_time_s") or 0.0))
+    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    plot_run(scenario, traj.time, traj.positions, traj.velocities, out / "trajectories.png")
+    return summary
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="run_swarm.sh", description="Run a swarm: simulator, one process per agent, recorder.")
+    parser.add_argument("scenario", help="scenario YAML file")
+    parser.add_argument("--out", help="output directory (default runs/<scenario>/<date-time>)")
+    parser.add_argument("--realtime", action="store_true", help="integrate against the wall clock instead of lockstep")
+    parser.add_argument("--domain-id", type=int, help="ROS_DOMAIN_ID to use (default: a free one in 10..100)")
+    parser.add_argument("--step-timeout", type=float, default=10.0, help="lockstep: seconds to wait for an agent's command")
+    opts = parser.parse_args(argv)
+    path = Path(opts.scenario).resolve()
+    try:
+        scenario = load_scenario(path)
+    except ScenarioError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    out = Path(opts.out) if opts.out else Path("runs") / path.stem / time.strftime("%Y%m%d-%H%M%S")
+    if (out / "run.mcap").exists():
+        print(f"error: {out / 'run.mcap'} exists already, not overwriting (choose another --out)", file=sys.stderr)
+        return EXIT_BAD_INPUT
+
+    interrupted: list[int] = []
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda number, _frame: interrupted.append(number))
+    started = time.monotonic()
+    try:
+        final = run(scenario, path, out, opts.realtime, opts.domain_id, opts.step_timeout, interrupted)
+    except KeyboardInterrupt:
+        print(f"\ninterrupted: every process stopped; the bag so far is {out / 'run.mcap'}", file=sys.stderr)
+        return 128 + interrupted[0]
+    except RunError as exc:
+        print(f"\nerror: {exc}. Every process was stopped; the bag so far is {out / 'run.mcap'}", file=sys.stderr)
+        return EXIT_FAILED
+    from field_server.metrics import summary_table
+
+    summary = write_results(scenario, out, final)
+    print(f"\n{scenario.name}: {scenario.steps} steps in {time.monotonic() - started:.1f} s (start-up included)")
+    print(summary_table(summary))
+    print(f"wrote {out}/run.mcap, metadata.yaml, summary.json, trajectories.png")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
