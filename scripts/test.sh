@@ -8,7 +8,7 @@ scripts/setup.sh
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
 echo "== ruff"
 .venv/bin/ruff check src tests
-echo "== mypy (core and simulator)"
+echo "== mypy"
 .venv/bin/mypy --no-error-summary
 echo "== pytest"
 .venv/bin/python -m pytest "$@"

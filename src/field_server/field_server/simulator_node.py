@@ -175,7 +175,8 @@ class SimulatorNode(Node):
                 silent = [i for i in range(1, self.n + 1) if i not in self._commands]
                 self.fail(
                     EXIT_AGENT_TIMEOUT,
-                    f"agent(s) {silent} sent no command for t = {self.truth.time:.3f} s within {self.step_timeout_s:.0f} s",
+                    f"agent(s) {silent} sent no command for t = {self.truth.time:.3f} s within {self.step_timeout_s:.0f} s "
+                    "(an agent waits for its neighbours' states, so the neighbours of a silent agent fall silent too)",
                 )
 
     def fail(self, code: int, message: str) -> None:
@@ -199,9 +200,9 @@ def main(argv: list[str] | None = None) -> int:
         rclpy.try_shutdown()
         return 2
     spin_until(node, stop, done=lambda: node.exit_code is not None)
-    if stop.stopped:
+    if stop.signal_number is not None:
         return 128 + stop.signal_number
-    return node.exit_code
+    return node.exit_code or 0
 
 
 if __name__ == "__main__":

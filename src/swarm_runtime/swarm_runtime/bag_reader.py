@@ -6,6 +6,7 @@ import importlib
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import yaml
@@ -24,12 +25,14 @@ def message_class(type_name: str) -> type:
     return getattr(importlib.import_module(f"{pkg}.{sub}"), name)
 
 
-def read_messages(path: Path, wanted: set[str] | None = None) -> Iterator[tuple[str, int, object]]:
+def read_messages(path: Path, wanted: set[str] | None = None) -> Iterator[tuple[str, int, Any]]:
     """(topic, log_time_ns, message) in log-time order, optionally only ``wanted`` topics."""
     classes: dict[str, type] = {}
     with open(path, "rb") as f:
         reader = make_reader(f)
         for schema, channel, message in reader.iter_messages(topics=sorted(wanted) if wanted else None, log_time_order=True):
+            if schema is None:
+                continue
             cls = classes.get(schema.name) or classes.setdefault(schema.name, message_class(schema.name))
             yield channel.topic, message.log_time, deserialize_message(message.data, cls)
 
@@ -38,6 +41,8 @@ def read_raw(path: Path) -> Iterator[tuple[str, str, int, bytes]]:
     """(topic, type name, log_time_ns, CDR bytes) in log-time order."""
     with open(path, "rb") as f:
         for schema, channel, message in make_reader(f).iter_messages(log_time_order=True):
+            if schema is None:
+                continue
             yield channel.topic, schema.name, message.log_time, message.data
 
 

@@ -66,7 +66,8 @@ class BagWriter:
         self._channels: dict[str, int] = {}
         self._topics: dict[str, dict] = {}  # topic -> metadata for BagMetadata
         self._counts: dict[str, int] = {}
-        self._first = self._last = None
+        self._first: int | None = None
+        self._last: int | None = None
         self.closed = False
 
     def add_topic(self, topic: str, type_name: str, qos: list[QosDescription]) -> None:

@@ -56,7 +56,14 @@ def _die_with_parent() -> None:
 class Child:
     name: str
     process: subprocess.Popen
-    log: IO | None = None
+    log: IO
+    log_path: Path
+
+    @property
+    def stdout(self) -> IO:
+        if self.process.stdout is None:
+            raise RuntimeError(f"{self.name} was started without a stdout pipe")
+        return self.process.stdout
 
 
 @dataclass
@@ -76,7 +83,7 @@ class ProcessSet:
             text=True,
             preexec_fn=_die_with_parent,
         )
-        child = Child(name, process, log)
+        child = Child(name, process, log, log_path)
         self.children.append(child)
         return child
 
@@ -102,8 +109,7 @@ class ProcessSet:
         for c in self.children:
             if c.process.stdout:
                 c.process.stdout.close()
-            if c.log:
-                c.log.close()
+            c.log.close()
 
 
 class DomainLock:
@@ -216,7 +222,7 @@ def run(
         procs.stop(agents + [recorder])
         for c in agents + [recorder]:
             if c.process.returncode not in (0, -signal.SIGINT):
-                raise RunError(f"{_agent_name(c)} {_exit_reason(c.process.returncode)} while stopping; see {c.log.name}")
+                raise RunError(f"{_agent_name(c)} {_exit_reason(c.process.returncode)} while stopping; see {c.log_path}")
     finally:
         procs.stop_all()
         lock.release()
@@ -226,31 +232,31 @@ def run(
 def _wait_for_line(child: Child, expected: str, procs: ProcessSet, interrupted: list[int]) -> None:
     deadline = time.monotonic() + READY_TIMEOUT_S
     sel = selectors.DefaultSelector()
-    sel.register(child.process.stdout, selectors.EVENT_READ)
+    sel.register(child.stdout, selectors.EVENT_READ)
     while time.monotonic() < deadline:
         if interrupted:
             raise KeyboardInterrupt
         if sel.select(timeout=0.2):
-            line = child.process.stdout.readline()
+            line = child.stdout.readline()
             if line.strip() == expected:
                 return
             if line == "":
                 break
-    raise RunError(f"{child.name} did not start (no '{expected}' within {READY_TIMEOUT_S:.0f} s); see {child.log.name}")
+    raise RunError(f"{child.name} did not start (no '{expected}' within {READY_TIMEOUT_S:.0f} s); see {child.log_path}")
 
 
 def _watch(sim: Child, procs: ProcessSet, interrupted: list[int]) -> dict:
     """Show progress until the simulator ends; fail fast if any process dies."""
     progress = Progress(sys.stdout)
     sel = selectors.DefaultSelector()
-    sel.register(sim.process.stdout, selectors.EVENT_READ)
+    sel.register(sim.stdout, selectors.EVENT_READ)
     last: dict = {}
     try:
         while True:
             if interrupted:
                 raise KeyboardInterrupt
             for _ in sel.select(timeout=0.2):
-                line = sim.process.stdout.readline()
+                line = sim.stdout.readline()
                 if line.startswith("{"):
                     last = json.loads(line)
                     progress.show(last)
@@ -258,15 +264,15 @@ def _watch(sim: Child, procs: ProcessSet, interrupted: list[int]) -> dict:
             if dead is None:
                 continue
             if dead is sim:
-                for line in sim.process.stdout:  # the final progress lines, if any
+                for line in sim.stdout:  # the final progress lines, if any
                     if line.startswith("{"):
                         last = json.loads(line)
                 if sim.process.returncode == 0 and last.get("final"):
                     return last
-                reason = _last_error(Path(sim.log.name)) or _exit_reason(sim.process.returncode)
+                reason = _last_error(sim.log_path) or _exit_reason(sim.process.returncode)
                 raise RunError(f"the simulator failed: {reason}")
             raise RunError(
-                f"{_agent_name(dead)} (pid {dead.process.pid}) {_exit_reason(dead.process.returncode)}; see {dead.log.name}"
+                f"{_agent_name(dead)} (pid {dead.process.pid}) {_exit_reason(dead.process.returncode)}; see {dead.log_path}"
             )
     finally:
         progress.done()

@@ -23,6 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from swarm_agent.core import consensus, control, gradient
+from swarm_agent.core.gradient import GradientStatus
 from swarm_agent.core.scenario import ControllerConfig, EstimatorConfig, FilterConfig, ModeConfig, Obstacle, Scenario
 
 
@@ -81,7 +82,7 @@ class SharedState:
 class AgentOutput:
     command: np.ndarray  # (2,): acceleration, velocity, or (v, w) for unicycles
     gradient: np.ndarray  # (2,) the estimate used this step
-    status: gradient.GradientStatus
+    status: GradientStatus
 
 
 class AgentController:
@@ -151,7 +152,7 @@ class AgentController:
             cfg.estimator.method, cfg.estimator.fallback, est_pos, nb_est_pos, est_psi, nb_est_psi
         )
         g_used = control.normalised(g) if cfg.estimator.normalise else g
-        self._last_gradient, self._last_valid = g, status == gradient.GradientStatus.OK
+        self._last_gradient, self._last_valid = g, status == GradientStatus.OK
 
         phase = cfg.mode.phase_at(time)
         nb_offsets = np.array([self._offsets[n.agent_id] for n in neighbours]).reshape(-1, 2)

@@ -1,0 +1,193 @@
+"""The distributed ROS 2 runtime, through scripts/run_swarm.sh: real processes,
+real topics, real bags (every bag checked with check_mcap.py)."""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import signal
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from swarm_runtime.bag_reader import ground_truth
+
+from conftest import ROOT, SCENARIOS
+from field_server.batch import run_batch
+from swarm_agent.core import graph
+from swarm_agent.core.scenario import load_scenario
+
+RUN_SWARM = str(ROOT / "scripts" / "run_swarm.sh")
+CHECK_MCAP = ROOT.parent / "shared" / "tools" / "check_mcap.py"
+NODE_PROCESSES = re.compile(r"swarm_agent\.agent_node|field_server\.simulator_node|swarm_runtime\.recorder_node")
+
+
+def shortened(name: str, tmp_path: Path, duration_s: float, **changes) -> Path:
+    """A copy of a shipped scenario with a shorter duration (and other top-level changes)."""
+    data = yaml.safe_load((SCENARIOS / f"{name}.yaml").read_text())
+    data.update(duration_s=duration_s, **changes)
+    path = tmp_path / f"{name}.yaml"
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
+def check_bag(bag: Path) -> str:
+    proc = subprocess.run([sys.executable, str(CHECK_MCAP), str(bag)], capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    return proc.stdout
+
+
+def node_processes() -> list[str]:
+    out = subprocess.run(["ps", "-ww", "-eo", "pid,args"], capture_output=True, text=True).stdout
+    return [line for line in out.splitlines() if NODE_PROCESSES.search(line)]
+
+
+def run_swarm(scenario: Path, out: Path, *args: str, timeout: float = 240) -> subprocess.CompletedProcess:
+    proc = subprocess.run([RUN_SWARM, str(scenario), "--out", str(out), *args], capture_output=True, text=True, timeout=timeout)
+    assert node_processes() == [], "processes left behind"
+    return proc
+
+
+@pytest.mark.parametrize(
+    "name, duration", [("default", 15.0), ("single_integrator", 10.0), ("unicycle", 4.0), ("level_curve", 10.0)]
+)
+def test_lockstep_run_equals_the_batch_run(tmp_path, name, duration):
+    scenario = shortened(name, tmp_path, duration)
+    proc = run_swarm(scenario, tmp_path / "run")
+    assert proc.returncode == 0, proc.stderr
+    check_bag(tmp_path / "run" / "run.mcap")
+    sc = load_scenario(scenario)
+    batch = run_batch(sc)
+    ros = ground_truth(tmp_path / "run" / "run.mcap", sc.n_agents)
+    assert ros.positions.shape == batch.positions.shape
+    assert np.max(np.abs(ros.positions - batch.positions)) < 1e-9
+    summary = json.loads((tmp_path / "run" / "summary.json").read_text())
+    assert summary["steps"] == sc.steps and summary["scenario"] == sc.name
+    assert (tmp_path / "run" / "trajectories.png").exists()
+
+
+def test_bad_scenario_starts_nothing(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    data = yaml.safe_load((SCENARIOS / "default.yaml").read_text())
+    data["control_period_s"] = 0.2
+    bad.write_text(yaml.safe_dump(data))
+    proc = run_swarm(bad, tmp_path / "run")
+    assert proc.returncode == 2
+    assert "largest stable control period" in proc.stderr and "Traceback" not in proc.stderr
+    assert not (tmp_path / "run").exists()
+
+
+def start_run(scenario: Path, out: Path, *args: str) -> tuple[subprocess.Popen, int]:
+    """Start run_swarm.sh and wait for its first progress line; returns the process and its domain."""
+    proc = subprocess.Popen([RUN_SWARM, str(scenario), "--out", str(out), *args], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)  # fmt: skip
+    domain = None
+    for line in proc.stdout:
+        if m := re.search(r"ROS_DOMAIN_ID=(\d+)", line):
+            domain = int(m.group(1))
+        if line.startswith("t ="):
+            return proc, domain
+    raise AssertionError(f"the run never started: {proc.stderr.read()}")
+
+
+def subscriptions_by_node(domain: int, n_agents: int) -> dict[int, set[str]]:
+    """Introspect the running graph from a separate process on the run's domain."""
+    code = f"""
+import json, time, rclpy
+rclpy.init(domain_id={domain})
+node = rclpy.create_node("introspection")
+wanted = {{(f"agent_{{i}}", f"/agent_{{i}}") for i in range(1, {n_agents + 1})}}
+deadline = time.monotonic() + 30
+while not wanted <= set(node.get_node_names_and_namespaces()) and time.monotonic() < deadline:
+    time.sleep(0.2)
+time.sleep(2.0)  # let every endpoint of the discovered nodes arrive too
+out = {{}}
+for i in range(1, {n_agents + 1}):
+    subs = node.get_subscriber_names_and_types_by_node(f"agent_{{i}}", f"/agent_{{i}}")
+    pubs = node.get_publisher_names_and_types_by_node(f"agent_{{i}}", f"/agent_{{i}}")
+    out[i] = [[t for t, _ in subs], [t for t, _ in pubs]]
+print(json.dumps(out))
+"""
+    env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=60)
+    assert proc.returncode == 0, proc.stderr
+    return {int(k): (set(v[0]), set(v[1])) for k, v in json.loads(proc.stdout).items()}
+
+
+def test_agents_subscribe_only_to_their_own_and_their_neighbours_topics_and_ctrl_c_stops_everything(tmp_path):
+    scenario = shortened("default", tmp_path, 300.0)
+    sc = load_scenario(scenario)
+    proc, domain = start_run(scenario, tmp_path / "run")
+    try:
+        graph_now = subscriptions_by_node(domain, sc.n_agents)
+    finally:
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=60)
+    neighbours = graph.neighbour_lists(sc.adjacency())
+    for i in range(1, sc.n_agents + 1):
+        expected = {f"/agent_{i}/odom", f"/agent_{i}/concentration", "/clock"}
+        expected |= {f"/agent_{j + 1}/consensus" for j in neighbours[i - 1]}
+        subs, pubs = graph_now[i]
+        assert subs == expected, f"agent {i}"
+        # rclpy nodes always publish /parameter_events; nothing else besides ours.
+        assert pubs == {f"/agent_{i}/consensus", f"/agent_{i}/cmd_accel", "/parameter_events"}, f"agent {i}"
+    assert proc.returncode == 128 + signal.SIGINT, err
+    assert "interrupted" in err
+    assert node_processes() == []
+    check_bag(tmp_path / "run" / "run.mcap")
+
+
+def agent_pid(agent_id: int, scenario: Path) -> int:
+    out = subprocess.run(["ps", "-ww", "-eo", "pid,args"], capture_output=True, text=True).stdout
+    for line in out.splitlines():
+        if "swarm_agent.agent_node" in line and str(scenario) in line and line.split()[-1] == str(agent_id):
+            return int(line.split()[0])
+    raise AssertionError(f"agent {agent_id} is not running")
+
+
+def test_an_agent_that_dies_stops_the_run_and_is_named(tmp_path):
+    scenario = shortened("default", tmp_path, 300.0)
+    proc, _ = start_run(scenario, tmp_path / "run")
+    os.kill(agent_pid(3, scenario), signal.SIGKILL)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 1
+    assert "agent 3" in err and "SIGKILL" in err
+    assert node_processes() == []
+    check_bag(tmp_path / "run" / "run.mcap")
+
+
+def test_an_agent_that_stops_answering_times_out_by_name(tmp_path):
+    scenario = shortened("default", tmp_path, 300.0)
+    proc, _ = start_run(scenario, tmp_path / "run", "--step-timeout", "2")
+    os.kill(agent_pid(5, scenario), signal.SIGSTOP)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 1
+    silent = re.search(r"agent\(s\) \[([\d, ]+)\] sent no command", err)
+    assert silent, err
+    assert 5 in [int(a) for a in silent.group(1).split(",")]
+    assert node_processes() == []
+    check_bag(tmp_path / "run" / "run.mcap")
+
+
+def test_two_runs_at_once_do_not_see_each_other(tmp_path):
+    a = shortened("default", tmp_path, 10.0)
+    b = shortened("single_integrator", tmp_path, 10.0)
+    runs = [subprocess.Popen([RUN_SWARM, str(s), "--out", str(tmp_path / f"run_{k}")], stdout=subprocess.PIPE,
+                             stderr=subprocess.PIPE, text=True) for k, s in enumerate((a, b))]  # fmt: skip
+    results = [r.communicate(timeout=240) for r in runs]
+    for r, (_, err) in zip(runs, results, strict=True):
+        assert r.returncode == 0, err
+    domains = {re.search(r"ROS_DOMAIN_ID=(\d+)", out).group(1) for out, _ in results}
+    assert len(domains) == 2
+    for k, s in enumerate((a, b)):
+        sc = load_scenario(s)
+        bag = tmp_path / f"run_{k}" / "run.mcap"
+        report = check_bag(bag)
+        assert f"/agent_1/{'cmd_accel' if sc.model == 'double_integrator' else 'cmd_vel'}" in report
+        ros = ground_truth(bag, sc.n_agents)
+        assert np.max(np.abs(ros.positions - run_batch(sc).positions)) < 1e-9
+    assert node_processes() == []
