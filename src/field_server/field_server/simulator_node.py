@@ -10,7 +10,9 @@ Lockstep (default): step k+1 is published only when every agent's command
 stamped t_k has arrived, so a run is deterministic and equals the batch run.
 An agent that does not answer within ``step_timeout_s`` stops the run with
 an error naming it (exit code 3). Real time: the simulator integrates the
-latest commands against the wall clock at the control rate.
+latest commands at the control rate of a wall-clock timer, stamps its
+messages with the system time (as a robot driver does), publishes no
+/clock, and reports the agents' measurement-to-command latency.
 
 Progress is printed to stdout as JSON lines for the launcher.
 """
@@ -58,6 +60,7 @@ class SimulatorNode(Node):
         self.odom_pubs, self.conc_pubs, self.truth_pubs, self.nearby_pubs = [], [], [], []
         cmd_name, cmd_type = topics.command_topic(self.model)
         self._commands: dict[int, np.ndarray] = {}
+        self._latencies_ns: list[int] = []  # real time: command receipt minus its measurement's stamp
         self._latest_commands = np.zeros((self.n, 2))
         for i in range(1, self.n + 1):
             self.odom_pubs.append(self.create_publisher(topics.Odometry, topics.topic(i, topics.ODOM), topics.RELIABLE))
@@ -100,10 +103,13 @@ class SimulatorNode(Node):
     # -- stepping ----------------------------------------------------------------
     def publish_step(self) -> None:
         """Publish /clock, the truth, and (unless finished) the measurements of the current step."""
-        stamp = self.truth.step * self.period_ns
-        clock = Clock()
-        clock.clock = conversions.stamp_from_ns(stamp)
-        self.clock_pub.publish(clock)
+        if self.realtime:
+            stamp = self.get_clock().now().nanoseconds
+        else:
+            stamp = self.truth.step * self.period_ns
+            clock = Clock()
+            clock.clock = conversions.stamp_from_ns(stamp)
+            self.clock_pub.publish(clock)
         truth = self.truth
         for i in range(self.n):
             frame = f"agent_{i + 1}/base_link"
@@ -128,6 +134,7 @@ class SimulatorNode(Node):
             command = np.zeros(2)
         if self.realtime:
             self._latest_commands[agent_id - 1] = command
+            self._latencies_ns.append(self.get_clock().now().nanoseconds - conversions.ns_from_stamp(msg.header.stamp))
             return
         if conversions.ns_from_stamp(msg.header.stamp) != self.truth.step * self.period_ns:
             return  # a command for another step (cannot happen in lockstep; ignore)
@@ -167,6 +174,9 @@ class SimulatorNode(Node):
             "wall_time_s": wall,
             "final": final,
         }
+        if self.realtime and self._latencies_ns:
+            p50, p99 = np.percentile(np.array(self._latencies_ns) / 1e6, [50, 99])
+            line |= {"latency_p50_ms": float(p50), "latency_p99_ms": float(p99), "latency_samples": len(self._latencies_ns)}
         print(json.dumps(line), flush=True)
 
     def check_progress(self) -> None:

@@ -70,6 +70,7 @@ class AgentNode(Node):
         self._neighbours: dict[int, dict[int, SharedState]] = {}
         self._latest_neighbour: dict[int, tuple[int, SharedState]] = {}
         self._warned_fallback = False
+        self._t0: int | None = None  # mission start [ns]: 0 in lockstep, the first measurement in real time
         # A steady clock: under use_sim_time a ROS-time timer would wait for /clock forever.
         self._handshake = self.create_timer(
             HANDSHAKE_PERIOD_S, self.complete_handshake, clock=Clock(clock_type=ClockType.STEADY_TIME)
@@ -155,29 +156,33 @@ class AgentNode(Node):
     def _act(self, stamp: int, own: SharedState, neighbours: list[SharedState]) -> None:
         heading = self._odom[stamp][2] if stamp in self._odom else 0.0
         nearby = self._nearby.get(stamp, np.zeros((0, 2)))
-        out = self.controller.act(stamp / 1e9, own, heading, neighbours, nearby)
+        t = (stamp - (self._t0 or 0)) / 1e9
+        out = self.controller.act(t, own, heading, neighbours, nearby)
         if out.status != GradientStatus.OK and not self._warned_fallback:
             self._warned_fallback = True
-            self.get_logger().warning(
-                f"gradient not determined at t = {stamp / 1e9:.3f} s; fallback {out.status.name} (reported once)"
-            )
+            self.get_logger().warning(f"gradient not determined at t = {t:.3f} s; fallback {out.status.name} (reported once)")
         self.cmd_pub.publish(conversions.command_message(self.model, stamp, self.frame, out.command))
 
     def on_control_timer(self) -> None:
         """Real time: act on the newest own data and the neighbours' data that is fresh enough."""
         if not self._odom or not self._concentration:
             return
-        stamp = max(self._odom)
+        stamp, psi_stamp = max(self._odom), max(self._concentration)
+        self._odom = {stamp: self._odom[stamp]}
+        self._concentration = {psi_stamp: self._concentration[psi_stamp]}
         now = self.get_clock().now().nanoseconds
+        if now - stamp > self.max_age_ns:
+            self.get_logger().warning("own measurements are stale; holding", throttle_duration_sec=2.0)
+            return
+        if self._t0 is None:
+            self._t0 = stamp  # mission time starts at the first measurement
         position, velocity, _ = self._odom[stamp]
-        own = self.controller.share(stamp // self.period_ns, position, velocity, self._concentration[max(self._concentration)])
+        own = self.controller.share((stamp - self._t0) // self.period_ns, position, velocity, self._concentration[psi_stamp])
         self.consensus_pub.publish(conversions.consensus_state(stamp, own))
         fresh = [
             s for j, (t, s) in self._latest_neighbour.items() if now - t <= self.max_age_ns and j in self.config.neighbour_ids
         ]
         fresh.sort(key=lambda s: s.agent_id)
-        self._odom = {stamp: self._odom[stamp]}
-        self._concentration = {max(self._concentration): self._concentration[max(self._concentration)]}
         if len(fresh) < len(self.config.neighbour_ids):
             self.get_logger().warning(
                 f"{len(self.config.neighbour_ids) - len(fresh)} neighbour(s) stale", throttle_duration_sec=2.0

@@ -57,7 +57,7 @@ def bag_scenario(path: Path) -> Scenario:
 
 @dataclass(frozen=True)
 class Trajectories:
-    time: np.ndarray  # (K+1,) sim time [s]
+    time: np.ndarray  # (K+1,) time since the first step [s]
     positions: np.ndarray  # (K+1, N, 2) true positions [m]
     velocities: np.ndarray  # (K+1, N, 2)
     headings: np.ndarray  # (K+1, N)
@@ -74,4 +74,5 @@ def ground_truth(path: Path, n_agents: int) -> Trajectories:
     pos = np.array([[rows[s][i][0] for i in range(n_agents)] for s in stamps]).reshape(-1, n_agents, 2)
     vel = np.array([[rows[s][i][1] for i in range(n_agents)] for s in stamps]).reshape(-1, n_agents, 2)
     head = np.array([[rows[s][i][2] for i in range(n_agents)] for s in stamps]).reshape(-1, n_agents)
-    return Trajectories(np.array(stamps) / 1e9, pos, vel, head)
+    t = (np.array(stamps) - stamps[0]) / 1e9 if stamps else np.zeros(0)  # real-time runs stamp with system time
+    return Trajectories(t, pos, vel, head)

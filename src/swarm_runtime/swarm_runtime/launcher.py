@@ -334,6 +334,11 @@ def main(argv: list[str] | None = None) -> int:
     summary = write_results(scenario, out, final)
     print(f"\n{scenario.name}: {scenario.steps} steps in {time.monotonic() - started:.1f} s (start-up included)")
     print(summary_table(summary))
+    if "latency_p50_ms" in final:
+        print(
+            f"  measurement-to-command latency: p50 {final['latency_p50_ms']:.2f} ms, p99 {final['latency_p99_ms']:.2f} ms "
+            f"({final['latency_samples']} commands)"
+        )
     print(f"wrote {out}/run.mcap, metadata.yaml, summary.json, trajectories.png")
     return 0
 

@@ -94,14 +94,16 @@ class AgentController:
         self._position_state = np.zeros(2)
         self._concentration_state = 0.0
         self._desired_heading: float | None = None
+        self._started = False
         self._last_gradient = np.zeros(2)
         self._last_valid = False
 
     def share(self, step: int, position, velocity, concentration: float) -> SharedState:
         """Step 1: the own measurements of ``step`` and the current filter states."""
         position = np.asarray(position, dtype=float)
-        if step == 0 and self.config.filters.enabled and self.config.filters.initial_state == "first_measurement":
+        if not self._started and self.config.filters.enabled and self.config.filters.initial_state == "first_measurement":
             self._position_state, self._concentration_state = position.copy(), float(concentration)
+        self._started = True
         return SharedState(
             agent_id=self.config.agent_id,
             step=step,
