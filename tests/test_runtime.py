@@ -191,3 +191,44 @@ def test_two_runs_at_once_do_not_see_each_other(tmp_path):
         ros = ground_truth(bag, sc.n_agents)
         assert np.max(np.abs(ros.positions - run_batch(sc).positions)) < 1e-9
     assert node_processes() == []
+
+
+def test_replay_while_recording_again_gives_the_same_messages_in_the_same_order(tmp_path):
+    from swarm_runtime.bag_reader import read_raw, scenario_text
+
+    scenario = shortened("default", tmp_path, 3.0)
+    assert run_swarm(scenario, tmp_path / "run").returncode == 0
+    original = tmp_path / "run" / "run.mcap"
+    replayed_scenario = tmp_path / "from_bag.yaml"
+    replayed_scenario.write_text(scenario_text(original)[1])
+    env = dict(os.environ, ROS_DOMAIN_ID="7", ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
+    (tmp_path / "again").mkdir()
+    again = tmp_path / "again" / "run.mcap"
+    recorder = subprocess.Popen([sys.executable, "-m", "swarm_runtime.recorder_node", str(replayed_scenario), str(again)],
+                                env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)  # fmt: skip
+    try:
+        assert recorder.stdout.readline().strip() == "ready"
+        replay = subprocess.run([str(ROOT / "scripts" / "replay.sh"), str(original), "--wait-for-subscribers"], env=env,
+                                capture_output=True, text=True, timeout=120)  # fmt: skip
+        assert replay.returncode == 0, replay.stderr
+    finally:
+        recorder.send_signal(signal.SIGINT)
+        recorder.communicate(timeout=30)
+    check_bag(again)
+    first = [(t, data) for t, _, _, data in read_raw(original)]
+    second = [(t, data) for t, _, _, data in read_raw(again)]
+    assert len(second) == len(first)
+    for topic in {t for t, _ in first}:
+        assert [d for t, d in second if t == topic] == [d for t, d in first if t == topic], topic
+    assert [t for t, _ in second] == [t for t, _ in first]  # the global order too
+
+
+def test_plot_run_makes_the_figures_from_the_bag_alone(tmp_path):
+    scenario = shortened("unicycle", tmp_path, 2.0)
+    assert run_swarm(scenario, tmp_path / "run").returncode == 0
+    scenario.unlink()  # the bag must be enough
+    proc = subprocess.run([str(ROOT / "scripts" / "plot_run.sh"), str(tmp_path / "run" / "run.mcap"), "--out", str(tmp_path / "fig")],
+                          capture_output=True, text=True)  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    for name in ("trajectories.png", "states.png"):
+        assert (tmp_path / "fig" / name).read_bytes()[:4] == b"\x89PNG"

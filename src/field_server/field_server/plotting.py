@@ -54,3 +54,21 @@ def plot_run(scenario: Scenario, time: np.ndarray, positions: np.ndarray, veloci
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
+
+
+def plot_states(scenario: Scenario, time: np.ndarray, positions: np.ndarray, velocities: np.ndarray, path: Path) -> None:
+    """Per-agent x position, y velocity and speed against time (thesis Figs. 4.3 and 4.4)."""
+    fig, axes = plt.subplots(3, 1, figsize=(10, 9), sharex=True)
+    speed = np.linalg.norm(velocities, axis=-1)
+    series = ((positions[:, :, 0], "x position [m]"), (velocities[:, :, 1], "y velocity [m/s]"), (speed, "speed [m/s]"))
+    for ax, (values, label) in zip(axes, series, strict=True):
+        for i in range(scenario.n_agents):
+            ax.plot(time, values[:, i], lw=0.8, label=f"agent {i + 1}")
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=7, ncol=scenario.n_agents, loc="best")
+    axes[0].set_title(f"{scenario.name}: agent states")
+    axes[-1].set_xlabel("t [s]")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

@@ -46,13 +46,19 @@ def read_raw(path: Path) -> Iterator[tuple[str, str, int, bytes]]:
             yield channel.topic, schema.name, message.log_time, message.data
 
 
-def bag_scenario(path: Path) -> Scenario:
-    """The scenario the run was started with (stored in the bag by the recorder)."""
+def scenario_text(path: Path) -> tuple[str, str]:
+    """(file name, YAML text) of the scenario the run was started with (stored by the recorder)."""
     with open(path, "rb") as f:
         for record in make_reader(f).iter_metadata():
             if record.name == SCENARIO_METADATA:
-                return scenario_from_dict(yaml.safe_load(record.metadata["scenario_yaml"]), record.metadata["scenario_file"])
+                return record.metadata["scenario_file"], record.metadata["scenario_yaml"]
     raise ValueError(f"{path}: no '{SCENARIO_METADATA}' metadata record: not a swarm-seek run bag")
+
+
+def bag_scenario(path: Path) -> Scenario:
+    """The scenario of the run, validated as on load."""
+    name, text = scenario_text(path)
+    return scenario_from_dict(yaml.safe_load(text), name)
 
 
 @dataclass(frozen=True)

@@ -5,8 +5,8 @@ started). Then, on a ROS domain of its own and localhost-only discovery, it
 starts the recorder (and waits for its ``ready``), one process per agent and
 the simulator; shows a progress line; when the simulator finishes it stops
 the agents and the recorder (SIGINT: the bag is finalised) and writes
-DIR/run.mcap, DIR/metadata.yaml, DIR/summary.json and DIR/trajectories.png
-from the bag, and prints the summary.
+DIR/run.mcap, DIR/metadata.yaml, DIR/summary.json, DIR/trajectories.png and
+DIR/states.png from the bag, and prints the summary.
 
 Every process it started is stopped, by PID, on every exit path: normal end,
 Ctrl-C / SIGTERM (exit 130 / 143), an agent or the recorder that dies
@@ -286,7 +286,7 @@ def _last_error(log: Path) -> str | None:
 def write_results(scenario: Scenario, out: Path, final: dict) -> dict:
     """summary.json and the figures, from the bag alone."""
     from field_server.metrics import summarise
-    from field_server.plotting import plot_run
+    from field_server.plotting import plot_run, plot_states
     from swarm_runtime.bag_reader import ground_truth
 
     traj = ground_truth(out / "run.mcap", scenario.n_agents)
@@ -295,6 +295,7 @@ def write_results(scenario: Scenario, out: Path, final: dict) -> dict:
     summary = summarise(scenario, traj.time, traj.positions, traj.velocities, float(final.get("wall_time_s") or 0.0))
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     plot_run(scenario, traj.time, traj.positions, traj.velocities, out / "trajectories.png")
+    plot_states(scenario, traj.time, traj.positions, traj.velocities, out / "states.png")
     return summary
 
 
@@ -339,7 +340,7 @@ def main(argv: list[str] | None = None) -> int:
             f"  measurement-to-command latency: p50 {final['latency_p50_ms']:.2f} ms, p99 {final['latency_p99_ms']:.2f} ms "
             f"({final['latency_samples']} commands)"
         )
-    print(f"wrote {out}/run.mcap, metadata.yaml, summary.json, trajectories.png")
+    print(f"wrote {out}/run.mcap, metadata.yaml, summary.json, trajectories.png, states.png")
     return 0
 
 

@@ -1,0 +1,16 @@
+#!/usr/bin/env bash
+# The figures of a run from its bag alone. Usage: scripts/plot_run.sh BAG [--out DIR]
+set -euo pipefail
+caller=$(pwd)
+absolute() { if [[ "$1" == /* ]]; then echo "$1"; else echo "$caller/$1"; fi; }
+bag=$(absolute "${1:?usage: scripts/plot_run.sh BAG [--out DIR]}"); shift
+args=()
+while [[ $# -gt 0 ]]; do
+  case "$1" in
+    --out) args+=(--out "$(absolute "${2:?--out needs a directory}")"); shift 2 ;;
+    *) args+=("$1"); shift ;;
+  esac
+done
+cd "$(dirname "$0")/.."
+scripts/setup.sh
+exec .venv/bin/python -m swarm_runtime.plot_bag "$bag" "${args[@]}"

@@ -1,0 +1,41 @@
+"""Figures of a run from its bag alone: ``scripts/plot_run.sh BAG [--out DIR]``.
+
+The scenario (for the field's contours and the formation) is read from the
+bag's ``swarm_seek`` metadata record, the states from the ground-truth topics.
+Writes trajectories.png (trajectories over contours, distance to source and
+mean speed) and states.png (x positions, y velocities, speeds per agent).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from field_server.plotting import plot_run, plot_states
+from swarm_runtime.bag_reader import bag_scenario, ground_truth
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="plot_run.sh", description=__doc__.splitlines()[0])
+    parser.add_argument("bag", help="run.mcap (or its directory)")
+    parser.add_argument("--out", help="directory for the figures (default: the bag's)")
+    opts = parser.parse_args(argv)
+    bag = Path(opts.bag)
+    bag = bag / "run.mcap" if bag.is_dir() else bag
+    try:
+        scenario = bag_scenario(bag)
+        traj = ground_truth(bag, scenario.n_agents)
+    except (OSError, ValueError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    out = Path(opts.out) if opts.out else bag.parent
+    out.mkdir(parents=True, exist_ok=True)
+    plot_run(scenario, traj.time, traj.positions, traj.velocities, out / "trajectories.png")
+    plot_states(scenario, traj.time, traj.positions, traj.velocities, out / "states.png")
+    print(f"wrote {out}/trajectories.png, {out}/states.png")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

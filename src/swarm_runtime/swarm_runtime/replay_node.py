@@ -1,0 +1,85 @@
+"""Replaying a bag like ``ros2 bag play``: ``scripts/replay.sh BAG [--rate R] [--topics ...] [--loop]``.
+
+Republishes the recorded CDR payloads with their original timing (log-time
+gaps divided by ``--rate``), including the recorded /clock (a lockstep run
+records it, so nodes with use_sim_time follow the replay). ``--clock``
+publishes /clock from the log times for bags without one.
+``--wait-for-subscribers`` holds the start until every topic has one.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import rclpy
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock
+
+from swarm_agent import conversions, topics
+from swarm_agent.spinning import init_without_signal_handlers
+from swarm_runtime.bag_reader import message_class, read_raw
+
+REPLAY_QOS = topics.RELIABLE
+SUBSCRIBER_WAIT_S = 30.0
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = rclpy.utilities.remove_ros_args(argv if argv is not None else sys.argv)
+    parser = argparse.ArgumentParser(prog="replay.sh", description="Republish a bag with its original timing.")
+    parser.add_argument("bag", help="a .mcap file (or a bag directory holding run.mcap)")
+    parser.add_argument("--rate", type=float, default=1.0, help="playback speed factor")
+    parser.add_argument("--topics", nargs="+", help="only these topics")
+    parser.add_argument("--loop", action="store_true", help="start again at the end")
+    parser.add_argument("--clock", action="store_true", help="publish /clock from the log times")
+    parser.add_argument("--wait-for-subscribers", action="store_true", help="start once every topic has a subscriber")
+    opts = parser.parse_args(args[1:])
+    bag = Path(opts.bag)
+    if bag.is_dir():
+        bag = bag / "run.mcap"
+    if not bag.exists() or opts.rate <= 0:
+        print(f"replay: error: {'rate must be positive' if bag.exists() else f'{bag} does not exist'}", file=sys.stderr)
+        return 2
+    messages = [m for m in read_raw(bag) if not opts.topics or m[0] in opts.topics]
+    if not messages:
+        print(f"replay: error: {bag} holds no messages on {opts.topics or 'any topic'}", file=sys.stderr)
+        return 2
+    stop = init_without_signal_handlers(argv)
+    node = Node("replay", start_parameter_services=False, enable_rosout=False)
+    publishers = {}
+    for topic, type_name, _, _ in messages:
+        if topic not in publishers:
+            publishers[topic] = node.create_publisher(message_class(type_name), topic, REPLAY_QOS)
+    clock_pub = node.create_publisher(Clock, topics.CLOCK, topics.CLOCK_QOS) if opts.clock else None
+    try:
+        if opts.wait_for_subscribers:
+            deadline = time.monotonic() + SUBSCRIBER_WAIT_S
+            while any(p.get_subscription_count() == 0 for p in publishers.values()) and not stop.stopped:
+                if time.monotonic() > deadline:
+                    print("replay: error: not every topic has a subscriber", file=sys.stderr)
+                    return 1
+                time.sleep(0.02)
+        while not stop.stopped:
+            start_wall, first_log = time.monotonic(), messages[0][2]
+            for topic, _, log_time, data in messages:
+                if stop.stopped:
+                    break
+                delay = start_wall + (log_time - first_log) / 1e9 / opts.rate - time.monotonic()
+                if delay > 0:
+                    time.sleep(delay)
+                if clock_pub is not None:
+                    clock_pub.publish(Clock(clock=conversions.stamp_from_ns(log_time)))
+                publishers[topic].publish(data)
+            if not opts.loop:
+                break
+        time.sleep(0.5)  # let reliable readers take the last messages
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
