@@ -8,10 +8,17 @@ import sys
 from conftest import ROOT
 
 CORE_MODULES = [
-    "swarm_agent.core.graph", "swarm_agent.core.gradient", "swarm_agent.core.consensus",
-    "swarm_agent.core.control", "swarm_agent.core.dynamics", "swarm_agent.core.sampled_data",
-    "swarm_agent.core.scenario", "field_server.fields", "field_server.batch", "field_server.metrics",
-]  # fmt: skip
+    "swarm_agent.core.graph",
+    "swarm_agent.core.gradient",
+    "swarm_agent.core.consensus",
+    "swarm_agent.core.control",
+    "swarm_agent.core.dynamics",
+    "swarm_agent.core.sampled_data",
+    "swarm_agent.core.scenario",
+    "field_server.fields",
+    "field_server.batch",
+    "field_server.metrics",
+]
 
 
 def test_core_does_not_import_rclpy():

@@ -83,8 +83,9 @@ def test_bad_scenario_starts_nothing(tmp_path):
 
 def start_run(scenario: Path, out: Path, *args: str) -> tuple[subprocess.Popen, int]:
     """Start run_swarm.sh and wait for its first progress line; returns the process and its domain."""
-    proc = subprocess.Popen([RUN_SWARM, str(scenario), "--out", str(out), *args], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)  # fmt: skip
+    proc = subprocess.Popen(
+        [RUN_SWARM, str(scenario), "--out", str(out), *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
     domain = None
     for line in proc.stdout:
         if m := re.search(r"ROS_DOMAIN_ID=(\d+)", line):
@@ -176,8 +177,12 @@ def test_an_agent_that_stops_answering_times_out_by_name(tmp_path):
 def test_two_runs_at_once_do_not_see_each_other(tmp_path):
     a = shortened("default", tmp_path, 10.0)
     b = shortened("single_integrator", tmp_path, 10.0)
-    runs = [subprocess.Popen([RUN_SWARM, str(s), "--out", str(tmp_path / f"run_{k}")], stdout=subprocess.PIPE,
-                             stderr=subprocess.PIPE, text=True) for k, s in enumerate((a, b))]  # fmt: skip
+    runs = [
+        subprocess.Popen(
+            [RUN_SWARM, str(s), "--out", str(tmp_path / f"run_{k}")], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+        )
+        for k, s in enumerate((a, b))
+    ]
     results = [r.communicate(timeout=240) for r in runs]
     for r, (_, err) in zip(runs, results, strict=True):
         assert r.returncode == 0, err
@@ -204,12 +209,22 @@ def test_replay_while_recording_again_gives_the_same_messages_in_the_same_order(
     env = dict(os.environ, ROS_DOMAIN_ID="7", ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
     (tmp_path / "again").mkdir()
     again = tmp_path / "again" / "run.mcap"
-    recorder = subprocess.Popen([sys.executable, "-m", "swarm_runtime.recorder_node", str(replayed_scenario), str(again)],
-                                env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)  # fmt: skip
+    recorder = subprocess.Popen(
+        [sys.executable, "-m", "swarm_runtime.recorder_node", str(replayed_scenario), str(again)],
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     try:
         assert recorder.stdout.readline().strip() == "ready"
-        replay = subprocess.run([str(ROOT / "scripts" / "replay.sh"), str(original), "--wait-for-subscribers"], env=env,
-                                capture_output=True, text=True, timeout=120)  # fmt: skip
+        replay = subprocess.run(
+            [str(ROOT / "scripts" / "replay.sh"), str(original), "--wait-for-subscribers"],
+            env=env,
+            capture_output=True,
+            text=True,
+            timeout=120,
+        )
         assert replay.returncode == 0, replay.stderr
     finally:
         recorder.send_signal(signal.SIGINT)
@@ -227,8 +242,11 @@ def test_plot_run_makes_the_figures_from_the_bag_alone(tmp_path):
     scenario = shortened("unicycle", tmp_path, 2.0)
     assert run_swarm(scenario, tmp_path / "run").returncode == 0
     scenario.unlink()  # the bag must be enough
-    proc = subprocess.run([str(ROOT / "scripts" / "plot_run.sh"), str(tmp_path / "run" / "run.mcap"), "--out", str(tmp_path / "fig")],
-                          capture_output=True, text=True)  # fmt: skip
+    proc = subprocess.run(
+        [str(ROOT / "scripts" / "plot_run.sh"), str(tmp_path / "run" / "run.mcap"), "--out", str(tmp_path / "fig")],
+        capture_output=True,
+        text=True,
+    )
     assert proc.returncode == 0, proc.stderr
     for name in ("trajectories.png", "states.png"):
         assert (tmp_path / "fig" / name).read_bytes()[:4] == b"\x89PNG"

@@ -40,10 +40,16 @@ def main(argv: list[str] | None = None) -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     np.savez_compressed(
-        out / "trajectories.npz", time=result.time, positions=result.positions, velocities=result.velocities,
-        headings=result.headings, gradients=result.gradients, gradient_status=result.gradient_status,
-        commands=result.commands, concentrations=result.concentrations,
-    )  # fmt: skip
+        out / "trajectories.npz",
+        time=result.time,
+        positions=result.positions,
+        velocities=result.velocities,
+        headings=result.headings,
+        gradients=result.gradients,
+        gradient_status=result.gradient_status,
+        commands=result.commands,
+        concentrations=result.concentrations,
+    )
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     plot_run(scenario, result.time, result.positions, result.velocities, out / "trajectories.png")
     print(f"batch run of {scenario.name} ({scenario.source}):")

@@ -19,11 +19,26 @@ from field_server.fields import GaussianField
 from swarm_agent.core.scenario import Scenario
 
 SUMMARY_KEYS = (
-    "scenario", "n_agents", "model", "mode", "duration_s", "control_period_s", "final_centroid",
-    "source_position", "final_distance_to_source", "time_to_within_2m_s", "formation_rms_error",
-    "mean_speed_last_10s", "level_error_mean", "level_error_max", "min_interagent_distance",
-    "min_obstacle_clearance", "steps", "wall_time_s", "realtime_factor",
-)  # fmt: skip
+    "scenario",
+    "n_agents",
+    "model",
+    "mode",
+    "duration_s",
+    "control_period_s",
+    "final_centroid",
+    "source_position",
+    "final_distance_to_source",
+    "time_to_within_2m_s",
+    "formation_rms_error",
+    "mean_speed_last_10s",
+    "level_error_mean",
+    "level_error_max",
+    "min_interagent_distance",
+    "min_obstacle_clearance",
+    "steps",
+    "wall_time_s",
+    "realtime_factor",
+)
 
 LAST_WINDOW_S = 10.0
 WITHIN_M = 2.0

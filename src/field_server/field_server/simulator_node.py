@@ -42,8 +42,14 @@ PROGRESS_PERIOD_S = 0.5
 
 
 class SimulatorNode(Node):
-    def __init__(self, scenario_file: str, expect_recorder: bool = True, realtime: bool = False,
-                 step_timeout_s: float = 10.0, handshake_timeout_s: float = 60.0):  # fmt: skip
+    def __init__(
+        self,
+        scenario_file: str,
+        expect_recorder: bool = True,
+        realtime: bool = False,
+        step_timeout_s: float = 10.0,
+        handshake_timeout_s: float = 60.0,
+    ):
         super().__init__("field_server", start_parameter_services=False, enable_rosout=False)
         self.scenario = load_scenario(scenario_file)
         s = self.scenario

@@ -37,8 +37,9 @@ HANDSHAKE_PERIOD_S = 0.02
 class AgentNode(Node):
     """Agent ``agent_id`` of the scenario in parameter ``scenario_file``."""
 
-    def __init__(self, scenario_file: str, agent_id: int, expect_recorder: bool = True, realtime: bool = False,
-                 max_age_s: float = 0.5):  # fmt: skip
+    def __init__(
+        self, scenario_file: str, agent_id: int, expect_recorder: bool = True, realtime: bool = False, max_age_s: float = 0.5
+    ):
         super().__init__(
             f"agent_{agent_id}",
             namespace=topics.namespace(agent_id),
@@ -131,8 +132,17 @@ class AgentNode(Node):
         self._try_act(stamp)
 
     def on_neighbour_state(self, msg: ConsensusState) -> None:
-        if not all(np.isfinite(v) for v in (msg.concentration_input, msg.concentration_state, msg.position_input.x,
-                                             msg.position_input.y, msg.position_state.x, msg.position_state.y)):  # fmt: skip
+        if not all(
+            np.isfinite(v)
+            for v in (
+                msg.concentration_input,
+                msg.concentration_state,
+                msg.position_input.x,
+                msg.position_input.y,
+                msg.position_state.x,
+                msg.position_state.y,
+            )
+        ):
             self.get_logger().warning(f"non-finite state from agent {msg.agent_id} ignored")
             return
         stamp = conversions.ns_from_stamp(msg.header.stamp)

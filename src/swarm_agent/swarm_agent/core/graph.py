@@ -13,9 +13,16 @@ import numpy as np
 # agents 2, 4 and 6. The thesis does not print the edges; this is the
 # hexagon graph whose lambda_2(L) is the quoted 1.382 (READING_NOTES.md).
 THESIS_FIG_1_4_EDGES: tuple[tuple[int, int], ...] = (
-    (2, 3), (3, 4), (4, 5), (5, 6), (6, 7), (7, 2),
-    (1, 2), (1, 4), (1, 6),
-)  # fmt: skip
+    (2, 3),
+    (3, 4),
+    (4, 5),
+    (5, 6),
+    (6, 7),
+    (7, 2),
+    (1, 2),
+    (1, 4),
+    (1, 6),
+)
 
 
 def adjacency(n_agents: int, edges: Iterable[Sequence[int]]) -> np.ndarray:
