@@ -250,3 +250,46 @@ def test_plot_run_makes_the_figures_from_the_bag_alone(tmp_path):
     assert proc.returncode == 0, proc.stderr
     for name in ("trajectories.png", "states.png"):
         assert (tmp_path / "fig" / name).read_bytes()[:4] == b"\x89PNG"
+
+
+def test_a_minimal_driver_replaces_the_simulator_without_touching_the_agents(tmp_path):
+    """Agents in real-time mode, driven by tests/minimal_driver.py, which only uses the documented topics."""
+    data = yaml.safe_load((SCENARIOS / "single_integrator.yaml").read_text())
+    data.pop("noise"), data.pop("filters")
+    scenario = tmp_path / "robots.yaml"
+    scenario.write_text(yaml.safe_dump(data))
+    env = dict(os.environ, ROS_DOMAIN_ID="8", ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
+    agents = [
+        subprocess.Popen(
+            [sys.executable, "-m", "swarm_agent.agent_node", str(scenario), str(i), "--realtime", "--no-recorder"],
+            env=env,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        for i in range(1, 8)
+    ]
+    try:
+        driver = subprocess.run(
+            [sys.executable, str(ROOT / "tests" / "minimal_driver.py"), "15"],
+            env=env,
+            capture_output=True,
+            text=True,
+            timeout=120,
+        )
+    finally:
+        for a in agents:
+            a.send_signal(signal.SIGINT)
+        errors = [a.communicate(timeout=30)[1] for a in agents]
+    assert driver.returncode == 0, driver.stderr
+    assert all(a.returncode == 0 for a in agents), errors
+    result = json.loads(driver.stdout)
+    start, end = np.array(result["start"]), np.array(result["end"])
+    offsets = np.array(data["formation"]["offsets"], dtype=float)
+
+    def shape_error(p):
+        return np.sqrt(np.mean(np.sum(((p - p.mean(0)) - (offsets - offsets.mean(0))) ** 2, axis=1)))
+
+    assert shape_error(end) < 0.25 * shape_error(start)
+    source = np.array([40.0, 40.0])
+    assert np.linalg.norm(end.mean(0) - source) < np.linalg.norm(start.mean(0) - source) - 10.0

@@ -1,0 +1,72 @@
+"""A stand-in for real robot drivers: it only speaks the topics of docs/topics.md.
+
+Seven single-integrator "robots" integrate their /agent_<i>/cmd_vel at 20 Hz
+(wall clock) and publish /agent_<i>/odom and /agent_<i>/concentration with
+system-time stamps, in a field of its own (one Gaussian at SOURCE). It does
+not import the simulator. After RUN_S seconds it prints the start and end
+positions as JSON. Usage: python minimal_driver.py RUN_S
+"""
+
+import json
+import math
+import sys
+import time
+
+import rclpy
+from geometry_msgs.msg import TwistStamped
+from nav_msgs.msg import Odometry
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+
+from swarm_msgs.msg import Concentration
+
+N, PERIOD, SOURCE = 7, 0.05, (40.0, 40.0)
+START = [(0, 0), (0, 1), (1, 1), (1, 0), (2, 0), (2, 1), (3, 0)]
+
+
+def field(x, y):
+    return 10.0 * math.exp(-((x - SOURCE[0]) ** 2 + (y - SOURCE[1]) ** 2) / (2 * 30.0**2))
+
+
+def main():
+    run_s = float(sys.argv[1])
+    rclpy.init()
+    node = rclpy.create_node("minimal_driver")
+    qos = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
+    pos = [list(map(float, p)) for p in START]
+    cmd = [[0.0, 0.0] for _ in range(N)]
+    odom_pubs = [node.create_publisher(Odometry, f"/agent_{i + 1}/odom", qos) for i in range(N)]
+    conc_pubs = [node.create_publisher(Concentration, f"/agent_{i + 1}/concentration", qos) for i in range(N)]
+
+    def on_cmd(i, msg):
+        cmd[i] = [msg.twist.linear.x, msg.twist.linear.y]
+
+    for i in range(N):
+        node.create_subscription(TwistStamped, f"/agent_{i + 1}/cmd_vel", lambda m, i=i: on_cmd(i, m), qos)
+
+    def tick():
+        stamp = node.get_clock().now().to_msg()
+        for i in range(N):
+            pos[i][0] += PERIOD * cmd[i][0]
+            pos[i][1] += PERIOD * cmd[i][1]
+            o = Odometry()
+            o.header.stamp, o.header.frame_id, o.child_frame_id = stamp, "world", f"agent_{i + 1}/base_link"
+            o.pose.pose.position.x, o.pose.pose.position.y = pos[i]
+            o.pose.pose.orientation.w = 1.0
+            o.twist.twist.linear.x, o.twist.twist.linear.y = cmd[i]
+            odom_pubs[i].publish(o)
+            c = Concentration()
+            c.header.stamp, c.header.frame_id, c.value = stamp, f"agent_{i + 1}/base_link", field(*pos[i])
+            conc_pubs[i].publish(c)
+
+    start = [p[:] for p in pos]
+    node.create_timer(PERIOD, tick)
+    deadline = time.monotonic() + run_s
+    while time.monotonic() < deadline:
+        rclpy.spin_once(node, timeout_sec=0.05)
+    print(json.dumps({"start": start, "end": pos}))
+    node.destroy_node()
+    rclpy.shutdown()
+
+
+if __name__ == "__main__":
+    main()
