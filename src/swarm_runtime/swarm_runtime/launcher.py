@@ -219,6 +219,7 @@ def run(
             stdout_pipe=True,
         )
         final = _watch(sim, procs, interrupted)
+        (logs / "progress.json").write_text(json.dumps(final, indent=2) + "\n")  # the simulator's final report
         procs.stop(agents + [recorder])
         for c in agents + [recorder]:
             if c.process.returncode not in (0, -signal.SIGINT):

@@ -1,0 +1,154 @@
+"""Benchmark of the ROS runtime: ``scripts/bench.sh [--out bench.json]``.
+
+Measures, through scripts/run_swarm.sh (recorder included, as in every run):
+- lockstep control steps per second with 7 agents (the default scenario)
+  and with 20 agents (a 4 x 5 grid formation, grid graph);
+- in real time at 100 Hz with 7 agents, the measurement-to-command latency
+  (p50, p99) the simulator sees;
+- per process kind, CPU (% of one core, averaged over the run) and the
+  largest resident memory.
+Prints a table and writes the figures as JSON.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import yaml
+
+ROOT = Path(__file__).resolve().parents[3]
+KINDS = {"swarm_agent.agent_node": "agent", "field_server.simulator_node": "simulator", "swarm_runtime.recorder_node": "recorder"}
+CLOCK_TICKS = os.sysconf("SC_CLK_TCK")
+PAGE = os.sysconf("SC_PAGE_SIZE")
+
+
+def grid_scenario(rows: int = 4, cols: int = 5, spacing: float = 6.0) -> dict:
+    """The default scenario with rows x cols agents on a grid, linked to their grid neighbours."""
+    data = yaml.safe_load((ROOT / "scenarios" / "default.yaml").read_text())
+    ids = {(r, c): r * cols + c + 1 for r in range(rows) for c in range(cols)}
+    offsets = [[c * spacing, r * spacing] for r in range(rows) for c in range(cols)]
+    edges = [[ids[r, c], ids[r, c + 1]] for r in range(rows) for c in range(cols - 1)]
+    edges += [[ids[r, c], ids[r + 1, c]] for r in range(rows - 1) for c in range(cols)]
+    n = rows * cols
+    data.update(
+        name=f"bench_grid_{n}",
+        agents={"model": "double_integrator", "initial_positions": [[0.5 * x, 0.5 * y] for x, y in offsets]},
+        formation={"offsets": offsets},
+        graph={"edges": edges},
+        noise={"position_variance": 0.23, "concentration_variance": 0.25},
+    )
+    return data
+
+
+def _sample(pid: int) -> tuple[float, int] | None:
+    """(CPU seconds, resident bytes) of a process, or None if it is gone."""
+    try:
+        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+        rss_pages = int(Path(f"/proc/{pid}/statm").read_text().split()[1])
+    except (OSError, IndexError):
+        return None
+    return (int(fields[11]) + int(fields[12])) / CLOCK_TICKS, rss_pages * PAGE
+
+
+def _node_processes() -> dict[int, str]:
+    out = subprocess.run(["ps", "-ww", "-eo", "pid,args"], capture_output=True, text=True).stdout
+    procs = {}
+    for line in out.splitlines()[1:]:
+        pid, _, args = line.strip().partition(" ")
+        for module, kind in KINDS.items():
+            if module in args:
+                procs[int(pid)] = kind
+    return procs
+
+
+def measured_run(scenario: dict, workdir: Path, *args: str) -> dict:
+    """Run a scenario through run_swarm.sh while sampling its processes' CPU and memory."""
+    path = workdir / f"{scenario['name']}.yaml"
+    path.write_text(yaml.safe_dump(scenario))
+    out = workdir / scenario["name"]
+    proc = subprocess.Popen(
+        [str(ROOT / "scripts" / "run_swarm.sh"), str(path), "--out", str(out), *args],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    first: dict[int, tuple[float, float]] = {}  # pid -> (wall, cpu) at first sight
+    last: dict[int, tuple[float, float, int]] = {}  # pid -> (wall, cpu, max rss)
+    kinds: dict[int, str] = {}
+    while proc.poll() is None:
+        for pid, kind in _node_processes().items():
+            sample = _sample(pid)
+            if sample is None:
+                continue
+            now = time.monotonic()
+            kinds[pid] = kind
+            first.setdefault(pid, (now, sample[0]))
+            rss = max(sample[1], last.get(pid, (0, 0, 0))[2])
+            last[pid] = (now, sample[0], rss)
+        time.sleep(0.25)
+    _, stderr = proc.communicate()
+    if proc.returncode != 0:
+        raise RuntimeError(f"{scenario['name']}: run_swarm.sh failed: {stderr.strip()}")
+    final = json.loads((out / "logs" / "progress.json").read_text())
+    per_kind: dict[str, dict] = {}
+    for pid, kind in kinds.items():
+        (w0, c0), (w1, c1, rss) = first[pid], last[pid]
+        entry = per_kind.setdefault(kind, {"processes": 0, "cpu_percent": [], "rss_mb": []})
+        entry["processes"] += 1
+        entry["cpu_percent"].append(100.0 * (c1 - c0) / (w1 - w0) if w1 > w0 else 0.0)
+        entry["rss_mb"].append(rss / 2**20)
+    resources = {
+        k: {
+            "processes": v["processes"],
+            "cpu_percent_mean": round(sum(v["cpu_percent"]) / len(v["cpu_percent"]), 1),
+            "rss_mb_max": round(max(v["rss_mb"]), 1),
+        }
+        for k, v in per_kind.items()
+    }
+    return {"final": final, "resources": resources}
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="bench.sh", description=__doc__.splitlines()[0])
+    parser.add_argument("--out", default="bench.json")
+    parser.add_argument("--seconds", type=float, default=20.0, help="simulated seconds of each lockstep run")
+    opts = parser.parse_args(argv)
+    default = yaml.safe_load((ROOT / "scenarios" / "default.yaml").read_text())
+    results: dict = {"machine": {"cpus": os.cpu_count()}, "lockstep": {}, "realtime": {}}
+    with tempfile.TemporaryDirectory() as tmp:
+        work = Path(tmp)
+        for label, scenario in (("7_agents", default), ("20_agents", grid_scenario())):
+            scenario = dict(scenario, duration_s=opts.seconds, name=f"bench_{label}")
+            run = measured_run(scenario, work)
+            results["lockstep"][label] = {"steps_per_s": run["final"].get("steps_per_s"), "resources": run["resources"]}
+            print(f"lockstep {label}: {run['final'].get('steps_per_s', 0):.1f} steps/s", flush=True)
+        rt = dict(default, duration_s=10.0, control_period_s=0.01, name="bench_realtime_100hz")
+        run = measured_run(rt, work, "--realtime")
+        f = run["final"]
+        results["realtime"]["7_agents_100hz"] = {
+            "latency_p50_ms": f.get("latency_p50_ms"),
+            "latency_p99_ms": f.get("latency_p99_ms"),
+            "latency_samples": f.get("latency_samples"),
+            "realtime_factor": f.get("realtime_factor"),
+            "resources": run["resources"],
+        }
+        print(
+            f"real time 7 agents at 100 Hz: latency p50 {f.get('latency_p50_ms', 0):.2f} ms, "
+            f"p99 {f.get('latency_p99_ms', 0):.2f} ms",
+            flush=True,
+        )
+    Path(opts.out).write_text(json.dumps(results, indent=2) + "\n")
+    print(json.dumps(results, indent=2))
+    print(f"wrote {opts.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
