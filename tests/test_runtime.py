@@ -293,3 +293,15 @@ def test_a_minimal_driver_replaces_the_simulator_without_touching_the_agents(tmp
     assert shape_error(end) < 0.25 * shape_error(start)
     source = np.array([40.0, 40.0])
     assert np.linalg.norm(end.mean(0) - source) < np.linalg.norm(start.mean(0) - source) - 10.0
+
+
+def test_the_default_run_reaches_the_source_in_formation(tmp_path):
+    """The README's main job, as shipped: scripts/run_swarm.sh with no scenario argument."""
+    proc = subprocess.run([RUN_SWARM, "--out", str(tmp_path / "run")], capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    assert node_processes() == []
+    summary = json.loads((tmp_path / "run" / "summary.json").read_text())
+    assert summary["scenario"] == "default"
+    assert summary["final_distance_to_source"] < 1.0
+    assert summary["formation_rms_error"] < 0.5
+    check_bag(tmp_path / "run" / "run.mcap")

@@ -16,5 +16,7 @@ setup(
     maintainer_email="maintainers@swarm-seek.invalid",
     description="Ground-truth field and dynamics simulator and the batch reference simulator.",
     license="Apache-2.0",
-    entry_points={"console_scripts": ["simulate_batch = field_server.batch_cli:main"]},
+    entry_points={
+        "console_scripts": ["simulator_node = field_server.simulator_node:main", "simulate_batch = field_server.batch_cli:main"]
+    },
 )

@@ -21,6 +21,8 @@ setup(
             "run_swarm = swarm_runtime.launcher:main",
             "recorder = swarm_runtime.recorder_node:main",
             "replay = swarm_runtime.replay_node:main",
+            "plot_run = swarm_runtime.plot_bag:main",
+            "bench = swarm_runtime.bench:main",
         ]
     },
 )
