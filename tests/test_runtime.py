@@ -56,7 +56,9 @@ def run_swarm(scenario: Path, out: Path, *args: str, timeout: float = 240) -> su
     "name, duration", [("default", 15.0), ("single_integrator", 10.0), ("unicycle", 4.0), ("level_curve", 10.0)]
 )
 def test_lockstep_run_equals_the_batch_run(tmp_path, name, duration):
-    scenario = shortened(name, tmp_path, duration)
+    # Disturbance steps (thesis Sec. 7.5.1) on the level-curve run, to cover them too.
+    extra = {"disturbances": [{"time_s": 5.0, "agents": [1, 3, 4], "displacement": [3.0, -2.0]}]} if name == "level_curve" else {}
+    scenario = shortened(name, tmp_path, duration, **extra)
     proc = run_swarm(scenario, tmp_path / "run")
     assert proc.returncode == 0, proc.stderr
     check_bag(tmp_path / "run" / "run.mcap")

@@ -61,6 +61,7 @@ class SimulatorNode(Node):
         extra = 1 if expect_recorder else 0
         self.exit_code: int | None = None
         self._variances = np.array(s.noise.concentration_variance)
+        self._frames = [f"agent_{i}/base_link" for i in range(1, self.n + 1)]
 
         self.clock_pub = self.create_publisher(Clock, topics.CLOCK, topics.CLOCK_QOS)
         self.odom_pubs, self.conc_pubs, self.truth_pubs, self.nearby_pubs = [], [], [], []
@@ -108,7 +109,11 @@ class SimulatorNode(Node):
 
     # -- stepping ----------------------------------------------------------------
     def publish_step(self) -> None:
-        """Publish /clock, the truth, and (unless finished) the measurements of the current step."""
+        """Publish /clock, the measurements (unless finished), then the truth of the current step.
+
+        Measurements go first: they are on the lockstep's critical path, the
+        truth (after this step's disturbances, as the batch run records it) is not.
+        """
         if self.realtime:
             stamp = self.get_clock().now().nanoseconds
         else:
@@ -117,21 +122,19 @@ class SimulatorNode(Node):
             clock.clock = conversions.stamp_from_ns(stamp)
             self.clock_pub.publish(clock)
         truth = self.truth
+        frames = self._frames
+        if not truth.done:
+            m = truth.measure()
+            nearby = truth.nearby_agents() if self.model == "unicycle" else None
+            for i in range(self.n):
+                self.odom_pubs[i].publish(conversions.odometry(stamp, frames[i], m.positions[i], m.velocities[i], m.headings[i]))
+                self.conc_pubs[i].publish(conversions.concentration(stamp, frames[i], m.concentrations[i], self._variances[i]))
+                if nearby is not None:
+                    self.nearby_pubs[i].publish(conversions.pose_array(stamp, frames[i], nearby[i]))
         for i in range(self.n):
-            frame = f"agent_{i + 1}/base_link"
             self.truth_pubs[i].publish(
-                conversions.odometry(stamp, frame, truth.positions[i], truth.velocities[i], truth.headings[i])
+                conversions.odometry(stamp, frames[i], truth.positions[i], truth.velocities[i], truth.headings[i])
             )
-        if truth.done:
-            return
-        m = truth.measure()
-        nearby = truth.nearby_agents() if self.model == "unicycle" else None
-        for i in range(self.n):
-            frame = f"agent_{i + 1}/base_link"
-            self.odom_pubs[i].publish(conversions.odometry(stamp, frame, m.positions[i], m.velocities[i], m.headings[i]))
-            self.conc_pubs[i].publish(conversions.concentration(stamp, frame, m.concentrations[i], self._variances[i]))
-            if nearby is not None:
-                self.nearby_pubs[i].publish(conversions.pose_array(stamp, frame, nearby[i]))
 
     def on_command(self, agent_id: int, msg) -> None:
         command = conversions.command_array(self.model, msg)

@@ -38,14 +38,22 @@ class AgentNode(Node):
     """Agent ``agent_id`` of the scenario in parameter ``scenario_file``."""
 
     def __init__(
-        self, scenario_file: str, agent_id: int, expect_recorder: bool = True, realtime: bool = False, max_age_s: float = 0.5
+        self,
+        scenario_file: str,
+        agent_id: int,
+        expect_recorder: bool = True,
+        realtime: bool = False,
+        max_age_s: float = 0.5,
+        sim_time: bool = True,
     ):
         super().__init__(
             f"agent_{agent_id}",
             namespace=topics.namespace(agent_id),
             start_parameter_services=False,
             enable_rosout=False,
-            parameter_overrides=[Parameter("use_sim_time", value=not realtime)],
+            # Lockstep follows /clock by ROS convention; the agent itself only reads stamps, so
+            # sim_time=False (--no-sim-time) saves one /clock message per agent and step.
+            parameter_overrides=[Parameter("use_sim_time", value=sim_time and not realtime)],
         )
         scenario = load_scenario(scenario_file)
         self.config = AgentConfig.from_scenario(scenario, agent_id)
@@ -210,10 +218,13 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--no-recorder", action="store_true", help="do not wait for a recorder's subscriptions")
     parser.add_argument("--realtime", action="store_true")
     parser.add_argument("--max-age", type=float, default=0.5, help="real time: neighbour data older than this is missing [s]")
+    parser.add_argument("--no-sim-time", action="store_true", help="lockstep without a /clock subscription (faster)")
     opts = parser.parse_args(args[1:])
     stop = init_without_signal_handlers(argv)
     try:
-        node = AgentNode(opts.scenario_file, opts.agent_id, not opts.no_recorder, opts.realtime, opts.max_age)
+        node = AgentNode(
+            opts.scenario_file, opts.agent_id, not opts.no_recorder, opts.realtime, opts.max_age, not opts.no_sim_time
+        )
     except (ScenarioError, ValueError) as exc:
         print(f"agent {opts.agent_id}: error: {exc}", file=sys.stderr)
         rclpy.try_shutdown()

@@ -2,7 +2,9 @@
 
 Measures, through scripts/run_swarm.sh (recorder included, as in every run):
 - lockstep control steps per second with 7 agents (the default scenario)
-  and with 20 agents (a 4 x 5 grid formation, grid graph);
+  and with 20 agents (a 4 x 5 grid formation, grid graph), each with the
+  agents following /clock (use_sim_time, the default) and without
+  (--no-sim-time);
 - in real time at 100 Hz with 7 agents, the measurement-to-command latency
   (p50, p99) the simulator sees;
 - per process kind, CPU (% of one core, averaged over the run) and the
@@ -125,10 +127,11 @@ def main(argv: list[str] | None = None) -> int:
     with tempfile.TemporaryDirectory() as tmp:
         work = Path(tmp)
         for label, scenario in (("7_agents", default), ("20_agents", grid_scenario())):
-            scenario = dict(scenario, duration_s=opts.seconds, name=f"bench_{label}")
-            run = measured_run(scenario, work)
-            results["lockstep"][label] = {"steps_per_s": run["final"].get("steps_per_s"), "resources": run["resources"]}
-            print(f"lockstep {label}: {run['final'].get('steps_per_s', 0):.1f} steps/s", flush=True)
+            for clock, args in (("", ()), ("_no_sim_time", ("--no-sim-time",))):
+                name = f"{label}{clock}"
+                run = measured_run(dict(scenario, duration_s=opts.seconds, name=f"bench_{name}"), work, *args)
+                results["lockstep"][name] = {"steps_per_s": run["final"].get("steps_per_s"), "resources": run["resources"]}
+                print(f"lockstep {name}: {run['final'].get('steps_per_s', 0):.1f} steps/s", flush=True)
         rt = dict(default, duration_s=10.0, control_period_s=0.01, name="bench_realtime_100hz")
         run = measured_run(rt, work, "--realtime")
         f = run["final"]
