@@ -4,7 +4,8 @@ Seven single-integrator "robots" integrate their /agent_<i>/cmd_vel at 20 Hz
 (wall clock) and publish /agent_<i>/odom and /agent_<i>/concentration with
 system-time stamps, in a field of its own (one Gaussian at SOURCE). It does
 not import the simulator. After RUN_S seconds it prints the start and end
-positions as JSON. Usage: python minimal_driver.py RUN_S
+positions as JSON. With NAN_AGENT, that agent's concentration is NaN every
+tenth tick (a faulty sensor). Usage: python minimal_driver.py RUN_S [NAN_AGENT]
 """
 
 import json
@@ -29,6 +30,8 @@ def field(x, y):
 
 def main():
     run_s = float(sys.argv[1])
+    nan_agent = int(sys.argv[2]) if len(sys.argv) > 2 else None
+    ticks = [0]
     rclpy.init()
     node = rclpy.create_node("minimal_driver")
     qos = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
@@ -44,6 +47,7 @@ def main():
         node.create_subscription(TwistStamped, f"/agent_{i + 1}/cmd_vel", lambda m, i=i: on_cmd(i, m), qos)
 
     def tick():
+        ticks[0] += 1
         stamp = node.get_clock().now().to_msg()
         for i in range(N):
             pos[i][0] += PERIOD * cmd[i][0]
@@ -56,6 +60,8 @@ def main():
             odom_pubs[i].publish(o)
             c = Concentration()
             c.header.stamp, c.header.frame_id, c.value = stamp, f"agent_{i + 1}/base_link", field(*pos[i])
+            if i + 1 == nan_agent and ticks[0] % 10 == 0:
+                c.value = math.nan
             conc_pubs[i].publish(c)
 
     start = [p[:] for p in pos]

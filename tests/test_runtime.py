@@ -9,6 +9,7 @@ import re
 import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -22,7 +23,22 @@ from swarm_agent.core import graph
 from swarm_agent.core.scenario import load_scenario
 
 RUN_SWARM = str(ROOT / "scripts" / "run_swarm.sh")
-CHECK_MCAP = ROOT.parent / "shared" / "tools" / "check_mcap.py"
+
+
+def _find_check_mcap() -> Path:
+    """The workplace's bag checker: $SWARM_SEEK_CHECK_MCAP, ../shared/tools beside the checkout, or /work/shared/tools."""
+    candidates = [
+        os.environ.get("SWARM_SEEK_CHECK_MCAP", ""),
+        ROOT.parent / "shared/tools/check_mcap.py",
+        "/work/shared/tools/check_mcap.py",
+    ]
+    for c in candidates:
+        if c and Path(c).is_file():
+            return Path(c)
+    raise FileNotFoundError(f"check_mcap.py not found (looked at {[str(c) for c in candidates if c]}); set SWARM_SEEK_CHECK_MCAP")
+
+
+CHECK_MCAP = _find_check_mcap()
 NODE_PROCESSES = re.compile(r"swarm_agent\.agent_node|field_server\.simulator_node|swarm_runtime\.recorder_node")
 
 
@@ -255,7 +271,9 @@ def test_plot_run_makes_the_figures_from_the_bag_alone(tmp_path):
 
 
 def test_a_minimal_driver_replaces_the_simulator_without_touching_the_agents(tmp_path):
-    """Agents in real-time mode, driven by tests/minimal_driver.py, which only uses the documented topics."""
+    """Agents in real-time mode, driven by tests/minimal_driver.py, which only uses the documented topics.
+
+    Agent 2's concentration sensor returns NaN every tenth reading: it must log, hold, and keep going."""
     data = yaml.safe_load((SCENARIOS / "single_integrator.yaml").read_text())
     data.pop("noise"), data.pop("filters")
     scenario = tmp_path / "robots.yaml"
@@ -273,7 +291,7 @@ def test_a_minimal_driver_replaces_the_simulator_without_touching_the_agents(tmp
     ]
     try:
         driver = subprocess.run(
-            [sys.executable, str(ROOT / "tests" / "minimal_driver.py"), "15"],
+            [sys.executable, str(ROOT / "tests" / "minimal_driver.py"), "15", "2"],
             env=env,
             capture_output=True,
             text=True,
@@ -285,6 +303,7 @@ def test_a_minimal_driver_replaces_the_simulator_without_touching_the_agents(tmp
         errors = [a.communicate(timeout=30)[1] for a in agents]
     assert driver.returncode == 0, driver.stderr
     assert all(a.returncode == 0 for a in agents), errors
+    assert "non-finite concentration: holding the last valid one" in errors[1]
     result = json.loads(driver.stdout)
     start, end = np.array(result["start"]), np.array(result["end"])
     offsets = np.array(data["formation"]["offsets"], dtype=float)
@@ -307,3 +326,28 @@ def test_the_default_run_reaches_the_source_in_formation(tmp_path):
     assert summary["final_distance_to_source"] < 1.0
     assert summary["formation_rms_error"] < 0.5
     check_bag(tmp_path / "run" / "run.mcap")
+
+
+def test_a_recorder_killed_hard_leaves_a_bag_readable_up_to_its_last_chunk(tmp_path):
+    from mcap.records import Message
+    from mcap.stream_reader import StreamReader
+
+    scenario = shortened("default", tmp_path, 300.0)
+    proc, _ = start_run(scenario, tmp_path / "run")
+    time.sleep(4.0)  # a few chunks
+    out = subprocess.run(["ps", "-ww", "-eo", "pid,args"], capture_output=True, text=True).stdout
+    recorder = next(
+        int(line.split()[0]) for line in out.splitlines() if "swarm_runtime.recorder_node" in line and str(scenario) in line
+    )
+    os.kill(recorder, signal.SIGKILL)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 1 and "recorder" in err and "SIGKILL" in err
+    assert node_processes() == []
+    messages = 0
+    with open(tmp_path / "run" / "run.mcap", "rb") as f:
+        try:
+            for record in StreamReader(f, emit_chunks=False).records:
+                messages += isinstance(record, Message)
+        except Exception:  # the unfinished chunk at the end
+            pass
+    assert messages > 1000

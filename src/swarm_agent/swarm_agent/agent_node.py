@@ -79,6 +79,9 @@ class AgentNode(Node):
         self._neighbours: dict[int, dict[int, SharedState]] = {}
         self._latest_neighbour: dict[int, tuple[int, SharedState]] = {}
         self._warned_fallback = False
+        # Fallback for a non-finite measurement: hold the last valid one (documented in docs/topics.md).
+        self._last_odom: tuple[np.ndarray, np.ndarray, float] | None = None
+        self._last_concentration: float | None = None
         self._t0: int | None = None  # mission start [ns]: 0 in lockstep, the first measurement in real time
         # A steady clock: under use_sim_time a ROS-time timer would wait for /clock forever.
         self._handshake = self.create_timer(
@@ -106,20 +109,32 @@ class AgentNode(Node):
 
     # -- measurements ------------------------------------------------------
     def on_odom(self, msg) -> None:
-        position, velocity, heading = conversions.odometry_arrays(msg)
-        if not (np.all(np.isfinite(position)) and np.all(np.isfinite(velocity)) and np.isfinite(heading)):
-            self.get_logger().warning(f"non-finite odometry at {conversions.ns_from_stamp(msg.header.stamp)} ns ignored")
-            return
         stamp = conversions.ns_from_stamp(msg.header.stamp)
-        self._odom[stamp] = (position, velocity, heading)
+        reading = conversions.odometry_arrays(msg)
+        position, velocity, heading = reading
+        if not (np.all(np.isfinite(position)) and np.all(np.isfinite(velocity)) and np.isfinite(heading)):
+            if self._last_odom is None:
+                self.get_logger().warning("non-finite odometry before any valid one: step skipped", throttle_duration_sec=2.0)
+                return
+            self.get_logger().warning("non-finite odometry: holding the last valid one", throttle_duration_sec=2.0)
+            reading = self._last_odom
+        self._last_odom = reading
+        self._odom[stamp] = reading
         self._start_step(stamp)
 
     def on_concentration(self, msg: Concentration) -> None:
-        if not np.isfinite(msg.value):
-            self.get_logger().warning("non-finite concentration ignored")
-            return
         stamp = conversions.ns_from_stamp(msg.header.stamp)
-        self._concentration[stamp] = msg.value
+        value = msg.value
+        if not np.isfinite(value):
+            if self._last_concentration is None:
+                self.get_logger().warning(
+                    "non-finite concentration before any valid one: step skipped", throttle_duration_sec=2.0
+                )
+                return
+            self.get_logger().warning("non-finite concentration: holding the last valid one", throttle_duration_sec=2.0)
+            value = self._last_concentration
+        self._last_concentration = value
+        self._concentration[stamp] = value
         self._start_step(stamp)
 
     def on_nearby(self, msg) -> None:

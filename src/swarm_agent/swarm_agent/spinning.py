@@ -9,6 +9,7 @@ in the middle of cleanup.
 from __future__ import annotations
 
 import signal
+import time
 from collections.abc import Callable
 
 import rclpy
@@ -40,18 +41,37 @@ def init_without_signal_handlers(argv: list[str] | None = None) -> StopFlag:
     return StopFlag()
 
 
-def spin_until(node: Node, stop: StopFlag, done: Callable[[], bool] = lambda: False) -> None:
+DRAIN_LIMIT_S = 10.0
+
+
+def spin_until(
+    node: Node,
+    stop: StopFlag,
+    done: Callable[[], bool] = lambda: False,
+    activity: Callable[[], int] | None = None,
+    drain_quiet_s: float = 0.5,
+) -> None:
     """Spin ``node`` on an EventsExecutor until ``done()`` or a stop signal, then clean up.
 
     EventsExecutor gives ~2.7x the message throughput of the default
     executor; its spin() never fires timers in rclpy 7.1.6, so spin_once in
-    a loop.
+    a loop. With ``activity`` (a counter of handled messages), a stop first
+    drains what is still queued: spinning goes on until the counter stays
+    unchanged for ``drain_quiet_s`` (at most DRAIN_LIMIT_S), so a recorder
+    stopped right after the run ends still writes its last messages.
     """
     executor = rclpy.experimental.EventsExecutor()
     executor.add_node(node)
     try:
         while not stop.stopped and not done() and rclpy.ok():
             executor.spin_once(timeout_sec=0.05)
+        if activity is not None:
+            limit = time.monotonic() + DRAIN_LIMIT_S
+            last, quiet_since = activity(), time.monotonic()
+            while time.monotonic() - quiet_since < drain_quiet_s and time.monotonic() < limit and rclpy.ok():
+                executor.spin_once(timeout_sec=0.05)
+                if activity() != last:
+                    last, quiet_since = activity(), time.monotonic()
     finally:
         executor.shutdown()
         node.destroy_node()

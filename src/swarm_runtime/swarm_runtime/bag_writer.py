@@ -90,6 +90,10 @@ class BagWriter:
         self._writer.add_metadata(name, data)
         self._file.flush()
 
+    @property
+    def message_count(self) -> int:
+        return sum(self._counts.values())
+
     def has_topic(self, topic: str) -> bool:
         return topic in self._channels
 

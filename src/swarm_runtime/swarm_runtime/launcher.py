@@ -340,7 +340,11 @@ def main(argv: list[str] | None = None) -> int:
         return EXIT_FAILED
     from field_server.metrics import summary_table
 
-    summary = write_results(scenario, out, final)
+    try:
+        summary = write_results(scenario, out, final)
+    except RunError as exc:
+        print(f"\nerror: {exc}; see {out / 'run.mcap'}", file=sys.stderr)
+        return EXIT_FAILED
     print(f"\n{scenario.name}: {scenario.steps} steps in {time.monotonic() - started:.1f} s (start-up included)")
     print(summary_table(summary))
     if "latency_p50_ms" in final:

@@ -86,7 +86,7 @@ def main(argv: list[str] | None = None) -> int:
     node = RecorderNode(topics.run_topics(scenario.n_agents, scenario.model), bag)
     print("ready", flush=True)
     try:
-        spin_until(node, stop)
+        spin_until(node, stop, activity=lambda: bag.message_count)
     finally:
         bag.close()
     return 0
