@@ -1,0 +1,58 @@
+"""Reproducible quadrotor controller design: ``scripts/design_quadrotor.sh``.
+
+Prints the LQR loop's slowest pole, the H-infinity formation controller's
+order and achieved gamma (thesis: 19 and 0.992), and the largest real part of
+the networked closed loop A_hat (eq. (5.11)) for the thesis graph, plus the
+worst mode over the Perron disc |lambda - 1| <= 1 of normalised-Laplacian
+eigenvalues (Pilz et al. 2009: any graph whose eigenvalues lie there) and over the real interval [0, 2] (every undirected graph).
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+
+import numpy as np
+
+from swarm_agent.core import graph, quadrotor
+
+
+def design_report() -> dict:
+    model = quadrotor.hover_model()
+    k_l = quadrotor.lqr_gain(model)
+    plant = quadrotor.locally_stabilised(model, k_l)
+    k = quadrotor.synthesise_formation_controller(plant)
+    lap = graph.normalised_laplacian(graph.adjacency(7, graph.THESIS_FIG_1_4_EDGES))
+
+    def worst_mode(eigenvalues) -> float:
+        """Largest real part of A_hat over single modes (eq. (5.7)) with these normalised-Laplacian eigenvalues."""
+        return max(
+            float(np.max(np.linalg.eigvals(quadrotor.networked_closed_loop(plant, k, np.array([[lam]]))).real))
+            for lam in eigenvalues
+        )
+
+    disc = [
+        1.0 + rho * np.exp(1j * phi) for rho in np.linspace(0, 1, 11) for phi in np.linspace(0, 2 * np.pi, 24, endpoint=False)
+    ]
+    return {
+        "lqr_slowest_pole": float(np.max(np.linalg.eigvals(plant.a).real)),
+        "controller_order": k.order,
+        "gamma": k.gamma,
+        "a_hat_max_real_part_thesis_graph": float(np.max(np.linalg.eigvals(quadrotor.networked_closed_loop(plant, k, lap)).real)),
+        # Undirected graphs: normalised-Laplacian eigenvalues are real, in [0, 2].
+        "a_hat_max_real_part_any_undirected_graph": worst_mode(np.linspace(0.0, 2.0, 201)),
+        # Directed graphs too: the Perron disc |lambda - 1| <= 1 (Pilz et al. 2009).
+        "a_hat_max_real_part_perron_disc": worst_mode(disc),
+    }
+
+
+def main() -> int:
+    report = design_report()
+    for key, value in report.items():
+        print(f"  {key:<42} {value:.6g}" if isinstance(value, float) else f"  {key:<42} {value}")
+    print(json.dumps(report))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
