@@ -26,7 +26,6 @@ import numpy as np
 from field_server.truth import TruthSimulator
 from swarm_agent.core import consensus, control, gradient
 from swarm_agent.core.agent import obstacle_offsets
-from swarm_agent.core.graph import laplacian
 from swarm_agent.core.scenario import Scenario
 
 
@@ -52,7 +51,6 @@ def run_batch(scenario: Scenario) -> BatchResult:
     n, steps, period = s.n_agents, s.steps, s.control_period_s
     c, est, flt = s.controller, s.estimator, s.filters
     adjacency = s.adjacency()
-    lap = laplacian(adjacency)
     offsets = np.array(s.offsets)
     truth = TruthSimulator(s)
     filt_pos, filt_psi = np.zeros((n, 2)), np.zeros(n)
@@ -107,7 +105,7 @@ def run_batch(scenario: Scenario) -> BatchResult:
         elif s.model == "single_integrator":
             cmd = control.single_integrator_command(e, g_used, c.k_f, phase.k_t)
         else:
-            dv = lap @ meas_vel
+            dv = control.velocity_disagreements_all(meas_vel, adjacency)
             if phase.psi_ref is None:  # source seeking
                 cmd = control.double_integrator_command(e, dv, meas_vel, g_used, c.k_f, phase.k_t, phase.gamma, c.theta)
             else:
