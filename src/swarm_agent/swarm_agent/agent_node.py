@@ -15,6 +15,7 @@ rate acts on the newest data and treats neighbour data older than
 
 from __future__ import annotations
 
+import argparse
 import sys
 
 import numpy as np
@@ -35,7 +36,12 @@ HANDSHAKE_PERIOD_S = 0.02
 
 
 class AgentNode(Node):
-    """Agent ``agent_id`` of the scenario in parameter ``scenario_file``."""
+    """Agent ``agent_id`` of the scenario file ``scenario_file``.
+
+    Everything else (neighbours, offsets, model, gains, mode, filters) comes
+    from the scenario, so a robot and the simulator share one file. Command
+    line: ``agent_node SCENARIO ID [--realtime] [--no-recorder] [--max-age S] [--no-sim-time]``.
+    """
 
     def __init__(
         self,
@@ -225,8 +231,6 @@ class AgentNode(Node):
 
 def main(argv: list[str] | None = None) -> int:
     args = rclpy.utilities.remove_ros_args(argv if argv is not None else sys.argv)
-    import argparse
-
     parser = argparse.ArgumentParser(prog="agent_node", description="One swarm-seek agent.")
     parser.add_argument("scenario_file")
     parser.add_argument("agent_id", type=int)
