@@ -351,3 +351,21 @@ def test_a_recorder_killed_hard_leaves_a_bag_readable_up_to_its_last_chunk(tmp_p
         except Exception:  # the unfinished chunk at the end
             pass
     assert messages > 1000
+
+
+def test_quick_thesis_reproduction_holds_every_claim(tmp_path):
+    """scripts/reproduce_thesis.sh --quick: the shortened thesis experiments, through the swarm."""
+    from swarm_runtime.reproduce import EXPERIMENTS
+
+    proc = subprocess.run(
+        [str(ROOT / "scripts" / "reproduce_thesis.sh"), "--quick", "--out", str(tmp_path)],
+        capture_output=True,
+        text=True,
+        timeout=1800,
+    )
+    assert proc.returncode == 0, proc.stdout[-4000:] + proc.stderr[-2000:]
+    report = (tmp_path / "results.md").read_text()
+    assert report.count("| yes |") == len(EXPERIMENTS) and "| NO |" not in report
+    for exp in EXPERIMENTS:
+        assert (tmp_path / "figures" / f"{exp.name}.png").exists()
+    assert node_processes() == []
