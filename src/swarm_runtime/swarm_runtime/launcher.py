@@ -203,7 +203,7 @@ def run(
             logs / "recorder.log",
             stdout_pipe=True,
         )
-        _wait_for_line(recorder, "ready", procs, interrupted)
+        _wait_for_line(recorder, "ready", interrupted)
         agents = [
             procs.start(
                 f"agent_{i}",
@@ -232,7 +232,7 @@ def run(
     return final
 
 
-def _wait_for_line(child: Child, expected: str, procs: ProcessSet, interrupted: list[int]) -> None:
+def _wait_for_line(child: Child, expected: str, interrupted: list[int]) -> None:
     deadline = time.monotonic() + READY_TIMEOUT_S
     sel = selectors.DefaultSelector()
     sel.register(child.stdout, selectors.EVENT_READ)
