@@ -47,7 +47,7 @@ BAD = {
     "same_start": (lambda d: d["agents"]["initial_positions"].__setitem__(3, [0, 1]), r"agents 2 and 4 both start at"),
     "missing_agent_offset": (
         lambda d: d["formation"]["offsets"].pop(),
-        r"formation\.offsets: 6 entries given, but agents\.count is 7",
+        r"formation\.offsets: 6 entries given, but agents\.initial_positions has 7 agents",
     ),
     "bad_edge": (
         lambda d: d.update(graph={"edges": [[1, 9]]}),

@@ -270,7 +270,9 @@ def _vector(value: Any, where: str, length: int = DIMENSION) -> tuple[float, ...
 
 def _points(values: list[Any], where: str, count: int) -> tuple[tuple[float, ...], ...]:
     if len(values) != count:
-        raise ScenarioError(f"{where}: {len(values)} entries given, but agents.count is {count}")
+        raise ScenarioError(
+            f"{where}: {len(values)} entries given, but agents.initial_positions has {count} agents (one entry per agent)"
+        )
     return tuple(_vector(v, f"{where}[{k}]") for k, v in enumerate(values))
 
 
