@@ -1,8 +1,7 @@
 #!/usr/bin/env bash
 # The figures of a run from its bag alone. Usage: scripts/plot_run.sh BAG [--out DIR]
 set -euo pipefail
-caller=$(pwd)
-absolute() { if [[ "$1" == /* ]]; then echo "$1"; else echo "$caller/$1"; fi; }
+source "$(dirname "$0")/caller_paths.sh"
 bag=$(absolute "${1:?usage: scripts/plot_run.sh BAG [--out DIR]}"); shift
 args=()
 while [[ $# -gt 0 ]]; do

@@ -3,11 +3,11 @@
 # Usage: scripts/reproduce_thesis.sh [--quick] [--out DIR] [--only NAME ...]
 # Default output: docs/results.md and docs/figures/.
 set -euo pipefail
-caller=$(pwd)
+source "$(dirname "$0")/caller_paths.sh"
 args=()
 while [[ $# -gt 0 ]]; do
   case "$1" in
-    --out) o=${2:?--out needs a directory}; [[ "$o" == /* ]] || o="$caller/$o"; args+=(--out "$o"); shift 2 ;;
+    --out) args+=(--out "$(absolute "${2:?--out needs a directory}")"); shift 2 ;;
     *) args+=("$1"); shift ;;
   esac
 done

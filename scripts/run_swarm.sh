@@ -4,8 +4,7 @@
 # Usage: scripts/run_swarm.sh [SCENARIO] [--out DIR] [--realtime] [--domain-id N] [--step-timeout S]
 # Defaults: scenarios/default.yaml, runs/<scenario>/<date-time>.
 set -euo pipefail
-caller=$(pwd)
-absolute() { if [[ "$1" == /* ]]; then echo "$1"; else echo "$caller/$1"; fi; }
+source "$(dirname "$0")/caller_paths.sh"
 cd "$(dirname "$0")/.."
 scripts/setup.sh
 scenario=scenarios/default.yaml

@@ -3,8 +3,7 @@
 # ROS agents. Usage: scripts/simulate.sh [SCENARIO] [--out DIR]
 # Defaults: scenarios/default.yaml, runs/<scenario file name>/batch.
 set -euo pipefail
-caller=$(pwd)
-absolute() { if [[ "$1" == /* ]]; then echo "$1"; else echo "$caller/$1"; fi; }
+source "$(dirname "$0")/caller_paths.sh"
 cd "$(dirname "$0")/.."
 scripts/setup.sh
 scenario=scenarios/default.yaml
