@@ -22,13 +22,14 @@ def run_distributed(scenario):
         commands = []
         for i, a in enumerate(agents):
             nbrs = [shared[j - 1] for j in a.config.neighbour_ids]
-            commands.append(a.act(m.time, shared[i], m.headings[i], nbrs, nearby[i]).command)
+            attitude = m.attitudes[i] if scenario.model == "quadrotor" else None
+            commands.append(a.act(m.time, shared[i], m.headings[i], nbrs, nearby[i], attitude).command)
         truth.advance(np.array(commands))
         positions.append(truth.positions.copy())
     return np.array(positions)
 
 
-@pytest.mark.parametrize("name", ["default", "single_integrator", "unicycle", "level_curve", "combined"])
+@pytest.mark.parametrize("name", ["default", "single_integrator", "unicycle", "level_curve", "combined", "thesis/ch5_quadrotor"])
 def test_per_agent_controllers_equal_the_batch_run(scenario_named, name):
     sc = scenario_named(name)
     sc = dataclasses.replace(sc, duration_s=min(sc.duration_s, 200 * sc.control_period_s if name != "combined" else 200.0))

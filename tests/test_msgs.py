@@ -10,7 +10,7 @@ import textwrap
 import pytest
 import rclpy
 import rclpy.executors
-from geometry_msgs.msg import AccelStamped, TwistStamped
+from geometry_msgs.msg import AccelStamped, TwistStamped, WrenchStamped
 from nav_msgs.msg import Odometry
 from rclpy.serialization import deserialize_message, serialize_message
 
@@ -52,7 +52,16 @@ def filled_twist():
     return m
 
 
-@pytest.mark.parametrize("factory", [filled_consensus_state, filled_concentration, filled_odometry, filled_accel, filled_twist])
+def filled_wrench():
+    m = WrenchStamped()
+    m.header.frame_id = "agent_3/base_link"
+    m.wrench.force.z, m.wrench.torque.x = 6.4, -0.01
+    return m
+
+
+@pytest.mark.parametrize(
+    "factory", [filled_consensus_state, filled_concentration, filled_odometry, filled_accel, filled_twist, filled_wrench]
+)
 def test_round_trip_through_cdr(factory):
     msg = factory()
     data = serialize_message(msg)
@@ -113,3 +122,39 @@ def test_publish_and_subscribe_between_two_processes():
                 listener.kill()
     assert listener.returncode == 0, err
     assert out.split() == ["3", str(2**40 + 7), "-1.25", "80.0", "True", "5.75", "0.23"]
+
+
+def test_quadrotor_odometry_round_trip_keeps_the_model_state():
+    """The model's attitude -> quaternion and angular twist -> back, up to large angles (below 180 degrees)."""
+    import numpy as np
+
+    from swarm_agent import conversions
+
+    rng = np.random.default_rng(3)
+    for _ in range(50):
+        position, velocity = rng.normal(size=3) * 20, rng.normal(size=3)
+        attitude = rng.uniform(-1.7, 1.7, size=6)  # roll, roll', pitch, pitch', yaw, yaw' (pitch past 90 deg too)
+        msg = conversions.quadrotor_odometry(5, "agent_1/base_link", position, velocity, attitude)
+        msg = deserialize_message(serialize_message(msg), Odometry)
+        q = msg.pose.pose.orientation
+        assert abs(q.x**2 + q.y**2 + q.z**2 + q.w**2 - 1) < 1e-12
+        p, v, a = conversions.quadrotor_odometry_arrays(msg)
+        assert np.allclose(p, position, atol=1e-12) and np.allclose(v, velocity, atol=1e-12)
+        assert np.allclose(a, attitude, atol=1e-12)
+    level = conversions.quadrotor_odometry(0, "b", [0, 0, 0], [1.0, 2.0, 3.0], np.zeros(6))
+    assert (level.twist.twist.linear.x, level.twist.twist.linear.y, level.twist.twist.linear.z) == (1.0, 2.0, 3.0)
+    yawed = conversions.quadrotor_odometry(0, "b", [0, 0, 0], [0, 0, 0], [0, 0, 0, 0, 0.7, 0])
+    assert conversions.yaw_from_quaternion(yawed.pose.pose.orientation) == pytest.approx(0.7)  # a planar heading
+
+
+def test_quadrotor_command_is_a_body_wrench_with_the_hover_thrust():
+    import numpy as np
+
+    from swarm_agent import conversions
+    from swarm_agent.core import quadrotor
+
+    u = np.array([0.3, -0.02, 0.05, 0.001])
+    msg = conversions.command_message("quadrotor", 10, "agent_2/base_link", u)
+    assert isinstance(msg, WrenchStamped) and msg.header.frame_id == "agent_2/base_link"
+    assert msg.wrench.force.z == quadrotor.MASS * quadrotor.GRAVITY + 0.3
+    assert np.allclose(conversions.command_array("quadrotor", msg), u, atol=1e-15)

@@ -46,7 +46,7 @@ def shortened(name: str, tmp_path: Path, duration_s: float, **changes) -> Path:
     """A copy of a shipped scenario with a shorter duration (and other top-level changes)."""
     data = yaml.safe_load((SCENARIOS / f"{name}.yaml").read_text())
     data.update(duration_s=duration_s, **changes)
-    path = tmp_path / f"{name}.yaml"
+    path = tmp_path / f"{Path(name).name}.yaml"
     path.write_text(yaml.safe_dump(data))
     return path
 
@@ -69,7 +69,8 @@ def run_swarm(scenario: Path, out: Path, *args: str, timeout: float = 240) -> su
 
 
 @pytest.mark.parametrize(
-    "name, duration", [("default", 15.0), ("single_integrator", 10.0), ("unicycle", 4.0), ("level_curve", 10.0)]
+    "name, duration",
+    [("default", 15.0), ("single_integrator", 10.0), ("unicycle", 4.0), ("level_curve", 10.0), ("thesis/ch5_quadrotor", 2.0)],
 )
 def test_lockstep_run_equals_the_batch_run(tmp_path, name, duration):
     # Disturbance steps (thesis Sec. 7.5.1) on the level-curve run, to cover them too.
@@ -80,7 +81,7 @@ def test_lockstep_run_equals_the_batch_run(tmp_path, name, duration):
     check_bag(tmp_path / "run" / "run.mcap")
     sc = load_scenario(scenario)
     batch = run_batch(sc)
-    ros = ground_truth(tmp_path / "run" / "run.mcap", sc.n_agents)
+    ros = ground_truth(tmp_path / "run" / "run.mcap", sc.n_agents, sc.model)
     assert ros.positions.shape == batch.positions.shape
     assert np.max(np.abs(ros.positions - batch.positions)) < 1e-9
     summary = json.loads((tmp_path / "run" / "summary.json").read_text())
@@ -211,7 +212,7 @@ def test_two_runs_at_once_do_not_see_each_other(tmp_path):
         bag = tmp_path / f"run_{k}" / "run.mcap"
         report = check_bag(bag)
         assert f"/agent_1/{'cmd_accel' if sc.model == 'double_integrator' else 'cmd_vel'}" in report
-        ros = ground_truth(bag, sc.n_agents)
+        ros = ground_truth(bag, sc.n_agents, sc.model)
         assert np.max(np.abs(ros.positions - run_batch(sc).positions)) < 1e-9
     assert node_processes() == []
 

@@ -57,6 +57,33 @@ BAD = {
 }
 
 
+def quadrotor_dict():
+    return yaml.safe_load((SCENARIOS / "thesis" / "ch5_quadrotor.yaml").read_text())
+
+
+QUADROTOR_BAD = {
+    "planar_position": (
+        lambda d: d["agents"]["initial_positions"].__setitem__(2, [1, 1]),
+        r"agents\.initial_positions\[2\]: expected a list of 3 numbers",
+    ),
+    "k_f_given": (lambda d: d["controller"].update(k_f=10.0), r"controller\.k_f: not used by quadrotor agents.*remove it"),
+    "unstable_period": (
+        lambda d: d.update(control_period_s=0.02, duration_s=220),
+        r"control_period_s: 0.02 s makes the sampled closed loop unstable.*quadrotor formation mode"
+        r".*largest stable control period for these gains and this graph is 0\.017",
+    ),
+}
+
+
+@pytest.mark.parametrize("case", list(QUADROTOR_BAD))
+def test_bad_quadrotor_scenarios_name_the_field(case):
+    change, message = QUADROTOR_BAD[case]
+    data = quadrotor_dict()
+    change(data)
+    with pytest.raises(ScenarioError, match=message):
+        scenario_from_dict(data)
+
+
 @pytest.mark.parametrize("case", list(BAD))
 def test_bad_scenarios_name_the_field(case):
     change, message = BAD[case]

@@ -10,7 +10,8 @@ in the same order per control step k (t = k T):
    measurements when filters are off); the filters then step to k + 1 with
    the inputs of step k (an agent only has its neighbours' data of step k);
 3. the control law of the active phase, with formation and damping terms
-   from the measured positions and velocities;
+   from the measured positions and velocities (quadrotors: the LQR loop and
+   the formation controller K_FT of eq. (5.2)/(7.17) with its state);
 4. the dynamics advance one period under a zero-order hold.
 
 It is the reference the distributed ROS run must reproduce.
@@ -24,9 +25,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from field_server.truth import TruthSimulator
-from swarm_agent.core import consensus, control, gradient
+from swarm_agent.core import consensus, control, gradient, quadrotor
 from swarm_agent.core.agent import obstacle_offsets
-from swarm_agent.core.scenario import Scenario
+from swarm_agent.core.scenario import FIELD_DIMENSION, Scenario
 
 
 @dataclass(frozen=True)
@@ -34,12 +35,12 @@ class BatchResult:
     """Trajectories of a run; arrays indexed [step, agent, axis]."""
 
     time: np.ndarray  # (K+1,) [s]
-    positions: np.ndarray  # (K+1, N, 2) true positions [m]
-    velocities: np.ndarray  # (K+1, N, 2) true velocities [m/s]
+    positions: np.ndarray  # (K+1, N, p) true positions [m] (p = 3 for quadrotors, else 2)
+    velocities: np.ndarray  # (K+1, N, p) true velocities [m/s]
     headings: np.ndarray  # (K+1, N) unicycle heading [rad], zeros otherwise
     gradients: np.ndarray  # (K, N, 2) estimated gradient used at each step
     gradient_status: np.ndarray  # (K, N) gradient.GradientStatus codes
-    commands: np.ndarray  # (K, N, m) commands (m = 2; unicycle: v, w)
+    commands: np.ndarray  # (K, N, m) commands (m = 2; unicycle: v, w; quadrotor: m = 4 inputs)
     concentrations: np.ndarray  # (K, N) true field value at each agent
     wall_time_s: float
 
@@ -53,13 +54,19 @@ def run_batch(scenario: Scenario) -> BatchResult:
     adjacency = s.adjacency()
     offsets = np.array(s.offsets)
     truth = TruthSimulator(s)
-    filt_pos, filt_psi = np.zeros((n, 2)), np.zeros(n)
+    dim = truth.dimension
+    filt_pos, filt_psi = np.zeros((n, dim)), np.zeros(n)
     desired_heading = None
+    if s.model == "quadrotor":
+        lti = quadrotor.sampled_controller(quadrotor.thesis_design(), period)
+        lti_state = np.zeros((n, lti.order))
+        degrees = adjacency.sum(axis=1)[:, None]
+        hold = quadrotor.state_vector(c.hold_position, np.zeros(3), np.zeros(6))
 
     times = np.arange(steps + 1) * period
-    out_pos, out_vel, out_head = np.zeros((steps + 1, n, 2)), np.zeros((steps + 1, n, 2)), np.zeros((steps + 1, n))
+    out_pos, out_vel, out_head = np.zeros((steps + 1, n, dim)), np.zeros((steps + 1, n, dim)), np.zeros((steps + 1, n))
     out_grad, out_status = np.zeros((steps, n, 2)), np.zeros((steps, n), dtype=int)
-    out_cmd, out_psi = np.zeros((steps, n, 2)), np.zeros((steps, n))
+    out_cmd, out_psi = np.zeros((steps, n, 4 if s.model == "quadrotor" else 2)), np.zeros((steps, n))
 
     for k in range(steps):
         t = times[k]
@@ -76,12 +83,19 @@ def run_batch(scenario: Scenario) -> BatchResult:
             filt_psi = consensus.filter_step_all(flt.kind, filt_psi, meas_psi, adjacency, flt.beta_concentration, period)
         else:
             est_pos, est_psi = meas_pos, meas_psi
-        g, status = gradient.estimate_all(est.method, est.fallback, est_pos, est_psi, adjacency)
+        g, status = gradient.estimate_all(est.method, est.fallback, est_pos[:, :FIELD_DIMENSION], est_psi, adjacency)
         g_used = control.normalised(g) if est.normalise else g
 
         phase = s.mode.phase_at(t)
         e = control.formation_errors_all(meas_pos, offsets, adjacency)
-        if s.model == "unicycle":
+        if s.model == "quadrotor":
+            if phase.psi_ref is None:
+                e_t = phase.k_t * g_used  # eq. (5.3)
+            else:
+                e_t = control.lti_level_curve_input(g, est_psi, phase.psi_ref, c.k_psi, phase.k_t, s.mode.clockwise)
+            state = quadrotor.state_vector(meas_pos, meas_vel, meas.attitudes)
+            cmd, lti_state = quadrotor.lti_command(state, lti_state, e / degrees + control.with_altitude(e_t), lti, hold)
+        elif s.model == "unicycle":
             push_a = np.array(
                 [
                     control.avoidance_push(o, np.linalg.norm(o, axis=-1), c.avoidance_radius, c.detection_radius, c.avoidance_cap)

@@ -18,6 +18,7 @@ from swarm_agent.core.errors import ScenarioError
 from swarm_agent.core.scenario import load_scenario
 
 EXIT_BAD_INPUT = 2
+EXIT_MODEL_RANGE = 4  # the truth left what the model and the messages can represent
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -34,8 +35,13 @@ def main(argv: list[str] | None = None) -> int:
     from field_server.batch import run_batch
     from field_server.metrics import summarise, summary_table
     from field_server.plotting import plot_run
+    from field_server.truth import ModelRangeError
 
-    result = run_batch(scenario)
+    try:
+        result = run_batch(scenario)
+    except ModelRangeError as exc:
+        print(f"error: {scenario.source}: {exc}", file=sys.stderr)
+        return EXIT_MODEL_RANGE
     summary = summarise(scenario, result.time, result.positions, result.velocities, result.wall_time_s)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)

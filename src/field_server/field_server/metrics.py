@@ -2,8 +2,9 @@
 
 Both the batch simulator and the ROS runtime write these keys; a key that
 does not apply to a run is None (null in JSON). Definitions:
+- distances to the source and level errors use the horizontal position;
 - formation_rms_error: RMS over agents and the last 10 s of
-  ||(r_i - centroid) - (r_Fi - mean r_F)|| [m];
+  ||(r_i - centroid) - (r_Fi - mean r_F)|| [m] (3-D for quadrotors);
 - level_error_*: |psi(centroid) - psi_ref| over the second half of every
   level-curve phase (after convergence) [field units];
 - min_interagent_distance / min_obstacle_clearance: over t > 0 [m].
@@ -69,15 +70,16 @@ def summarise(
     """The summary.json dictionary of a run from its true trajectories."""
     field = GaussianField(scenario.field)
     centroid = positions.mean(axis=1)
+    planar = centroid[:, :2]  # the field lives in the horizontal plane (quadrotors also have an altitude)
     sources = source_track(field, time)
-    dist = np.linalg.norm(centroid - sources, axis=-1)
+    dist = np.linalg.norm(planar - sources, axis=-1)
     within = np.flatnonzero(dist <= WITHIN_M)
     last = time >= time[-1] - LAST_WINDOW_S
     offsets = np.array(scenario.offsets)
     shape_err = (positions - centroid[:, None]) - (offsets - offsets.mean(axis=0))
     formation_rms = float(np.sqrt(np.mean(np.sum(shape_err[last] ** 2, axis=-1))))
     speed = float(np.linalg.norm(velocities[last], axis=-1).mean())
-    levels = level_errors(scenario, field, time, centroid)
+    levels = level_errors(scenario, field, time, planar)
     after_start = positions[1:]
     pair = np.linalg.norm(after_start[:, :, None] - after_start[:, None, :], axis=-1)
     n = scenario.n_agents

@@ -20,9 +20,13 @@ from swarm_agent.core.scenario import Scenario  # noqa: E402
 
 
 def plot_run(scenario: Scenario, time: np.ndarray, positions: np.ndarray, velocities: np.ndarray, path: Path) -> None:
-    """Write a two-panel PNG: trajectories over contours; distance to source and speed vs time."""
+    """Write a two-panel PNG: trajectories over contours; distance to source and speed vs time.
+
+    Quadrotor runs are drawn in the horizontal plane (the field's plane).
+    """
     field = GaussianField(scenario.field)
     sources = source_track(field, time)
+    positions = positions[..., :2]
     centroid = positions.mean(axis=1)
     fig, (ax_xy, ax_t) = plt.subplots(1, 2, figsize=(13, 5.5))
     lo = np.minimum(positions.reshape(-1, 2).min(axis=0), sources.min(axis=0)) - 15

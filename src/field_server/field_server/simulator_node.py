@@ -30,7 +30,7 @@ import rclpy
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 
-from field_server.truth import TruthSimulator
+from field_server.truth import ModelRangeError, TruthSimulator
 from swarm_agent import conversions, topics
 from swarm_agent.core.errors import ScenarioError
 from swarm_agent.core.scenario import load_scenario
@@ -38,6 +38,7 @@ from swarm_agent.spinning import init_without_signal_handlers, spin_until
 from swarm_msgs.msg import Concentration
 
 EXIT_AGENT_TIMEOUT = 3
+EXIT_MODEL_RANGE = 4
 PROGRESS_PERIOD_S = 0.5
 
 
@@ -68,7 +69,8 @@ class SimulatorNode(Node):
         cmd_name, cmd_type = topics.command_topic(self.model)
         self._commands: dict[int, np.ndarray] = {}
         self._latencies_ns: list[int] = []  # real time: command receipt minus its measurement's stamp
-        self._latest_commands = np.zeros((self.n, 2))
+        self._command_size = topics.command_size(self.model)
+        self._latest_commands = np.zeros((self.n, self._command_size))
         for i in range(1, self.n + 1):
             self.odom_pubs.append(self.create_publisher(topics.Odometry, topics.topic(i, topics.ODOM), topics.RELIABLE))
             self.conc_pubs.append(self.create_publisher(Concentration, topics.topic(i, topics.CONCENTRATION), topics.RELIABLE))
@@ -127,20 +129,27 @@ class SimulatorNode(Node):
             m = truth.measure()
             nearby = truth.nearby_agents() if self.model == "unicycle" else None
             for i in range(self.n):
-                self.odom_pubs[i].publish(conversions.odometry(stamp, frames[i], m.positions[i], m.velocities[i], m.headings[i]))
+                self.odom_pubs[i].publish(
+                    self._odometry(stamp, i, m.positions[i], m.velocities[i], m.headings[i], m.attitudes[i])
+                )
                 self.conc_pubs[i].publish(conversions.concentration(stamp, frames[i], m.concentrations[i], self._variances[i]))
                 if nearby is not None:
                     self.nearby_pubs[i].publish(conversions.pose_array(stamp, frames[i], nearby[i]))
         for i in range(self.n):
             self.truth_pubs[i].publish(
-                conversions.odometry(stamp, frames[i], truth.positions[i], truth.velocities[i], truth.headings[i])
+                self._odometry(stamp, i, truth.positions[i], truth.velocities[i], truth.headings[i], truth.attitudes[i])
             )
+
+    def _odometry(self, stamp: int, i: int, position, velocity, heading: float, attitude):
+        if self.model == "quadrotor":
+            return conversions.quadrotor_odometry(stamp, self._frames[i], position, velocity, attitude)
+        return conversions.odometry(stamp, self._frames[i], position, velocity, heading)
 
     def on_command(self, agent_id: int, msg) -> None:
         command = conversions.command_array(self.model, msg)
         if not np.all(np.isfinite(command)):
             self.get_logger().error(f"agent {agent_id} sent a non-finite command {command.tolist()}; holding zero")
-            command = np.zeros(2)
+            command = np.zeros(self._command_size)
         if self.realtime:
             self._latest_commands[agent_id - 1] = command
             self._latencies_ns.append(self.get_clock().now().nanoseconds - conversions.ns_from_stamp(msg.header.stamp))
@@ -158,7 +167,11 @@ class SimulatorNode(Node):
             self.advance(self._latest_commands.copy())
 
     def advance(self, commands: np.ndarray) -> None:
-        self.truth.advance(commands)
+        try:
+            self.truth.advance(commands)
+        except ModelRangeError as exc:
+            self.fail(EXIT_MODEL_RANGE, str(exc))
+            return
         self._last_step_wall = time.monotonic()
         self.publish_step()
         if self.truth.done:
@@ -172,7 +185,7 @@ class SimulatorNode(Node):
     def report(self, final: bool = False) -> None:
         self._last_progress = time.monotonic()
         wall = self._last_progress - self._run_started
-        centroid = self.truth.positions.mean(axis=0)
+        centroid = self.truth.positions.mean(axis=0)[:2]
         source = self.truth.field.source_position(self.truth.time)
         line = {
             "t": self.truth.time,

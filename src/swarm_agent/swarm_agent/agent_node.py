@@ -78,7 +78,8 @@ class AgentNode(Node):
         for j in self.config.neighbour_ids:
             self.create_subscription(ConsensusState, topics.topic(j, topics.CONSENSUS), self.on_neighbour_state, topics.RELIABLE)
         # Step bookkeeping, keyed by stamp [ns].
-        self._odom: dict[int, tuple[np.ndarray, np.ndarray, float]] = {}
+        # Odometry readings: (position, velocity, heading, attitude (6,) for quadrotors else None).
+        self._odom: dict[int, tuple[np.ndarray, np.ndarray, float, np.ndarray | None]] = {}
         self._concentration: dict[int, float] = {}
         self._nearby: dict[int, np.ndarray] = {}
         self._own: dict[int, SharedState] = {}
@@ -86,7 +87,7 @@ class AgentNode(Node):
         self._latest_neighbour: dict[int, tuple[int, SharedState]] = {}
         self._warned_fallback = False
         # Fallback for a non-finite measurement: hold the last valid one (documented in docs/topics.md).
-        self._last_odom: tuple[np.ndarray, np.ndarray, float] | None = None
+        self._last_odom: tuple[np.ndarray, np.ndarray, float, np.ndarray | None] | None = None
         self._last_concentration: float | None = None
         self._t0: int | None = None  # mission start [ns]: 0 in lockstep, the first measurement in real time
         # A steady clock: under use_sim_time a ROS-time timer would wait for /clock forever.
@@ -116,9 +117,14 @@ class AgentNode(Node):
     # -- measurements ------------------------------------------------------
     def on_odom(self, msg) -> None:
         stamp = conversions.ns_from_stamp(msg.header.stamp)
-        reading = conversions.odometry_arrays(msg)
-        position, velocity, heading = reading
-        if not (np.all(np.isfinite(position)) and np.all(np.isfinite(velocity)) and np.isfinite(heading)):
+        reading: tuple[np.ndarray, np.ndarray, float, np.ndarray | None]
+        if self.model == "quadrotor":
+            position, velocity, attitude = conversions.quadrotor_odometry_arrays(msg)
+            reading = (position, velocity, float(attitude[4]), attitude)
+        else:
+            reading = (*conversions.odometry_arrays(msg), None)
+        finite = [np.all(np.isfinite(part)) for part in reading if part is not None]
+        if not all(finite):
             if self._last_odom is None:
                 self.get_logger().warning("non-finite odometry before any valid one: step skipped", throttle_duration_sec=2.0)
                 return
@@ -154,7 +160,7 @@ class AgentNode(Node):
             return
         if self.model == "unicycle" and stamp not in self._nearby:
             return
-        position, velocity, _ = self._odom[stamp]
+        position, velocity, _, _ = self._odom[stamp]
         own = self.controller.share(stamp // self.period_ns, position, velocity, self._concentration[stamp])
         self._own[stamp] = own
         self.consensus_pub.publish(conversions.consensus_state(stamp, own))
@@ -168,14 +174,16 @@ class AgentNode(Node):
                 msg.concentration_state,
                 msg.position_input.x,
                 msg.position_input.y,
+                msg.position_input.z,
                 msg.position_state.x,
                 msg.position_state.y,
+                msg.position_state.z,
             )
         ):
             self.get_logger().warning(f"non-finite state from agent {msg.agent_id} ignored")
             return
         stamp = conversions.ns_from_stamp(msg.header.stamp)
-        state = conversions.shared_state(msg)
+        state = conversions.shared_state(msg, self.controller.dimension)
         self._latest_neighbour[msg.agent_id] = (stamp, state)
         if not self.realtime:
             self._neighbours.setdefault(stamp, {})[msg.agent_id] = state
@@ -193,10 +201,10 @@ class AgentNode(Node):
                 del book[old]
 
     def _act(self, stamp: int, own: SharedState, neighbours: list[SharedState]) -> None:
-        heading = self._odom[stamp][2] if stamp in self._odom else 0.0
+        _, _, heading, attitude = self._odom.get(stamp, (None, None, 0.0, None))
         nearby = self._nearby.get(stamp, np.zeros((0, 2)))
         t = (stamp - (self._t0 or 0)) / 1e9
-        out = self.controller.act(t, own, heading, neighbours, nearby)
+        out = self.controller.act(t, own, heading, neighbours, nearby, attitude)
         if out.status != GradientStatus.OK and not self._warned_fallback:
             self._warned_fallback = True
             self.get_logger().warning(f"gradient not determined at t = {t:.3f} s; fallback {out.status.name} (reported once)")
@@ -215,7 +223,7 @@ class AgentNode(Node):
             return
         if self._t0 is None:
             self._t0 = stamp  # mission time starts at the first measurement
-        position, velocity, _ = self._odom[stamp]
+        position, velocity, _, _ = self._odom[stamp]
         own = self.controller.share((stamp - self._t0) // self.period_ns, position, velocity, self._concentration[psi_stamp])
         self.consensus_pub.publish(conversions.consensus_state(stamp, own))
         fresh = [

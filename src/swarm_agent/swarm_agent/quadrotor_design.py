@@ -4,7 +4,9 @@ Prints the LQR loop's slowest pole, the H-infinity formation controller's
 order and achieved gamma (thesis: 19 and 0.992), and the largest real part of
 the networked closed loop A_hat (eq. (5.11)) for the thesis graph, plus the
 worst mode over the Perron disc |lambda - 1| <= 1 of normalised-Laplacian
-eigenvalues (Pilz et al. 2009: any graph whose eigenvalues lie there) and over the real interval [0, 2] (every undirected graph).
+eigenvalues (Pilz et al. 2009: any graph whose eigenvalues lie there) and over the real interval [0, 2] (every undirected graph),
+the formation's speed per unit of tracking input (the ramp gain), and the
+largest control period for which the sampled loop is stable on the thesis graph.
 """
 
 from __future__ import annotations
@@ -14,15 +16,14 @@ import sys
 
 import numpy as np
 
-from swarm_agent.core import graph, quadrotor
+from swarm_agent.core import graph, quadrotor, sampled_data
 
 
 def design_report() -> dict:
-    model = quadrotor.hover_model()
-    k_l = quadrotor.lqr_gain(model)
-    plant = quadrotor.locally_stabilised(model, k_l)
-    k = quadrotor.synthesise_formation_controller(plant)
+    design = quadrotor.thesis_design()
+    plant, k = design.locally_stabilised, design.controller
     lap = graph.normalised_laplacian(graph.adjacency(7, graph.THESIS_FIG_1_4_EDGES))
+    lams = np.linalg.eigvals(lap).real
 
     def worst_mode(eigenvalues) -> float:
         """Largest real part of A_hat over single modes (eq. (5.7)) with these normalised-Laplacian eigenvalues."""
@@ -43,6 +44,10 @@ def design_report() -> dict:
         "a_hat_max_real_part_any_undirected_graph": worst_mode(np.linspace(0.0, 2.0, 201)),
         # Directed graphs too: the Perron disc |lambda - 1| <= 1 (Pilz et al. 2009).
         "a_hat_max_real_part_perron_disc": worst_mode(disc),
+        "ramp_gain_m_per_s_per_unit": quadrotor.ramp_gain(design),
+        "largest_stable_period_s_thesis_graph": sampled_data.largest_stable_period(
+            lambda t: max(quadrotor.sampled_mode_radius(design, t, lam) for lam in lams), upper=1.0
+        ),
     }
 
 

@@ -9,7 +9,7 @@ dropped); ``/clock`` follows the ROS convention (best effort would also do).
 
 from __future__ import annotations
 
-from geometry_msgs.msg import AccelStamped, PoseArray, TwistStamped
+from geometry_msgs.msg import AccelStamped, PoseArray, TwistStamped, WrenchStamped
 from nav_msgs.msg import Odometry
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
@@ -31,6 +31,7 @@ NEARBY_AGENTS = "nearby_agents"  # geometry_msgs/PoseArray: proximity sensor, un
 CONSENSUS = "consensus"  # swarm_msgs/ConsensusState (agent -> neighbours)
 CMD_ACCEL = "cmd_accel"  # geometry_msgs/AccelStamped: double integrators (agent -> driver)
 CMD_VEL = "cmd_vel"  # geometry_msgs/TwistStamped: single integrators and unicycles (agent -> driver)
+CMD_WRENCH = "cmd_wrench"  # geometry_msgs/WrenchStamped: quadrotors, body frame (agent -> driver)
 GROUND_TRUTH_ODOM = "ground_truth/odom"  # nav_msgs/Odometry: true state, simulator only, never read by agents
 CLOCK = "/clock"
 
@@ -46,7 +47,14 @@ def topic(agent_id: int, name: str) -> str:
 
 def command_topic(model: str) -> tuple[str, type]:
     """The command topic and message type of an agent model."""
+    if model == "quadrotor":
+        return CMD_WRENCH, WrenchStamped
     return (CMD_ACCEL, AccelStamped) if model == "double_integrator" else (CMD_VEL, TwistStamped)
+
+
+def command_size(model: str) -> int:
+    """Components of a model's command array (conversions.command_array)."""
+    return 4 if model == "quadrotor" else 2
 
 
 def run_topics(n_agents: int, model: str) -> dict[str, type]:

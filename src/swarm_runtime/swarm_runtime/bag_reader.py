@@ -14,7 +14,7 @@ from mcap.reader import make_reader
 from rclpy.serialization import deserialize_message
 
 from swarm_agent import conversions, topics
-from swarm_agent.core.scenario import Scenario, scenario_from_dict
+from swarm_agent.core.scenario import Scenario, position_dimension, scenario_from_dict
 
 SCENARIO_METADATA = "swarm_seek"  # MCAP metadata record holding the run's scenario
 
@@ -64,21 +64,29 @@ def bag_scenario(path: Path) -> Scenario:
 @dataclass(frozen=True)
 class Trajectories:
     time: np.ndarray  # (K+1,) time since the first step [s]
-    positions: np.ndarray  # (K+1, N, 2) true positions [m]
-    velocities: np.ndarray  # (K+1, N, 2)
+    positions: np.ndarray  # (K+1, N, p) true positions [m] (p = 3 for quadrotors)
+    velocities: np.ndarray  # (K+1, N, p)
     headings: np.ndarray  # (K+1, N)
+    tilts: np.ndarray  # (K+1, N) quadrotors: |(roll, pitch)| [rad]; zeros otherwise
 
 
-def ground_truth(path: Path, n_agents: int) -> Trajectories:
+def ground_truth(path: Path, n_agents: int, model: str) -> Trajectories:
     """True states from the ground_truth/odom topics, one row per simulated step."""
     wanted = {topics.topic(i, topics.GROUND_TRUTH_ODOM): i - 1 for i in range(1, n_agents + 1)}
     rows: dict[int, dict[int, tuple]] = {}
     for topic, _, msg in read_messages(path, set(wanted)):
         stamp = conversions.ns_from_stamp(msg.header.stamp)
-        rows.setdefault(stamp, {})[wanted[topic]] = conversions.odometry_arrays(msg)
+        if model == "quadrotor":
+            position, velocity, attitude = conversions.quadrotor_odometry_arrays(msg)
+            reading = (position, velocity, float(attitude[4]), float(np.hypot(attitude[0], attitude[2])))
+        else:
+            reading = (*conversions.odometry_arrays(msg), 0.0)
+        rows.setdefault(stamp, {})[wanted[topic]] = reading
     stamps = sorted(s for s, r in rows.items() if len(r) == n_agents)
-    pos = np.array([[rows[s][i][0] for i in range(n_agents)] for s in stamps]).reshape(-1, n_agents, 2)
-    vel = np.array([[rows[s][i][1] for i in range(n_agents)] for s in stamps]).reshape(-1, n_agents, 2)
+    dim = position_dimension(model)
+    pos = np.array([[rows[s][i][0] for i in range(n_agents)] for s in stamps]).reshape(-1, n_agents, dim)
+    vel = np.array([[rows[s][i][1] for i in range(n_agents)] for s in stamps]).reshape(-1, n_agents, dim)
     head = np.array([[rows[s][i][2] for i in range(n_agents)] for s in stamps]).reshape(-1, n_agents)
+    tilt = np.array([[rows[s][i][3] for i in range(n_agents)] for s in stamps]).reshape(-1, n_agents)
     t = (np.array(stamps) - stamps[0]) / 1e9 if stamps else np.zeros(0)  # real-time runs stamp with system time
-    return Trajectories(t, pos, vel, head)
+    return Trajectories(t, pos, vel, head, tilt)

@@ -90,19 +90,25 @@ class ProcessSet:
     def first_dead(self) -> Child | None:
         return next((c for c in self.children if c.process.poll() is not None), None)
 
-    def stop(self, children: list[Child]) -> None:
-        """SIGCONT (in case it was stopped) and SIGINT; SIGKILL whoever is left after the grace period."""
+    def stop(self, children: list[Child]) -> list[Child]:
+        """SIGCONT (in case it was stopped) and SIGINT; SIGKILL whoever is left after the grace period.
+
+        Returns the children that had to be killed.
+        """
         for c in children:
             if c.process.poll() is None:
                 c.process.send_signal(signal.SIGCONT)
                 c.process.send_signal(signal.SIGINT)
         deadline = time.monotonic() + STOP_GRACE_S
+        killed = []
         for c in children:
             try:
                 c.process.wait(timeout=max(0.1, deadline - time.monotonic()))
             except subprocess.TimeoutExpired:
                 c.process.kill()
                 c.process.wait()
+                killed.append(c)
+        return killed
 
     def stop_all(self) -> None:
         self.stop(self.children)
@@ -189,6 +195,10 @@ def run(
     lock = DomainLock(domain)
     env = dict(os.environ, ROS_DOMAIN_ID=str(lock.domain), PYTHONUNBUFFERED="1")
     env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    # Each node is one numerical thread on small matrices; BLAS thread pools in ten processes on a
+    # few cores only contend (a quadrotor run's start-up, with its H-infinity synthesis, took 3x longer).
+    for pool in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+        env.setdefault(pool, "1")
     py = sys.executable
     procs = ProcessSet()
     mode = ["--realtime"] if realtime else []
@@ -222,8 +232,14 @@ def run(
         )
         final = _watch(sim, procs, interrupted)
         (logs / "progress.json").write_text(json.dumps(final, indent=2) + "\n")  # the simulator's final report
-        procs.stop(agents + [recorder])
+        killed = procs.stop(agents + [recorder])
         for c in agents + [recorder]:
+            if c in killed and c is not recorder:  # the run is complete; an agent slow to exit loses nothing
+                print(
+                    f"warning: {_agent_name(c)} did not exit within {STOP_GRACE_S:.0f} s of SIGINT and was killed",
+                    file=sys.stderr,
+                )
+                continue
             if c.process.returncode not in (0, -signal.SIGINT):
                 raise RunError(f"{_agent_name(c)} {_exit_reason(c.process.returncode)} while stopping; see {c.log_path}")
     finally:
@@ -292,7 +308,7 @@ def write_results(scenario: Scenario, out: Path, final: dict) -> dict:
     from field_server.plotting import plot_run, plot_states
     from swarm_runtime.bag_reader import ground_truth
 
-    traj = ground_truth(out / "run.mcap", scenario.n_agents)
+    traj = ground_truth(out / "run.mcap", scenario.n_agents, scenario.model)
     if len(traj.time) != scenario.steps + 1:
         raise RunError(f"the bag holds {len(traj.time)} ground-truth steps, expected {scenario.steps + 1}")
     summary = summarise(scenario, traj.time, traj.positions, traj.velocities, float(final.get("wall_time_s") or 0.0))

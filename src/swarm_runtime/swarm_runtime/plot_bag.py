@@ -25,7 +25,7 @@ def main(argv: list[str] | None = None) -> int:
     bag = bag / "run.mcap" if bag.is_dir() else bag
     try:
         scenario = bag_scenario(bag)
-        traj = ground_truth(bag, scenario.n_agents)
+        traj = ground_truth(bag, scenario.n_agents, scenario.model)
     except (OSError, ValueError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

@@ -8,9 +8,10 @@ under docs/figures/). ``--quick`` runs shortened variants (the formation
 starts near its goal and runs for fewer seconds) that check the same claims;
 the test suite runs them.
 
-Covered: Chs. 4, 6 and 7 (double-integrator level tracking). Not yet: the
-Ch. 2 estimator comparison and the Ch. 3 sensor-network filters through
-the swarm, the centralised baselines and the parameter sweep (issue 4).
+Covered: Chs. 4, 5 (quadrotors), 6 and 7 (double-integrator and quadrotor
+level tracking). Not yet: the Ch. 2 estimator comparison and the Ch. 3
+sensor-network filters through the swarm, the centralised baselines and the
+parameter sweep (issue 4).
 """
 
 from __future__ import annotations
@@ -31,6 +32,10 @@ from swarm_agent.core.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parents[3]
 THESIS = ROOT / "scenarios" / "thesis"
+# Noisy normalised gradients disagree between agents, so their mean (what moves the centroid) is shorter
+# than 1: with the Ch. 5 noise the swarm travels about 15 % below k_T x ramp gain (noise-free: about 5 %).
+SPEED_TOLERANCE_QUADROTOR = 0.25
+TRAVEL_AFTER_S = 10.0  # the travel speed is the centroid's median speed after this, farther than 5 m from the source
 
 
 @dataclass(frozen=True)
@@ -81,12 +86,28 @@ def _avoids(with_obstacles: bool, seeks: bool) -> Callable[[dict, dict], Outcome
     return check
 
 
-def _level(bound: float) -> Callable[[dict, dict], Outcome]:
-    def check(s: dict, _: dict) -> Outcome:
-        mean, mx = s["level_error_mean"], s["level_error_max"]
+def _quadrotors_reach_source(limit_m: float, formation_m: float) -> Callable[[dict, dict], Outcome]:
+    """Ch. 5: source found, formation kept, and the travel speed is the one k_T sets (k_T x K_FT's ramp gain)."""
+
+    def check(s: dict, extras: dict) -> Outcome:
+        d, f, v, v_set = s["final_distance_to_source"], s["formation_rms_error"], extras["travel_speed"], extras["set_speed"]
         return Outcome(
-            f"level error at the centroid mean {mean:.3f}, max {mx:.3f}; speed {s['mean_speed_last_10s']:.2f} m/s",
-            mean < bound and mx < 2 * bound,
+            f"centroid {d:.2f} m from the source, formation RMS error {f:.2f} m; travel speed {v:.2f} m/s "
+            f"(k_T x ramp gain of K_FT = {v_set:.2f} m/s); largest tilt {extras['max_tilt_deg']:.0f} deg (start-up transient)",
+            d < limit_m and f < formation_m and abs(v / v_set - 1) < SPEED_TOLERANCE_QUADROTOR,
+        )
+
+    return check
+
+
+def _level(bound: float, speed: float | None = None) -> Callable[[dict, dict], Outcome]:
+    """Level error bounds after convergence; with ``speed``, the centroid's travel speed within 15 % of it."""
+
+    def check(s: dict, extras: dict) -> Outcome:
+        mean, mx, v = s["level_error_mean"], s["level_error_max"], extras["travel_speed"]
+        return Outcome(
+            f"level error at the centroid mean {mean:.3f}, max {mx:.3f}; centroid speed {v:.2f} m/s",
+            mean < bound and mx < 2 * bound and (speed is None or abs(v / speed - 1) < 0.15),
         )
 
     return check
@@ -108,6 +129,14 @@ EXPERIMENTS = (
         _reaches_source(1.0, 0.5),
         {"duration_s": 20.0},
         8.0,
+    ),
+    Experiment(
+        "ch5_quadrotor",
+        "5.2-5.5",
+        "quadrotors keep the formation, reach (40, 80) at a constant speed set by k_T = 0.5, and stop there",
+        _quadrotors_reach_source(1.5, 0.5),
+        {"duration_s": 50.0},
+        22.0,
     ),
     Experiment("ch6_case1_formation", "6.2", "all agents reach the desired formation", _formation_only, {"duration_s": 30.0}),
     Experiment(
@@ -168,6 +197,14 @@ EXPERIMENTS = (
     Experiment(
         "ch7_expanding", "7 (text)", "the agents track a level curve of an expanding field", _level(0.15), {"duration_s": 100.0}
     ),
+    Experiment(
+        "ch7_quadrotor_moving_source",
+        "7.4",
+        "quadrotors track psi = 1 at 0.5 m/s while the source moves at 0.2 m/s",
+        _level(0.1, speed=0.5),
+        {"duration_s": 40.0},
+        70.0,
+    ),  # quick: start near the curve psi = 1
 )
 
 
@@ -180,12 +217,34 @@ def _quick_variant(exp: Experiment, path: Path, workdir: Path) -> Path:
 
         source = GaussianField(scenario.field).source_position(0.0)
         start = np.array(scenario.initial_positions)
-        centroid = start.mean(axis=0)
-        shift = (source - centroid) * (1.0 - exp.quick_start_m / np.linalg.norm(source - centroid))
+        centroid = start.mean(axis=0)[:2]
+        shift = np.zeros(start.shape[1])
+        shift[:2] = (source - centroid) * (1.0 - exp.quick_start_m / np.linalg.norm(source - centroid))
         data["agents"]["initial_positions"] = (start + shift).tolist()
+        if scenario.model == "quadrotor":  # the LQR loop holds the thesis' origin: move it with the agents
+            data["controller"]["hold_position"] = (np.array(scenario.controller.hold_position) + shift).tolist()
     out = workdir / f"{exp.name}.yaml"
     out.write_text(yaml.safe_dump(data, sort_keys=False))
     return out
+
+
+def _extras(scenario, traj) -> dict:
+    """Measurements the checks need beyond summary.json."""
+    from field_server.fields import GaussianField
+    from field_server.metrics import source_track
+
+    extras: dict = {"avoidance_radius": scenario.controller.avoidance_radius}
+    centroid = traj.positions.mean(axis=1)[:, :2]
+    speed = np.linalg.norm(np.diff(centroid, axis=0), axis=1) / np.diff(traj.time)
+    far = np.linalg.norm(centroid - source_track(GaussianField(scenario.field), traj.time), axis=1)[1:] > 5.0
+    travelling = speed[far & (traj.time[1:] > TRAVEL_AFTER_S)]
+    extras["travel_speed"] = float(np.median(travelling)) if len(travelling) else float("nan")
+    if scenario.model == "quadrotor":
+        from swarm_agent.core import quadrotor
+
+        extras["set_speed"] = scenario.controller.k_t * quadrotor.ramp_gain(quadrotor.thesis_design())
+        extras["max_tilt_deg"] = float(np.degrees(traj.tilts.max()))
+    return extras
 
 
 def _bar(done: int, total: int, label: str) -> str:
@@ -218,10 +277,10 @@ def run_experiments(out: Path, quick: bool, only: list[str] | None = None) -> li
                 continue
             scenario = load_scenario(path)
             summary = json.loads((run_dir / "summary.json").read_text())
-            traj = ground_truth(run_dir / "run.mcap", scenario.n_agents)
+            traj = ground_truth(run_dir / "run.mcap", scenario.n_agents, scenario.model)
             plot_run(scenario, traj.time, traj.positions, traj.velocities, figures / f"{exp.name}.png")
             plot_states(scenario, traj.time, traj.positions, traj.velocities, figures / f"{exp.name}_states.png")
-            rows.append((exp, exp.check(summary, {"avoidance_radius": scenario.controller.avoidance_radius})))
+            rows.append((exp, exp.check(summary, _extras(scenario, traj))))
         print(_bar(len(chosen), len(chosen), "done"), flush=True)
     return rows
 
@@ -242,7 +301,7 @@ def write_report(rows: list[tuple[Experiment, Outcome]], out: Path, quick: bool)
         lines.append(f"| [{exp.name}](figures/{exp.name}.png) | {exp.figure} | {exp.claim} | {outcome.measured} | {verdict} |")
     lines += [
         "",
-        "Not yet reproduced: Ch. 2 (estimators), Ch. 3 (filters), Ch. 5 and Sec. 7.4 (quadrotors), baselines and sweeps.",
+        "Not yet reproduced: Ch. 2 (estimators), Ch. 3 (filters), baselines and sweeps.",
     ]
     path = out / "results.md"
     path.write_text("\n".join(lines) + "\n")

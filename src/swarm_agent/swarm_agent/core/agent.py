@@ -22,9 +22,18 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from swarm_agent.core import consensus, control, gradient
+from swarm_agent.core import consensus, control, gradient, quadrotor
 from swarm_agent.core.gradient import GradientStatus
-from swarm_agent.core.scenario import ControllerConfig, EstimatorConfig, FilterConfig, ModeConfig, Obstacle, Scenario
+from swarm_agent.core.scenario import (
+    FIELD_DIMENSION,
+    ControllerConfig,
+    EstimatorConfig,
+    FilterConfig,
+    ModeConfig,
+    Obstacle,
+    Scenario,
+    position_dimension,
+)
 
 
 @dataclass(frozen=True)
@@ -69,34 +78,39 @@ class SharedState:
 
     agent_id: int
     step: int
-    position_input: np.ndarray  # u_r,i: measured position (2,) [m]
-    position_state: np.ndarray  # nu_i: position filter state (2,) [m]
+    position_input: np.ndarray  # u_r,i: measured position (p,) [m], p = 3 for quadrotors, else 2
+    position_state: np.ndarray  # nu_i: position filter state (p,) [m]
     concentration_input: float  # u_psi,i: measured concentration
     concentration_state: float  # phi_i: concentration filter state
-    velocity: np.ndarray  # measured velocity (2,) [m/s]
+    velocity: np.ndarray  # measured velocity (p,) [m/s]
     gradient: np.ndarray  # the gradient estimate of the previous step (monitoring)
     gradient_valid: bool
 
 
 @dataclass(frozen=True)
 class AgentOutput:
-    command: np.ndarray  # (2,): acceleration, velocity, or (v, w) for unicycles
+    command: np.ndarray  # (2,): acceleration, velocity, or (v, w) for unicycles; (4,) quadrotor inputs
     gradient: np.ndarray  # (2,) the estimate used this step
     status: GradientStatus
 
 
 class AgentController:
-    """The per-agent state machine: filter states and the unicycle's desired heading."""
+    """The per-agent state machine: filter states, the unicycle's desired heading, K_FT's state."""
 
     def __init__(self, config: AgentConfig):
         self.config = config
+        self.dimension = position_dimension(config.model)
         self._offsets = dict(zip(config.neighbour_ids, config.neighbour_offsets, strict=True))
-        self._position_state = np.zeros(2)
+        self._position_state = np.zeros(self.dimension)
         self._concentration_state = 0.0
         self._desired_heading: float | None = None
         self._started = False
         self._last_gradient = np.zeros(2)
         self._last_valid = False
+        if config.model == "quadrotor":
+            self._lti = quadrotor.sampled_controller(quadrotor.thesis_design(), config.control_period_s)
+            self._lti_state = np.zeros(self._lti.order)  # v_i(0) = 0
+            self._hold = quadrotor.state_vector(config.controller.hold_position, np.zeros(3), np.zeros(6))
 
     def share(self, step: int, position, velocity, concentration: float) -> SharedState:
         """Step 1: the own measurements of ``step`` and the current filter states."""
@@ -116,21 +130,31 @@ class AgentController:
             gradient_valid=self._last_valid,
         )
 
-    def act(self, time: float, own: SharedState, heading: float, neighbours: list[SharedState], nearby_agents) -> AgentOutput:
+    def act(
+        self,
+        time: float,
+        own: SharedState,
+        heading: float,
+        neighbours: list[SharedState],
+        nearby_agents,
+        attitude: np.ndarray | None = None,
+    ) -> AgentOutput:
         """Step 2: gradient, filter update and command from the step's shared states.
 
         ``neighbours``: the states of this step, normally all of
         ``config.neighbour_ids`` in that order (real time may pass a subset:
         stale neighbours are left out); ``nearby_agents``
         (m, 2) are the offsets r_i - r_j of agents the proximity sensor sees
-        within the detection radius (unicycles; empty otherwise).
+        within the detection radius (unicycles; empty otherwise); ``attitude``
+        (6,) = [roll, roll', pitch, pitch', yaw, yaw'] the measured attitude of
+        a quadrotor (Appendix A).
         """
         cfg, c = self.config, self.config.controller
-        flt = cfg.filters
-        nb_pos_in = np.array([n.position_input for n in neighbours]).reshape(-1, 2)
+        flt, dim, planar = cfg.filters, self.dimension, FIELD_DIMENSION
+        nb_pos_in = np.array([n.position_input for n in neighbours]).reshape(-1, dim)
         nb_psi_in = np.array([n.concentration_input for n in neighbours])
         if flt.enabled:
-            nb_pos_state = np.array([n.position_state for n in neighbours]).reshape(-1, 2)
+            nb_pos_state = np.array([n.position_state for n in neighbours]).reshape(-1, dim)
             nb_psi_state = np.array([n.concentration_state for n in neighbours])
             est_pos, est_psi, nb_est_pos, nb_est_psi = own.position_state, own.concentration_state, nb_pos_state, nb_psi_state
             period = cfg.control_period_s
@@ -151,15 +175,27 @@ class AgentController:
         else:
             est_pos, est_psi, nb_est_pos, nb_est_psi = own.position_input, own.concentration_input, nb_pos_in, nb_psi_in
         g, status = gradient.estimate_with_fallback(
-            cfg.estimator.method, cfg.estimator.fallback, est_pos, nb_est_pos, est_psi, nb_est_psi
+            cfg.estimator.method, cfg.estimator.fallback, est_pos[:planar], nb_est_pos[:, :planar], est_psi, nb_est_psi
         )
         g_used = control.normalised(g) if cfg.estimator.normalise else g
         self._last_gradient, self._last_valid = g, status == GradientStatus.OK
 
         phase = cfg.mode.phase_at(time)
-        nb_offsets = np.array([self._offsets[n.agent_id] for n in neighbours]).reshape(-1, 2)
+        nb_offsets = np.array([self._offsets[n.agent_id] for n in neighbours]).reshape(-1, dim)
         e = control.formation_error(own.position_input, nb_pos_in, cfg.offset, nb_offsets)
-        if cfg.model == "unicycle":
+        if cfg.model == "quadrotor":
+            if attitude is None:
+                raise ValueError("a quadrotor agent needs its measured attitude")
+            e_f = e / max(len(neighbours), 1)  # eq. (5.3): averaged over the neighbours present
+            if phase.psi_ref is None:
+                e_t = phase.k_t * g_used  # eq. (5.3)
+            else:
+                e_t = control.lti_level_curve_input(g, est_psi, phase.psi_ref, c.k_psi, phase.k_t, cfg.mode.clockwise)
+            state = quadrotor.state_vector(own.position_input, own.velocity, attitude)
+            command, self._lti_state = quadrotor.lti_command(
+                state, self._lti_state, e_f + control.with_altitude(e_t), self._lti, self._hold
+            )
+        elif cfg.model == "unicycle":
             near = np.asarray(nearby_agents, dtype=float).reshape(-1, 2)
             push_a = control.avoidance_push(
                 near, np.linalg.norm(near, axis=-1), c.avoidance_radius, c.detection_radius, c.avoidance_cap

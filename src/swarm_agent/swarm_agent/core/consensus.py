@@ -80,6 +80,39 @@ def modified_filter_bandwidth(adjacency: np.ndarray, beta: float) -> float:
     return float(beta * (1.0 + np.linalg.eigvalsh(m)[-1]))
 
 
+def singular_values(kind: str, adjacency: np.ndarray, beta: float, omegas: np.ndarray) -> np.ndarray:
+    """Singular values of the network filter H(jw) = (jw I - F)^-1 G from inputs u to states x (Fig. 3.1).
+
+    Returns (len(omegas), N), largest first at each frequency [rad/s].
+    """
+    f, g = filter_matrices(kind, adjacency, beta)
+    eye = np.eye(len(f))
+    return np.array([np.linalg.svd(np.linalg.solve(1j * w * eye - f, g), compute_uv=False) for w in omegas])
+
+
+def network_bandwidth(kind: str, adjacency: np.ndarray, beta: float) -> float:
+    """Where the largest singular value of H(jw) falls below 1/sqrt(2) of its DC value [rad/s].
+
+    For the modified filter H = beta A (jw I + beta A)^-1 and this is exactly
+    ``modified_filter_bandwidth``; for Olfati-Saber & Shamma it is found on a
+    fine frequency grid and refined by bisection.
+    """
+    if kind == "modified":
+        return modified_filter_bandwidth(adjacency, beta)
+    dc = singular_values(kind, adjacency, beta, np.array([0.0]))[0, 0]
+
+    def below(w: float) -> bool:
+        return bool(singular_values(kind, adjacency, beta, np.array([w]))[0, 0] < dc / np.sqrt(2))
+
+    grid = np.geomspace(1e-3, 1e4, 400)
+    k = int(np.argmax([below(w) for w in grid]))
+    lo, hi = grid[max(k - 1, 0)], grid[k]
+    for _ in range(50):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (lo, mid) if below(mid) else (mid, hi)
+    return float(hi)
+
+
 def euler_stability_limit(kind: str, adjacency: np.ndarray, beta: float) -> float:
     """Largest period T for which the Euler-discretised filter is stable [s].
 

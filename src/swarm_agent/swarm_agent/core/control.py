@@ -96,6 +96,24 @@ def level_curve_command(
     )
 
 
+def lti_level_curve_input(g_i, psi_i, psi_ref: float, k_psi: float, k_t: float, clockwise: bool = False) -> np.ndarray:
+    """e_T of thesis eq. (7.17): k_psi (psi_ref - psi_i) n_i + k_T T n_i, n_i = g_i / ||g_i||.
+
+    The tracking input of the LTI (quadrotor) formation controller; in
+    source seeking (eq. (5.3)) it is k_T g_i instead. In the plane (2,).
+    """
+    n_i = normalised(g_i)
+    rotation = -ROTATE_CCW if clockwise else ROTATE_CCW
+    psi_err = np.asarray(psi_ref - np.asarray(psi_i, float))[..., None]
+    return k_psi * psi_err * n_i + k_t * n_i @ rotation.T
+
+
+def with_altitude(planar: np.ndarray) -> np.ndarray:
+    """A horizontal (..., 2) vector as (..., 3) with zero altitude component (the field is planar)."""
+    planar = np.asarray(planar, float)
+    return np.concatenate([planar, np.zeros(planar.shape[:-1] + (1,))], axis=-1)
+
+
 def avoidance_push(offsets, clearances, s: float, big_s: float, cap: float) -> np.ndarray:
     """Repulsion -dV/dr_i from detected objects, thesis eq. (6.3) corrected.
 

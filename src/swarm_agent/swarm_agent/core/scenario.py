@@ -18,12 +18,19 @@ from typing import Any
 import numpy as np
 import yaml
 
-from swarm_agent.core import consensus, graph, sampled_data
+from swarm_agent.core import consensus, graph, quadrotor, sampled_data
 from swarm_agent.core.dynamics import MODELS
 from swarm_agent.core.errors import SampledDataUnstableError, ScenarioError
 from swarm_agent.core.gradient import FALLBACKS, METHODS
 
-DIMENSION = 2  # agents move in the plane (the quadrotor issue adds altitude)
+FIELD_DIMENSION = 2  # the field and its gradient live in the horizontal plane
+
+
+def position_dimension(model: str) -> int:
+    """Components of an agent's position: 3 for quadrotors (x, y, altitude), 2 otherwise."""
+    return 3 if model == "quadrotor" else 2
+
+
 LAWS = ("source_seeking", "level_curve")
 MODE_KINDS = ("source_seeking", "level_curve", "combined")
 
@@ -98,6 +105,7 @@ class ControllerConfig:
     avoidance_radius: float  # s of eq. (6.3) [m]
     detection_radius: float  # S of eq. (6.3) [m]
     avoidance_cap: float  # largest push of one object [m/s]
+    hold_position: tuple[float, float, float] = (0.0, 0.0, 0.0)  # quadrotors: where the LQR loop regulates to [m]
 
 
 @dataclass(frozen=True)
@@ -262,18 +270,18 @@ def _number(value: Any, where: str, minimum: float | None = None, positive: bool
     return float(value)
 
 
-def _vector(value: Any, where: str, length: int = DIMENSION) -> tuple[float, ...]:
+def _vector(value: Any, where: str, length: int = FIELD_DIMENSION) -> tuple[float, ...]:
     if not isinstance(value, list) or len(value) != length:
         raise ScenarioError(f"{where}: expected a list of {length} numbers, got {value!r}")
     return tuple(_number(v, f"{where}[{k}]") for k, v in enumerate(value))
 
 
-def _points(values: list[Any], where: str, count: int) -> tuple[tuple[float, ...], ...]:
+def _points(values: list[Any], where: str, count: int, length: int) -> tuple[tuple[float, ...], ...]:
     if len(values) != count:
         raise ScenarioError(
             f"{where}: {len(values)} entries given, but agents.initial_positions has {count} agents (one entry per agent)"
         )
-    return tuple(_vector(v, f"{where}[{k}]") for k, v in enumerate(values))
+    return tuple(_vector(v, f"{where}[{k}]", length) for k, v in enumerate(values))
 
 
 def _per_agent(section: _Section, key: str, count: int, default: float = 0.0) -> tuple[float, ...]:
@@ -353,10 +361,13 @@ def scenario_from_dict(data: Any, source: str = "<memory>") -> Scenario:
     model = ag.choice("model", MODELS)
     positions = ag.items("initial_positions")
     n = len(positions)
-    if n < DIMENSION + 1:
-        raise ScenarioError(f"agents.initial_positions: {n} agent(s); a {DIMENSION}-D gradient needs at least {DIMENSION + 1}")
-    initial_positions = _points(positions, ag.where("initial_positions"), n)
-    initial_velocities = _points(ag.items("initial_velocities", [[0.0] * DIMENSION] * n), ag.where("initial_velocities"), n)
+    dim = position_dimension(model)
+    if n < FIELD_DIMENSION + 1:
+        raise ScenarioError(
+            f"agents.initial_positions: {n} agent(s); a {FIELD_DIMENSION}-D gradient needs at least {FIELD_DIMENSION + 1}"
+        )
+    initial_positions = _points(positions, ag.where("initial_positions"), n, dim)
+    initial_velocities = _points(ag.items("initial_velocities", [[0.0] * dim] * n), ag.where("initial_velocities"), n, dim)
     headings = ag.items("initial_headings_deg", [0.0] * n)
     if len(headings) != n:
         raise ScenarioError(f"agents.initial_headings_deg: {len(headings)} entries for {n} agents")
@@ -364,7 +375,7 @@ def scenario_from_dict(data: Any, source: str = "<memory>") -> Scenario:
     ag.finish()
 
     fo = top.section("formation")
-    offsets = _points(fo.items("offsets"), fo.where("offsets"), n)
+    offsets = _points(fo.items("offsets"), fo.where("offsets"), n, dim)
     fo.finish()
 
     gr = top.section("graph")
@@ -419,8 +430,15 @@ def scenario_from_dict(data: Any, source: str = "<memory>") -> Scenario:
     es.finish()
 
     co = top.section("controller")
+    if model == "quadrotor":
+        for key in ("k_f", "theta", "gamma"):
+            if co.has(key):
+                raise ScenarioError(
+                    f"controller.{key}: not used by quadrotor agents, whose formation controller is the H-infinity "
+                    "K_FT of eq. (5.2) (docs/quadrotor.md); remove it"
+                )
     controller = ControllerConfig(
-        k_f=co.number("k_f", positive=True),
+        k_f=co.number("k_f", 1.0 if model == "quadrotor" else _REQUIRED, positive=True),
         k_t=co.number("k_t", minimum=0.0),
         gamma=co.number("gamma", 1.0, positive=True),
         theta=co.number("theta", 0.0, minimum=0.0),
@@ -431,7 +449,10 @@ def scenario_from_dict(data: Any, source: str = "<memory>") -> Scenario:
         avoidance_radius=co.number("avoidance_radius", 1.0, positive=True),
         detection_radius=co.number("detection_radius", 3.0, positive=True),
         avoidance_cap=co.number("avoidance_cap", 20.0, positive=True),
+        hold_position=_vector(co.raw("hold_position", [0.0, 0.0, 0.0]), co.where("hold_position"), 3),  # type: ignore[arg-type]
     )
+    if co.has("hold_position") and model != "quadrotor":
+        raise ScenarioError(f"controller.hold_position: only quadrotor agents have an LQR loop to hold, not {model}")
     co.finish()
     mode = _read_mode(top.section("mode", {"kind": "source_seeking"}), controller)
 
@@ -448,7 +469,7 @@ def scenario_from_dict(data: Any, source: str = "<memory>") -> Scenario:
             if not isinstance(v, int) or not 1 <= v <= n:
                 raise ScenarioError(f"disturbances[{k}].agents: {v!r} is not an agent id (agents are 1..{n})")
         disturbances.append(
-            Disturbance(d.number("time_s", minimum=0.0), tuple(ids), _vector(d.raw("displacement"), d.where("displacement")))  # type: ignore[arg-type]
+            Disturbance(d.number("time_s", minimum=0.0), tuple(ids), _vector(d.raw("displacement"), d.where("displacement"), dim))  # type: ignore[arg-type]
         )
         d.finish()
 
@@ -486,7 +507,7 @@ def _check_consistency(s: Scenario) -> None:
     if s.estimator.method == "average":
         problems = [p for p in graph.assumption_1_violations(a, offsets[:, :1]) if "collinear" not in p]
     else:
-        problems = graph.assumption_1_violations(a, offsets)
+        problems = graph.assumption_1_violations(a, offsets[:, :FIELD_DIMENSION])
     if problems:
         raise ScenarioError(
             "graph: thesis Assumption 1 does not hold: "
@@ -540,8 +561,13 @@ def _check_consistency(s: Scenario) -> None:
 def sampled_loop_radii(s: Scenario, period: float) -> list[sampled_data.LoopCheck]:
     """Spectral radii of every sampled linear loop of scenario ``s`` at control period ``period``."""
     c = s.controller
-    lams = graph.laplacian_spectrum(s.adjacency())
     checks = []
+    if s.model == "quadrotor":
+        design = quadrotor.thesis_design()
+        for lam in np.sort(np.linalg.eigvals(graph.normalised_laplacian(s.adjacency())).real):
+            radius = quadrotor.sampled_mode_radius(design, period, float(lam))
+            checks.append(sampled_data.LoopCheck(f"quadrotor formation mode lambda={lam:.3f} (eq. (5.7))", radius))
+    lams: list[float] = list(graph.laplacian_spectrum(s.adjacency())) if s.model != "quadrotor" else []
     for phase in {(p.law, p.k_t, p.gamma) for p in s.mode.phases}:
         law, k_t, gamma = phase
         for lam in lams:
