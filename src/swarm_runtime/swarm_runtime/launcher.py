@@ -199,6 +199,8 @@ def run(
     # few cores only contend (a quadrotor run's start-up, with its H-infinity synthesis, took 3x longer).
     for pool in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
         env.setdefault(pool, "1")
+    if not (env.get("FASTRTPS_DEFAULT_PROFILES_FILE") or env.get("FASTDDS_DEFAULT_PROFILES_FILE")):
+        env["FASTRTPS_DEFAULT_PROFILES_FILE"] = str(discovery_profile())
     py = sys.executable
     procs = ProcessSet()
     mode = ["--realtime"] if realtime else []
@@ -246,6 +248,18 @@ def run(
         procs.stop_all()
         lock.release()
     return final
+
+
+def discovery_profile() -> Path:
+    """The Fast DDS profile with quicker discovery announcements (config/fastdds_discovery.xml).
+
+    Found beside the sources (editable install) or in the package's share directory (colcon).
+    """
+    here = Path(__file__).resolve().parent
+    for candidate in (here.parent / "config", here.parents[3] / "share" / "swarm_runtime" / "config"):
+        if (candidate / "fastdds_discovery.xml").is_file():
+            return candidate / "fastdds_discovery.xml"
+    raise FileNotFoundError("fastdds_discovery.xml is missing from the swarm_runtime package")
 
 
 def _wait_for_line(child: Child, expected: str, interrupted: list[int]) -> None:
