@@ -9,7 +9,7 @@ import pytest
 
 from conftest import ROOT
 from field_server.batch import run_batch
-from field_server.fields import GaussianField
+from field_server.fields import ScalarField
 from field_server.metrics import SUMMARY_KEYS, summarise
 
 
@@ -55,7 +55,7 @@ def test_level_curve_centroid_tracks_psi_ref_at_the_commanded_speed(scenario_nam
     late = r.time >= sc.duration_s / 2
     speed = np.linalg.norm(np.diff(centroid[late], axis=0), axis=1).mean() / sc.control_period_s
     assert speed == pytest.approx(phase.k_t / phase.gamma, rel=0.1)
-    field = GaussianField(sc.field)
+    field = ScalarField(sc.field)
     agent_err = np.abs(field.value(r.positions[late], 0.0) - phase.psi_ref).mean()
     print(f"centroid level error {s['level_error_mean']:.4f}, agents' {agent_err:.3f}, speed {speed:.3f} m/s")
 
@@ -63,7 +63,7 @@ def test_level_curve_centroid_tracks_psi_ref_at_the_commanded_speed(scenario_nam
 def test_combined_mode_switches_from_seeking_to_tracking_both_levels(scenario_named):
     sc = scenario_named("combined")
     r, s = summary_of(sc)
-    field = GaussianField(sc.field)
+    field = ScalarField(sc.field)
     centroid = r.positions.mean(axis=1)
     for k, phase in enumerate(sc.mode.phases[1:], start=1):
         end = sc.mode.phases[k + 1].start_s if k + 1 < len(sc.mode.phases) else sc.duration_s

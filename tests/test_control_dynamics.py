@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from field_server.fields import GaussianField
+from field_server.fields import ScalarField
 from swarm_agent.core import control, dynamics, graph, sampled_data
 from swarm_agent.core.scenario import FIELD_PRESETS, FieldConfig, GaussianComponent
 
@@ -85,7 +85,7 @@ def test_thesis_chapter_4_gains_need_a_period_below_7_3_ms():
 @pytest.mark.parametrize("preset", list(FIELD_PRESETS))
 def test_field_gradient_and_hessian_match_finite_differences(preset):
     comps = tuple(GaussianComponent(a, c, s, rotation_deg=17.0) for a, c, s in FIELD_PRESETS[preset])
-    field = GaussianField(FieldConfig(comps, source_velocity=(0.2, -0.1), spread_rate=0.001))
+    field = ScalarField(FieldConfig(comps, source_velocity=(0.2, -0.1), spread_rate=0.001))
     pts, t, h = np.array([[20.0, 50.0], [65.0, 90.0]]), 30.0, 1e-4
     num_grad = np.stack([(field.value(pts + h * e, t) - field.value(pts - h * e, t)) / (2 * h) for e in np.eye(2)], -1)
     assert_allclose(field.gradient(pts, t), num_grad, rtol=1e-6, atol=1e-9)
@@ -97,7 +97,7 @@ def test_field_gradient_and_hessian_match_finite_differences(preset):
 
 def test_eq_1_8_peak_and_extra_maximum():
     eq_1_8 = tuple(GaussianComponent(a, c, s) for a, c, s in FIELD_PRESETS["thesis_eq_1_8"])
-    assert GaussianField(FieldConfig(eq_1_8)).value(np.array([40.0, 80.0])) == pytest.approx(6.0)
+    assert ScalarField(FieldConfig(eq_1_8)).value(np.array([40.0, 80.0])) == pytest.approx(6.0)
     extra = GaussianComponent(8.0, (-20.0, 0.0), (10.0, 10.0))
-    with_extra = GaussianField(FieldConfig((*eq_1_8, extra)))
+    with_extra = ScalarField(FieldConfig((*eq_1_8, extra)))
     assert_allclose(with_extra.source_position(), [-20.0, 0.0], atol=0.5)  # the higher extra peak wins

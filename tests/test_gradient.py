@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from field_server.fields import GaussianField
+from field_server.fields import ScalarField
 from swarm_agent.core import graph
 from swarm_agent.core.errors import RankDeficientNeighbourhoodError
 from swarm_agent.core.gradient import (
@@ -18,7 +18,7 @@ from swarm_agent.core.scenario import FieldConfig, GaussianComponent
 HEXAGON = np.array([[0, 0], [-3, 6], [-6, 0], [-3, -6], [3, -6], [6, 0], [3, 6]], float)
 ADJ = graph.adjacency(7, graph.THESIS_FIG_1_4_EDGES)
 NEIGHBOURS = graph.neighbour_lists(ADJ)
-CH2_FIELD = GaussianField(FieldConfig((GaussianComponent(10.0, (60.0, 60.0), (20.0, 20.0)),)))
+CH2_FIELD = ScalarField(FieldConfig((GaussianComponent(10.0, (60.0, 60.0), (20.0, 20.0)),)))
 
 
 @pytest.mark.parametrize("estimator", [gradient_unweighted, gradient_weighted])

@@ -367,6 +367,7 @@ def test_quick_thesis_reproduction_holds_every_claim(tmp_path):
     assert proc.returncode == 0, proc.stdout[-4000:] + proc.stderr[-2000:]
     report = (tmp_path / "results.md").read_text()
     assert report.count("| yes |") == len(EXPERIMENTS) and "| NO |" not in report
+    assert "| beta 1.4 | 13.3 | 12.97 |" in report and (tmp_path / "figures" / "ch3_singular_values.png").exists()
     for exp in EXPERIMENTS:
         assert (tmp_path / "figures" / f"{exp.name}.png").exists()
     assert node_processes() == []

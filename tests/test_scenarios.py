@@ -3,6 +3,7 @@ clear paragraph, exit code 2, no traceback and no output files."""
 
 import subprocess
 
+import numpy as np
 import pytest
 import yaml
 
@@ -125,3 +126,32 @@ def test_simulate_script_rejects_bad_input_with_exit_2_and_writes_nothing(case, 
 def test_missing_file_is_a_clear_error(tmp_path):
     with pytest.raises(ScenarioError, match="cannot read the scenario file"):
         load_scenario(tmp_path / "nope.yaml")
+
+
+def test_a_static_sensor_network_scenario_reads_its_signal_and_initial_states():
+    from field_server.fields import ScalarField
+
+    s = load_scenario(SCENARIOS / "thesis" / "ch3_sensor_network.yaml")
+    field = ScalarField(s.field)
+    assert not field.has_source and s.mode.velocity == (0.0, 0.0)
+    assert field.value(np.array([[3.0, -7.0]]), 0.0)[0] == pytest.approx(5 + np.sin(3) + np.sin(4))
+    assert s.filters.initial_state == "given" and s.filters.initial_concentration == (0, 2, 4, 6, 8, 10, 12)
+    data = yaml.safe_load((SCENARIOS / "thesis" / "ch3_sensor_network.yaml").read_text())
+    data["filters"]["initial_state"] = [0, 1]
+    with pytest.raises(ScenarioError, match=r"filters\.initial_state: 2 values given for 7 agents"):
+        scenario_from_dict(data)
+    data = yaml.safe_load((SCENARIOS / "thesis" / "ch3_sensor_network.yaml").read_text())
+    data["agents"]["model"] = "double_integrator"
+    with pytest.raises(ScenarioError, match="mode.kind: prescribed moves single_integrator agents"):
+        scenario_from_dict(data)
+
+
+def test_prescribed_motion_keeps_the_shape_and_the_estimators_still_run():
+    from field_server.batch import run_batch
+
+    s = load_scenario(SCENARIOS / "thesis" / "ch2_estimators.yaml")
+    r = run_batch(s)
+    shape = r.positions - r.positions[:, :1]
+    assert np.allclose(shape, shape[0], atol=1e-9)
+    assert np.allclose(r.positions[-1, 0], np.array(s.initial_positions[0]) + 0.5 * s.duration_s)
+    assert np.abs(r.gradients).max() > 0.1  # estimated along the way

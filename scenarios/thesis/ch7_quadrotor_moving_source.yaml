@@ -23,5 +23,5 @@ estimator: {method: unweighted}
 controller: {k_t: 0.318, k_psi: 2.0}
 mode: {kind: level_curve, psi_ref: 1.0}
 control_period_s: 0.01
-duration_s: 400
+duration_s: 300
 seed: 1

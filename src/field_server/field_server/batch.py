@@ -27,6 +27,7 @@ import numpy as np
 from field_server.truth import TruthSimulator
 from swarm_agent.core import consensus, control, gradient, quadrotor
 from swarm_agent.core.agent import obstacle_offsets
+from swarm_agent.core.errors import RankDeficientNeighbourhoodError
 from swarm_agent.core.scenario import FIELD_DIMENSION, Scenario
 
 
@@ -42,11 +43,23 @@ class BatchResult:
     gradient_status: np.ndarray  # (K, N) gradient.GradientStatus codes
     commands: np.ndarray  # (K, N, m) commands (m = 2; unicycle: v, w; quadrotor: m = 4 inputs)
     concentrations: np.ndarray  # (K, N) true field value at each agent
+    concentration_estimates: np.ndarray  # (K, N) what the gradient used: filter states phi_i[k] (raw without filters)
     wall_time_s: float
 
 
-def run_batch(scenario: Scenario) -> BatchResult:
-    """Simulate ``scenario`` from t = 0 to its duration; deterministic for its seed."""
+GRADIENT_SOURCES = ("distributed", "true", "centralised")
+
+
+def run_batch(scenario: Scenario, gradient_source: str = "distributed") -> BatchResult:
+    """Simulate ``scenario`` from t = 0 to its duration; deterministic for its seed.
+
+    ``gradient_source`` swaps the agents' estimate for a baseline the ROS
+    agents cannot run: "true" (the field's gradient at each agent's true
+    position, the ideal limit) or "centralised" (one least-squares gradient
+    from all agents' data, ``gradient.centralised_gradient``, given to all).
+    """
+    if gradient_source not in GRADIENT_SOURCES:
+        raise ValueError(f"gradient_source {gradient_source!r}: choose one of {', '.join(GRADIENT_SOURCES)}")
     s = scenario
     started = time.perf_counter()
     n, steps, period = s.n_agents, s.steps, s.control_period_s
@@ -55,7 +68,8 @@ def run_batch(scenario: Scenario) -> BatchResult:
     offsets = np.array(s.offsets)
     truth = TruthSimulator(s)
     dim = truth.dimension
-    filt_pos, filt_psi = np.zeros((n, dim)), np.zeros(n)
+    filt_pos = np.zeros((n, dim))
+    filt_psi = np.array(flt.initial_concentration) if flt.initial_concentration is not None else np.zeros(n)
     desired_heading = None
     if s.model == "quadrotor":
         lti = quadrotor.sampled_controller(quadrotor.thesis_design(), period)
@@ -67,6 +81,7 @@ def run_batch(scenario: Scenario) -> BatchResult:
     out_pos, out_vel, out_head = np.zeros((steps + 1, n, dim)), np.zeros((steps + 1, n, dim)), np.zeros((steps + 1, n))
     out_grad, out_status = np.zeros((steps, n, 2)), np.zeros((steps, n), dtype=int)
     out_cmd, out_psi = np.zeros((steps, n, 4 if s.model == "quadrotor" else 2)), np.zeros((steps, n))
+    out_est_psi = np.zeros((steps, n))
 
     for k in range(steps):
         t = times[k]
@@ -84,11 +99,20 @@ def run_batch(scenario: Scenario) -> BatchResult:
         else:
             est_pos, est_psi = meas_pos, meas_psi
         g, status = gradient.estimate_all(est.method, est.fallback, est_pos[:, :FIELD_DIMENSION], est_psi, adjacency)
+        if gradient_source == "true":
+            g = truth.field.gradient(truth.positions[:, :FIELD_DIMENSION], t)
+        elif gradient_source == "centralised":
+            try:
+                g = np.tile(gradient.centralised_gradient(est_pos[:, :FIELD_DIMENSION], est_psi), (n, 1))
+            except RankDeficientNeighbourhoodError:  # e.g. filter states still all at zero: no gradient yet
+                g = np.zeros((n, FIELD_DIMENSION))
         g_used = control.normalised(g) if est.normalise else g
 
         phase = s.mode.phase_at(t)
         e = control.formation_errors_all(meas_pos, offsets, adjacency)
-        if s.model == "quadrotor":
+        if s.mode.velocity is not None:  # prescribed motion (Secs. 2.3, 3.3): estimators run, do not steer
+            cmd = np.tile(np.array(s.mode.velocity, dtype=float), (n, 1))
+        elif s.model == "quadrotor":
             if phase.psi_ref is None:
                 e_t = phase.k_t * g_used  # eq. (5.3)
             else:
@@ -127,7 +151,9 @@ def run_batch(scenario: Scenario) -> BatchResult:
                     e, dv, meas_vel, g, est_psi, phase.psi_ref, c.k_f, c.k_psi, phase.k_t, phase.gamma, c.theta, s.mode.clockwise
                 )
         truth.advance(cmd)
-        out_grad[k], out_status[k], out_cmd[k] = g, status, cmd
+        out_grad[k], out_status[k], out_cmd[k], out_est_psi[k] = g, status, cmd, est_psi
 
     out_pos[steps], out_vel[steps], out_head[steps] = truth.positions, truth.velocities, truth.headings
-    return BatchResult(times, out_pos, out_vel, out_head, out_grad, out_status, out_cmd, out_psi, time.perf_counter() - started)
+    return BatchResult(
+        times, out_pos, out_vel, out_head, out_grad, out_status, out_cmd, out_psi, out_est_psi, time.perf_counter() - started
+    )

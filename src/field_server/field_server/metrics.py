@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from field_server.fields import GaussianField
+from field_server.fields import ScalarField
 from swarm_agent.core.scenario import Scenario
 
 SUMMARY_KEYS = (
@@ -45,12 +45,12 @@ LAST_WINDOW_S = 10.0
 WITHIN_M = 2.0
 
 
-def source_track(field: GaussianField, time: np.ndarray) -> np.ndarray:
+def source_track(field: ScalarField, time: np.ndarray) -> np.ndarray:
     """Source position at every time (K+1, 2)."""
     return np.array([field.source_position(t) for t in time])
 
 
-def level_errors(scenario: Scenario, field: GaussianField, time: np.ndarray, centroid: np.ndarray) -> np.ndarray | None:
+def level_errors(scenario: Scenario, field: ScalarField, time: np.ndarray, centroid: np.ndarray) -> np.ndarray | None:
     """|psi(centroid) - psi_ref| at the samples after convergence, or None without level tracking."""
     phases = scenario.mode.phases
     errors = []
@@ -68,7 +68,7 @@ def summarise(
     scenario: Scenario, time: np.ndarray, positions: np.ndarray, velocities: np.ndarray, wall_time_s: float
 ) -> dict[str, Any]:
     """The summary.json dictionary of a run from its true trajectories."""
-    field = GaussianField(scenario.field)
+    field = ScalarField(scenario.field)
     centroid = positions.mean(axis=1)
     planar = centroid[:, :2]  # the field lives in the horizontal plane (quadrotors also have an altitude)
     sources = source_track(field, time)
@@ -98,8 +98,8 @@ def summarise(
         "duration_s": duration,
         "control_period_s": scenario.control_period_s,
         "final_centroid": centroid[-1].tolist(),
-        "source_position": sources[-1].tolist(),
-        "final_distance_to_source": float(dist[-1]),
+        "source_position": sources[-1].tolist() if field.has_source else None,
+        "final_distance_to_source": float(dist[-1]) if field.has_source else None,
         "time_to_within_2m_s": float(time[within[0]]) if len(within) else None,
         "formation_rms_error": formation_rms,
         "mean_speed_last_10s": speed,

@@ -14,7 +14,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from field_server.fields import GaussianField  # noqa: E402
+from field_server.fields import ScalarField  # noqa: E402
 from field_server.metrics import source_track  # noqa: E402
 from swarm_agent.core.scenario import Scenario  # noqa: E402
 
@@ -24,22 +24,24 @@ def plot_run(scenario: Scenario, time: np.ndarray, positions: np.ndarray, veloci
 
     Quadrotor runs are drawn in the horizontal plane (the field's plane).
     """
-    field = GaussianField(scenario.field)
+    field = ScalarField(scenario.field)
     sources = source_track(field, time)
     positions = positions[..., :2]
     centroid = positions.mean(axis=1)
     fig, (ax_xy, ax_t) = plt.subplots(1, 2, figsize=(13, 5.5))
-    lo = np.minimum(positions.reshape(-1, 2).min(axis=0), sources.min(axis=0)) - 15
-    hi = np.maximum(positions.reshape(-1, 2).max(axis=0), sources.max(axis=0)) + 15
-    gx, gy = np.meshgrid(np.linspace(lo[0], hi[0], 200), np.linspace(lo[1], hi[1], 200))
-    psi = field.value(np.stack([gx, gy], axis=-1), time[-1])
-    cs = ax_xy.contour(gx, gy, psi, levels=12, cmap="viridis", linewidths=0.8)
-    ax_xy.clabel(cs, fontsize=7)
+    if field.has_source:  # a uniform signal alone has no contours
+        lo = np.minimum(positions.reshape(-1, 2).min(axis=0), sources.min(axis=0)) - 15
+        hi = np.maximum(positions.reshape(-1, 2).max(axis=0), sources.max(axis=0)) + 15
+        gx, gy = np.meshgrid(np.linspace(lo[0], hi[0], 200), np.linspace(lo[1], hi[1], 200))
+        psi = field.value(np.stack([gx, gy], axis=-1), time[-1])
+        cs = ax_xy.contour(gx, gy, psi, levels=12, cmap="viridis", linewidths=0.8)
+        ax_xy.clabel(cs, fontsize=7)
     for i in range(scenario.n_agents):
         ax_xy.plot(positions[:, i, 0], positions[:, i, 1], lw=1, label=f"agent {i + 1}")
     ax_xy.plot(positions[-1, :, 0], positions[-1, :, 1], "ko", ms=3)
-    ax_xy.plot(sources[:, 0], sources[:, 1], "r--", lw=1)
-    ax_xy.plot(*sources[-1], "r*", ms=12, label="source")
+    if field.has_source:
+        ax_xy.plot(sources[:, 0], sources[:, 1], "r--", lw=1)
+        ax_xy.plot(*sources[-1], "r*", ms=12, label="source")
     for o in scenario.obstacles:
         ax_xy.add_patch(plt.Circle(o.center, o.radius, color="grey", alpha=0.6))
     ax_xy.set(xlabel="x [m]", ylabel="y [m]", title=f"{scenario.name}: trajectories", aspect="equal")
@@ -73,6 +75,55 @@ def plot_states(scenario: Scenario, time: np.ndarray, positions: np.ndarray, vel
     axes[0].legend(fontsize=7, ncol=scenario.n_agents, loc="best")
     axes[0].set_title(f"{scenario.name}: agent states")
     axes[-1].set_xlabel("t [s]")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def plot_gradient_estimates(time: np.ndarray, true: np.ndarray, estimates: dict[str, np.ndarray], title: str, path: Path) -> None:
+    """One agent's gradient components against time: the true gradient and each estimate (thesis Figs. 2.3-2.4)."""
+    fig, axes = plt.subplots(2, 1, figsize=(10, 6.5), sharex=True)
+    for axis, ax in enumerate(axes):
+        ax.plot(time, true[:, axis], "k", lw=2, label="true gradient")
+        for label, g in estimates.items():
+            ax.plot(time, g[:, axis], lw=1, label=label)
+        ax.set_ylabel(f"g_{'xy'[axis]}")
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=8)
+    axes[0].set_title(title)
+    axes[-1].set_xlabel("t [s]")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def plot_fusion(time: np.ndarray, truth: np.ndarray, states: dict[str, np.ndarray], title: str, path: Path) -> None:
+    """Each filter's node states against the true signal, one panel per filter (thesis Figs. 3.2-3.7)."""
+    fig, axes = plt.subplots(len(states), 1, figsize=(10, 2.6 * len(states)), sharex=True, squeeze=False)
+    for ax, (label, x) in zip(axes[:, 0], states.items(), strict=True):
+        ax.plot(time, x, lw=0.7)
+        ax.plot(time, truth, "k", lw=1.8, label="signal")
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3)
+    axes[0, 0].legend(fontsize=8, loc="upper right")
+    axes[0, 0].set_title(title)
+    axes[-1, 0].set_xlabel("t [s]")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def plot_singular_values(omegas: np.ndarray, singular_values: dict[str, np.ndarray], path: Path) -> None:
+    """Singular values of the network filters against frequency (thesis Fig. 3.1)."""
+    fig, ax = plt.subplots(figsize=(8, 5))
+    for (label, sv), colour in zip(singular_values.items(), ("C0", "C1", "C2", "C3"), strict=False):
+        ax.semilogx(omegas, 20 * np.log10(sv[:, 0]), color=colour, lw=1.5, label=label)
+        ax.semilogx(omegas, 20 * np.log10(np.maximum(sv[:, 1:], 1e-12)), color=colour, lw=0.6)
+    ax.set(
+        xlabel="frequency [rad/s]", ylabel="singular values [dB]", title="consensus filters on the Fig. 1.4 graph", ylim=(-60, 5)
+    )
+    ax.grid(alpha=0.3, which="both")
+    ax.legend()
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)

@@ -190,7 +190,7 @@ class SimulatorNode(Node):
         line = {
             "t": self.truth.time,
             "duration": self.scenario.duration_s,
-            "distance": float(np.linalg.norm(centroid - source)),
+            "distance": float(np.linalg.norm(centroid - source)) if self.truth.field.has_source else None,
             "realtime_factor": self.truth.time / wall if wall > 0 else None,
             "steps_per_s": self.truth.step / wall if wall > 0 else None,
             "wall_time_s": wall,

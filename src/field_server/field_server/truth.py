@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from field_server.fields import GaussianField
+from field_server.fields import ScalarField
 from swarm_agent.core import dynamics, quadrotor
 from swarm_agent.core.scenario import FIELD_DIMENSION, Scenario, position_dimension
 
@@ -46,7 +46,7 @@ class TruthSimulator:
         s = self.scenario = scenario
         self.n = s.n_agents
         self.period = s.control_period_s
-        self.field = GaussianField(s.field)
+        self.field = ScalarField(s.field)
         self._rng = np.random.default_rng(s.seed)
         self._sd_pos = np.sqrt(np.array(s.noise.position_variance))[:, None]
         self._sd_psi = np.sqrt(np.array(s.noise.concentration_variance))

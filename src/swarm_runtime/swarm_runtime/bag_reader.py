@@ -90,3 +90,28 @@ def ground_truth(path: Path, n_agents: int, model: str) -> Trajectories:
     tilt = np.array([[rows[s][i][3] for i in range(n_agents)] for s in stamps]).reshape(-1, n_agents)
     t = (np.array(stamps) - stamps[0]) / 1e9 if stamps else np.zeros(0)  # real-time runs stamp with system time
     return Trajectories(t, pos, vel, head, tilt)
+
+
+@dataclass(frozen=True)
+class ConsensusSeries:
+    """What the agents shared, from their consensus topics, one row per step (complete steps only)."""
+
+    steps: np.ndarray  # (K,) the step numbers k
+    concentration_input: np.ndarray  # (K, N) u_psi,i[k]
+    concentration_state: np.ndarray  # (K, N) phi_i[k], the filter states
+    gradient: np.ndarray  # (K, N, 2) the estimate of step k - 1 (ConsensusState.gradient)
+
+
+def consensus_series(path: Path, n_agents: int) -> ConsensusSeries:
+    wanted = {topics.topic(i, topics.CONSENSUS): i - 1 for i in range(1, n_agents + 1)}
+    rows: dict[int, dict[int, Any]] = {}
+    for topic, _, msg in read_messages(path, set(wanted)):
+        rows.setdefault(msg.step, {})[wanted[topic]] = msg
+    steps = sorted(k for k, r in rows.items() if len(r) == n_agents)
+    table = [[rows[k][i] for i in range(n_agents)] for k in steps]
+    return ConsensusSeries(
+        np.array(steps, dtype=int),
+        np.array([[m.concentration_input for m in row] for row in table]).reshape(-1, n_agents),
+        np.array([[m.concentration_state for m in row] for row in table]).reshape(-1, n_agents),
+        np.array([[[m.gradient.x, m.gradient.y] for m in row] for row in table]).reshape(-1, n_agents, 2),
+    )

@@ -162,8 +162,9 @@ class Progress:
 
     def show(self, p: dict) -> None:
         rtf = p.get("realtime_factor") or 0.0
+        distance = f"distance to source {p['distance']:7.2f} m" if p.get("distance") is not None else "no source"
         text = (
-            f"t = {p['t']:7.1f} / {p['duration']:.0f} s   distance to source {p['distance']:7.2f} m   "
+            f"t = {p['t']:7.1f} / {p['duration']:.0f} s   {distance}   "
             f"{rtf:5.2f}x real time   {p.get('steps_per_s') or 0:6.1f} steps/s"
         )
         if self.tty:

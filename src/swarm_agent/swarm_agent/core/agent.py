@@ -102,7 +102,8 @@ class AgentController:
         self.dimension = position_dimension(config.model)
         self._offsets = dict(zip(config.neighbour_ids, config.neighbour_offsets, strict=True))
         self._position_state = np.zeros(self.dimension)
-        self._concentration_state = 0.0
+        given = config.filters.initial_concentration
+        self._concentration_state = given[config.agent_id - 1] if given is not None else 0.0
         self._desired_heading: float | None = None
         self._started = False
         self._last_gradient = np.zeros(2)
@@ -183,7 +184,9 @@ class AgentController:
         phase = cfg.mode.phase_at(time)
         nb_offsets = np.array([self._offsets[n.agent_id] for n in neighbours]).reshape(-1, dim)
         e = control.formation_error(own.position_input, nb_pos_in, cfg.offset, nb_offsets)
-        if cfg.model == "quadrotor":
+        if cfg.mode.velocity is not None:  # prescribed motion: the estimate is computed and shared, not used
+            command = np.array(cfg.mode.velocity, dtype=float)
+        elif cfg.model == "quadrotor":
             if attitude is None:
                 raise ValueError("a quadrotor agent needs its measured attitude")
             e_f = e / max(len(neighbours), 1)  # eq. (5.3): averaged over the neighbours present

@@ -71,6 +71,19 @@ def gradient_unweighted(r_i, r_nb, psi_i, psi_nb) -> np.ndarray:
     return _weighted_least_squares(z, dpsi, np.ones(len(z)))
 
 
+def centralised_gradient(positions, psi) -> np.ndarray:
+    """One least-squares gradient from ALL agents' data at the formation's centre (all-to-all).
+
+    The baseline the thesis argues against (Sec. 1.2: it needs every agent's
+    data in one place): eq. (2.3) with the centroid r_c as the reference,
+    g = (sum_j z_j z_j^T)^-1 sum_j z_j (psi_j - mean psi), z_j = r_j - r_c.
+    ``positions`` (N, p), ``psi`` (N,); returns (p,).
+    """
+    positions, psi = np.asarray(positions, float), np.asarray(psi, float)
+    z = positions - positions.mean(axis=0)
+    return _weighted_least_squares(z, psi - psi.mean(), np.ones(len(z)))
+
+
 def gradient_weighted(r_i, r_nb, psi_i, psi_nb) -> np.ndarray:
     """Distance-weighted least-squares gradient, thesis eq. (2.7) (and (3.27)).
 

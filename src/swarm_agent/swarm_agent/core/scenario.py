@@ -9,6 +9,7 @@ keys are errors. See docs/scenarios.md for the schema.
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import math
 from dataclasses import dataclass
@@ -32,7 +33,9 @@ def position_dimension(model: str) -> int:
 
 
 LAWS = ("source_seeking", "level_curve")
-MODE_KINDS = ("source_seeking", "level_curve", "combined")
+# prescribed: single integrators move at a given velocity with a fixed shape (or stand still, a
+# sensor network); estimators and filters run on the data but do not steer (thesis Secs. 2.3, 3.3).
+MODE_KINDS = ("source_seeking", "level_curve", "combined", "prescribed")
 
 # Field presets of the thesis (READING_NOTES.md): (amplitude, centre, sigma) per Gaussian.
 FIELD_PRESETS: dict[str, tuple[tuple[float, tuple[float, float], tuple[float, float]], ...]] = {
@@ -57,10 +60,19 @@ class GaussianComponent:
 
 
 @dataclass(frozen=True)
+class UniformSignal:
+    """psi = offset + sum_k A_k sin(w_k t + phi_k), the same everywhere (the Sec. 3.3 test signals)."""
+
+    offset: float
+    terms: tuple[tuple[float, float, float], ...]  # (amplitude, frequency [rad/s], phase [rad])
+
+
+@dataclass(frozen=True)
 class FieldConfig:
     components: tuple[GaussianComponent, ...]
     source_velocity: tuple[float, float] = (0.0, 0.0)  # every centre moves at this velocity [m/s]
     spread_rate: float = 0.0  # sigmas scale by (1 + spread_rate t): > 0 expands, < 0 contracts [1/s]
+    uniform_signal: UniformSignal | None = None  # added everywhere (a static sensor network's signal)
 
 
 @dataclass(frozen=True)
@@ -82,7 +94,8 @@ class FilterConfig:
     kind: str  # consensus.KINDS
     beta_concentration: float  # beta_phi of eq. (3.22)
     beta_position: float  # beta_nu of eq. (3.23)
-    initial_state: str  # "zero" (thesis) or "first_measurement"
+    initial_state: str  # "zero" (thesis), "first_measurement" or "given"
+    initial_concentration: tuple[float, ...] | None = None  # "given": phi_i(0) per agent (positions start at 0)
 
 
 @dataclass(frozen=True)
@@ -124,6 +137,7 @@ class ModeConfig:
     kind: str  # MODE_KINDS
     phases: tuple[Phase, ...]
     clockwise: bool = False
+    velocity: tuple[float, float] | None = None  # prescribed: every agent's velocity command [m/s]
 
     def phase_at(self, t: float) -> Phase:
         """The phase active at time t [s] (the last one started)."""
@@ -294,14 +308,38 @@ def _per_agent(section: _Section, key: str, count: int, default: float = 0.0) ->
     return (_number(value, where, minimum=0.0),) * count
 
 
+def _read_signal(sec: _Section) -> UniformSignal:
+    terms = []
+    for k, item in enumerate(sec.items("terms", [])):
+        t = _Section(item, f"{sec.path}.terms[{k}]")
+        terms.append((t.number("amplitude"), t.number("frequency", minimum=0.0), t.number("phase", 0.0)))
+        t.finish()
+    signal = UniformSignal(sec.number("offset", 0.0), tuple(terms))
+    sec.finish()
+    return signal
+
+
+def _per_agent_values(section: _Section, key: str, count: int) -> tuple[float, ...]:
+    """A list of one number per agent (any sign)."""
+    values = section.items(key)
+    if len(values) != count:
+        raise ScenarioError(f"{section.where(key)}: {len(values)} values given for {count} agents (give one per agent)")
+    return tuple(_number(v, f"{section.where(key)}[{k}]") for k, v in enumerate(values))
+
+
 def _read_field(sec: _Section) -> FieldConfig:
-    if sec.has("preset") == sec.has("components"):
-        raise ScenarioError(f"{sec.path}: give exactly one of 'preset' ({', '.join(FIELD_PRESETS)}) or 'components'")
+    if sec.has("preset") and sec.has("components"):
+        raise ScenarioError(f"{sec.path}: give one of 'preset' ({', '.join(FIELD_PRESETS)}) or 'components', not both")
+    signal = _read_signal(sec.section("uniform_signal")) if sec.has("uniform_signal") else None
+    if not (sec.has("preset") or sec.has("components") or signal):
+        raise ScenarioError(
+            f"{sec.path}: give 'preset' ({', '.join(FIELD_PRESETS)}), 'components' (Gaussians) or 'uniform_signal'"
+        )
     components: list[GaussianComponent] = []
     if sec.has("preset"):
         for amp, centre, sig in FIELD_PRESETS[sec.choice("preset", tuple(FIELD_PRESETS))]:
             components.append(GaussianComponent(amp, centre, sig))
-    for k, item in enumerate(sec.items("extra_components", []) + (sec.items("components") if sec.has("components") else [])):
+    for k, item in enumerate(sec.items("extra_components", []) + (sec.items("components", []) if sec.has("components") else [])):
         where = f"{sec.path}.components[{k}]" if sec.has("components") else f"{sec.path}.extra_components[{k}]"
         c = _Section(item, where)
         sigma = _vector(c.raw("sigma"), c.where("sigma"))
@@ -319,7 +357,7 @@ def _read_field(sec: _Section) -> FieldConfig:
     velocity = _vector(sec.raw("source_velocity", [0.0, 0.0]), sec.where("source_velocity"))
     spread = sec.number("spread_rate", 0.0)
     sec.finish()
-    return FieldConfig(tuple(components), velocity, spread)  # type: ignore[arg-type]
+    return FieldConfig(tuple(components), velocity, spread, signal)  # type: ignore[arg-type]
 
 
 def _read_mode(sec: _Section, ctrl: ControllerConfig) -> ModeConfig:
@@ -344,6 +382,10 @@ def _read_mode(sec: _Section, ctrl: ControllerConfig) -> ModeConfig:
             raise ScenarioError(f"{sec.where('phases')}: the first phase must have start_s: 0")
         if any(b.start_s <= a.start_s for a, b in zip(phases, phases[1:], strict=False)):
             raise ScenarioError(f"{sec.where('phases')}: start_s must increase from phase to phase")
+    elif kind == "prescribed":
+        velocity = _vector(sec.raw("velocity", [0.0, 0.0]), sec.where("velocity"))
+        sec.finish()
+        return ModeConfig(kind, (Phase(0.0, kind, None, 0.0, 1.0),), clockwise, velocity)  # type: ignore[arg-type]
     else:
         psi_ref = sec.number("psi_ref") if kind == "level_curve" else None
         phases = [Phase(0.0, kind, psi_ref, ctrl.k_t, ctrl.gamma)]
@@ -412,12 +454,14 @@ def scenario_from_dict(data: Any, source: str = "<memory>") -> Scenario:
     no.finish()
 
     fi = top.section("filters", {"enabled": False})
+    given = isinstance(fi.data.get("initial_state"), list)
     filters = FilterConfig(
         enabled=fi.flag("enabled"),
         kind=fi.choice("kind", consensus.KINDS, "modified"),
         beta_concentration=fi.number("beta_concentration", 1.0, positive=True),
         beta_position=fi.number("beta_position", 1.2, positive=True),
-        initial_state=fi.choice("initial_state", ("zero", "first_measurement"), "zero"),
+        initial_state="given" if given else fi.choice("initial_state", ("zero", "first_measurement"), "zero"),
+        initial_concentration=_per_agent_values(fi, "initial_state", n) if given else None,
     )
     fi.finish()
 
@@ -429,7 +473,8 @@ def scenario_from_dict(data: Any, source: str = "<memory>") -> Scenario:
     )
     es.finish()
 
-    co = top.section("controller")
+    prescribed = isinstance(top.data.get("mode"), dict) and top.data["mode"].get("kind") == "prescribed"
+    co = top.section("controller", {"k_f": 1.0, "k_t": 0.0} if prescribed else _REQUIRED)
     if model == "quadrotor":
         for key in ("k_f", "theta", "gamma"):
             if co.has(key):
@@ -541,7 +586,9 @@ def _check_consistency(s: Scenario) -> None:
         raise ScenarioError(
             f"obstacles / controller.k_a / controller.k_o: avoidance is implemented for unicycle agents only, not {s.model}"
         )
-    if s.model == "single_integrator" and s.mode.kind != "source_seeking":
+    if s.mode.kind == "prescribed" and s.model != "single_integrator":
+        raise ScenarioError(f"mode.kind: prescribed moves single_integrator agents at mode.velocity, not {s.model} agents")
+    if s.model == "single_integrator" and s.mode.kind not in ("source_seeking", "prescribed"):
         raise ScenarioError("mode.kind: level-curve tracking (eq. (7.2)) needs double_integrator agents")
     if any(p.law == "level_curve" for p in s.mode.phases) and c.k_psi <= 0:
         raise ScenarioError("controller.k_psi: must be positive for level-curve tracking (eq. (7.2))")
@@ -570,6 +617,8 @@ def sampled_loop_radii(s: Scenario, period: float) -> list[sampled_data.LoopChec
     lams: list[float] = list(graph.laplacian_spectrum(s.adjacency())) if s.model != "quadrotor" else []
     for phase in {(p.law, p.k_t, p.gamma) for p in s.mode.phases}:
         law, k_t, gamma = phase
+        if law == "prescribed":
+            continue  # the command does not feed back the formation
         for lam in lams:
             lam = 0.0 if abs(lam) < 1e-9 else float(lam)
             if s.model == "double_integrator":
@@ -601,6 +650,31 @@ def check_sampled_stability(s: Scenario) -> None:
             f"(spectral radius {worst.radius:.3f} >= 1 in the {worst.name}). The largest stable control period "
             f"for these gains and this graph is {limit:.4g} s: set control_period_s below it, or lower the gains."
         )
+
+
+def apply_changes(data: dict, changes: dict) -> dict:
+    """A scenario's YAML data with ``changes`` applied (for variants and sweeps); validate with scenario_from_dict.
+
+    Keys are dotted paths (``estimator.method``, ``filters.beta_concentration``);
+    the key ``scale`` multiplies the formation offsets and the start
+    positions' spread about agent 1 (the formation's size).
+    """
+    data = copy.deepcopy(data)
+    for key, value in changes.items():
+        if key == "scale":
+            start = np.array(data["agents"]["initial_positions"], dtype=float)
+            data["agents"]["initial_positions"] = (start[0] + value * (start - start[0])).tolist()
+            data["formation"]["offsets"] = (value * np.array(data["formation"]["offsets"], dtype=float)).tolist()
+            continue
+        *path, last = key.split(".")
+        node = data
+        for part in path:
+            child = node.setdefault(part, {})
+            if not isinstance(child, dict):
+                raise ScenarioError(f"{key}: {part} is not a section of the scenario")
+            node = child
+        node[last] = value
+    return data
 
 
 def load_scenario(path: str | Path) -> Scenario:

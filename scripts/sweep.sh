@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# Parameter sweep over the batch simulator, writing sweep.csv and sweep.png.
+# Usage: scripts/sweep.sh SCENARIO --vary KEY=V1,V2,... [--vary ...] [--metric NAME] [--out DIR]
+# e.g.   scripts/sweep.sh scenarios/thesis/ch2_estimators.yaml --vary scale=0.5,1,2 --vary estimator.method=unweighted,weighted,average
+set -euo pipefail
+source "$(dirname "$0")/caller_paths.sh"
+cd "$(dirname "$0")/.."
+scripts/setup.sh
+[[ $# -gt 0 && "$1" != --* ]] || { echo "usage: scripts/sweep.sh SCENARIO --vary KEY=V1,V2,... [--out DIR]" >&2; exit 2; }
+scenario=$(absolute "$1"); shift
+out="runs/$(basename "${scenario%.*}")/sweep"
+args=()
+while [[ $# -gt 0 ]]; do
+  case "$1" in
+    --out) out=$(absolute "${2:?--out needs a directory}"); shift 2 ;;
+    *) args+=("$1"); shift ;;
+  esac
+done
+exec .venv/bin/python -m field_server.sweep "$scenario" --out "$out" "${args[@]}"

@@ -1,0 +1,144 @@
+"""Parameter sweeps over the batch simulator: ``scripts/sweep.sh SCENARIO --vary KEY=V1,V2 ... --out DIR``.
+
+Every combination of the ``--vary`` values (scenario keys as in
+``scenario.apply_changes``: dotted paths, or ``scale`` for the formation's
+size) is validated and run; ``sweep.csv`` gets one row per run with the
+varied values, the summary.json numbers and two error measures, and
+``sweep.png`` plots a metric against the first varied key, one line per
+combination of the others. Example: formation scale against gradient error,
+or the filters' beta against their tracking error.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import itertools
+import sys
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from field_server.batch import BatchResult, run_batch
+from field_server.fields import ScalarField
+from field_server.metrics import summarise
+from swarm_agent.core.errors import ScenarioError
+from swarm_agent.core.scenario import Scenario, apply_changes, scenario_from_dict
+
+TRANSIENT_S = 3.0  # filter errors count after this
+METRICS = (
+    "gradient_rms_error",
+    "filter_rms_error",
+    "final_distance_to_source",
+    "time_to_within_2m_s",
+    "formation_rms_error",
+    "level_error_mean",
+    "mean_speed_last_10s",
+)
+
+
+def error_measures(scenario: Scenario, r: BatchResult) -> dict[str, float]:
+    """gradient_rms_error: the estimates against the true gradient at the true positions (all agents and steps);
+    filter_rms_error: the concentration estimates against the true field value at the agents, after TRANSIENT_S."""
+    field = ScalarField(scenario.field)
+    true_g = np.array([field.gradient(r.positions[k, :, :2], r.time[k]) for k in range(len(r.gradients))])
+    after = r.time[:-1] >= TRANSIENT_S
+    return {
+        "gradient_rms_error": float(np.sqrt(np.mean(np.sum((r.gradients - true_g) ** 2, axis=-1)))),
+        "filter_rms_error": float(np.sqrt(np.mean((r.concentration_estimates[after] - r.concentrations[after]) ** 2))),
+    }
+
+
+def parse_vary(items: list[str]) -> dict[str, list]:
+    grid: dict[str, list] = {}
+    for item in items:
+        key, sep, values = item.partition("=")
+        if not sep or not key or not values:
+            raise ScenarioError(f"--vary {item!r}: write KEY=V1,V2,... (e.g. --vary estimator.method=unweighted,weighted)")
+        grid[key] = [yaml.safe_load(v) for v in values.split(",")]
+    return grid
+
+
+def sweep(data: dict, source: str, grid: dict[str, list]) -> list[dict]:
+    """Validate every combination first (a bad one stops the sweep before anything runs), then run them."""
+    keys = list(grid)
+    scenarios = []
+    for values in itertools.product(*grid.values()):
+        changes = dict(zip(keys, values, strict=True))
+        label = ", ".join(f"{k}={v}" for k, v in changes.items())
+        try:
+            scenarios.append((changes, scenario_from_dict(apply_changes(data, changes), f"{source} [{label}]")))
+        except ScenarioError as exc:
+            raise ScenarioError(f"{exc}") from None
+    rows = []
+    for changes, s in scenarios:
+        r = run_batch(s)
+        summary = summarise(s, r.time, r.positions, r.velocities, r.wall_time_s)
+        rows.append(changes | {m: summary.get(m) for m in METRICS} | error_measures(s, r))
+    return rows
+
+
+def write_csv(rows: list[dict], path: Path) -> None:
+    with open(path, "w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows(rows)
+
+
+def plot_sweep(rows: list[dict], keys: list[str], metric: str, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(8, 5))
+    others = keys[1:]
+    groups: dict[tuple, list[dict]] = {}
+    for row in rows:
+        groups.setdefault(tuple(row[k] for k in others), []).append(row)
+    numeric = all(isinstance(row[keys[0]], (int, float)) for row in rows)
+    for group, members in groups.items():
+        xs = [row[keys[0]] for row in members]
+        ys = [np.nan if row[metric] is None else row[metric] for row in members]
+        label = ", ".join(f"{k}={v}" for k, v in zip(others, group, strict=True)) or metric
+        ax.plot(xs if numeric else [str(x) for x in xs], ys, "o-", label=label)
+    ax.set(xlabel=keys[0], ylabel=metric, title=f"{metric} against {keys[0]}")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="sweep.sh", description=__doc__.splitlines()[0])
+    parser.add_argument("scenario")
+    parser.add_argument("--vary", action="append", required=True, help="KEY=V1,V2,... (repeat for a grid)")
+    parser.add_argument("--metric", default="gradient_rms_error", choices=METRICS, help="what sweep.png plots")
+    parser.add_argument("--out", required=True)
+    opts = parser.parse_args(argv)
+    try:
+        grid = parse_vary(opts.vary)
+        try:
+            data = yaml.safe_load(Path(opts.scenario).read_text())
+        except (OSError, yaml.YAMLError) as exc:
+            raise ScenarioError(f"{opts.scenario}: cannot read the scenario ({exc})") from None
+        rows = sweep(data, opts.scenario, grid)
+    except ScenarioError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    out = Path(opts.out)
+    out.mkdir(parents=True, exist_ok=True)
+    write_csv(rows, out / "sweep.csv")
+    plot_sweep(rows, list(grid), opts.metric, out / "sweep.png")
+    keys = list(rows[0])
+    print(" ".join(f"{k:>24}" for k in keys))
+    for row in rows:
+        print(" ".join(f"{v:>24.4g}" if isinstance(v, float) else f"{v!s:>24}" for v in row.values()))
+    print(f"wrote {out}/sweep.csv, sweep.png")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
