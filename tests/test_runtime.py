@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from swarm_runtime.bag_reader import ground_truth
+from swarm_runtime.bag_reader import consensus_series, ground_truth
 
 from conftest import ROOT, SCENARIOS
 from field_server.batch import run_batch
@@ -70,7 +70,14 @@ def run_swarm(scenario: Path, out: Path, *args: str, timeout: float = 240) -> su
 
 @pytest.mark.parametrize(
     "name, duration",
-    [("default", 15.0), ("single_integrator", 10.0), ("unicycle", 4.0), ("level_curve", 10.0), ("thesis/ch5_quadrotor", 2.0)],
+    [
+        ("default", 15.0),
+        ("single_integrator", 10.0),
+        ("unicycle", 4.0),
+        ("level_curve", 10.0),
+        ("thesis/ch5_quadrotor", 2.0),
+        ("thesis/ch3_sensor_network", 1.0),
+    ],
 )
 def test_lockstep_run_equals_the_batch_run(tmp_path, name, duration):
     # Disturbance steps (thesis Sec. 7.5.1) on the level-curve run, to cover them too.
@@ -84,6 +91,10 @@ def test_lockstep_run_equals_the_batch_run(tmp_path, name, duration):
     ros = ground_truth(tmp_path / "run" / "run.mcap", sc.n_agents, sc.model)
     assert ros.positions.shape == batch.positions.shape
     assert np.max(np.abs(ros.positions - batch.positions)) < 1e-9
+    if sc.filters.enabled:  # the agents' filter states, as shared on their consensus topics
+        shared = consensus_series(tmp_path / "run" / "run.mcap", sc.n_agents)
+        assert np.array_equal(shared.steps, np.arange(sc.steps))
+        assert np.max(np.abs(shared.concentration_state - batch.concentration_estimates)) < 1e-9
     summary = json.loads((tmp_path / "run" / "summary.json").read_text())
     assert summary["steps"] == sc.steps and summary["scenario"] == sc.name
     assert (tmp_path / "run" / "trajectories.png").exists()

@@ -350,7 +350,7 @@ EXPERIMENTS = (
         "7.2",
         "the formation moves along psi = 1 and rejects the disturbance steps at 600 s",
         _single(_level(0.05)),
-        {"duration_s": 160.0, "disturbances": [{"time_s": 120.0, "agents": [1, 3, 4], "displacement": [4.0, -4.0]}]},
+        {"duration_s": 100.0, "disturbances": [{"time_s": 60.0, "agents": [1, 3, 4], "displacement": [4.0, -4.0]}]},
         80.0,
     ),  # quick: start on the curve psi = 1, 80 m from the source
     Experiment(
@@ -359,13 +359,13 @@ EXPERIMENTS = (
         "seek, then track the level curves psi = 1 and 2 in turn",
         _single(_level(0.1)),
         {
-            "duration_s": 240.0,
+            "duration_s": 160.0,
             "mode": {
                 "kind": "combined",
                 "phases": [
                     {"start_s": 0, "law": "source_seeking", "k_t": 1.0, "gamma": 1.5},
-                    {"start_s": 40, "law": "level_curve", "psi_ref": 1.0, "k_t": 0.75, "gamma": 1.5},
-                    {"start_s": 140, "law": "level_curve", "psi_ref": 2.0, "k_t": 0.75, "gamma": 1.5},
+                    {"start_s": 30, "law": "level_curve", "psi_ref": 1.0, "k_t": 0.75, "gamma": 1.5},
+                    {"start_s": 95, "law": "level_curve", "psi_ref": 2.0, "k_t": 0.75, "gamma": 1.5},
                 ],
             },
         },
@@ -473,8 +473,10 @@ def run_experiments(out: Path, quick: bool, only: list[str] | None = None) -> li
                 done += 1
                 path = _variant_file(exp, variant, quick, work)
                 run_dir = work / f"{exp.name}_{len(data)}"
-                proc = subprocess.run(
-                    [str(ROOT / "scripts" / "run_swarm.sh"), str(path), "--out", str(run_dir)], capture_output=True, text=True
+                proc = subprocess.run(  # lockstep; the agents read stamps, so they need no /clock (20 % faster)
+                    [str(ROOT / "scripts" / "run_swarm.sh"), str(path), "--out", str(run_dir), "--no-sim-time"],
+                    capture_output=True,
+                    text=True,
                 )
                 if proc.returncode != 0:
                     failure = f"the run {variant.label} failed: {proc.stderr.strip().splitlines()[-1]}".replace("run  ", "run ")
