@@ -127,3 +127,24 @@ def plot_singular_values(omegas: np.ndarray, singular_values: dict[str, np.ndarr
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
+
+
+def plot_sweep(rows: list[dict], keys: list[str], metric: str, path: Path) -> None:
+    """A swept metric against the first varied key, one line per combination of the others (field_server.sweep)."""
+    fig, ax = plt.subplots(figsize=(8, 5))
+    others = keys[1:]
+    groups: dict[tuple, list[dict]] = {}
+    for row in rows:
+        groups.setdefault(tuple(row[k] for k in others), []).append(row)
+    numeric = all(isinstance(row[keys[0]], (int, float)) for row in rows)
+    for group, members in groups.items():
+        xs = [row[keys[0]] for row in members]
+        ys = [np.nan if row[metric] is None else row[metric] for row in members]
+        label = ", ".join(f"{k}={v}" for k, v in zip(others, group, strict=True)) or metric
+        ax.plot(xs if numeric else [str(x) for x in xs], ys, "o-", label=label)
+    ax.set(xlabel=keys[0], ylabel=metric, title=f"{metric} against {keys[0]}")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

@@ -23,6 +23,7 @@ import yaml
 from field_server.batch import BatchResult, run_batch
 from field_server.fields import ScalarField
 from field_server.metrics import summarise
+from field_server.plotting import plot_sweep
 from swarm_agent.core.errors import ScenarioError
 from swarm_agent.core.scenario import Scenario, apply_changes, scenario_from_dict
 
@@ -84,31 +85,6 @@ def write_csv(rows: list[dict], path: Path) -> None:
         writer = csv.DictWriter(f, fieldnames=list(rows[0]))
         writer.writeheader()
         writer.writerows(rows)
-
-
-def plot_sweep(rows: list[dict], keys: list[str], metric: str, path: Path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(8, 5))
-    others = keys[1:]
-    groups: dict[tuple, list[dict]] = {}
-    for row in rows:
-        groups.setdefault(tuple(row[k] for k in others), []).append(row)
-    numeric = all(isinstance(row[keys[0]], (int, float)) for row in rows)
-    for group, members in groups.items():
-        xs = [row[keys[0]] for row in members]
-        ys = [np.nan if row[metric] is None else row[metric] for row in members]
-        label = ", ".join(f"{k}={v}" for k, v in zip(others, group, strict=True)) or metric
-        ax.plot(xs if numeric else [str(x) for x in xs], ys, "o-", label=label)
-    ax.set(xlabel=keys[0], ylabel=metric, title=f"{metric} against {keys[0]}")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
 
 
 def main(argv: list[str] | None = None) -> int:

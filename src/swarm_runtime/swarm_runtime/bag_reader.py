@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import importlib
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -68,6 +69,15 @@ class Trajectories:
     velocities: np.ndarray  # (K+1, N, p)
     headings: np.ndarray  # (K+1, N)
     tilts: np.ndarray  # (K+1, N) quadrotors: |(roll, pitch)| [rad]; zeros otherwise
+
+    def save(self, path: Path) -> None:
+        np.savez_compressed(path, **{f.name: getattr(self, f.name) for f in dataclasses.fields(self)})
+
+    @classmethod
+    def load(cls, path: Path) -> Trajectories:
+        """What ``save`` wrote (run_swarm.sh writes trajectories.npz beside the bag)."""
+        with np.load(path) as f:
+            return cls(**{field.name: f[field.name] for field in dataclasses.fields(cls)})
 
 
 def ground_truth(path: Path, n_agents: int, model: str) -> Trajectories:

@@ -318,7 +318,7 @@ def _last_error(log: Path) -> str | None:
 
 
 def write_results(scenario: Scenario, out: Path, final: dict) -> dict:
-    """summary.json and the figures, from the bag alone."""
+    """summary.json, trajectories.npz (the true states per step) and the figures, from the bag alone."""
     from field_server.metrics import summarise
     from field_server.plotting import plot_run, plot_states
     from swarm_runtime.bag_reader import ground_truth
@@ -328,6 +328,7 @@ def write_results(scenario: Scenario, out: Path, final: dict) -> dict:
         raise RunError(f"the bag holds {len(traj.time)} ground-truth steps, expected {scenario.steps + 1}")
     summary = summarise(scenario, traj.time, traj.positions, traj.velocities, float(final.get("wall_time_s") or 0.0))
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    traj.save(out / "trajectories.npz")
     plot_run(scenario, traj.time, traj.positions, traj.velocities, out / "trajectories.png")
     plot_states(scenario, traj.time, traj.positions, traj.velocities, out / "states.png")
     return summary

@@ -38,6 +38,8 @@ THESIS = ROOT / "scenarios" / "thesis"
 # Noisy normalised gradients disagree between agents, so their mean (what moves the centroid) is shorter
 # than 1: with the Ch. 5 noise the swarm travels about 15 % below k_T x ramp gain (noise-free: about 5 %).
 SPEED_TOLERANCE_QUADROTOR = 0.25
+# Disturbance recovery: formation and level errors back below these (or their pre-disturbance range), for this long.
+RECOVERED_LEVEL, RECOVERED_SHAPE_M, RECOVERY_HOLD_S = 0.02, 0.1, 10.0
 TRAVEL_AFTER_S = 10.0  # the travel speed is the centroid's median speed after this, farther than 5 m from the source
 
 
@@ -74,7 +76,13 @@ class Experiment:
 class RunData:
     scenario: Scenario
     trajectories: Trajectories
-    consensus: ConsensusSeries
+    consensus: ConsensusSeries | None  # read only for the experiments that measure estimators or filters
+
+    @property
+    def shared(self) -> ConsensusSeries:
+        if self.consensus is None:
+            raise ValueError("this experiment did not read the consensus topics (it has no measure)")
+        return self.consensus
 
 
 def _single(check: Callable[[dict], Outcome]) -> Callable[[dict[str, dict]], Outcome]:
@@ -133,10 +141,12 @@ def _level(bound: float, speed: float | None = None) -> Callable[[dict], Outcome
 
     def check(s: dict) -> Outcome:
         mean, mx, v = s["level_error_mean"], s["level_error_max"], s["travel_speed"]
-        return Outcome(
-            f"level error at the centroid mean {mean:.3f}, max {mx:.3f}; centroid speed {v:.2f} m/s",
-            mean < bound and mx < 2 * bound and (speed is None or abs(v / speed - 1) < 0.15),
-        )
+        text = f"level error at the centroid mean {mean:.3f}, max {mx:.3f}; centroid speed {v:.2f} m/s"
+        recovered = True
+        if "recovery_s" in s:  # disturbance steps: back on the curve, and how fast
+            recovered = bool(np.isfinite(s["recovery_s"]))
+            text += f"; formation and level back {s['recovery_s']:.1f} s after the disturbance"
+        return Outcome(text, mean < bound and mx < 2 * bound and (speed is None or abs(v / speed - 1) < 0.15) and recovered)
 
     return check
 
@@ -160,7 +170,7 @@ def _gradient_errors(run: RunData) -> dict:
     """
     from field_server.fields import ScalarField
 
-    field, traj, c = ScalarField(run.scenario.field), run.trajectories, run.consensus
+    field, traj, c = ScalarField(run.scenario.field), run.trajectories, run.shared
     made_at = c.steps[1:] - 1
     est = c.gradient[1:]
     true = np.array([field.gradient(traj.positions[k, :, :2], traj.time[k]) for k in made_at])
@@ -203,7 +213,7 @@ def _fusion_errors(run: RunData) -> dict:
     """Ch. 3: filter states x_i[k] against the true signal r(t_k)."""
     from field_server.fields import ScalarField
 
-    field, c = ScalarField(run.scenario.field), run.consensus
+    field, c = ScalarField(run.scenario.field), run.shared
     t = c.steps * run.scenario.control_period_s
     truth = np.array([field.signal_value(tk) for tk in t])
     err = c.concentration_state - truth[:, None]
@@ -239,10 +249,10 @@ def _plot_estimators(runs: dict[str, RunData], path: Path) -> None:
 
     one = 1.0 if "unweighted x1" in runs else next(x for x in SCALES if f"unweighted x{x:g}" in runs)
     base = runs[f"unweighted x{one:g}"]
-    field, traj, c = ScalarField(base.scenario.field), base.trajectories, base.consensus
+    field, traj, c = ScalarField(base.scenario.field), base.trajectories, base.shared
     made_at = c.steps[1:] - 1
     true = np.array([field.gradient(traj.positions[k, 0, :2], traj.time[k]) for k in made_at])
-    estimates = {m: runs[f"{m} x{one:g}"].consensus.gradient[1:, 0] for m in ESTIMATORS}
+    estimates = {m: runs[f"{m} x{one:g}"].shared.gradient[1:, 0] for m in ESTIMATORS}
     plot_gradient_estimates(traj.time[made_at], true, estimates, f"agent 1's gradient estimates (formation x{one:g})", path)
 
 
@@ -252,9 +262,9 @@ def _plot_fusion(runs: dict[str, RunData], path: Path) -> None:
 
     sig = next(s for s in SIGNALS if f"Olfati-Saber {s}" in runs)
     base = runs[f"Olfati-Saber {sig}"]
-    t = base.consensus.steps * base.scenario.control_period_s
+    t = base.shared.steps * base.scenario.control_period_s
     truth = np.array([ScalarField(base.scenario.field).signal_value(tk) for tk in t])
-    states = {f: runs[f"{f} {sig}"].consensus.concentration_state for f in FILTERS}
+    states = {f: runs[f"{f} {sig}"].shared.concentration_state for f in FILTERS}
     plot_fusion(t, truth, states, f"sensor fusion of {sig} + noise: node states x_i", path)
 
 
@@ -300,15 +310,15 @@ EXPERIMENTS = (
         "4.2-4.4",
         "agents maintain the formation and locate the maximum at (40, 80)",
         _single(_reaches_source(1.0, 0.5)),
-        {"duration_s": 30.0},
-        6.0,
+        {"duration_s": 22.0},
+        5.0,
     ),
     Experiment(
         "ch4_single_integrator",
         "4.5-4.7",
         "agents maintain the desired formation and locate the maximum",
         _single(_reaches_source(1.0, 0.5)),
-        {"duration_s": 20.0},
+        {"duration_s": 14.0},
         8.0,
     ),
     Experiment(
@@ -316,18 +326,18 @@ EXPERIMENTS = (
         "5.2-5.5",
         "quadrotors keep the formation, reach (40, 80) at a constant speed set by k_T = 0.5, and stop there",
         _single(_quadrotors_reach_source(1.5, 0.5)),
-        {"duration_s": 50.0},
-        22.0,
+        {"duration_s": 42.0},
+        20.0,
     ),
     Experiment(
-        "ch6_case1_formation", "6.2", "all agents reach the desired formation", _single(_formation_only), {"duration_s": 30.0}
+        "ch6_case1_formation", "6.2", "all agents reach the desired formation", _single(_formation_only), {"duration_s": 20.0}
     ),
     Experiment(
         "ch6_case2_avoidance",
         "6.3",
         "agents reach the formation and avoid entering each other's region",
         _single(_avoids(False, False)),
-        {"duration_s": 30.0},
+        {"duration_s": 20.0},
     ),
     Experiment(
         "ch6_case3_seeking",
@@ -382,14 +392,14 @@ EXPERIMENTS = (
         "7 (text)",
         "the agents track a level curve of an expanding field",
         _single(_level(0.15)),
-        {"duration_s": 100.0},
+        {"duration_s": 70.0},
     ),
     Experiment(
         "ch7_quadrotor_moving_source",
         "7.4",
         "quadrotors track psi = 1 at 0.5 m/s while the source moves at 0.2 m/s",
         _single(_level(0.1, speed=0.5)),
-        {"duration_s": 40.0},
+        {"duration_s": 25.0},
         70.0,
     ),  # quick: start near the curve psi = 1
 )
@@ -443,7 +453,37 @@ def _extras(scenario, traj) -> dict:
 
         extras["set_speed"] = scenario.controller.k_t * quadrotor.ramp_gain(quadrotor.thesis_design())
         extras["max_tilt_deg"] = float(np.degrees(traj.tilts.max()))
+    if scenario.disturbances and any(p.psi_ref is not None for p in scenario.mode.phases):
+        extras["recovery_s"] = _recovery_time(scenario, traj, centroid)
     return extras
+
+
+def _recovery_time(scenario, traj, centroid: np.ndarray) -> float:
+    """Seconds from the first disturbance until formation and level are back within what they were before.
+
+    Back means: the formation's RMS shape error and the centroid's level error
+    below the largest values of the RECOVERY_HOLD_S before the disturbance
+    (at least RECOVERED_SHAPE_M / RECOVERED_LEVEL), and staying there for RECOVERY_HOLD_S.
+    """
+    from field_server.fields import ScalarField
+
+    field, t_d = ScalarField(scenario.field), min(d.time_s for d in scenario.disturbances)
+    ref = np.array([np.nan if (p := scenario.mode.phase_at(t).psi_ref) is None else p for t in traj.time])
+    level = np.abs(np.array([field.value(c, t) for c, t in zip(centroid, traj.time, strict=True)]) - ref)
+    offsets = np.array(scenario.offsets)
+    shape = (traj.positions - traj.positions.mean(axis=1, keepdims=True)) - (offsets - offsets.mean(axis=0))
+    shape_rms = np.sqrt(np.mean(np.sum(shape**2, axis=-1), axis=1))
+    before = (traj.time >= t_d - RECOVERY_HOLD_S) & (traj.time < t_d)
+    if not before.any():
+        return float("nan")
+    ok = (level <= max(RECOVERED_LEVEL, float(np.nanmax(level[before])))) & (
+        shape_rms <= max(RECOVERED_SHAPE_M, float(shape_rms[before].max()))
+    )
+    hold = int(round(RECOVERY_HOLD_S / scenario.control_period_s))
+    for k in np.flatnonzero(traj.time >= t_d):
+        if k + hold <= len(ok) and ok[k : k + hold].all():
+            return float(traj.time[k] - t_d)
+    return float("inf")
 
 
 def _bar(done: int, total: int, label: str) -> str:
@@ -454,7 +494,7 @@ def _bar(done: int, total: int, label: str) -> str:
 
 def run_experiments(out: Path, quick: bool, only: list[str] | None = None) -> list[tuple[Experiment, Outcome]]:
     from field_server.plotting import plot_run, plot_states
-    from swarm_runtime.bag_reader import consensus_series, ground_truth
+    from swarm_runtime.bag_reader import consensus_series
 
     chosen = [e for e in EXPERIMENTS if not only or e.name in only]
     plan = [(exp, v) for exp in chosen for v in exp.variants if not quick or v.label in (exp.quick_variants or (v.label,))]
@@ -482,8 +522,9 @@ def run_experiments(out: Path, quick: bool, only: list[str] | None = None) -> li
                     failure = f"the run {variant.label} failed: {proc.stderr.strip().splitlines()[-1]}".replace("run  ", "run ")
                     break
                 scenario = load_scenario(path)
-                traj = ground_truth(run_dir / "run.mcap", scenario.n_agents, scenario.model)
-                run = RunData(scenario, traj, consensus_series(run_dir / "run.mcap", scenario.n_agents))
+                traj = Trajectories.load(run_dir / "trajectories.npz")  # the launcher's reading of the bag
+                shared = consensus_series(run_dir / "run.mcap", scenario.n_agents) if exp.measure else None
+                run = RunData(scenario, traj, shared)
                 data[variant.label] = run
                 summary = json.loads((run_dir / "summary.json").read_text())
                 measurements[variant.label] = summary | _extras(scenario, traj) | (exp.measure(run) if exp.measure else {})
@@ -557,7 +598,18 @@ def baseline_comparison() -> list[str]:
     ]
 
 
-def write_report(rows: list[tuple[Experiment, Outcome]], out: Path, quick: bool) -> Path:
+def _previous_rows(path: Path) -> dict[str, str]:
+    """Table rows of an existing report, by experiment name (kept when --only re-runs some)."""
+    if not path.exists():
+        return {}
+    rows = {}
+    for line in path.read_text().splitlines():
+        if line.startswith("| [") and "](figures/" in line:
+            rows[line[3 : line.index("]")]] = line
+    return rows
+
+
+def write_report(rows: list[tuple[Experiment, Outcome]], out: Path, quick: bool, keep_others: bool = False) -> Path:
     lines = [
         "# Thesis experiments reproduced through the ROS swarm",
         "",
@@ -568,9 +620,13 @@ def write_report(rows: list[tuple[Experiment, Outcome]], out: Path, quick: bool)
         "| experiment | thesis figure | thesis claim | measured | holds |",
         "|---|---|---|---|---|",
     ]
-    for exp, outcome in rows:
-        verdict = "yes" if outcome.holds else "NO"
-        lines.append(f"| [{exp.name}](figures/{exp.name}.png) | {exp.figure} | {exp.claim} | {outcome.measured} | {verdict} |")
+    fresh = {
+        exp.name: f"| [{exp.name}](figures/{exp.name}.png) | {exp.figure} | {exp.claim} | {outcome.measured} | "
+        f"{'yes' if outcome.holds else 'NO'} |"
+        for exp, outcome in rows
+    }
+    previous = _previous_rows(out / "results.md") if keep_others else {}
+    lines += [fresh.get(e.name) or previous[e.name] for e in EXPERIMENTS if e.name in fresh or e.name in previous]
     lines += filter_analysis(out / "figures")
     if not quick:  # batch runs of a full scenario; tests/test_baselines.py checks the comparison itself
         lines += baseline_comparison()
@@ -583,11 +639,11 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="reproduce_thesis.sh", description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="shortened variants checking the same claims")
     parser.add_argument("--out", default=str(ROOT / "docs"), help="where results.md and figures/ go")
-    parser.add_argument("--only", nargs="+", help="only these experiments")
+    parser.add_argument("--only", nargs="+", help="only these experiments (their rows replace those of an existing report)")
     opts = parser.parse_args(argv)
     out = Path(opts.out)
     rows = run_experiments(out, opts.quick, opts.only)
-    report = write_report(rows, out, opts.quick)
+    report = write_report(rows, out, opts.quick, keep_others=bool(opts.only))
     failed = [exp.name for exp, outcome in rows if not outcome.holds]
     for exp, outcome in rows:
         print(f"  {'ok  ' if outcome.holds else 'FAIL'} {exp.name}: {outcome.measured}")
