@@ -27,6 +27,7 @@ from functools import partial
 
 import numpy as np
 import rclpy
+from rclpy.duration import Duration
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 
@@ -39,6 +40,7 @@ from swarm_msgs.msg import Concentration
 
 EXIT_AGENT_TIMEOUT = 3
 EXIT_MODEL_RANGE = 4
+DELIVERY_TIMEOUT_S = 5.0
 PROGRESS_PERIOD_S = 0.5
 
 
@@ -176,10 +178,22 @@ class SimulatorNode(Node):
         self.publish_step()
         if self.truth.done:
             self._run_wall = time.monotonic() - self._run_started
+            self.wait_for_delivery()
             self.report(final=True)
             self.exit_code = 0
         elif self._last_step_wall - self._last_progress >= PROGRESS_PERIOD_S:
             self.report()
+
+    def wait_for_delivery(self) -> None:
+        """Block until the readers acknowledged the last step's truth and clock.
+
+        A reliable writer's samples go with its node: exiting right after the
+        last publish once cost the recorder the final ground truth of a run.
+        """
+        timeout = Duration(seconds=DELIVERY_TIMEOUT_S)
+        late = [p.topic_name for p in [*self.truth_pubs, self.clock_pub] if not p.wait_for_all_acked(timeout)]
+        if late:
+            self.get_logger().warning(f"not acknowledged within {DELIVERY_TIMEOUT_S:.0f} s: {late[:3]}")
 
     # -- reporting ---------------------------------------------------------------
     def report(self, final: bool = False) -> None:
