@@ -27,7 +27,6 @@ from functools import partial
 
 import numpy as np
 import rclpy
-from rclpy.duration import Duration
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 
@@ -40,7 +39,10 @@ from swarm_msgs.msg import Concentration
 
 EXIT_AGENT_TIMEOUT = 3
 EXIT_MODEL_RANGE = 4
-DELIVERY_TIMEOUT_S = 5.0
+# After the last step the node keeps spinning this long before it exits: a reliable writer's samples
+# go with its node, and exiting right after the last publish once cost the recorder the run's final
+# ground truth. (Waiting for the readers' acknowledgements costs Fast DDS's 3 s heartbeat period.)
+LINGER_S = 0.5
 PROGRESS_PERIOD_S = 0.5
 
 
@@ -63,6 +65,7 @@ class SimulatorNode(Node):
         self.step_timeout_s, self.handshake_timeout_s = step_timeout_s, handshake_timeout_s
         extra = 1 if expect_recorder else 0
         self.exit_code: int | None = None
+        self.finished_at = 0.0  # when the run ended (monotonic); errors end at once
         self._variances = np.array(s.noise.concentration_variance)
         self._frames = [f"agent_{i}/base_link" for i in range(1, self.n + 1)]
 
@@ -178,22 +181,11 @@ class SimulatorNode(Node):
         self.publish_step()
         if self.truth.done:
             self._run_wall = time.monotonic() - self._run_started
-            self.wait_for_delivery()
             self.report(final=True)
             self.exit_code = 0
+            self.finished_at = time.monotonic()
         elif self._last_step_wall - self._last_progress >= PROGRESS_PERIOD_S:
             self.report()
-
-    def wait_for_delivery(self) -> None:
-        """Block until the readers acknowledged the last step's truth and clock.
-
-        A reliable writer's samples go with its node: exiting right after the
-        last publish once cost the recorder the final ground truth of a run.
-        """
-        timeout = Duration(seconds=DELIVERY_TIMEOUT_S)
-        late = [p.topic_name for p in [*self.truth_pubs, self.clock_pub] if not p.wait_for_all_acked(timeout)]
-        if late:
-            self.get_logger().warning(f"not acknowledged within {DELIVERY_TIMEOUT_S:.0f} s: {late[:3]}")
 
     # -- reporting ---------------------------------------------------------------
     def report(self, final: bool = False) -> None:
@@ -245,7 +237,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"field_server: error: {exc}", file=sys.stderr)
         rclpy.try_shutdown()
         return 2
-    spin_until(node, stop, done=lambda: node.exit_code is not None)
+    spin_until(node, stop, done=lambda: node.exit_code is not None and time.monotonic() >= node.finished_at + LINGER_S)
     if stop.signal_number is not None:
         return 128 + stop.signal_number
     return node.exit_code or 0
