@@ -5,8 +5,8 @@
 #
 # Gains: the thesis' k_F = 10, theta = 5 need a control period below about
 # 0.0073 s (the sampled loop's fastest mode is ~270 1/s, see
-# docs/sampled-data.md). For a practical 20 Hz control rate this scenario uses
-# k_F = 2, theta = 1 (documented deviation); gamma = 1.5 and k_T = 2 are the
+# docs/design.md, "Sampled data"). For a practical 20 Hz control rate this
+# scenario uses k_F = 4, theta = 1 (documented deviation); gamma = 1.5 and k_T = 2 are the
 # thesis' values, so the formation still travels at 1/gamma = 0.67 m/s.
 # scenarios/thesis/ch4_double_integrator.yaml keeps the thesis gains.
 name: default

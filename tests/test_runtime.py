@@ -17,7 +17,7 @@ import pytest
 import yaml
 from swarm_runtime.bag_reader import consensus_series, ground_truth
 
-from conftest import ROOT, SCENARIOS
+from conftest import ROOT, SCENARIOS, check_bag
 from field_server.batch import run_batch
 from swarm_agent.core import graph
 from swarm_agent.core.scenario import load_scenario
@@ -25,20 +25,6 @@ from swarm_agent.core.scenario import load_scenario
 RUN_SWARM = str(ROOT / "scripts" / "run_swarm.sh")
 
 
-def _find_check_mcap() -> Path:
-    """The workplace's bag checker: $SWARM_SEEK_CHECK_MCAP, ../shared/tools beside the checkout, or /work/shared/tools."""
-    candidates = [
-        os.environ.get("SWARM_SEEK_CHECK_MCAP", ""),
-        ROOT.parent / "shared/tools/check_mcap.py",
-        "/work/shared/tools/check_mcap.py",
-    ]
-    for c in candidates:
-        if c and Path(c).is_file():
-            return Path(c)
-    raise FileNotFoundError(f"check_mcap.py not found (looked at {[str(c) for c in candidates if c]}); set SWARM_SEEK_CHECK_MCAP")
-
-
-CHECK_MCAP = _find_check_mcap()
 NODE_PROCESSES = re.compile(r"swarm_agent\.agent_node|field_server\.simulator_node|swarm_runtime\.recorder_node")
 
 
@@ -49,12 +35,6 @@ def shortened(name: str, tmp_path: Path, duration_s: float, **changes) -> Path:
     path = tmp_path / f"{Path(name).name}.yaml"
     path.write_text(yaml.safe_dump(data))
     return path
-
-
-def check_bag(bag: Path) -> str:
-    proc = subprocess.run([sys.executable, str(CHECK_MCAP), str(bag)], capture_output=True, text=True)
-    assert proc.returncode == 0, proc.stdout + proc.stderr
-    return proc.stdout
 
 
 def node_processes() -> list[str]:

@@ -5,7 +5,10 @@ channels with ``cdr`` encoding and ``offered_qos_profiles`` /
 ``topic_type_hash`` metadata; log time = receive time, publish time = send
 time; zstd chunks with message indexes; at close a ``rosbag2`` metadata
 record (BagMetadata version 9) and a ``metadata.yaml`` beside the file, so the
-directory is also a bag directory for ``ros2 bag play``. The file is flushed
+directory is also a bag directory for ``ros2 bag play``. The MCAP channel
+metadata holds ``offered_qos_profiles`` as a string of YAML; BagMetadata
+version 9 holds it as a YAML list (rosbag2_storage's decoder reads a list for
+version >= 9 and a string for 4-8, and refuses the other form). The file is flushed
 after every message (a no-op until a chunk is complete): a writer killed
 hard loses only the chunk it was filling.
 """
@@ -28,7 +31,7 @@ INFINITE = {"sec": 2147483647, "nsec": 4294967295}  # rosbag2's spelling of an i
 
 @dataclass(frozen=True)
 class QosDescription:
-    """One offered QoS profile, in rosbag2's version-9 string form."""
+    """One offered QoS profile, with rosbag2's version-9 enum names."""
 
     history: str = "unknown"
     depth: int = 0
@@ -51,6 +54,7 @@ class QosDescription:
 
 
 def qos_yaml(profiles: list[QosDescription]) -> str:
+    """The channel-metadata form: the profile list serialised as one YAML string."""
     return yaml.safe_dump([p.as_dict() for p in profiles], sort_keys=False)
 
 
@@ -80,7 +84,7 @@ class BagWriter:
             "name": topic,
             "type": type_name,
             "serialization_format": "cdr",
-            "offered_qos_profiles": metadata["offered_qos_profiles"],
+            "offered_qos_profiles": [p.as_dict() for p in qos],  # version 9: a YAML list node
             "type_description_hash": metadata["topic_type_hash"],
         }
         self._counts[topic] = 0
