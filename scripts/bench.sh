@@ -1,10 +1,17 @@
 #!/usr/bin/env bash
 # Benchmark of the ROS runtime (lockstep steps/s at 7 and 20 agents, real-time
-# latency at 100 Hz, CPU and memory per process). Usage: scripts/bench.sh [--out bench.json]
+# latency at 100 Hz, CPU and memory per process) and of the run summary at
+# 1000 agents. Usage: scripts/bench.sh [--out bench.json] [--only runtime|summary]
 set -euo pipefail
 source "$(dirname "$0")/caller_paths.sh"
 cd "$(dirname "$0")/.."
 scripts/setup.sh
 out=$caller/bench.json
-if [[ "${1:-}" == "--out" ]]; then out=$(absolute "${2:?--out needs a file}"); fi
-exec .venv/bin/python -m swarm_runtime.bench --out "$out"
+args=()
+while [[ $# -gt 0 ]]; do
+  case "$1" in
+    --out) out=$(absolute "${2:?--out needs a file}"); shift 2 ;;
+    *) args+=("$1"); shift ;;
+  esac
+done
+exec .venv/bin/python -m swarm_runtime.bench --out "$out" "${args[@]}"

@@ -1,14 +1,20 @@
 #!/usr/bin/env bash
 # The test command: installs what is missing (scripts/setup.sh), then lint,
-# types and the test suite. Extra arguments go to pytest (e.g. -k gradient).
+# format, types and the test suite.
+#   scripts/test.sh          everything (CI): every test, ROS processes included
+#   scripts/test.sh --fast   ruff, ruff format --check, mypy and the in-process tests (no `ros` marker)
+# Other arguments go to pytest (e.g. -k gradient).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
+selection=()
+if [[ "${1:-}" == "--fast" ]]; then selection=(-m "not ros"); shift; fi
 # Tests that start ROS processes see only this machine, on a domain of their own.
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
 echo "== ruff"
 .venv/bin/ruff check src tests
+.venv/bin/ruff format --check src tests
 echo "== mypy"
 .venv/bin/mypy --no-error-summary
 echo "== pytest"
-.venv/bin/python -m pytest "$@"
+.venv/bin/python -m pytest "${selection[@]}" "$@"

@@ -1,18 +1,55 @@
-"""Shared fixtures: the repository layout, a loader for shipped scenarios and the workplace's bag checker."""
+"""Shared fixtures: the repository layout, a loader for shipped scenarios, the workplace's bag checker,
+and the stray-process check (which sees only the processes this test session started)."""
 
 from __future__ import annotations
 
+import ctypes
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
+import yaml
 
 from swarm_agent.core.scenario import Scenario, load_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIOS = ROOT / "scenarios"
+RUN_SWARM = str(ROOT / "scripts" / "run_swarm.sh")
+NODE_PROCESSES = re.compile(r"swarm_agent\.agent_node|field_server\.simulator_node|swarm_runtime\.recorder_node")
+PR_SET_CHILD_SUBREAPER = 36
+
+# Orphans of the processes the tests start (a launcher's children whose launcher died) are
+# re-parented to this process instead of init, so they stay visible as our descendants.
+ctypes.CDLL("libc.so.6", use_errno=True).prctl(PR_SET_CHILD_SUBREAPER, 1)
+
+
+def _process_table() -> dict[int, tuple[int, str, str]]:
+    """pid -> (parent pid, state, command line), from /proc."""
+    table = {}
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            stat = (entry / "stat").read_text()
+            args = (entry / "cmdline").read_bytes().replace(b"\0", b" ").decode(errors="replace").strip()
+        except OSError:  # it ended while we looked
+            continue
+        state, ppid = stat[stat.rindex(")") + 2 :].split()[:2]
+        table[int(entry.name)] = (int(ppid), state, args)
+    return table
+
+
+def stray_node_processes() -> list[str]:
+    """Swarm nodes still running among this test session's descendants (another run's are not ours)."""
+    table = _process_table()
+    ours, frontier = set(), {os.getpid()}
+    while frontier:
+        frontier = {pid for pid, (ppid, _, _) in table.items() if ppid in frontier} - ours
+        ours |= frontier
+    return [f"{pid} {args}" for pid in sorted(ours) if table[pid][1] != "Z" and NODE_PROCESSES.search(args := table[pid][2])]
 
 
 def check_mcap_path() -> Path | None:
@@ -30,6 +67,35 @@ def check_bag(bag: Path) -> str:
     proc = subprocess.run([sys.executable, str(checker), str(bag)], capture_output=True, text=True)
     assert proc.returncode == 0, proc.stdout + proc.stderr
     return proc.stdout
+
+
+def shortened(name: str, tmp_path: Path, duration_s: float, **changes) -> Path:
+    """A copy of a shipped scenario with a shorter duration (and other top-level changes)."""
+    data = yaml.safe_load((SCENARIOS / f"{name}.yaml").read_text())
+    data.update(duration_s=duration_s, **changes)
+    path = tmp_path / f"{Path(name).name}.yaml"
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
+def run_swarm(scenario: Path, out: Path, *args: str, timeout: float = 240) -> subprocess.CompletedProcess:
+    proc = subprocess.run([RUN_SWARM, str(scenario), "--out", str(out), *args], capture_output=True, text=True, timeout=timeout)
+    assert stray_node_processes() == [], "processes left behind"
+    return proc
+
+
+def start_run(scenario: Path, out: Path, *args: str) -> tuple[subprocess.Popen, int]:
+    """Start run_swarm.sh and wait for its first progress line; returns the process and its domain."""
+    proc = subprocess.Popen(
+        [RUN_SWARM, str(scenario), "--out", str(out), *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
+    domain = None
+    for line in proc.stdout:
+        if m := re.search(r"ROS_DOMAIN_ID=(\d+)", line):
+            domain = int(m.group(1))
+        if line.startswith("t ="):
+            return proc, domain
+    raise AssertionError(f"the run never started: {proc.stderr.read()}")
 
 
 @pytest.fixture

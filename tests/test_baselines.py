@@ -37,6 +37,7 @@ def test_the_ideal_and_the_centralised_gradient_lead_and_raw_distributed_estimat
     assert len(rows) == 9
 
 
+@pytest.mark.ros
 def test_sweep_writes_a_csv_and_a_plot_and_the_gradient_error_grows_with_the_formation(tmp_path):
     proc = subprocess.run(
         [
@@ -64,6 +65,7 @@ def test_sweep_writes_a_csv_and_a_plot_and_the_gradient_error_grows_with_the_for
     assert all(unweighted[k] < average[k] for k in unweighted)
 
 
+@pytest.mark.ros
 def test_a_bad_sweep_value_is_refused_before_anything_runs(tmp_path):
     proc = subprocess.run(
         [str(ROOT / "scripts" / "sweep.sh"), str(SCENARIOS / "default.yaml"), "--vary", "estimator.method=unweighted,best"],

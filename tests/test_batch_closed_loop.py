@@ -86,6 +86,7 @@ def test_single_integrators_reach_the_source(scenario_named):
     assert s["final_distance_to_source"] < 1.0
 
 
+@pytest.mark.ros
 def test_simulate_script_writes_trajectories_summary_and_plot(tmp_path):
     out = tmp_path / "run"
     proc = subprocess.run([str(ROOT / "scripts" / "simulate.sh"), "--out", str(out)], capture_output=True, text=True, check=True)

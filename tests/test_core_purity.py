@@ -5,6 +5,8 @@ import ast
 import subprocess
 import sys
 
+import pytest
+
 from conftest import ROOT
 
 CORE_MODULES = [
@@ -21,6 +23,7 @@ CORE_MODULES = [
 ]
 
 
+@pytest.mark.ros
 def test_core_does_not_import_rclpy():
     code = "import sys\n" + "".join(f"import {m}\n" for m in CORE_MODULES) + "print('rclpy' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)

@@ -92,6 +92,7 @@ SUBSCRIBER = textwrap.dedent(
 )
 
 
+@pytest.mark.ros
 def test_publish_and_subscribe_between_two_processes():
     from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 

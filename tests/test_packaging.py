@@ -15,6 +15,7 @@ from conftest import ROOT
 PACKAGES = ["swarm_agent", "field_server", "swarm_runtime"]
 
 
+@pytest.mark.ros
 @pytest.mark.parametrize("package", PACKAGES)
 def test_the_wheel_holds_every_module_of_the_source_tree(tmp_path, package):
     source = tmp_path / package

@@ -49,6 +49,7 @@ def digest(d: quadrotor.QuadrotorDesign) -> str:
     return hashlib.sha256(b"".join(m.tobytes() for m in (d.k_l, k.a, k.b, k.c, k.d, np.array(k.gamma)))).hexdigest()
 
 
+@pytest.mark.ros
 def test_synthesis_is_bit_for_bit_reproducible_across_processes_and_through_the_cache(tmp_path):
     """Processes synthesise or load K_FT themselves: they must agree exactly (the ROS == batch equality needs it)."""
     code = "from test_quadrotor import digest; from swarm_agent.core import quadrotor as q; "

@@ -16,36 +16,14 @@ import numpy as np
 import pytest
 import yaml
 from swarm_runtime.bag_reader import consensus_series, ground_truth
+from swarm_runtime.bag_writer import CHUNK_SIZE
 
-from conftest import ROOT, SCENARIOS, check_bag
+from conftest import ROOT, RUN_SWARM, SCENARIOS, check_bag, run_swarm, shortened, start_run, stray_node_processes
 from field_server.batch import run_batch
 from swarm_agent.core import graph
 from swarm_agent.core.scenario import load_scenario
 
-RUN_SWARM = str(ROOT / "scripts" / "run_swarm.sh")
-
-
-NODE_PROCESSES = re.compile(r"swarm_agent\.agent_node|field_server\.simulator_node|swarm_runtime\.recorder_node")
-
-
-def shortened(name: str, tmp_path: Path, duration_s: float, **changes) -> Path:
-    """A copy of a shipped scenario with a shorter duration (and other top-level changes)."""
-    data = yaml.safe_load((SCENARIOS / f"{name}.yaml").read_text())
-    data.update(duration_s=duration_s, **changes)
-    path = tmp_path / f"{Path(name).name}.yaml"
-    path.write_text(yaml.safe_dump(data))
-    return path
-
-
-def node_processes() -> list[str]:
-    out = subprocess.run(["ps", "-ww", "-eo", "pid,args"], capture_output=True, text=True).stdout
-    return [line for line in out.splitlines() if NODE_PROCESSES.search(line)]
-
-
-def run_swarm(scenario: Path, out: Path, *args: str, timeout: float = 240) -> subprocess.CompletedProcess:
-    proc = subprocess.run([RUN_SWARM, str(scenario), "--out", str(out), *args], capture_output=True, text=True, timeout=timeout)
-    assert node_processes() == [], "processes left behind"
-    return proc
+pytestmark = pytest.mark.ros
 
 
 @pytest.mark.parametrize(
@@ -91,37 +69,34 @@ def test_bad_scenario_starts_nothing(tmp_path):
     assert not (tmp_path / "run").exists()
 
 
-def start_run(scenario: Path, out: Path, *args: str) -> tuple[subprocess.Popen, int]:
-    """Start run_swarm.sh and wait for its first progress line; returns the process and its domain."""
-    proc = subprocess.Popen(
-        [RUN_SWARM, str(scenario), "--out", str(out), *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
-    )
-    domain = None
-    for line in proc.stdout:
-        if m := re.search(r"ROS_DOMAIN_ID=(\d+)", line):
-            domain = int(m.group(1))
-        if line.startswith("t ="):
-            return proc, domain
-    raise AssertionError(f"the run never started: {proc.stderr.read()}")
-
-
-def subscriptions_by_node(domain: int, n_agents: int) -> dict[int, set[str]]:
-    """Introspect the running graph from a separate process on the run's domain."""
+def endpoints_by_node(domain: int, expected: dict[int, tuple[set[str], set[str]]]) -> dict[int, tuple[set[str], set[str]]]:
+    """Introspect the running graph from a separate process on the run's domain: each agent's
+    (subscribed, published) topics, once every expected endpoint has been discovered (or after 30 s)."""
+    wanted = {i: [sorted(subs), sorted(pubs)] for i, (subs, pubs) in expected.items()}
     code = f"""
 import json, time, rclpy
 rclpy.init(domain_id={domain})
 node = rclpy.create_node("introspection")
-wanted = {{(f"agent_{{i}}", f"/agent_{{i}}") for i in range(1, {n_agents + 1})}}
+wanted = {{int(k): v for k, v in json.loads({json.dumps(json.dumps(wanted))}).items()}}
+
+def endpoints():
+    out = {{}}
+    for i in wanted:
+        try:
+            subs = node.get_subscriber_names_and_types_by_node(f"agent_{{i}}", f"/agent_{{i}}")
+            pubs = node.get_publisher_names_and_types_by_node(f"agent_{{i}}", f"/agent_{{i}}")
+        except rclpy.node.NodeNameNonExistentError:
+            subs, pubs = [], []
+        out[i] = [sorted(t for t, _ in subs), sorted(t for t, _ in pubs)]
+    return out
+
 deadline = time.monotonic() + 30
-while not wanted <= set(node.get_node_names_and_namespaces()) and time.monotonic() < deadline:
-    time.sleep(0.2)
-time.sleep(2.0)  # let every endpoint of the discovered nodes arrive too
-out = {{}}
-for i in range(1, {n_agents + 1}):
-    subs = node.get_subscriber_names_and_types_by_node(f"agent_{{i}}", f"/agent_{{i}}")
-    pubs = node.get_publisher_names_and_types_by_node(f"agent_{{i}}", f"/agent_{{i}}")
-    out[i] = [[t for t, _ in subs], [t for t, _ in pubs]]
-print(json.dumps(out))
+while time.monotonic() < deadline:
+    seen = endpoints()
+    if all(set(wanted[i][0]) <= set(seen[i][0]) and set(wanted[i][1]) <= set(seen[i][1]) for i in wanted):
+        break
+    time.sleep(0.1)
+print(json.dumps(endpoints()))
 """
     env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=60)
@@ -132,23 +107,25 @@ print(json.dumps(out))
 def test_agents_subscribe_only_to_their_own_and_their_neighbours_topics_and_ctrl_c_stops_everything(tmp_path):
     scenario = shortened("default", tmp_path, 300.0)
     sc = load_scenario(scenario)
+    neighbours = graph.neighbour_lists(sc.adjacency())
+    expected = {}
+    for i in range(1, sc.n_agents + 1):
+        subs = {f"/agent_{i}/odom", f"/agent_{i}/concentration", "/clock"} | {
+            f"/agent_{j + 1}/consensus" for j in neighbours[i - 1]
+        }
+        # rclpy nodes always publish /parameter_events; nothing else besides ours.
+        expected[i] = (subs, {f"/agent_{i}/consensus", f"/agent_{i}/cmd_accel", "/parameter_events"})
     proc, domain = start_run(scenario, tmp_path / "run")
     try:
-        graph_now = subscriptions_by_node(domain, sc.n_agents)
+        graph_now = endpoints_by_node(domain, expected)
     finally:
         proc.send_signal(signal.SIGINT)
         _, err = proc.communicate(timeout=60)
-    neighbours = graph.neighbour_lists(sc.adjacency())
     for i in range(1, sc.n_agents + 1):
-        expected = {f"/agent_{i}/odom", f"/agent_{i}/concentration", "/clock"}
-        expected |= {f"/agent_{j + 1}/consensus" for j in neighbours[i - 1]}
-        subs, pubs = graph_now[i]
-        assert subs == expected, f"agent {i}"
-        # rclpy nodes always publish /parameter_events; nothing else besides ours.
-        assert pubs == {f"/agent_{i}/consensus", f"/agent_{i}/cmd_accel", "/parameter_events"}, f"agent {i}"
+        assert graph_now[i] == expected[i], f"agent {i}"
     assert proc.returncode == 128 + signal.SIGINT, err
     assert "interrupted" in err
-    assert node_processes() == []
+    assert stray_node_processes() == []
     check_bag(tmp_path / "run" / "run.mcap")
 
 
@@ -167,7 +144,7 @@ def test_an_agent_that_dies_stops_the_run_and_is_named(tmp_path):
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 1
     assert "agent 3" in err and "SIGKILL" in err
-    assert node_processes() == []
+    assert stray_node_processes() == []
     check_bag(tmp_path / "run" / "run.mcap")
 
 
@@ -180,7 +157,7 @@ def test_an_agent_that_stops_answering_times_out_by_name(tmp_path):
     silent = re.search(r"agent\(s\) \[([\d, ]+)\] sent no command", err)
     assert silent, err
     assert 5 in [int(a) for a in silent.group(1).split(",")]
-    assert node_processes() == []
+    assert stray_node_processes() == []
     check_bag(tmp_path / "run" / "run.mcap")
 
 
@@ -205,7 +182,7 @@ def test_two_runs_at_once_do_not_see_each_other(tmp_path):
         assert f"/agent_1/{'cmd_accel' if sc.model == 'double_integrator' else 'cmd_vel'}" in report
         ros = ground_truth(bag, sc.n_agents, sc.model)
         assert np.max(np.abs(ros.positions - run_batch(sc).positions)) < 1e-9
-    assert node_processes() == []
+    assert stray_node_processes() == []
 
 
 def test_replay_while_recording_again_gives_the_same_messages_in_the_same_order(tmp_path):
@@ -312,7 +289,7 @@ def test_the_default_run_reaches_the_source_in_formation(tmp_path):
     """The README's main job, as shipped: scripts/run_swarm.sh with no scenario argument."""
     proc = subprocess.run([RUN_SWARM, "--out", str(tmp_path / "run")], capture_output=True, text=True, timeout=600)
     assert proc.returncode == 0, proc.stderr
-    assert node_processes() == []
+    assert stray_node_processes() == []
     summary = json.loads((tmp_path / "run" / "summary.json").read_text())
     assert summary["scenario"] == "default"
     assert summary["final_distance_to_source"] < 1.0
@@ -328,7 +305,10 @@ def test_a_recorder_killed_hard_leaves_a_bag_readable_up_to_its_last_chunk(tmp_p
 
     scenario = shortened("default", tmp_path, 300.0)
     proc, _ = start_run(scenario, tmp_path / "run")
-    time.sleep(4.0)  # a few chunks
+    bag = tmp_path / "run" / "run.mcap"
+    deadline = time.monotonic() + 60
+    while (not bag.exists() or bag.stat().st_size < 4 * CHUNK_SIZE) and time.monotonic() < deadline:
+        time.sleep(0.1)  # until a few chunks are on disk
     out = subprocess.run(["ps", "-ww", "-eo", "pid,args"], capture_output=True, text=True).stdout
     recorder = next(
         int(line.split()[0]) for line in out.splitlines() if "swarm_runtime.recorder_node" in line and str(scenario) in line
@@ -336,7 +316,7 @@ def test_a_recorder_killed_hard_leaves_a_bag_readable_up_to_its_last_chunk(tmp_p
     os.kill(recorder, signal.SIGKILL)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 1 and "recorder" in err and "SIGKILL" in err
-    assert node_processes() == []
+    assert stray_node_processes() == []
     messages = 0
     with open(tmp_path / "run" / "run.mcap", "rb") as f:
         try:
@@ -363,4 +343,4 @@ def test_quick_thesis_reproduction_holds_every_claim(tmp_path):
     assert "| beta 1.4 | 13.3 | 12.97 |" in report and (tmp_path / "figures" / "ch3_singular_values.png").exists()
     for exp in EXPERIMENTS:
         assert (tmp_path / "figures" / f"{exp.name}.png").exists()
-    assert node_processes() == []
+    assert stray_node_processes() == []

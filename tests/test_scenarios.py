@@ -108,6 +108,7 @@ CLI_CASES = {
 }
 
 
+@pytest.mark.ros
 @pytest.mark.parametrize("case", list(CLI_CASES))
 def test_simulate_script_rejects_bad_input_with_exit_2_and_writes_nothing(case, tmp_path):
     scenario = tmp_path / "bad.yaml"

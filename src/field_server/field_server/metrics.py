@@ -8,6 +8,10 @@ does not apply to a run is None (null in JSON). Definitions:
 - level_error_*: |psi(centroid) - psi_ref| over the second half of every
   level-curve phase (after convergence) [field units];
 - min_interagent_distance / min_obstacle_clearance: over t > 0 [m].
+
+Memory stays O(steps x N) for the trajectories plus O(N) per step: the
+closest pair is found step by step with a KD-tree, never by forming every
+pairwise distance of every step at once.
 """
 
 from __future__ import annotations
@@ -15,6 +19,7 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 from field_server.fields import ScalarField
 from swarm_agent.core.scenario import Scenario
@@ -64,6 +69,21 @@ def level_errors(scenario: Scenario, field: ScalarField, time: np.ndarray, centr
     return np.array(errors) if errors else None
 
 
+def min_interagent_distance(positions: np.ndarray) -> float:
+    """The smallest distance between two agents over all steps of (K, N, D) positions.
+
+    Per step, each agent's nearest other agent from a KD-tree (O(N log N)); agents at
+    the same point give 0."""
+    return min(float(cKDTree(p).query(p, k=2)[0][:, 1].min()) for p in positions)
+
+
+def min_obstacle_clearance(positions: np.ndarray, obstacles) -> float:
+    """The smallest distance from an agent to an obstacle's edge over (K, N, D) positions, step by step."""
+    centres = np.array([o.center for o in obstacles])
+    radii = np.array([o.radius for o in obstacles])
+    return min(float((np.linalg.norm(p[:, None, : centres.shape[1]] - centres, axis=-1) - radii).min()) for p in positions)
+
+
 def summarise(
     scenario: Scenario, time: np.ndarray, positions: np.ndarray, velocities: np.ndarray, wall_time_s: float
 ) -> dict[str, Any]:
@@ -81,14 +101,8 @@ def summarise(
     speed = float(np.linalg.norm(velocities[last], axis=-1).mean())
     levels = level_errors(scenario, field, time, planar)
     after_start = positions[1:]
-    pair = np.linalg.norm(after_start[:, :, None] - after_start[:, None, :], axis=-1)
+    clearance = min_obstacle_clearance(after_start, scenario.obstacles) if scenario.obstacles else None
     n = scenario.n_agents
-    pair[:, np.arange(n), np.arange(n)] = np.inf
-    clearance = None
-    if scenario.obstacles:
-        centres = np.array([o.center for o in scenario.obstacles])
-        radii = np.array([o.radius for o in scenario.obstacles])
-        clearance = float((np.linalg.norm(after_start[:, :, None] - centres, axis=-1) - radii).min())
     duration = float(time[-1])
     return {
         "scenario": scenario.name,
@@ -105,7 +119,7 @@ def summarise(
         "mean_speed_last_10s": speed,
         "level_error_mean": float(levels.mean()) if levels is not None else None,
         "level_error_max": float(levels.max()) if levels is not None else None,
-        "min_interagent_distance": float(pair.min()),
+        "min_interagent_distance": min_interagent_distance(after_start),
         "min_obstacle_clearance": clearance,
         "steps": scenario.steps,
         "wall_time_s": wall_time_s,

@@ -14,7 +14,9 @@ latest commands at the control rate of a wall-clock timer, stamps its
 messages with the system time (as a robot driver does), publishes no
 /clock, and reports the agents' measurement-to-command latency.
 
-Progress is printed to stdout as JSON lines for the launcher.
+A second publisher on an agent's command topic (publisher_watch) stops a
+lockstep run (exit 5, topic and publishers named) and is reported in real
+time. Progress is printed to stdout as JSON lines for the launcher.
 """
 
 from __future__ import annotations
@@ -34,6 +36,7 @@ from field_server.truth import ModelRangeError, TruthSimulator
 from swarm_agent import conversions, topics
 from swarm_agent.core.errors import ScenarioError
 from swarm_agent.core.scenario import load_scenario
+from swarm_agent.publisher_watch import EXIT_INTRUSION, PublisherWatch
 from swarm_agent.spinning import init_without_signal_handlers, spin_until
 from swarm_msgs.msg import Concentration
 
@@ -93,6 +96,7 @@ class SimulatorNode(Node):
         self._started_wall = time.monotonic()
         self._run_wall = 0.0
         self._last_step_wall = self._last_progress = 0.0
+        self.watch = PublisherWatch(self, [topics.topic(i, cmd_name) for i in range(1, self.n + 1)], self.on_intrusion)
         self._handshake = self.create_timer(0.02, self.complete_handshake)
         self._watchdog = self.create_timer(0.5, self.check_progress)
 
@@ -153,7 +157,9 @@ class SimulatorNode(Node):
     def on_command(self, agent_id: int, msg) -> None:
         command = conversions.command_array(self.model, msg)
         if not np.all(np.isfinite(command)):
-            self.get_logger().error(f"agent {agent_id} sent a non-finite command {command.tolist()}; holding zero")
+            self.get_logger().error(
+                f"agent {agent_id} sent a non-finite command {command.tolist()}; holding zero", throttle_duration_sec=2.0
+            )
             command = np.zeros(self._command_size)
         if self.realtime:
             self._latest_commands[agent_id - 1] = command
@@ -216,6 +222,12 @@ class SimulatorNode(Node):
                     f"agent(s) {silent} sent no command for t = {self.truth.time:.3f} s within {self.step_timeout_s:.0f} s "
                     "(an agent waits for its neighbours' states, so the neighbours of a silent agent fall silent too)",
                 )
+
+    def on_intrusion(self, line: str) -> None:
+        if self.realtime:
+            self.get_logger().warning(f"intrusion: {line}", throttle_duration_sec=10.0)
+        elif self.exit_code is None:
+            self.fail(EXIT_INTRUSION, f"intrusion: {line}")
 
     def fail(self, code: int, message: str) -> None:
         print(f"field_server: error: {message}", file=sys.stderr, flush=True)

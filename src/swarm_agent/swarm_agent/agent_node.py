@@ -11,12 +11,21 @@ arrive; it shares its state, waits for every neighbour's state of step k,
 then publishes its command stamped t_k. Real time: a timer at the control
 rate acts on the newest data and treats neighbour data older than
 ``max_age_s`` as missing (those neighbours are left out of the step).
+
+Peers are screened: a neighbour's state counts only if it comes on that
+neighbour's own topic with its own id, finite, of plausible size and with a
+stamp the step can use; anything else is ignored, counted and reported
+(throttled). A second publisher on any topic the agent reads stops a
+lockstep run (exit 5, the topic and the publishers named) and is reported in
+real time (publisher_watch).
 """
 
 from __future__ import annotations
 
 import argparse
 import sys
+from collections import Counter
+from functools import partial
 
 import numpy as np
 import rclpy
@@ -29,10 +38,13 @@ from swarm_agent.core.agent import AgentConfig, AgentController, SharedState
 from swarm_agent.core.errors import ScenarioError
 from swarm_agent.core.gradient import GradientStatus
 from swarm_agent.core.scenario import load_scenario
+from swarm_agent.publisher_watch import EXIT_INTRUSION, PublisherWatch
 from swarm_agent.spinning import init_without_signal_handlers, spin_until
 from swarm_msgs.msg import Concentration, ConsensusState
 
 HANDSHAKE_PERIOD_S = 0.02
+PLAUSIBLE_MAGNITUDE = 1e9  # a shared state component beyond this is not a measurement of this world
+LOCKSTEP_STAMP_WINDOW = 2  # lockstep: a neighbour's state is for the step being acted on (or the next)
 
 
 class AgentNode(Node):
@@ -76,7 +88,16 @@ class AgentNode(Node):
         cmd_name, cmd_type = topics.command_topic(self.model)
         self.cmd_pub = self.create_publisher(cmd_type, cmd_name, topics.RELIABLE)
         for j in self.config.neighbour_ids:
-            self.create_subscription(ConsensusState, topics.topic(j, topics.CONSENSUS), self.on_neighbour_state, topics.RELIABLE)
+            self.create_subscription(
+                ConsensusState, topics.topic(j, topics.CONSENSUS), partial(self.on_neighbour_state, j), topics.RELIABLE
+            )
+        self.exit_code: int | None = None
+        self._ignored: Counter[str] = Counter()  # reason -> neighbour states ignored
+        self._last_acted = -self.period_ns  # stamp of the last step acted on (lockstep)
+        watched = [topics.ODOM, topics.CONCENTRATION] + ([topics.NEARBY_AGENTS] if self.model == "unicycle" else [])
+        watched += [topics.topic(j, topics.CONSENSUS) for j in self.config.neighbour_ids]
+        watched += [topics.CLOCK] if sim_time and not realtime else []
+        self.watch = PublisherWatch(self, [self.resolve_topic_name(t) for t in watched], self.on_intrusion)
         # Step bookkeeping, keyed by stamp [ns].
         # Odometry readings: (position, velocity, heading, attitude (6,) for quadrotors else None).
         self._odom: dict[int, tuple[np.ndarray, np.ndarray, float, np.ndarray | None]] = {}
@@ -166,27 +187,52 @@ class AgentNode(Node):
         self.consensus_pub.publish(conversions.consensus_state(stamp, own))
         self._try_act(stamp)
 
-    def on_neighbour_state(self, msg: ConsensusState) -> None:
-        if not all(
-            np.isfinite(v)
-            for v in (
-                msg.concentration_input,
-                msg.concentration_state,
-                msg.position_input.x,
-                msg.position_input.y,
-                msg.position_input.z,
-                msg.position_state.x,
-                msg.position_state.y,
-                msg.position_state.z,
-            )
-        ):
-            self.get_logger().warning(f"non-finite state from agent {msg.agent_id} ignored")
-            return
+    def on_intrusion(self, line: str) -> None:
+        if self.realtime:
+            self.get_logger().warning(f"intrusion: {line}", throttle_duration_sec=10.0)
+        elif self.exit_code is None:
+            self.get_logger().error(f"intrusion: {line}; stopping this lockstep run")
+            self.exit_code = EXIT_INTRUSION
+
+    def _implausible(self, sender: int, msg: ConsensusState, stamp: int) -> str | None:
+        """Why a neighbour's state cannot be used, or None."""
+        if msg.agent_id != sender:
+            return f"agent_id {msg.agent_id} on agent {sender}'s topic"
+        values = (
+            msg.concentration_input,
+            msg.concentration_state,
+            msg.position_input.x,
+            msg.position_input.y,
+            msg.position_input.z,
+            msg.position_state.x,
+            msg.position_state.y,
+            msg.position_state.z,
+            msg.velocity.x,
+            msg.velocity.y,
+            msg.velocity.z,
+        )
+        if not all(np.isfinite(v) and abs(v) <= PLAUSIBLE_MAGNITUDE for v in values):
+            return "non-finite or implausibly large values"
+        if self.realtime:
+            if stamp - self.get_clock().now().nanoseconds > self.max_age_ns:
+                return "a stamp in the future"
+        elif stamp % self.period_ns or not 0 < stamp - self._last_acted <= LOCKSTEP_STAMP_WINDOW * self.period_ns:
+            return "a stamp that is no step being acted on"
+        return None
+
+    def on_neighbour_state(self, sender: int, msg: ConsensusState) -> None:
         stamp = conversions.ns_from_stamp(msg.header.stamp)
+        reason = self._implausible(sender, msg, stamp)
+        if reason is not None:
+            self._ignored[reason] += 1
+            self.get_logger().warning(
+                f"ignored {self._ignored[reason]} neighbour state(s) so far: {reason}", throttle_duration_sec=2.0
+            )
+            return
         state = conversions.shared_state(msg, self.controller.dimension)
-        self._latest_neighbour[msg.agent_id] = (stamp, state)
+        self._latest_neighbour[sender] = (stamp, state)
         if not self.realtime:
-            self._neighbours.setdefault(stamp, {})[msg.agent_id] = state
+            self._neighbours.setdefault(stamp, {})[sender] = state
             self._try_act(stamp)
 
     # -- acting ---------------------------------------------------------------
@@ -196,6 +242,7 @@ class AgentNode(Node):
             return
         neighbours = [states[j] for j in self.config.neighbour_ids]
         self._act(stamp, own, neighbours)
+        self._last_acted = stamp
         for book in (self._odom, self._concentration, self._nearby, self._own, self._neighbours):
             for old in [s for s in book if s <= stamp]:
                 del book[old]
@@ -256,8 +303,8 @@ def main(argv: list[str] | None = None) -> int:
         print(f"agent {opts.agent_id}: error: {exc}", file=sys.stderr)
         rclpy.try_shutdown()
         return 2
-    spin_until(node, stop)
-    return 0
+    spin_until(node, stop, done=lambda: node.exit_code is not None)
+    return node.exit_code or 0
 
 
 if __name__ == "__main__":

@@ -1,4 +1,4 @@
-"""Benchmark of the ROS runtime: ``scripts/bench.sh [--out bench.json]``.
+"""Benchmark of the ROS runtime and the run summary: ``scripts/bench.sh [--out bench.json] [--only PART]``.
 
 Measures, through scripts/run_swarm.sh (recorder included, as in every run):
 - lockstep control steps per second with 7 agents (the default scenario)
@@ -8,7 +8,11 @@ Measures, through scripts/run_swarm.sh (recorder included, as in every run):
 - in real time at 100 Hz with 7 agents, the measurement-to-command latency
   (p50, p99) the simulator sees;
 - per process kind, CPU (% of one core, averaged over the run) and the
-  largest resident memory.
+  largest resident memory (of this benchmark's own runs only);
+- ``summary``: wall time and peak resident memory of the run summary
+  (field_server.metrics.summarise) of a 1000-agent, 20-s run at 0.01 s
+  (2001 steps of a 25 x 40 grid swarm drifting with noise), in a process of
+  its own.
 Prints a table and writes the figures as JSON.
 """
 
@@ -59,15 +63,50 @@ def _sample(pid: int) -> tuple[float, int] | None:
     return (int(fields[11]) + int(fields[12])) / CLOCK_TICKS, rss_pages * PAGE
 
 
-def _node_processes() -> dict[int, str]:
+def _node_processes(marker: str) -> dict[int, str]:
+    """The swarm processes whose command line holds ``marker`` (this benchmark's scenario file)."""
     out = subprocess.run(["ps", "-ww", "-eo", "pid,args"], capture_output=True, text=True).stdout
     procs = {}
     for line in out.splitlines()[1:]:
         pid, _, args = line.strip().partition(" ")
         for module, kind in KINDS.items():
-            if module in args:
+            if module in args and marker in args:
                 procs[int(pid)] = kind
     return procs
+
+
+SUMMARY_CODE = """
+import json, resource, sys, time
+import numpy as np
+from swarm_agent.core.scenario import scenario_from_dict
+from field_server.metrics import summarise
+scenario = scenario_from_dict(json.loads(sys.argv[1]))
+steps, n = scenario.steps, scenario.n_agents
+rng = np.random.default_rng(0)
+time_s = np.arange(steps + 1) * scenario.control_period_s
+drift = np.cumsum(rng.normal(0.0, 0.05, (steps + 1, 1, 2)), axis=0)
+positions = np.array(scenario.offsets)[None] + drift + rng.normal(0.0, 0.3, (steps + 1, n, 2))
+velocities = np.gradient(positions, scenario.control_period_s, axis=0)
+before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+started = time.perf_counter()
+summarise(scenario, time_s, positions, velocities, 1.0)
+wall = time.perf_counter() - started
+print(json.dumps({"agents": n, "steps": steps, "wall_s": round(wall, 2),
+                  "trajectories_mb": round(positions.nbytes * 2 / 2**20, 1),
+                  "peak_rss_mb_before": round(before / 1024, 1),
+                  "peak_rss_mb": round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, 1)}))
+"""
+
+
+def summary_benchmark(rows: int = 25, cols: int = 40, duration_s: float = 20.0) -> dict:
+    """Time and peak memory of summarise() for a rows x cols swarm, in a fresh process."""
+    scenario = dict(grid_scenario(rows, cols), duration_s=duration_s, control_period_s=0.01)
+    proc = subprocess.run(
+        [sys.executable, "-c", SUMMARY_CODE, json.dumps(scenario)], capture_output=True, text=True, env=dict(os.environ)
+    )
+    if proc.returncode != 0:
+        raise RuntimeError(f"summary benchmark failed: {proc.stderr.strip()}")
+    return json.loads(proc.stdout)
 
 
 def measured_run(scenario: dict, workdir: Path, *args: str) -> dict:
@@ -85,7 +124,7 @@ def measured_run(scenario: dict, workdir: Path, *args: str) -> dict:
     last: dict[int, tuple[float, float, int]] = {}  # pid -> (wall, cpu, max rss)
     kinds: dict[int, str] = {}
     while proc.poll() is None:
-        for pid, kind in _node_processes().items():
+        for pid, kind in _node_processes(str(path)).items():
             sample = _sample(pid)
             if sample is None:
                 continue
@@ -121,15 +160,35 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="bench.sh", description=__doc__.splitlines()[0])
     parser.add_argument("--out", default="bench.json")
     parser.add_argument("--seconds", type=float, default=20.0, help="simulated seconds of each lockstep run")
+    parser.add_argument("--only", choices=("runtime", "summary"), help="run one part (default: both)")
     opts = parser.parse_args(argv)
+    results: dict = {"machine": {"cpus": os.cpu_count()}}
+    if opts.only in (None, "runtime"):
+        results.update(runtime_benchmark(opts.seconds))
+    if opts.only in (None, "summary"):
+        figures = summary_benchmark()
+        results["summary"] = {"1000_agents_20s": figures}
+        print(
+            f"summary of {figures['agents']} agents x {figures['steps']} steps: {figures['wall_s']:.1f} s, "
+            f"peak {figures['peak_rss_mb']:.0f} MB resident",
+            flush=True,
+        )
+    Path(opts.out).write_text(json.dumps(results, indent=2) + "\n")
+    print(json.dumps(results, indent=2))
+    print(f"wrote {opts.out}")
+    return 0
+
+
+def runtime_benchmark(seconds: float) -> dict:
+    """Lockstep steps/s (7 and 20 agents, with and without /clock) and real-time latency at 100 Hz."""
     default = yaml.safe_load((ROOT / "scenarios" / "default.yaml").read_text())
-    results: dict = {"machine": {"cpus": os.cpu_count()}, "lockstep": {}, "realtime": {}}
+    results: dict = {"lockstep": {}, "realtime": {}}
     with tempfile.TemporaryDirectory() as tmp:
         work = Path(tmp)
         for label, scenario in (("7_agents", default), ("20_agents", grid_scenario())):
             for clock, args in (("", ()), ("_no_sim_time", ("--no-sim-time",))):
                 name = f"{label}{clock}"
-                run = measured_run(dict(scenario, duration_s=opts.seconds, name=f"bench_{name}"), work, *args)
+                run = measured_run(dict(scenario, duration_s=seconds, name=f"bench_{name}"), work, *args)
                 results["lockstep"][name] = {"steps_per_s": run["final"].get("steps_per_s"), "resources": run["resources"]}
                 print(f"lockstep {name}: {run['final'].get('steps_per_s', 0):.1f} steps/s", flush=True)
         rt = dict(default, duration_s=10.0, control_period_s=0.01, name="bench_realtime_100hz")
@@ -147,10 +206,7 @@ def main(argv: list[str] | None = None) -> int:
             f"p99 {f.get('latency_p99_ms', 0):.2f} ms",
             flush=True,
         )
-    Path(opts.out).write_text(json.dumps(results, indent=2) + "\n")
-    print(json.dumps(results, indent=2))
-    print(f"wrote {opts.out}")
-    return 0
+    return results
 
 
 if __name__ == "__main__":

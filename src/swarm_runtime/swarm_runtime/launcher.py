@@ -23,6 +23,7 @@ import json
 import os
 import selectors
 import signal
+import stat
 import subprocess
 import sys
 import time
@@ -42,6 +43,10 @@ PR_SET_PDEATHSIG = 1
 
 class RunError(RuntimeError):
     """The run failed; the message says which process and why."""
+
+
+class LaunchRefused(RuntimeError):
+    """Nothing was started: bad input or a resource another run holds (exit 2)."""
 
 
 def _die_with_parent() -> None:
@@ -118,31 +123,84 @@ class ProcessSet:
             c.log.close()
 
 
+def lock_directory() -> Path:
+    """Where the domain locks live: a directory only this user can write.
+
+    ``$XDG_RUNTIME_DIR/swarm-seek``, else ``$XDG_CACHE_HOME`` (or ``~/.cache``) ``/swarm-seek/locks``;
+    never the shared /tmp, where another user could hold or plant the lock files."""
+    runtime = os.environ.get("XDG_RUNTIME_DIR")
+    cache = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
+    directory = Path(runtime) / "swarm-seek" if runtime else cache / "swarm-seek" / "locks"
+    try:
+        directory.mkdir(parents=True, exist_ok=True, mode=0o700)
+        info = os.lstat(directory)
+        if not stat.S_ISDIR(info.st_mode) or info.st_uid != os.getuid():
+            raise LaunchRefused(f"{directory}: the domain-lock directory is not a directory of yours; remove it")
+        if info.st_mode & 0o077:
+            os.chmod(directory, 0o700)
+    except OSError as exc:
+        raise LaunchRefused(f"{directory}: cannot use it for the domain locks: {exc.strerror}") from exc
+    return directory
+
+
 class DomainLock:
     """Holds a ROS_DOMAIN_ID for this run so that concurrent runs never share one."""
 
     def __init__(self, requested: int | None):
-        self.file = None
+        self.fd: int | None = None
+        directory = lock_directory()
         candidates = [requested] if requested is not None else list(DOMAIN_IDS)
         start = os.getpid() % len(candidates)
         for domain in candidates[start:] + candidates[:start]:
-            f = open(f"/tmp/swarm-seek-domain-{domain}.lock", "w")  # noqa: SIM115 - held for the run
+            path = directory / f"domain-{domain}.lock"
+            try:  # no O_TRUNC, and never through a link
+                fd = os.open(path, os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW | os.O_CLOEXEC, 0o600)
+            except OSError as exc:
+                raise LaunchRefused(f"{path}: cannot open the domain lock: {exc.strerror}") from exc
             try:
-                fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
             except BlockingIOError:
-                f.close()
+                os.close(fd)
                 continue
-            self.file, self.domain = f, domain
+            self.fd, self.domain = fd, domain
             return
-        raise RunError(
-            f"ROS_DOMAIN_ID {requested} is in use by another swarm-seek run"
+        raise LaunchRefused(
+            f"ROS_DOMAIN_ID {requested} is in use by another swarm-seek run (choose another --domain-id)"
             if requested is not None
-            else "every ROS_DOMAIN_ID in 10..100 is in use by other swarm-seek runs"
+            else f"every ROS_DOMAIN_ID in {DOMAIN_IDS.start}..{DOMAIN_IDS.stop - 1} is in use by other swarm-seek runs"
         )
 
     def release(self) -> None:
-        if self.file:
-            self.file.close()
+        if self.fd is not None:
+            os.close(self.fd)
+            self.fd = None
+
+
+def claim_output(out: Path) -> Path:
+    """Create DIR and DIR/run.mcap exclusively, before anything starts; returns the bag path.
+
+    A second launch with the same --out (or a DIR holding a bag already) is refused here, so two
+    runs never write one bag. The recorder then writes into the claimed file."""
+    bag = out / "run.mcap"
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        os.close(os.open(bag, os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_NOFOLLOW | os.O_CLOEXEC, 0o644))
+        (out / "logs").mkdir(exist_ok=True)
+    except FileExistsError as exc:
+        if Path(exc.filename or "") == bag:
+            raise LaunchRefused(f"{bag} exists already (an earlier run, or one running now): choose another --out") from exc
+        raise LaunchRefused(f"--out {out}: {exc.filename} is a file, not a directory") from exc
+    except OSError as exc:
+        raise LaunchRefused(f"--out {out}: cannot write there ({exc.filename}: {exc.strerror})") from exc
+    return bag
+
+
+def bag_note(bag: Path) -> str:
+    """What the user can look at after a failed or interrupted run."""
+    if bag.is_file() and bag.stat().st_size > 0:
+        return f"the bag so far is {bag}"
+    bag.unlink(missing_ok=True)  # the empty claim: nothing was recorded
+    return "no bag was written"
 
 
 def _agent_name(child: Child) -> str:
@@ -189,10 +247,8 @@ def run(
     sim_time: bool,
     interrupted: list[int],
 ) -> dict:
-    """Start, watch and stop one run; returns the simulator's final progress record."""
-    out.mkdir(parents=True, exist_ok=True)
+    """Start, watch and stop one run in the claimed ``out``; returns the simulator's final progress record."""
     logs = out / "logs"
-    logs.mkdir(exist_ok=True)
     lock = DomainLock(domain)
     env = dict(os.environ, ROS_DOMAIN_ID=str(lock.domain), PYTHONUNBUFFERED="1")
     env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
@@ -211,7 +267,8 @@ def run(
         print(f"run {scenario.name}: ROS_DOMAIN_ID={lock.domain}, {scenario.n_agents} agents, logs in {logs}", flush=True)
         recorder = procs.start(
             "recorder",
-            [py, "-m", "swarm_runtime.recorder_node", str(scenario_path), str(out / "run.mcap")],
+            [py, "-m", "swarm_runtime.recorder_node", str(scenario_path), str(out / "run.mcap")]
+            + ([] if realtime else ["--stop-on-intrusion"]),
             env,
             logs / "recorder.log",
             stdout_pipe=True,
@@ -305,8 +362,11 @@ def _watch(sim: Child, procs: ProcessSet, interrupted: list[int]) -> dict:
                     return last
                 reason = _last_error(sim.log_path) or _exit_reason(sim.process.returncode)
                 raise RunError(f"the simulator failed: {reason}")
+            error = _last_error(dead.log_path)
             raise RunError(
-                f"{_agent_name(dead)} (pid {dead.process.pid}) {_exit_reason(dead.process.returncode)}; see {dead.log_path}"
+                f"{_agent_name(dead)} (pid {dead.process.pid}) {_exit_reason(dead.process.returncode)}"
+                + (f": {error}" if error else "")
+                + f"; see {dead.log_path}"
             )
     finally:
         progress.done()
@@ -354,8 +414,10 @@ def main(argv: list[str] | None = None) -> int:
         print(f"error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
     out = Path(opts.out) if opts.out else Path("runs") / path.stem / time.strftime("%Y%m%d-%H%M%S")
-    if (out / "run.mcap").exists():
-        print(f"error: {out / 'run.mcap'} exists already, not overwriting (choose another --out)", file=sys.stderr)
+    try:
+        bag = claim_output(out)
+    except LaunchRefused as exc:
+        print(f"error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
 
     interrupted: list[int] = []
@@ -365,10 +427,14 @@ def main(argv: list[str] | None = None) -> int:
     try:
         final = run(scenario, path, out, opts.realtime, opts.domain_id, opts.step_timeout, not opts.no_sim_time, interrupted)
     except KeyboardInterrupt:
-        print(f"\ninterrupted: every process stopped; the bag so far is {out / 'run.mcap'}", file=sys.stderr)
+        print(f"\ninterrupted: every process stopped; {bag_note(bag)}", file=sys.stderr)
         return 128 + interrupted[0]
+    except LaunchRefused as exc:
+        bag_note(bag)
+        print(f"error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
     except RunError as exc:
-        print(f"\nerror: {exc}. Every process was stopped; the bag so far is {out / 'run.mcap'}", file=sys.stderr)
+        print(f"\nerror: {exc}. Every process was stopped; {bag_note(bag)}", file=sys.stderr)
         return EXIT_FAILED
     from field_server.metrics import summary_table
 

@@ -4,6 +4,11 @@ Subscribes, raw (no deserialisation), to the run's topics (computed from the
 scenario, so it is listening before the first step), stamps each message
 with its receive time (log and publish time), and writes it through BagWriter. SIGINT/SIGTERM
 finalise the bag. Prints ``ready`` on stdout once subscribed.
+
+It sees every run topic, so it watches who publishes on them
+(publisher_watch): with ``--stop-on-intrusion`` (the launcher's lockstep
+runs) a second publisher on a run topic finalises the bag and exits 5 with
+the topic and the publishers named; otherwise it is logged.
 """
 
 from __future__ import annotations
@@ -21,6 +26,7 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, LivelinessPolicy, QoSProf
 from swarm_agent import topics
 from swarm_agent.core.errors import ScenarioError
 from swarm_agent.core.scenario import load_scenario
+from swarm_agent.publisher_watch import EXIT_INTRUSION, PublisherWatch
 from swarm_agent.spinning import init_without_signal_handlers, spin_until
 from swarm_runtime.bag_reader import SCENARIO_METADATA
 from swarm_runtime.bag_writer import BagWriter, QosDescription
@@ -49,13 +55,23 @@ def offered_qos(node: Node, topic: str) -> list[QosDescription]:
 
 
 class RecorderNode(Node):
-    def __init__(self, topic_types: dict[str, type], bag: BagWriter):
+    def __init__(self, topic_types: dict[str, type], bag: BagWriter, stop_on_intrusion: bool = False):
         super().__init__("recorder", start_parameter_services=False, enable_rosout=False)
         self.bag = bag
+        self.stop_on_intrusion = stop_on_intrusion
+        self.exit_code: int | None = None
+        self.watch = PublisherWatch(self, topic_types, self.on_intrusion)
         self._type_names = {t: full_type_name(c) for t, c in topic_types.items()}
         for topic, msg_type in topic_types.items():
             # partial, not a lambda with a default: rclpy counts parameters to decide on message info.
             self.create_subscription(msg_type, topic, partial(self.on_message, topic), RECORD_QOS, raw=True)
+
+    def on_intrusion(self, line: str) -> None:
+        if not self.stop_on_intrusion:
+            self.get_logger().warning(f"intrusion: {line}", throttle_duration_sec=10.0)
+        elif self.exit_code is None:
+            print(f"recorder: error: intrusion: {line}; the bag is closed here", file=sys.stderr, flush=True)
+            self.exit_code = EXIT_INTRUSION
 
     def on_message(self, topic: str, data: bytes) -> None:
         # rosbag2 takes publish_time from the message info's source timestamp;
@@ -72,6 +88,9 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="recorder", description="Record a swarm-seek run to MCAP.")
     parser.add_argument("scenario_file")
     parser.add_argument("bag", help="output .mcap file")
+    parser.add_argument(
+        "--stop-on-intrusion", action="store_true", help="close the bag and exit 5 when a run topic gets a second publisher"
+    )
     opts = parser.parse_args(args[1:])
     try:
         scenario = load_scenario(opts.scenario_file)
@@ -83,13 +102,13 @@ def main(argv: list[str] | None = None) -> int:
     bag.add_metadata(
         SCENARIO_METADATA, {"scenario_file": str(opts.scenario_file), "scenario_yaml": Path(opts.scenario_file).read_text()}
     )
-    node = RecorderNode(topics.run_topics(scenario.n_agents, scenario.model), bag)
+    node = RecorderNode(topics.run_topics(scenario.n_agents, scenario.model), bag, opts.stop_on_intrusion)
     print("ready", flush=True)
     try:
-        spin_until(node, stop, activity=lambda: bag.message_count)
+        spin_until(node, stop, done=lambda: node.exit_code is not None, activity=lambda: bag.message_count)
     finally:
         bag.close()
-    return 0
+    return node.exit_code or 0
 
 
 if __name__ == "__main__":

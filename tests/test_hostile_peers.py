@@ -1,0 +1,72 @@
+"""Hostile or sloppy peers on a run's domain: forged consensus states and a foreign odometry
+publisher. The run is unharmed or stopped with the intrusion named; never crashed, never silently changed."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+
+import pytest
+
+from conftest import ROOT, check_bag, shortened, start_run, stray_node_processes
+
+pytestmark = pytest.mark.ros
+
+
+def intrude(domain: int, topic: str, kind: str, count: int) -> subprocess.CompletedProcess:
+    env = dict(os.environ, ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
+    return subprocess.run(
+        [sys.executable, str(ROOT / "tests" / "intruder.py"), topic, kind, str(count)],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+
+
+def logs_without_tracebacks(run_dir) -> dict[str, str]:
+    logs = {p.stem: p.read_text() for p in (run_dir / "logs").glob("*.log")}
+    for name, text in logs.items():
+        assert "Traceback" not in text, f"{name} crashed:\n{text[-2000:]}"
+    return logs
+
+
+@pytest.mark.parametrize(
+    "topic, kind",
+    [("/agent_2/consensus", "forged_state"), ("/agent_4/odom", "odometry")],
+    ids=["forged_consensus_states", "foreign_odometry"],
+)
+def test_a_foreign_publisher_stops_a_lockstep_run_and_is_named(tmp_path, topic, kind):
+    scenario = shortened("default", tmp_path, 300.0)
+    proc, domain = start_run(scenario, tmp_path / "run")
+    try:
+        sent = intrude(domain, topic, kind, 6)
+        _, err = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.send_signal(signal.SIGINT)
+            proc.communicate(timeout=60)
+    assert sent.returncode == 0 and "sent 6" in sent.stdout, sent.stderr
+    assert proc.returncode == 1, err
+    assert "intrusion" in err and topic in err and "/intruder" in err, err
+    logs = logs_without_tracebacks(tmp_path / "run")
+    if kind == "forged_state":  # agent 2's neighbours screened the forged states before the run stopped
+        assert any("ignored" in logs[f"agent_{j}"] for j in (1, 3, 7)), {j: logs[f"agent_{j}"][-500:] for j in (1, 3, 7)}
+    assert stray_node_processes() == []
+    check_bag(tmp_path / "run" / "run.mcap")
+
+
+def test_forged_states_in_real_time_are_ignored_and_reported_and_the_run_goes_on(tmp_path):
+    scenario = shortened("default", tmp_path, 8.0)
+    proc, domain = start_run(scenario, tmp_path / "run", "--realtime")
+    sent = intrude(domain, "/agent_2/consensus", "forged_state", 30)
+    _, err = proc.communicate(timeout=120)
+    assert sent.returncode == 0, sent.stderr
+    assert proc.returncode == 0, err
+    logs = logs_without_tracebacks(tmp_path / "run")
+    assert all("ignored" in logs[f"agent_{j}"] for j in (1, 3, 7))
+    assert any("intrusion: /agent_2/consensus has 2 publishers" in logs[f"agent_{j}"] for j in (1, 3, 7))
+    assert stray_node_processes() == []
+    check_bag(tmp_path / "run" / "run.mcap")
