@@ -156,3 +156,16 @@ def test_prescribed_motion_keeps_the_shape_and_the_estimators_still_run():
     assert np.allclose(shape, shape[0], atol=1e-9)
     assert np.allclose(r.positions[-1, 0], np.array(s.initial_positions[0]) + 0.5 * s.duration_s)
     assert np.abs(r.gradients).max() > 0.1  # estimated along the way
+
+
+def test_a_small_alias_is_fine_but_an_exploding_one_is_refused():
+    from swarm_agent.core.scenario_file import parse_yaml
+
+    assert parse_yaml("gains: &g {k_f: 4}\nagain: *g\n") == {"gains": {"k_f": 4}, "again": {"k_f": 4}}
+    laughs = "a: &a [1, 1, 1, 1, 1, 1, 1, 1, 1, 1]\n" + "".join(
+        f"{chr(98 + k)}: &{chr(98 + k)} [{', '.join(['*' + chr(97 + k)] * 10)}]\n" for k in range(8)
+    )
+    with pytest.raises(ScenarioError, match="aliases"):
+        parse_yaml(laughs)
+    with pytest.raises(ScenarioError, match="duplicate key 'name'"):
+        parse_yaml("name: a\nname: b\n")

@@ -10,12 +10,12 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 from mcap.reader import make_reader
 from rclpy.serialization import deserialize_message
 
 from swarm_agent import conversions, topics
 from swarm_agent.core.scenario import Scenario, position_dimension, scenario_from_dict
+from swarm_agent.core.scenario_file import parse_yaml
 
 SCENARIO_METADATA = "swarm_seek"  # MCAP metadata record holding the run's scenario
 
@@ -59,7 +59,7 @@ def scenario_text(path: Path) -> tuple[str, str]:
 def bag_scenario(path: Path) -> Scenario:
     """The scenario of the run, validated as on load."""
     name, text = scenario_text(path)
-    return scenario_from_dict(yaml.safe_load(text), name)
+    return scenario_from_dict(parse_yaml(text), name)
 
 
 @dataclass(frozen=True)

@@ -17,12 +17,12 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 
 from swarm_agent.core import consensus, graph, quadrotor, sampled_data
 from swarm_agent.core.dynamics import MODELS
 from swarm_agent.core.errors import SampledDataUnstableError, ScenarioError
 from swarm_agent.core.gradient import FALLBACKS, METHODS
+from swarm_agent.core.scenario_file import read_scenario_data
 
 FIELD_DIMENSION = 2  # the field and its gradient live in the horizontal plane
 
@@ -31,6 +31,16 @@ def position_dimension(model: str) -> int:
     """Components of an agent's position: 3 for quadrotors (x, y, altitude), 2 otherwise."""
     return 3 if model == "quadrotor" else 2
 
+
+# Limits that keep every run bounded and every quantity finite after arithmetic (squares, sums, exp).
+MAX_MAGNITUDE = 1e9  # any number in a scenario
+MAX_LENGTH_M = 1e6  # any position, offset, centre, displacement or velocity component [m, m/s]
+MIN_SIGMA_M = 1e-3  # a field component's width [m]
+MAX_STEPS = 1_000_000  # control steps of one run
+MAX_AGENT_STEPS = 20_000_000  # agents x steps of one run (1000 agents for 200 s at 100 Hz): bounds memory and bag
+MAX_NAME_CHARS = 128
+MAX_DESCRIPTION_CHARS = 2000
+MAX_SEED = 2**63 - 1
 
 LAWS = ("source_seeking", "level_curve")
 # prescribed: single integrators move at a given velocity with a fixed shape (or stand still, a
@@ -212,7 +222,7 @@ class _Section:
 
     def __init__(self, data: Any, path: str):
         if not isinstance(data, dict):
-            raise ScenarioError(f"{path or 'scenario'}: expected a mapping of keys, got {data!r}")
+            raise ScenarioError(f"{path or 'scenario'}: expected a mapping of keys, got {_short(data)}")
         self.data, self.path = data, path
         self.used: set[str] = set()
 
@@ -234,28 +244,34 @@ class _Section:
         value = self.raw(key, default)
         return _number(value, self.where(key), minimum, positive)
 
-    def integer(self, key: str, default: Any = _REQUIRED) -> int:
+    def integer(self, key: str, default: Any = _REQUIRED, minimum: int = 0, maximum: int = MAX_SEED) -> int:
         value = self.raw(key, default)
         if isinstance(value, bool) or not isinstance(value, int):
-            raise ScenarioError(f"{self.where(key)}: {value!r} is not an integer")
+            raise ScenarioError(f"{self.where(key)}: {_short(value)} is not an integer")
+        if not minimum <= value <= maximum:
+            raise ScenarioError(f"{self.where(key)}: {value} is outside {minimum}..{maximum}")
         return value
 
     def choice(self, key: str, choices: tuple[str, ...], default: Any = _REQUIRED) -> str:
         value = self.raw(key, default)
         if value not in choices:
-            raise ScenarioError(f"{self.where(key)}: {value!r} is not allowed; choose one of {', '.join(choices)}")
+            raise ScenarioError(f"{self.where(key)}: {_short(value)} is not allowed; choose one of {', '.join(choices)}")
         return value
 
     def flag(self, key: str, default: Any = _REQUIRED) -> bool:
         value = self.raw(key, default)
         if not isinstance(value, bool):
-            raise ScenarioError(f"{self.where(key)}: {value!r} is not true or false")
+            raise ScenarioError(f"{self.where(key)}: {_short(value)} is not true or false")
         return value
 
-    def text(self, key: str, default: Any = _REQUIRED) -> str:
+    def text(self, key: str, default: Any = _REQUIRED, max_chars: int = MAX_NAME_CHARS, one_line: bool = True) -> str:
         value = self.raw(key, default)
         if not isinstance(value, str):
-            raise ScenarioError(f"{self.where(key)}: {value!r} is not a string")
+            raise ScenarioError(f"{self.where(key)}: {_short(value)} is not a string")
+        if len(value) > max_chars:
+            raise ScenarioError(f"{self.where(key)}: {len(value)} characters; at most {max_chars}")
+        if one_line and not value.isprintable():
+            raise ScenarioError(f"{self.where(key)}: {_short(value)} must be one line of printable characters")
         return value
 
     def section(self, key: str, default: Any = _REQUIRED) -> _Section:
@@ -264,7 +280,7 @@ class _Section:
     def items(self, key: str, default: Any = _REQUIRED) -> list[Any]:
         value = self.raw(key, default)
         if not isinstance(value, list):
-            raise ScenarioError(f"{self.where(key)}: expected a list, got {value!r}")
+            raise ScenarioError(f"{self.where(key)}: expected a list, got {_short(value)}")
         return value
 
     def finish(self) -> None:
@@ -274,9 +290,11 @@ class _Section:
             raise ScenarioError(f"{self.where(str(unknown[0]))}: unknown key (known keys here: {known})")
 
 
-def _number(value: Any, where: str, minimum: float | None = None, positive: bool = False) -> float:
+def _number(value: Any, where: str, minimum: float | None = None, positive: bool = False, limit: float = MAX_MAGNITUDE) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise ScenarioError(f"{where}: {value!r} is not a finite number")
+        raise ScenarioError(f"{where}: {_short(value)} is not a finite number")
+    if abs(value) > limit:
+        raise ScenarioError(f"{where}: {value!r} is beyond the limit of {limit:g} in magnitude")
     if positive and value <= 0:
         raise ScenarioError(f"{where}: {value!r} must be positive")
     if minimum is not None and value < minimum:
@@ -285,9 +303,16 @@ def _number(value: Any, where: str, minimum: float | None = None, positive: bool
 
 
 def _vector(value: Any, where: str, length: int = FIELD_DIMENSION) -> tuple[float, ...]:
+    """A position-like vector: ``length`` numbers of at most MAX_LENGTH_M each."""
     if not isinstance(value, list) or len(value) != length:
-        raise ScenarioError(f"{where}: expected a list of {length} numbers, got {value!r}")
-    return tuple(_number(v, f"{where}[{k}]") for k, v in enumerate(value))
+        raise ScenarioError(f"{where}: expected a list of {length} numbers, got {_short(value)}")
+    return tuple(_number(v, f"{where}[{k}]", limit=MAX_LENGTH_M) for k, v in enumerate(value))
+
+
+def _short(value: Any, chars: int = 80) -> str:
+    """repr(value), cut to ``chars`` so an error stays one readable line."""
+    text = repr(value)
+    return text if len(text) <= chars else text[: chars - 3] + "..."
 
 
 def _points(values: list[Any], where: str, count: int, length: int) -> tuple[tuple[float, ...], ...]:
@@ -343,8 +368,8 @@ def _read_field(sec: _Section) -> FieldConfig:
         where = f"{sec.path}.components[{k}]" if sec.has("components") else f"{sec.path}.extra_components[{k}]"
         c = _Section(item, where)
         sigma = _vector(c.raw("sigma"), c.where("sigma"))
-        if min(sigma) <= 0:
-            raise ScenarioError(f"{c.where('sigma')}: {list(sigma)} must be positive")
+        if min(sigma) < MIN_SIGMA_M:
+            raise ScenarioError(f"{c.where('sigma')}: {list(sigma)}: each width must be at least {MIN_SIGMA_M} m")
         components.append(
             GaussianComponent(
                 amplitude=c.number("amplitude", positive=True),
@@ -397,7 +422,7 @@ def scenario_from_dict(data: Any, source: str = "<memory>") -> Scenario:
     """Build and validate a Scenario from parsed YAML; raises ScenarioError."""
     top = _Section(data, "")
     name = top.text("name")
-    description = top.text("description", "")
+    description = top.text("description", "", max_chars=MAX_DESCRIPTION_CHARS, one_line=False)
 
     ag = top.section("agents")
     model = ag.choice("model", MODELS)
@@ -410,6 +435,8 @@ def scenario_from_dict(data: Any, source: str = "<memory>") -> Scenario:
         )
     initial_positions = _points(positions, ag.where("initial_positions"), n, dim)
     initial_velocities = _points(ag.items("initial_velocities", [[0.0] * dim] * n), ag.where("initial_velocities"), n, dim)
+    if ag.has("initial_headings_deg") and model != "unicycle":
+        raise ScenarioError(f"agents.initial_headings_deg: only unicycle agents have a heading, not {model}; remove it")
     headings = ag.items("initial_headings_deg", [0.0] * n)
     if len(headings) != n:
         raise ScenarioError(f"agents.initial_headings_deg: {len(headings)} entries for {n} agents")
@@ -439,6 +466,8 @@ def scenario_from_dict(data: Any, source: str = "<memory>") -> Scenario:
                     raise ScenarioError(f"{where}: agent {v} does not exist (agents are 1..{n})")
             if e[0] == e[1]:
                 raise ScenarioError(f"{where}: an edge from agent {e[0]} to itself is not allowed")
+            if (e[0], e[1]) in edge_list or (e[1], e[0]) in edge_list:
+                raise ScenarioError(f"{where}: duplicate edge {e} (edges are undirected: list each pair once)")
             edge_list.append((e[0], e[1]))
         edges = tuple(edge_list)
     gr.finish()
@@ -511,7 +540,7 @@ def scenario_from_dict(data: Any, source: str = "<memory>") -> Scenario:
         d = _Section(item, f"disturbances[{k}]")
         ids = d.items("agents")
         for v in ids:
-            if not isinstance(v, int) or not 1 <= v <= n:
+            if isinstance(v, bool) or not isinstance(v, int) or not 1 <= v <= n:
                 raise ScenarioError(f"disturbances[{k}].agents: {v!r} is not an agent id (agents are 1..{n})")
         disturbances.append(
             Disturbance(d.number("time_s", minimum=0.0), tuple(ids), _vector(d.raw("displacement"), d.where("displacement"), dim))  # type: ignore[arg-type]
@@ -537,7 +566,7 @@ def scenario_from_dict(data: Any, source: str = "<memory>") -> Scenario:
         disturbances=tuple(disturbances),
         control_period_s=top.number("control_period_s", positive=True),
         duration_s=top.number("duration_s", positive=True),
-        seed=top.integer("seed", 0),
+        seed=top.integer("seed", 0, minimum=0, maximum=MAX_SEED),
         source=source,
     )
     top.finish()
@@ -546,7 +575,14 @@ def scenario_from_dict(data: Any, source: str = "<memory>") -> Scenario:
 
 
 def _check_consistency(s: Scenario) -> None:
-    """Checks across sections: graph, start positions, modes, stability."""
+    """Checks across sections: run size, graph, start positions, modes, stability."""
+    steps = s.duration_s / s.control_period_s
+    if not steps <= MAX_STEPS or steps * s.n_agents > MAX_AGENT_STEPS:
+        raise ScenarioError(
+            f"duration_s / control_period_s: {steps:.3g} steps of {s.n_agents} agents; a run has at most {MAX_STEPS} steps "
+            f"and {MAX_AGENT_STEPS:.3g} agent-steps (this bounds memory and the bag): shorten duration_s or lengthen "
+            "control_period_s"
+        )
     a = s.adjacency()
     offsets = np.array(s.offsets)
     if s.estimator.method == "average":
@@ -680,17 +716,7 @@ def apply_changes(data: dict, changes: dict) -> dict:
 def load_scenario(path: str | Path) -> Scenario:
     """Read and validate a scenario YAML file; every problem is a ScenarioError."""
     path = Path(path)
-    try:
-        text = path.read_text()
-    except OSError as exc:
-        raise ScenarioError(f"{path}: cannot read the scenario file ({exc.strerror})") from None
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        at = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
-        problem = getattr(exc, "problem", None) or str(exc)
-        raise ScenarioError(f"{path}: not valid YAML{at}: {problem}") from None
+    data = read_scenario_data(path)
     try:
         return scenario_from_dict(data, str(path))
     except ScenarioError as exc:
