@@ -197,7 +197,15 @@ def claim_output(out: Path) -> Path:
 
 def bag_note(bag: Path) -> str:
     """What the user can look at after a failed or interrupted run."""
+    from swarm_runtime.bag_reader import UNFINISHED, BagError, bag_status
+
     if bag.is_file() and bag.stat().st_size > 0:
+        try:
+            unfinished = bag_status(bag) == UNFINISHED
+        except BagError:
+            return f"{bag} is not a readable bag"
+        if unfinished:
+            return f"the bag so far is {bag}, unfinished (scripts/repair_bag.sh {bag} finishes it)"
         return f"the bag so far is {bag}"
     bag.unlink(missing_ok=True)  # the empty claim: nothing was recorded
     return "no bag was written"

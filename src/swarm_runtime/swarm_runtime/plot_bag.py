@@ -13,7 +13,7 @@ import sys
 from pathlib import Path
 
 from field_server.plotting import plot_run, plot_states
-from swarm_runtime.bag_reader import bag_scenario, ground_truth
+from swarm_runtime.bag_reader import UNFINISHED, BagError, bag_scenario, bag_status, ground_truth
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -26,13 +26,22 @@ def main(argv: list[str] | None = None) -> int:
     try:
         scenario = bag_scenario(bag)
         traj = ground_truth(bag, scenario.n_agents, scenario.model)
-    except (OSError, ValueError) as exc:
+        if bag_status(bag) == UNFINISHED:
+            print(f"warning: {bag} is unfinished (recorder killed or disk full): plotting what it holds", file=sys.stderr)
+    except BagError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
+    if len(traj.time) < 2:
+        print(f"error: {bag}: fewer than two complete ground-truth steps; nothing to plot", file=sys.stderr)
+        return 2
     out = Path(opts.out) if opts.out else bag.parent
-    out.mkdir(parents=True, exist_ok=True)
-    plot_run(scenario, traj.time, traj.positions, traj.velocities, out / "trajectories.png")
-    plot_states(scenario, traj.time, traj.positions, traj.velocities, out / "states.png")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        plot_run(scenario, traj.time, traj.positions, traj.velocities, out / "trajectories.png")
+        plot_states(scenario, traj.time, traj.positions, traj.velocities, out / "states.png")
+    except OSError as exc:
+        print(f"error: writing the figures to {out}: {exc.strerror} ({exc.filename or out})", file=sys.stderr)
+        return 1
     print(f"wrote {out}/trajectories.png, {out}/states.png")
     return 0
 

@@ -10,6 +10,7 @@ publishes /clock from the log times for bags without one.
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 import time
 from pathlib import Path
@@ -20,7 +21,7 @@ from rosgraph_msgs.msg import Clock
 
 from swarm_agent import conversions, topics
 from swarm_agent.spinning import init_without_signal_handlers
-from swarm_runtime.bag_reader import message_class, read_raw
+from swarm_runtime.bag_reader import UNFINISHED, BagError, bag_status, message_class, read_raw
 
 REPLAY_QOS = topics.RELIABLE
 SUBSCRIBER_WAIT_S = 30.0
@@ -39,10 +40,21 @@ def main(argv: list[str] | None = None) -> int:
     bag = Path(opts.bag)
     if bag.is_dir():
         bag = bag / "run.mcap"
-    if not bag.exists() or opts.rate <= 0:
-        print(f"replay: error: {'rate must be positive' if bag.exists() else f'{bag} does not exist'}", file=sys.stderr)
+    if not (math.isfinite(opts.rate) and opts.rate > 0):
+        print(f"replay: error: --rate {opts.rate}: give a finite positive speed factor", file=sys.stderr)
         return 2
-    messages = [m for m in read_raw(bag) if not opts.topics or m[0] in opts.topics]
+    try:
+        if bag_status(bag) == UNFINISHED:
+            print(f"replay: warning: {bag} is unfinished: replaying what it holds, in written order", file=sys.stderr)
+        messages = list(read_raw(bag, set(opts.topics) if opts.topics else None))
+        for type_name in {m[1] for m in messages}:
+            message_class(type_name)
+    except BagError as exc:
+        print(f"replay: error: {exc}", file=sys.stderr)
+        return 2
+    except (ImportError, AttributeError, ValueError) as exc:
+        print(f"replay: error: {bag}: a message type is not installed here ({exc})", file=sys.stderr)
+        return 2
     if not messages:
         print(f"replay: error: {bag} holds no messages on {opts.topics or 'any topic'}", file=sys.stderr)
         return 2
