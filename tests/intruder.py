@@ -3,6 +3,7 @@
 Usage: intruder.py TOPIC KIND COUNT
 KIND: forged_state  - ConsensusState claiming another agent's id, then huge values, then a far-future stamp
       odometry      - plausible Odometry of a robot that is elsewhere
+      clock_flood   - /clock messages as fast as it can, for COUNT seconds (a busy peer)
 Waits until the topic's subscribers are matched, publishes COUNT messages (10 ms apart) and
 prints ``sent N``. ROS_DOMAIN_ID comes from the environment.
 """
@@ -15,6 +16,7 @@ import time
 import rclpy
 from nav_msgs.msg import Odometry
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock
 
 from swarm_msgs.msg import ConsensusState
 
@@ -48,15 +50,26 @@ def main() -> int:
     topic, kind, count = sys.argv[1], sys.argv[2], int(sys.argv[3])
     rclpy.init()
     node = rclpy.create_node("intruder")
-    make, msg_type = {"forged_state": (forged_state, ConsensusState), "odometry": (odometry, Odometry)}[kind]
+    make, msg_type = {
+        "forged_state": (forged_state, ConsensusState),
+        "odometry": (odometry, Odometry),
+        "clock_flood": (lambda _k: Clock(), Clock),
+    }[kind]
     pub = node.create_publisher(msg_type, topic, QOS)
     deadline = time.monotonic() + 30
     while pub.get_subscription_count() == 0 and time.monotonic() < deadline:
         time.sleep(0.05)
-    for k in range(count):
-        pub.publish(make(k))
-        time.sleep(0.01)
-    print(f"sent {count}", flush=True)
+    if kind == "clock_flood":
+        sent, end = 0, time.monotonic() + count
+        while time.monotonic() < end:
+            pub.publish(Clock())
+            sent += 1
+        print(f"sent {sent}", flush=True)
+    else:
+        for k in range(count):
+            pub.publish(make(k))
+            time.sleep(0.01)
+        print(f"sent {count}", flush=True)
     time.sleep(3.0)  # stay on the graph long enough to be seen
     node.destroy_node()
     rclpy.shutdown()

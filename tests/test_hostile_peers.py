@@ -70,3 +70,29 @@ def test_forged_states_in_real_time_are_ignored_and_reported_and_the_run_goes_on
     assert any("intrusion: /agent_2/consensus has 2 publishers" in logs[f"agent_{j}"] for j in (1, 3, 7))
     assert stray_node_processes() == []
     check_bag(tmp_path / "run" / "run.mcap")
+
+
+def test_a_busy_peer_on_a_recorded_topic_does_not_cost_a_finished_run_its_bag(tmp_path):
+    """Real time (no /clock of its own): a peer floods /clock, which only the recorder reads, past the run's end."""
+    scenario = shortened("default", tmp_path, 6.0)
+    proc, domain = start_run(scenario, tmp_path / "run", "--realtime")
+    env = dict(os.environ, ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
+    flood = subprocess.Popen(
+        [sys.executable, str(ROOT / "tests" / "intruder.py"), "/clock", "clock_flood", "40"],
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        _, err = proc.communicate(timeout=120)
+    finally:
+        flood.send_signal(signal.SIGINT)
+        flood.communicate(timeout=60)
+    assert proc.returncode == 0, err
+    assert "killed" not in err
+    logs_without_tracebacks(tmp_path / "run")
+    report = check_bag(tmp_path / "run" / "run.mcap")
+    assert "/clock" in report  # the flood was recorded until the stop
+    assert (tmp_path / "run" / "summary.json").exists()
+    assert stray_node_processes() == []

@@ -41,7 +41,9 @@ def init_without_signal_handlers(argv: list[str] | None = None) -> StopFlag:
     return StopFlag()
 
 
-DRAIN_LIMIT_S = 10.0
+# A stop drains for at most this long: well inside the launcher's 10-s grace before SIGKILL, so a
+# busy peer that never lets a topic go quiet cannot get the recorder killed before it finalises.
+DRAIN_LIMIT_S = 2.0
 
 
 def spin_until(

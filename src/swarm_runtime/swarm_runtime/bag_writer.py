@@ -142,8 +142,16 @@ class BagWriter:
             return
         self.closed = True
         metadata = self.bag_metadata()
-        self._writer.add_metadata("rosbag2", {"serialized_metadata": yaml.safe_dump(metadata, sort_keys=False)})
-        self._writer.finish()
+        try:
+            self._writer.add_metadata("rosbag2", {"serialized_metadata": yaml.safe_dump(metadata, sort_keys=False)})
+            self._writer.finish()
+            self._file.flush()
+        except OSError:
+            try:  # release the file; what reached the disk stays (an unfinished bag)
+                self._file.close()
+            except OSError:
+                pass
+            raise
         self._file.close()
         info = yaml.safe_dump({"rosbag2_bagfile_information": metadata}, sort_keys=False)
         (self.path.parent / "metadata.yaml").write_text(info)

@@ -195,6 +195,15 @@ def claim_output(out: Path) -> Path:
     return bag
 
 
+def disk_note(out: Path) -> str:
+    """A remark when the disk holding ``out`` is full (children's own error lines may not have reached their logs)."""
+    try:
+        info = os.statvfs(out)
+    except OSError:
+        return ""
+    return f"; the disk holding {out} is full (no space left on device)" if info.f_bavail * info.f_frsize < 2**16 else ""
+
+
 def bag_note(bag: Path) -> str:
     """What the user can look at after a failed or interrupted run."""
     from swarm_runtime.bag_reader import UNFINISHED, BagError, bag_status
@@ -310,6 +319,8 @@ def run(
                 continue
             if c.process.returncode not in (0, -signal.SIGINT):
                 raise RunError(f"{_agent_name(c)} {_exit_reason(c.process.returncode)} while stopping; see {c.log_path}")
+    except OSError as exc:  # a log or report the launcher writes itself (a full disk, say)
+        raise RunError(f"cannot write {exc.filename or out}: {exc.strerror}") from None
     finally:
         procs.stop_all()
         lock.release()
@@ -442,7 +453,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except RunError as exc:
-        print(f"\nerror: {exc}. Every process was stopped; {bag_note(bag)}", file=sys.stderr)
+        print(f"\nerror: {exc}{disk_note(out)}. Every process was stopped; {bag_note(bag)}", file=sys.stderr)
         return EXIT_FAILED
     from field_server.metrics import summary_table
 
@@ -450,6 +461,9 @@ def main(argv: list[str] | None = None) -> int:
         summary = write_results(scenario, out, final)
     except RunError as exc:
         print(f"\nerror: {exc}; see {out / 'run.mcap'}", file=sys.stderr)
+        return EXIT_FAILED
+    except OSError as exc:
+        print(f"\nerror: writing the results to {out}: {exc.strerror} ({exc.filename or out}); the bag is {bag}", file=sys.stderr)
         return EXIT_FAILED
     print(f"\n{scenario.name}: {scenario.steps} steps in {time.monotonic() - started:.1f} s (start-up included)")
     print(summary_table(summary))

@@ -9,6 +9,10 @@ It sees every run topic, so it watches who publishes on them
 (publisher_watch): with ``--stop-on-intrusion`` (the launcher's lockstep
 runs) a second publisher on a run topic finalises the bag and exits 5 with
 the topic and the publishers named; otherwise it is logged.
+
+A bag it cannot write (disk full, I/O error) stops it at once with the cause
+and the path named (exit 6); what was written stays readable
+(bag_reader streams an unfinished bag, scripts/repair_bag.sh finishes it).
 """
 
 from __future__ import annotations
@@ -31,6 +35,17 @@ from swarm_agent.spinning import init_without_signal_handlers, spin_until
 from swarm_runtime.bag_reader import SCENARIO_METADATA
 from swarm_runtime.bag_writer import BagWriter, QosDescription
 from swarm_runtime.ros2msg import full_type_name
+
+EXIT_WRITE_FAILED = 6
+
+
+def report(line: str) -> None:
+    """An error line on stderr, which may itself be a log on the disk that just filled up."""
+    try:
+        print(line, file=sys.stderr, flush=True)
+    except OSError:
+        pass
+
 
 RECORD_QOS = QoSProfile(
     history=HistoryPolicy.KEEP_LAST, depth=1000, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE
@@ -70,17 +85,23 @@ class RecorderNode(Node):
         if not self.stop_on_intrusion:
             self.get_logger().warning(f"intrusion: {line}", throttle_duration_sec=10.0)
         elif self.exit_code is None:
-            print(f"recorder: error: intrusion: {line}; the bag is closed here", file=sys.stderr, flush=True)
+            report(f"recorder: error: intrusion: {line}; the bag is closed here")
             self.exit_code = EXIT_INTRUSION
 
     def on_message(self, topic: str, data: bytes) -> None:
         # rosbag2 takes publish_time from the message info's source timestamp;
         # rclpy 7.1.6's EventsExecutor fails on callbacks that take the info,
         # so publish time = receive time here (as rosbag2 did before Iron).
+        if self.exit_code is not None:
+            return
         received = time.time_ns()
-        if not self.bag.has_topic(topic):
-            self.bag.add_topic(topic, self._type_names[topic], offered_qos(self, topic))
-        self.bag.write(topic, data, received, received)
+        try:
+            if not self.bag.has_topic(topic):
+                self.bag.add_topic(topic, self._type_names[topic], offered_qos(self, topic))
+            self.bag.write(topic, data, received, received)
+        except OSError as exc:
+            report(f"recorder: error: cannot write {self.bag.path}: {exc.strerror}")
+            self.exit_code = EXIT_WRITE_FAILED
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -107,7 +128,11 @@ def main(argv: list[str] | None = None) -> int:
     try:
         spin_until(node, stop, done=lambda: node.exit_code is not None, activity=lambda: bag.message_count)
     finally:
-        bag.close()
+        try:
+            bag.close()
+        except OSError as exc:
+            report(f"recorder: error: cannot finish {bag.path}: {exc.strerror}; it stays unfinished")
+            node.exit_code = node.exit_code or EXIT_WRITE_FAILED
     return node.exit_code or 0
 
 
