@@ -72,13 +72,14 @@ def test_forged_states_in_real_time_are_ignored_and_reported_and_the_run_goes_on
     check_bag(tmp_path / "run" / "run.mcap")
 
 
-def test_a_busy_peer_on_a_recorded_topic_does_not_cost_a_finished_run_its_bag(tmp_path):
-    """Real time (no /clock of its own): a peer floods /clock, which only the recorder reads, past the run's end."""
-    scenario = shortened("default", tmp_path, 6.0)
-    proc, domain = start_run(scenario, tmp_path / "run", "--realtime")
+def test_a_busy_peer_on_a_recorded_topic_gets_the_run_stopped_by_name_and_the_bag_finished(tmp_path):
+    """A peer floods /clock (which the simulator publishes) and never lets it go quiet: the run stops with
+    the intrusion named and the recorder finalises its bag within the launcher's grace (no SIGKILL)."""
+    scenario = shortened("default", tmp_path, 300.0)
+    proc, domain = start_run(scenario, tmp_path / "run")
     env = dict(os.environ, ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
     flood = subprocess.Popen(
-        [sys.executable, str(ROOT / "tests" / "intruder.py"), "/clock", "clock_flood", "40"],
+        [sys.executable, str(ROOT / "tests" / "intruder.py"), "/clock", "clock_flood", "60"],
         env=env,
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
@@ -89,10 +90,9 @@ def test_a_busy_peer_on_a_recorded_topic_does_not_cost_a_finished_run_its_bag(tm
     finally:
         flood.send_signal(signal.SIGINT)
         flood.communicate(timeout=60)
-    assert proc.returncode == 0, err
-    assert "killed" not in err
+    assert proc.returncode == 1, err
+    assert "intrusion" in err and "/clock" in err and "/intruder" in err, err
+    assert "SIGKILL" not in err and "killed" not in err, err
     logs_without_tracebacks(tmp_path / "run")
-    report = check_bag(tmp_path / "run" / "run.mcap")
-    assert "/clock" in report  # the flood was recorded until the stop
-    assert (tmp_path / "run" / "summary.json").exists()
+    check_bag(tmp_path / "run" / "run.mcap")
     assert stray_node_processes() == []

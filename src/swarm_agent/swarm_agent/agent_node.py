@@ -210,6 +210,8 @@ class AgentNode(Node):
             msg.velocity.x,
             msg.velocity.y,
             msg.velocity.z,
+            msg.gradient.x,
+            msg.gradient.y,
         )
         if not all(np.isfinite(v) and abs(v) <= PLAUSIBLE_MAGNITUDE for v in values):
             return "non-finite or implausibly large values"

@@ -41,9 +41,9 @@ def init_without_signal_handlers(argv: list[str] | None = None) -> StopFlag:
     return StopFlag()
 
 
-# A stop drains for at most this long: well inside the launcher's 10-s grace before SIGKILL, so a
-# busy peer that never lets a topic go quiet cannot get the recorder killed before it finalises.
-DRAIN_LIMIT_S = 2.0
+# A stop drains for at most this long: inside the launcher's 10-s grace before SIGKILL, so a busy
+# peer that never lets a topic go quiet cannot get the recorder killed before it finalises.
+DRAIN_LIMIT_S = 6.0
 
 
 def spin_until(
@@ -52,15 +52,18 @@ def spin_until(
     done: Callable[[], bool] = lambda: False,
     activity: Callable[[], int] | None = None,
     drain_quiet_s: float = 0.5,
+    drained: Callable[[], bool] = lambda: False,
 ) -> None:
     """Spin ``node`` on an EventsExecutor until ``done()`` or a stop signal, then clean up.
 
     EventsExecutor gives ~2.7x the message throughput of the default
     executor; its spin() never fires timers in rclpy 7.1.6, so spin_once in
     a loop. With ``activity`` (a counter of handled messages), a stop first
-    drains what is still queued: spinning goes on until the counter stays
-    unchanged for ``drain_quiet_s`` (at most DRAIN_LIMIT_S), so a recorder
-    stopped right after the run ends still writes its last messages.
+    drains what is still queued: spinning goes on until ``drained()`` (the
+    recorder: the run's last step is in), or the counter stays unchanged for
+    ``drain_quiet_s`` (an interrupted run), at most DRAIN_LIMIT_S; so a
+    recorder stopped right after the run ends still writes its last messages,
+    even behind a peer flooding one of its topics.
     """
     executor = rclpy.experimental.EventsExecutor()
     executor.add_node(node)
@@ -70,7 +73,7 @@ def spin_until(
         if activity is not None:
             limit = time.monotonic() + DRAIN_LIMIT_S
             last, quiet_since = activity(), time.monotonic()
-            while time.monotonic() - quiet_since < drain_quiet_s and time.monotonic() < limit and rclpy.ok():
+            while not drained() and time.monotonic() - quiet_since < drain_quiet_s and time.monotonic() < limit and rclpy.ok():
                 executor.spin_once(timeout_sec=0.05)
                 if activity() != last:
                     last, quiet_since = activity(), time.monotonic()

@@ -310,6 +310,12 @@ def run(
         final = _watch(sim, procs, interrupted)
         (logs / "progress.json").write_text(json.dumps(final, indent=2) + "\n")  # the simulator's final report
         killed = procs.stop(agents + [recorder])
+        try:
+            code = sim.process.wait(timeout=STOP_GRACE_S)
+        except subprocess.TimeoutExpired:
+            code = None
+        if code != 0:
+            raise RunError(f"the simulator did not end cleanly after its last step: {_last_error(sim.log_path) or code}")
         for c in agents + [recorder]:
             if c in killed and c is not recorder:  # the run is complete; an agent slow to exit loses nothing
                 print(
@@ -356,7 +362,10 @@ def _wait_for_line(child: Child, expected: str, interrupted: list[int]) -> None:
 
 
 def _watch(sim: Child, procs: ProcessSet, interrupted: list[int]) -> dict:
-    """Show progress until the simulator ends; fail fast if any process dies."""
+    """Show progress until the simulator reports its final step; fail fast if any process dies.
+
+    The simulator lingers briefly after its final report (its last samples go with its node), so
+    the others are stopped meanwhile and its own exit is checked after."""
     progress = Progress(sys.stdout)
     sel = selectors.DefaultSelector()
     sel.register(sim.stdout, selectors.EVENT_READ)
@@ -370,6 +379,8 @@ def _watch(sim: Child, procs: ProcessSet, interrupted: list[int]) -> dict:
                 if line.startswith("{"):
                     last = json.loads(line)
                     progress.show(last)
+                    if last.get("final"):
+                        return last
             dead = procs.first_dead()
             if dead is None:
                 continue
@@ -396,10 +407,9 @@ def _last_error(log: Path) -> str | None:
     return lines[-1] if lines else None
 
 
-def write_results(scenario: Scenario, out: Path, final: dict) -> dict:
+def write_results(scenario: Scenario, out: Path, final: dict, figures: bool = True) -> dict:
     """summary.json, trajectories.npz (the true states per step) and the figures, from the bag alone."""
     from field_server.metrics import summarise
-    from field_server.plotting import plot_run, plot_states
     from swarm_runtime.bag_reader import ground_truth
 
     traj = ground_truth(out / "run.mcap", scenario.n_agents, scenario.model)
@@ -408,8 +418,11 @@ def write_results(scenario: Scenario, out: Path, final: dict) -> dict:
     summary = summarise(scenario, traj.time, traj.positions, traj.velocities, float(final.get("wall_time_s") or 0.0))
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     traj.save(out / "trajectories.npz")
-    plot_run(scenario, traj.time, traj.positions, traj.velocities, out / "trajectories.png")
-    plot_states(scenario, traj.time, traj.positions, traj.velocities, out / "states.png")
+    if figures:
+        from field_server.plotting import plot_run, plot_states
+
+        plot_run(scenario, traj.time, traj.positions, traj.velocities, out / "trajectories.png")
+        plot_states(scenario, traj.time, traj.positions, traj.velocities, out / "states.png")
     return summary
 
 
@@ -425,6 +438,7 @@ def main(argv: list[str] | None = None) -> int:
         action="store_true",
         help="agents do not subscribe to /clock (about 20%% more steps/s; logs show wall time)",
     )
+    parser.add_argument("--no-figures", action="store_true", help="skip trajectories.png and states.png (batch jobs)")
     opts = parser.parse_args(argv)
     path = Path(opts.scenario).resolve()
     try:
@@ -458,7 +472,7 @@ def main(argv: list[str] | None = None) -> int:
     from field_server.metrics import summary_table
 
     try:
-        summary = write_results(scenario, out, final)
+        summary = write_results(scenario, out, final, figures=not opts.no_figures)
     except RunError as exc:
         print(f"\nerror: {exc}; see {out / 'run.mcap'}", file=sys.stderr)
         return EXIT_FAILED
@@ -472,7 +486,8 @@ def main(argv: list[str] | None = None) -> int:
             f"  measurement-to-command latency: p50 {final['latency_p50_ms']:.2f} ms, p99 {final['latency_p99_ms']:.2f} ms "
             f"({final['latency_samples']} commands)"
         )
-    print(f"wrote {out}/run.mcap, metadata.yaml, summary.json, trajectories.png, states.png")
+    figures = "" if opts.no_figures else ", trajectories.png, states.png"
+    print(f"wrote {out}/run.mcap, metadata.yaml, summary.json, trajectories.npz{figures}")
     return 0
 
 

@@ -5,6 +5,10 @@ scenario, so it is listening before the first step), stamps each message
 with its receive time (log and publish time), and writes it through BagWriter. SIGINT/SIGTERM
 finalise the bag. Prints ``ready`` on stdout once subscribed.
 
+A stop (SIGINT/SIGTERM) finalises the bag once the run's last step is in
+(the last ground truth of every agent), or once nothing has arrived for
+0.5 s (an interrupted run), at most 6 s after the signal (spinning.py).
+
 It sees every run topic, so it watches who publishes on them
 (publisher_watch): with ``--stop-on-intrusion`` (the launcher's lockstep
 runs) a second publisher on a run topic finalises the bag and exits 5 with
@@ -70,9 +74,14 @@ def offered_qos(node: Node, topic: str) -> list[QosDescription]:
 
 
 class RecorderNode(Node):
-    def __init__(self, topic_types: dict[str, type], bag: BagWriter, stop_on_intrusion: bool = False):
+    def __init__(
+        self, topic_types: dict[str, type], bag: BagWriter, stop_on_intrusion: bool = False, end: dict[str, int] | None = None
+    ):
+        """``end``: the run's end, as the number of messages each of some topics holds then."""
         super().__init__("recorder", start_parameter_services=False, enable_rosout=False)
         self.bag = bag
+        self._end = dict(end or {})
+        self._counts = dict.fromkeys(self._end, 0)
         self.stop_on_intrusion = stop_on_intrusion
         self.exit_code: int | None = None
         self.watch = PublisherWatch(self, topic_types, self.on_intrusion)
@@ -80,6 +89,10 @@ class RecorderNode(Node):
         for topic, msg_type in topic_types.items():
             # partial, not a lambda with a default: rclpy counts parameters to decide on message info.
             self.create_subscription(msg_type, topic, partial(self.on_message, topic), RECORD_QOS, raw=True)
+
+    def run_end_recorded(self) -> bool:
+        """Every end topic holds its last message (a complete run's last step is in the bag)."""
+        return bool(self._end) and all(self._counts[t] >= n for t, n in self._end.items())
 
     def on_intrusion(self, line: str) -> None:
         if not self.stop_on_intrusion:
@@ -99,6 +112,8 @@ class RecorderNode(Node):
             if not self.bag.has_topic(topic):
                 self.bag.add_topic(topic, self._type_names[topic], offered_qos(self, topic))
             self.bag.write(topic, data, received, received)
+            if topic in self._counts:
+                self._counts[topic] += 1
         except OSError as exc:
             report(f"recorder: error: cannot write {self.bag.path}: {exc.strerror}")
             self.exit_code = EXIT_WRITE_FAILED
@@ -123,10 +138,18 @@ def main(argv: list[str] | None = None) -> int:
     bag.add_metadata(
         SCENARIO_METADATA, {"scenario_file": str(opts.scenario_file), "scenario_yaml": Path(opts.scenario_file).read_text()}
     )
-    node = RecorderNode(topics.run_topics(scenario.n_agents, scenario.model), bag, opts.stop_on_intrusion)
+    # The run's end: the simulator's last ground truth of every agent (steps + 1 of each).
+    end = {topics.topic(i, topics.GROUND_TRUTH_ODOM): scenario.steps + 1 for i in range(1, scenario.n_agents + 1)}
+    node = RecorderNode(topics.run_topics(scenario.n_agents, scenario.model), bag, opts.stop_on_intrusion, end)
     print("ready", flush=True)
     try:
-        spin_until(node, stop, done=lambda: node.exit_code is not None, activity=lambda: bag.message_count)
+        spin_until(
+            node,
+            stop,
+            done=lambda: node.exit_code is not None,
+            activity=lambda: bag.message_count,
+            drained=node.run_end_recorded,
+        )
     finally:
         try:
             bag.close()

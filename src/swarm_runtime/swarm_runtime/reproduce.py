@@ -513,8 +513,10 @@ def run_experiments(out: Path, quick: bool, only: list[str] | None = None) -> li
                 done += 1
                 path = _variant_file(exp, variant, quick, work)
                 run_dir = work / f"{exp.name}_{len(data)}"
-                proc = subprocess.run(  # lockstep; the agents read stamps, so they need no /clock (20 % faster)
-                    [str(ROOT / "scripts" / "run_swarm.sh"), str(path), "--out", str(run_dir), "--no-sim-time"],
+                # lockstep; the agents read stamps, so they need no /clock (20 % faster); the figures are this module's
+                proc = subprocess.run(
+                    [sys.executable, "-m", "swarm_runtime.launcher", str(path), "--out", str(run_dir), "--no-sim-time"]
+                    + ["--no-figures"],
                     capture_output=True,
                     text=True,
                 )
