@@ -80,6 +80,19 @@ CASES = {
         edited(lambda d: d["agents"].update(initial_headings_deg=[0] * 7)),
         "initial_headings_deg",
     ),
+    "velocities_for_single_integrators": (
+        yaml.safe_dump(
+            dict(
+                yaml.safe_load((SCENARIOS / "single_integrator.yaml").read_text()),
+                agents={
+                    "model": "single_integrator",
+                    "initial_positions": DEFAULT["agents"]["initial_positions"],
+                    "initial_velocities": [[1.0, 0.0] for _ in range(7)],
+                },
+            )
+        ).encode(),
+        "initial_velocities",
+    ),
     "string_for_number": (edited(lambda d: d["controller"].update(k_f="four")), "k_f"),
     "bool_for_number": (edited(lambda d: d.update(duration_s=True)), "duration_s"),
     "variance_list_too_short": (edited(lambda d: d["noise"].update(position_variance=[0.1, 0.2])), "position_variance"),

@@ -435,6 +435,8 @@ def scenario_from_dict(data: Any, source: str = "<memory>") -> Scenario:
         )
     initial_positions = _points(positions, ag.where("initial_positions"), n, dim)
     initial_velocities = _points(ag.items("initial_velocities", [[0.0] * dim] * n), ag.where("initial_velocities"), n, dim)
+    if ag.has("initial_velocities") and model not in ("double_integrator", "quadrotor"):
+        raise ScenarioError(f"agents.initial_velocities: {model} agents are commanded in velocity and start at rest; remove it")
     if ag.has("initial_headings_deg") and model != "unicycle":
         raise ScenarioError(f"agents.initial_headings_deg: only unicycle agents have a heading, not {model}; remove it")
     headings = ag.items("initial_headings_deg", [0.0] * n)
