@@ -42,6 +42,12 @@ def message_class(type_name: str) -> type:
     return getattr(importlib.import_module(f"{pkg}.{sub}"), name)
 
 
+def bag_file(given: str | Path) -> Path:
+    """The .mcap file a user means: the path itself, or run.mcap inside a run directory."""
+    path = Path(given)
+    return path / "run.mcap" if path.is_dir() else path
+
+
 def bag_status(path: Path) -> str:
     """COMPLETE (magic at both ends) or UNFINISHED (magic at the start only); BagError otherwise."""
     try:

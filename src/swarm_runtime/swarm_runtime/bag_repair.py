@@ -16,7 +16,7 @@ from pathlib import Path
 import yaml
 from mcap.records import Channel, Message, Metadata, Schema
 
-from swarm_runtime.bag_reader import COMPLETE, BagError, bag_status, stream_records
+from swarm_runtime.bag_reader import COMPLETE, BagError, bag_file, bag_status, stream_records
 from swarm_runtime.bag_writer import BagWriter, QosDescription
 
 
@@ -66,8 +66,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="repair_bag.sh", description=__doc__.splitlines()[0])
     parser.add_argument("bag", help="run.mcap (or its directory)")
     opts = parser.parse_args(argv)
-    bag = Path(opts.bag)
-    bag = bag / "run.mcap" if bag.is_dir() else bag
+    bag = bag_file(opts.bag)
     try:
         original, count = repair(bag)
     except (BagError, OSError) as exc:

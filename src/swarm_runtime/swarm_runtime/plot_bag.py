@@ -13,7 +13,7 @@ import sys
 from pathlib import Path
 
 from field_server.plotting import plot_run, plot_states
-from swarm_runtime.bag_reader import UNFINISHED, BagError, bag_scenario, bag_status, ground_truth
+from swarm_runtime.bag_reader import UNFINISHED, BagError, bag_file, bag_scenario, bag_status, ground_truth
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -21,8 +21,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("bag", help="run.mcap (or its directory)")
     parser.add_argument("--out", help="directory for the figures (default: the bag's)")
     opts = parser.parse_args(argv)
-    bag = Path(opts.bag)
-    bag = bag / "run.mcap" if bag.is_dir() else bag
+    bag = bag_file(opts.bag)
     try:
         scenario = bag_scenario(bag)
         traj = ground_truth(bag, scenario.n_agents, scenario.model)

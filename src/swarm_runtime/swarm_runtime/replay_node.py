@@ -13,7 +13,6 @@ import argparse
 import math
 import sys
 import time
-from pathlib import Path
 
 import rclpy
 from rclpy.node import Node
@@ -21,7 +20,7 @@ from rosgraph_msgs.msg import Clock
 
 from swarm_agent import conversions, topics
 from swarm_agent.spinning import init_without_signal_handlers
-from swarm_runtime.bag_reader import UNFINISHED, BagError, bag_status, message_class, read_raw
+from swarm_runtime.bag_reader import UNFINISHED, BagError, bag_file, bag_status, message_class, read_raw
 
 REPLAY_QOS = topics.RELIABLE
 SUBSCRIBER_WAIT_S = 30.0
@@ -37,9 +36,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--clock", action="store_true", help="publish /clock from the log times")
     parser.add_argument("--wait-for-subscribers", action="store_true", help="start once every topic has a subscriber")
     opts = parser.parse_args(args[1:])
-    bag = Path(opts.bag)
-    if bag.is_dir():
-        bag = bag / "run.mcap"
+    bag = bag_file(opts.bag)
     if not (math.isfinite(opts.rate) and opts.rate > 0):
         print(f"replay: error: --rate {opts.rate}: give a finite positive speed factor", file=sys.stderr)
         return 2
