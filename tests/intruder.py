@@ -4,8 +4,8 @@ Usage: intruder.py TOPIC KIND COUNT
 KIND: forged_state  - ConsensusState claiming another agent's id, then huge values, then a far-future stamp
       odometry      - plausible Odometry of a robot that is elsewhere
       clock_flood   - /clock messages as fast as it can, for COUNT seconds (a busy peer)
-Waits until the topic's subscribers are matched, publishes COUNT messages (10 ms apart) and
-prints ``sent N``. ROS_DOMAIN_ID comes from the environment.
+Waits until the topic's subscribers are matched (the flood does not wait), publishes COUNT
+messages (10 ms apart) and prints ``sent N``. ROS_DOMAIN_ID comes from the environment.
 """
 
 from __future__ import annotations
@@ -56,7 +56,7 @@ def main() -> int:
         "clock_flood": (lambda _k: Clock(), Clock),
     }[kind]
     pub = node.create_publisher(msg_type, topic, QOS)
-    deadline = time.monotonic() + 30
+    deadline = time.monotonic() + (0 if kind == "clock_flood" else 30)  # a busy peer does not wait for readers
     while pub.get_subscription_count() == 0 and time.monotonic() < deadline:
         time.sleep(0.05)
     if kind == "clock_flood":

@@ -3,6 +3,7 @@ publisher. The run is unharmed or stopped with the intrusion named; never crashe
 
 from __future__ import annotations
 
+import json
 import os
 import signal
 import subprocess
@@ -95,4 +96,28 @@ def test_a_busy_peer_on_a_recorded_topic_gets_the_run_stopped_by_name_and_the_ba
     assert "SIGKILL" not in err and "killed" not in err, err
     logs_without_tracebacks(tmp_path / "run")
     check_bag(tmp_path / "run" / "run.mcap")
+    assert stray_node_processes() == []
+
+
+def test_a_clock_flood_in_real_time_is_not_recorded_and_the_run_completes(tmp_path):
+    """A real-time run has no /clock: a peer flooding it reaches no node of the run."""
+    scenario = shortened("default", tmp_path, 4.0)
+    proc, domain = start_run(scenario, tmp_path / "run", "--realtime")
+    env = dict(os.environ, ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
+    flood = subprocess.Popen(
+        [sys.executable, str(ROOT / "tests" / "intruder.py"), "/clock", "clock_flood", "60"],
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        _, err = proc.communicate(timeout=120)
+    finally:
+        flood.send_signal(signal.SIGINT)
+        flood.communicate(timeout=60)
+    assert proc.returncode == 0, err
+    report = check_bag(tmp_path / "run" / "run.mcap")
+    assert "/clock" not in report
+    assert json.loads((tmp_path / "run" / "summary.json").read_text())["steps"] == 80
     assert stray_node_processes() == []

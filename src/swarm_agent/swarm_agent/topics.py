@@ -57,10 +57,12 @@ def command_size(model: str) -> int:
     return 4 if model == "quadrotor" else 2
 
 
-def run_topics(n_agents: int, model: str) -> dict[str, type]:
-    """Every topic of a simulated run and its type (what the recorder subscribes to)."""
+def run_topics(n_agents: int, model: str, clock: bool = True) -> dict[str, type]:
+    """Every topic of a simulated run and its type (what the recorder subscribes to).
+
+    ``clock=False`` for a real-time run, which has no /clock."""
     cmd, cmd_type = command_topic(model)
-    topics: dict[str, type] = {CLOCK: Clock}
+    topics: dict[str, type] = {CLOCK: Clock} if clock else {}
     for i in range(1, n_agents + 1):
         topics[topic(i, ODOM)] = Odometry
         topics[topic(i, CONCENTRATION)] = Concentration

@@ -284,8 +284,7 @@ def run(
         print(f"run {scenario.name}: ROS_DOMAIN_ID={lock.domain}, {scenario.n_agents} agents, logs in {logs}", flush=True)
         recorder = procs.start(
             "recorder",
-            [py, "-m", "swarm_runtime.recorder_node", str(scenario_path), str(out / "run.mcap")]
-            + ([] if realtime else ["--stop-on-intrusion"]),
+            [py, "-m", "swarm_runtime.recorder_node", str(scenario_path), str(out / "run.mcap")] + mode,
             env,
             logs / "recorder.log",
             stdout_pipe=True,

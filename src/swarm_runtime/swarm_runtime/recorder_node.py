@@ -10,9 +10,10 @@ A stop (SIGINT/SIGTERM) finalises the bag once the run's last step is in
 0.5 s (an interrupted run), at most 6 s after the signal (spinning.py).
 
 It sees every run topic, so it watches who publishes on them
-(publisher_watch): with ``--stop-on-intrusion`` (the launcher's lockstep
-runs) a second publisher on a run topic finalises the bag and exits 5 with
-the topic and the publishers named; otherwise it is logged.
+(publisher_watch): in lockstep a second publisher on a run topic finalises
+the bag and exits 5 with the topic and the publishers named; with
+``--realtime`` it is logged, and /clock (which a real-time run does not
+have) is not recorded.
 
 A bag it cannot write (disk full, I/O error) stops it at once with the cause
 and the path named (exit 6); what was written stays readable
@@ -125,7 +126,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("scenario_file")
     parser.add_argument("bag", help="output .mcap file")
     parser.add_argument(
-        "--stop-on-intrusion", action="store_true", help="close the bag and exit 5 when a run topic gets a second publisher"
+        "--realtime", action="store_true", help="a real-time run: no /clock; a second publisher is logged, not an error"
     )
     opts = parser.parse_args(args[1:])
     try:
@@ -140,7 +141,8 @@ def main(argv: list[str] | None = None) -> int:
     )
     # The run's end: the simulator's last ground truth of every agent (steps + 1 of each).
     end = {topics.topic(i, topics.GROUND_TRUTH_ODOM): scenario.steps + 1 for i in range(1, scenario.n_agents + 1)}
-    node = RecorderNode(topics.run_topics(scenario.n_agents, scenario.model), bag, opts.stop_on_intrusion, end)
+    run_topics = topics.run_topics(scenario.n_agents, scenario.model, clock=not opts.realtime)
+    node = RecorderNode(run_topics, bag, stop_on_intrusion=not opts.realtime, end=end)
     print("ready", flush=True)
     try:
         spin_until(
