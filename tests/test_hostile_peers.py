@@ -27,6 +27,23 @@ def intrude(domain: int, topic: str, kind: str, count: int) -> subprocess.Comple
     )
 
 
+def wait_under_clock_flood(run: subprocess.Popen, domain: int) -> str:
+    """Flood /clock on the run's domain until the run ends; returns the run's stderr."""
+    env = dict(os.environ, ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
+    flood = subprocess.Popen(
+        [sys.executable, str(ROOT / "tests" / "intruder.py"), "/clock", "clock_flood", "60"],
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        return run.communicate(timeout=120)[1]
+    finally:
+        flood.send_signal(signal.SIGINT)
+        flood.communicate(timeout=60)
+
+
 def logs_without_tracebacks(run_dir) -> dict[str, str]:
     logs = {p.stem: p.read_text() for p in (run_dir / "logs").glob("*.log")}
     for name, text in logs.items():
@@ -78,19 +95,7 @@ def test_a_busy_peer_on_a_recorded_topic_gets_the_run_stopped_by_name_and_the_ba
     the intrusion named and the recorder finalises its bag within the launcher's grace (no SIGKILL)."""
     scenario = shortened("default", tmp_path, 300.0)
     proc, domain = start_run(scenario, tmp_path / "run")
-    env = dict(os.environ, ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
-    flood = subprocess.Popen(
-        [sys.executable, str(ROOT / "tests" / "intruder.py"), "/clock", "clock_flood", "60"],
-        env=env,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
-    try:
-        _, err = proc.communicate(timeout=120)
-    finally:
-        flood.send_signal(signal.SIGINT)
-        flood.communicate(timeout=60)
+    err = wait_under_clock_flood(proc, domain)
     assert proc.returncode == 1, err
     assert "intrusion" in err and "/clock" in err and "/intruder" in err, err
     assert "SIGKILL" not in err and "killed" not in err, err
@@ -103,19 +108,7 @@ def test_a_clock_flood_in_real_time_is_not_recorded_and_the_run_completes(tmp_pa
     """A real-time run has no /clock: a peer flooding it reaches no node of the run."""
     scenario = shortened("default", tmp_path, 4.0)
     proc, domain = start_run(scenario, tmp_path / "run", "--realtime")
-    env = dict(os.environ, ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
-    flood = subprocess.Popen(
-        [sys.executable, str(ROOT / "tests" / "intruder.py"), "/clock", "clock_flood", "60"],
-        env=env,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
-    try:
-        _, err = proc.communicate(timeout=120)
-    finally:
-        flood.send_signal(signal.SIGINT)
-        flood.communicate(timeout=60)
+    err = wait_under_clock_flood(proc, domain)
     assert proc.returncode == 0, err
     report = check_bag(tmp_path / "run" / "run.mcap")
     assert "/clock" not in report

@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 import os
 import subprocess
+from pathlib import Path
 
 import pytest
 
@@ -52,20 +53,24 @@ def test_an_unusable_out_is_refused_before_anything_starts(tmp_path, where):
     assert stray_node_processes() == []
 
 
+def launch_with_runtime_dir(tmp_path: Path, runtime: Path, duration_s: float, domain: int) -> subprocess.CompletedProcess:
+    """A default run of ``duration_s`` on ``domain`` with XDG_RUNTIME_DIR=``runtime`` (where the domain locks go)."""
+    return subprocess.run(
+        [RUN_SWARM, str(shortened("default", tmp_path, duration_s)), "--out", str(tmp_path / "run"), "--domain-id", str(domain)],
+        capture_output=True,
+        text=True,
+        env=dict(os.environ, XDG_RUNTIME_DIR=str(runtime)),
+        timeout=120,
+    )
+
+
 def test_a_link_planted_where_the_domain_lock_goes_is_not_followed(tmp_path):
     runtime = tmp_path / "runtime"
     (runtime / "swarm-seek").mkdir(parents=True, mode=0o700)
     target = tmp_path / "precious"
     target.write_text("keep me\n")
     (runtime / "swarm-seek" / "domain-42.lock").symlink_to(target)
-    env = dict(os.environ, XDG_RUNTIME_DIR=str(runtime))
-    proc = subprocess.run(
-        [RUN_SWARM, str(shortened("default", tmp_path, 3.0)), "--out", str(tmp_path / "run"), "--domain-id", "42"],
-        capture_output=True,
-        text=True,
-        env=env,
-        timeout=60,
-    )
+    proc = launch_with_runtime_dir(tmp_path, runtime, 3.0, 42)
     assert "domain-42.lock" in refused_in_one_line(proc)
     assert target.read_text() == "keep me\n"
     assert not (tmp_path / "run" / "run.mcap").exists()  # the claimed, empty bag is withdrawn
@@ -76,14 +81,7 @@ def test_domain_locks_live_in_a_directory_only_the_user_can_write(tmp_path):
     runtime = tmp_path / "runtime"
     (runtime / "swarm-seek").mkdir(parents=True)
     os.chmod(runtime / "swarm-seek", 0o777)
-    env = dict(os.environ, XDG_RUNTIME_DIR=str(runtime))
-    proc = subprocess.run(
-        [RUN_SWARM, str(shortened("default", tmp_path, 1.0)), "--out", str(tmp_path / "run"), "--domain-id", "43"],
-        capture_output=True,
-        text=True,
-        env=env,
-        timeout=120,
-    )
+    proc = launch_with_runtime_dir(tmp_path, runtime, 1.0, 43)
     assert proc.returncode == 0, proc.stderr
     assert (runtime / "swarm-seek" / "domain-43.lock").is_file()
     assert (runtime / "swarm-seek").stat().st_mode & 0o777 == 0o700

@@ -98,6 +98,10 @@ class BagWriter:
     def message_count(self) -> int:
         return sum(self._counts.values())
 
+    def topic_count(self, topic: str) -> int:
+        """Messages written on ``topic`` so far (0 before its first)."""
+        return self._counts.get(topic, 0)
+
     def has_topic(self, topic: str) -> bool:
         return topic in self._channels
 

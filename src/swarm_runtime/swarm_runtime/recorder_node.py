@@ -82,7 +82,6 @@ class RecorderNode(Node):
         super().__init__("recorder", start_parameter_services=False, enable_rosout=False)
         self.bag = bag
         self._end = dict(end or {})
-        self._counts = dict.fromkeys(self._end, 0)
         self.stop_on_intrusion = stop_on_intrusion
         self.exit_code: int | None = None
         self.watch = PublisherWatch(self, topic_types, self.on_intrusion)
@@ -93,7 +92,7 @@ class RecorderNode(Node):
 
     def run_end_recorded(self) -> bool:
         """Every end topic holds its last message (a complete run's last step is in the bag)."""
-        return bool(self._end) and all(self._counts[t] >= n for t, n in self._end.items())
+        return bool(self._end) and all(self.bag.topic_count(t) >= n for t, n in self._end.items())
 
     def on_intrusion(self, line: str) -> None:
         if not self.stop_on_intrusion:
@@ -113,8 +112,6 @@ class RecorderNode(Node):
             if not self.bag.has_topic(topic):
                 self.bag.add_topic(topic, self._type_names[topic], offered_qos(self, topic))
             self.bag.write(topic, data, received, received)
-            if topic in self._counts:
-                self._counts[topic] += 1
         except OSError as exc:
             report(f"recorder: error: cannot write {self.bag.path}: {exc.strerror}")
             self.exit_code = EXIT_WRITE_FAILED
