@@ -22,8 +22,7 @@ def run_distributed(scenario):
         commands = []
         for i, a in enumerate(agents):
             nbrs = [shared[j - 1] for j in a.config.neighbour_ids]
-            attitude = m.attitudes[i] if scenario.model == "quadrotor" else None
-            commands.append(a.act(m.time, shared[i], m.headings[i], nbrs, nearby[i], attitude).command)
+            commands.append(a.act(m.time, shared[i], m.headings[i], nbrs, nearby[i], m.attitudes[i]).command)
         truth.advance(np.array(commands))
         positions.append(truth.positions.copy())
     return np.array(positions)

@@ -14,6 +14,7 @@ from geometry_msgs.msg import AccelStamped, TwistStamped, WrenchStamped
 from nav_msgs.msg import Odometry
 from rclpy.serialization import deserialize_message, serialize_message
 
+from swarm_agent.core.models import REGISTRY
 from swarm_msgs.msg import Concentration, ConsensusState
 
 
@@ -151,11 +152,35 @@ def test_quadrotor_odometry_round_trip_keeps_the_model_state():
 def test_quadrotor_command_is_a_body_wrench_with_the_hover_thrust():
     import numpy as np
 
-    from swarm_agent import conversions
+    from swarm_agent import model_messages
     from swarm_agent.core import quadrotor
+    from swarm_agent.core.models import REGISTRY
 
+    messages = model_messages.for_model(REGISTRY["quadrotor"])
     u = np.array([0.3, -0.02, 0.05, 0.001])
-    msg = conversions.command_message("quadrotor", 10, "agent_2/base_link", u)
+    msg = messages.command_message(10, "agent_2/base_link", u)
     assert isinstance(msg, WrenchStamped) and msg.header.frame_id == "agent_2/base_link"
     assert msg.wrench.force.z == quadrotor.MASS * quadrotor.GRAVITY + 0.3
-    assert np.allclose(conversions.command_array("quadrotor", msg), u, atol=1e-15)
+    assert np.allclose(messages.command_array(msg), u, atol=1e-15)
+
+
+@pytest.mark.parametrize("name", sorted(REGISTRY))
+def test_every_model_has_messages_whose_command_and_odometry_round_trip(name):
+    import numpy as np
+
+    from swarm_agent import model_messages
+
+    model = REGISTRY[name]
+    messages = model_messages.for_model(model)
+    command = np.linspace(-0.7, 0.9, model.command_size)
+    msg = messages.command_message(1, "agent_1/base_link", command)
+    assert isinstance(msg, messages.command_type)
+    assert np.allclose(messages.command_array(msg), command, atol=1e-15)
+    p = model.position_dimension
+    position, velocity = np.linspace(1.0, 2.0, p), np.linspace(-0.3, 0.4, p)
+    heading = 0.4 if model.has_heading else 0.0
+    attitude = np.linspace(0.01, 0.06, model.attitude_size)
+    reading = messages.odometry_reading(messages.odometry(1, "agent_1/base_link", position, velocity, heading, attitude))
+    assert np.allclose(reading.position, position) and np.allclose(reading.velocity, velocity, atol=1e-12)
+    assert reading.heading == pytest.approx(attitude[4] if model.attitude_size else heading)
+    assert (reading.attitude is None) == (model.attitude_size == 0)

@@ -179,7 +179,7 @@ def test_two_runs_at_once_do_not_see_each_other(tmp_path):
         sc = load_scenario(s)
         bag = tmp_path / f"run_{k}" / "run.mcap"
         report = check_bag(bag)
-        assert f"/agent_1/{'cmd_accel' if sc.model == 'double_integrator' else 'cmd_vel'}" in report
+        assert f"/agent_1/{'cmd_accel' if sc.model.name == 'double_integrator' else 'cmd_vel'}" in report
         ros = ground_truth(bag, sc.n_agents, sc.model)
         assert np.max(np.abs(ros.positions - run_batch(sc).positions)) < 1e-9
     assert stray_node_processes() == []

@@ -143,7 +143,10 @@ def test_a_static_sensor_network_scenario_reads_its_signal_and_initial_states():
         scenario_from_dict(data)
     data = yaml.safe_load((SCENARIOS / "thesis" / "ch3_sensor_network.yaml").read_text())
     data["agents"]["model"] = "double_integrator"
-    with pytest.raises(ScenarioError, match="mode.kind: prescribed moves single_integrator agents"):
+    with pytest.raises(
+        ScenarioError,
+        match="mode.kind: 'prescribed' is not available for double_integrator.*needs single_integrator",
+    ):
         scenario_from_dict(data)
 
 

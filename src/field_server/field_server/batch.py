@@ -25,9 +25,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from field_server.truth import TruthSimulator
-from swarm_agent.core import consensus, control, gradient, quadrotor
-from swarm_agent.core.agent import obstacle_offsets
+from swarm_agent.core import consensus, control, gradient
 from swarm_agent.core.errors import RankDeficientNeighbourhoodError
+from swarm_agent.core.models import ControlStep, Sensing
 from swarm_agent.core.scenario import FIELD_DIMENSION, Scenario
 
 
@@ -70,17 +70,13 @@ def run_batch(scenario: Scenario, gradient_source: str = "distributed") -> Batch
     dim = truth.dimension
     filt_pos = np.zeros((n, dim))
     filt_psi = np.array(flt.initial_concentration) if flt.initial_concentration is not None else np.zeros(n)
-    desired_heading = None
-    if s.model == "quadrotor":
-        lti = quadrotor.sampled_controller(quadrotor.thesis_design(), period)
-        lti_state = np.zeros((n, lti.order))
-        degrees = adjacency.sum(axis=1)[:, None]
-        hold = quadrotor.state_vector(c.hold_position, np.zeros(3), np.zeros(6))
+    model = s.model
+    control_state = model.initial_control_state(n, c, period)
 
     times = np.arange(steps + 1) * period
     out_pos, out_vel, out_head = np.zeros((steps + 1, n, dim)), np.zeros((steps + 1, n, dim)), np.zeros((steps + 1, n))
     out_grad, out_status = np.zeros((steps, n, 2)), np.zeros((steps, n), dtype=int)
-    out_cmd, out_psi = np.zeros((steps, n, 4 if s.model == "quadrotor" else 2)), np.zeros((steps, n))
+    out_cmd, out_psi = np.zeros((steps, n, model.command_size)), np.zeros((steps, n))
     out_est_psi = np.zeros((steps, n))
 
     for k in range(steps):
@@ -109,47 +105,24 @@ def run_batch(scenario: Scenario, gradient_source: str = "distributed") -> Batch
         g_used = control.normalised(g) if est.normalise else g
 
         phase = s.mode.phase_at(t)
-        e = control.formation_errors_all(meas_pos, offsets, adjacency)
         if s.mode.velocity is not None:  # prescribed motion (Secs. 2.3, 3.3): estimators run, do not steer
             cmd = np.tile(np.array(s.mode.velocity, dtype=float), (n, 1))
-        elif s.model == "quadrotor":
-            if phase.psi_ref is None:
-                e_t = phase.k_t * g_used  # eq. (5.3)
-            else:
-                e_t = control.lti_level_curve_input(g, est_psi, phase.psi_ref, c.k_psi, phase.k_t, s.mode.clockwise)
-            state = quadrotor.state_vector(meas_pos, meas_vel, meas.attitudes)
-            cmd, lti_state = quadrotor.lti_command(state, lti_state, e / degrees + control.with_altitude(e_t), lti, hold)
-        elif s.model == "unicycle":
-            push_a = np.array(
-                [
-                    control.avoidance_push(o, np.linalg.norm(o, axis=-1), c.avoidance_radius, c.detection_radius, c.avoidance_cap)
-                    for o in truth.nearby_agents()
-                ]
-            )
-            push_o = np.zeros((n, 2))
-            if s.obstacles:
-                push_o = np.array(
-                    [
-                        control.avoidance_push(o, d, c.avoidance_radius, c.detection_radius, c.avoidance_cap)
-                        for o, d in obstacle_offsets(meas_pos, s.obstacles, c.detection_radius)
-                    ]
-                )
-            direction = control.unicycle_direction(e, g_used, push_a, push_o, c.k_f, phase.k_t, c.k_a, c.k_o)
-            if desired_heading is None:
-                moving = np.linalg.norm(direction, axis=-1) > 0
-                desired_heading = np.where(moving, np.arctan2(direction[:, 1], direction[:, 0]), meas.headings)
-            v, w, desired_heading = control.unicycle_command(direction, meas.headings, desired_heading, c.k_phi, period)
-            cmd = np.stack([v, w], axis=-1)
-        elif s.model == "single_integrator":
-            cmd = control.single_integrator_command(e, g_used, c.k_f, phase.k_t)
         else:
-            dv = control.velocity_disagreements_all(meas_vel, adjacency)
-            if phase.psi_ref is None:  # source seeking
-                cmd = control.double_integrator_command(e, dv, meas_vel, g_used, c.k_f, phase.k_t, phase.gamma, c.theta)
-            else:
-                cmd = control.level_curve_command(
-                    e, dv, meas_vel, g, est_psi, phase.psi_ref, c.k_f, c.k_psi, phase.k_t, phase.gamma, c.theta, s.mode.clockwise
-                )
+            nearby = truth.nearby_agents() if model.senses_nearby_agents else []
+            sensing = Sensing(meas_pos, meas_vel, meas.headings, meas.attitudes, nearby)
+            step = ControlStep(
+                sensing=sensing,
+                neighbourhood=SwarmNeighbourhood(meas_pos, meas_vel, offsets, adjacency),
+                gradient=g,
+                gradient_used=g_used,
+                concentration_estimate=est_psi,
+                phase=phase,
+                controller=c,
+                clockwise=s.mode.clockwise,
+                obstacles=s.obstacles,
+                period=period,
+            )
+            cmd, control_state = model.control(step, control_state)
         truth.advance(cmd)
         out_grad[k], out_status[k], out_cmd[k], out_est_psi[k] = g, status, cmd, est_psi
 
@@ -157,3 +130,19 @@ def run_batch(scenario: Scenario, gradient_source: str = "distributed") -> Batch
     return BatchResult(
         times, out_pos, out_vel, out_head, out_grad, out_status, out_cmd, out_psi, out_est_psi, time.perf_counter() - started
     )
+
+
+class SwarmNeighbourhood:
+    """The graph terms of all agents at once, from the Laplacian (eq. (4.3))."""
+
+    def __init__(self, positions: np.ndarray, velocities: np.ndarray, offsets: np.ndarray, adjacency: np.ndarray):
+        self._positions, self._velocities, self._offsets, self._adjacency = positions, velocities, offsets, adjacency
+
+    def formation_error(self) -> np.ndarray:
+        return control.formation_errors_all(self._positions, self._offsets, self._adjacency)
+
+    def velocity_disagreement(self) -> np.ndarray:
+        return control.velocity_disagreements_all(self._velocities, self._adjacency)
+
+    def degrees(self) -> np.ndarray:
+        return np.maximum(self._adjacency.sum(axis=1), 1)[:, None].astype(float)

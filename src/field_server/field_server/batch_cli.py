@@ -35,7 +35,7 @@ def main(argv: list[str] | None = None) -> int:
     from field_server.batch import run_batch
     from field_server.metrics import summarise, summary_table
     from field_server.plotting import plot_run
-    from field_server.truth import ModelRangeError
+    from swarm_agent.core.models import ModelRangeError
 
     try:
         result = run_batch(scenario)

@@ -107,7 +107,7 @@ def summarise(
     return {
         "scenario": scenario.name,
         "n_agents": n,
-        "model": scenario.model,
+        "model": scenario.model.name,
         "mode": scenario.mode.kind,
         "duration_s": duration,
         "control_period_s": scenario.control_period_s,

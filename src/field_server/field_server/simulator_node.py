@@ -29,12 +29,15 @@ from functools import partial
 
 import numpy as np
 import rclpy
+from geometry_msgs.msg import PoseArray
+from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 
-from field_server.truth import ModelRangeError, TruthSimulator
-from swarm_agent import conversions, topics
+from field_server.truth import TruthSimulator
+from swarm_agent import conversions, model_messages, topics
 from swarm_agent.core.errors import ScenarioError
+from swarm_agent.core.models import ModelRangeError
 from swarm_agent.core.scenario import load_scenario
 from swarm_agent.publisher_watch import EXIT_INTRUSION, PublisherWatch
 from swarm_agent.spinning import init_without_signal_handlers, spin_until
@@ -74,21 +77,18 @@ class SimulatorNode(Node):
 
         self.clock_pub = self.create_publisher(Clock, topics.CLOCK, topics.CLOCK_QOS)
         self.odom_pubs, self.conc_pubs, self.truth_pubs, self.nearby_pubs = [], [], [], []
-        cmd_name, cmd_type = topics.command_topic(self.model)
+        self.messages = model_messages.for_model(self.model)
+        cmd_name, cmd_type = self.messages.command_topic, self.messages.command_type
         self._commands: dict[int, np.ndarray] = {}
         self._latencies_ns: list[int] = []  # real time: command receipt minus its measurement's stamp
-        self._command_size = topics.command_size(self.model)
+        self._command_size = self.model.command_size
         self._latest_commands = np.zeros((self.n, self._command_size))
         for i in range(1, self.n + 1):
-            self.odom_pubs.append(self.create_publisher(topics.Odometry, topics.topic(i, topics.ODOM), topics.RELIABLE))
+            self.odom_pubs.append(self.create_publisher(Odometry, topics.topic(i, topics.ODOM), topics.RELIABLE))
             self.conc_pubs.append(self.create_publisher(Concentration, topics.topic(i, topics.CONCENTRATION), topics.RELIABLE))
-            self.truth_pubs.append(
-                self.create_publisher(topics.Odometry, topics.topic(i, topics.GROUND_TRUTH_ODOM), topics.RELIABLE)
-            )
-            if self.model == "unicycle":
-                self.nearby_pubs.append(
-                    self.create_publisher(topics.PoseArray, topics.topic(i, topics.NEARBY_AGENTS), topics.RELIABLE)
-                )
+            self.truth_pubs.append(self.create_publisher(Odometry, topics.topic(i, topics.GROUND_TRUTH_ODOM), topics.RELIABLE))
+            if self.model.senses_nearby_agents:
+                self.nearby_pubs.append(self.create_publisher(PoseArray, topics.topic(i, topics.NEARBY_AGENTS), topics.RELIABLE))
             self.create_subscription(cmd_type, topics.topic(i, cmd_name), partial(self.on_command, i), topics.RELIABLE)
         # Who must be listening before step 0: the agent (measurements) and the recorder (everything).
         self._expected = [(p, 1 + extra) for p in self.odom_pubs + self.conc_pubs + self.nearby_pubs]
@@ -136,7 +136,7 @@ class SimulatorNode(Node):
         frames = self._frames
         if not truth.done:
             m = truth.measure()
-            nearby = truth.nearby_agents() if self.model == "unicycle" else None
+            nearby = truth.nearby_agents() if self.model.senses_nearby_agents else None
             for i in range(self.n):
                 self.odom_pubs[i].publish(
                     self._odometry(stamp, i, m.positions[i], m.velocities[i], m.headings[i], m.attitudes[i])
@@ -150,12 +150,10 @@ class SimulatorNode(Node):
             )
 
     def _odometry(self, stamp: int, i: int, position, velocity, heading: float, attitude):
-        if self.model == "quadrotor":
-            return conversions.quadrotor_odometry(stamp, self._frames[i], position, velocity, attitude)
-        return conversions.odometry(stamp, self._frames[i], position, velocity, heading)
+        return self.messages.odometry(stamp, self._frames[i], position, velocity, heading, attitude)
 
     def on_command(self, agent_id: int, msg) -> None:
-        command = conversions.command_array(self.model, msg)
+        command = self.messages.command_array(msg)
         if not np.all(np.isfinite(command)):
             self.get_logger().error(
                 f"agent {agent_id} sent a non-finite command {command.tolist()}; holding zero", throttle_duration_sec=2.0

@@ -16,14 +16,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from field_server.fields import ScalarField
-from swarm_agent.core import dynamics, quadrotor
-from swarm_agent.core.scenario import FIELD_DIMENSION, Scenario, position_dimension
-
-ATTITUDE_LIMIT_RAD = np.pi - 1e-3  # a quadrotor's odometry represents rotations below 180 degrees
-
-
-class ModelRangeError(ValueError):
-    """The true state left the range the run can represent (a quadrotor rotated by 180 degrees)."""
+from swarm_agent.core.models import TruthState
+from swarm_agent.core.scenario import FIELD_DIMENSION, Scenario
 
 
 @dataclass(frozen=True)
@@ -52,18 +46,20 @@ class TruthSimulator:
         self._sd_psi = np.sqrt(np.array(s.noise.concentration_variance))
         self._sd_vel = np.sqrt(np.array(s.noise.velocity_variance))[:, None]
         self.step = 0
-        self.dimension = position_dimension(s.model)
-        self.positions = np.array(s.initial_positions, dtype=float)
-        second_order = s.model in ("double_integrator", "quadrotor")
-        self.velocities = np.array(s.initial_velocities, dtype=float) if second_order else np.zeros((self.n, 2))
-        self.headings = np.deg2rad(np.array(s.initial_headings_deg)) if s.model == "unicycle" else np.zeros(self.n)
-        self.attitudes = np.zeros((self.n, 6 if s.model == "quadrotor" else 0))  # start level, at rest
-        if s.model == "quadrotor":
-            m = quadrotor.hover_model()
-            self._a_d, self._b_d = dynamics.zero_order_hold(m.a, m.b, self.period)
-        else:
-            model = dynamics.double_integrator(2) if s.model == "double_integrator" else dynamics.single_integrator(2)
-            self._a_d, self._b_d = dynamics.zero_order_hold(model.a, model.b, self.period)
+        self.model = s.model
+        self.dimension = s.model.position_dimension
+        state = s.model.initial_truth(
+            np.array(s.initial_positions, dtype=float),
+            np.array(s.initial_velocities, dtype=float) if s.model.has_velocity_state else None,
+            np.array(s.initial_headings_deg, dtype=float) if s.model.has_heading else None,
+        )
+        self.positions, self.velocities, self.headings, self.attitudes = (
+            state.positions,
+            state.velocities,
+            state.headings,
+            state.attitudes,
+        )
+        self._dynamics = s.model.dynamics(self.period)
         self._pending = sorted(s.disturbances, key=lambda d: d.time_s)
 
     @property
@@ -105,27 +101,13 @@ class TruthSimulator:
         return out
 
     def advance(self, commands: np.ndarray) -> None:
-        """Hold ``commands`` for one period: (N, 2) accelerations, velocities or (v, w); (N, 4) quadrotor inputs."""
-        if self.scenario.model == "quadrotor":
-            state = quadrotor.state_vector(self.positions, self.velocities, self.attitudes)
-            state = dynamics.linear_step(self._a_d, self._b_d, state, commands)
-            self.positions, self.velocities, self.attitudes = state[:, 0:6:2], state[:, 1:6:2], state[:, 6:]
-            rotation = np.linalg.norm(self.attitudes[:, 0::2], axis=1)
-            if rotation.max() >= ATTITUDE_LIMIT_RAD:
-                i = int(np.argmax(rotation))
-                raise ModelRangeError(
-                    f"agent {i + 1} has rotated by {np.degrees(rotation[i]):.0f} degrees at t = {self.time + self.period:.2f} s: "
-                    "the hover linearisation is meaningless there and odometry cannot represent it (docs/quadrotor.md)"
-                )
-        elif self.scenario.model == "unicycle":
-            v, w = commands[:, 0], commands[:, 1]
-            pose = dynamics.unicycle_step(np.column_stack([self.positions, self.headings]), v, w, self.period)
-            self.positions, self.headings = pose[:, :2], pose[:, 2]
-            self.velocities = np.column_stack([v * np.cos(self.headings), v * np.sin(self.headings)])
-        elif self.scenario.model == "single_integrator":
-            self.positions = dynamics.linear_step(self._a_d, self._b_d, self.positions, commands)
-            self.velocities = np.array(commands, dtype=float)
-        else:
-            state = dynamics.linear_step(self._a_d, self._b_d, np.hstack([self.positions, self.velocities]), commands)
-            self.positions, self.velocities = state[:, :2], state[:, 2:]
+        """Hold ``commands`` (N, model.command_size) for one period (models.Model.dynamics)."""
+        before = TruthState(self.positions, self.velocities, self.headings, self.attitudes)
+        after = self._dynamics.advance(before, np.asarray(commands, dtype=float), self.time + self.period)
+        self.positions, self.velocities, self.headings, self.attitudes = (
+            after.positions,
+            after.velocities,
+            after.headings,
+            after.attitudes,
+        )
         self.step += 1

@@ -29,15 +29,18 @@ from functools import partial
 
 import numpy as np
 import rclpy
+from geometry_msgs.msg import PoseArray
+from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
-from swarm_agent import conversions, topics
+from swarm_agent import conversions, model_messages, topics
 from swarm_agent.core.agent import AgentConfig, AgentController, SharedState
 from swarm_agent.core.errors import ScenarioError
 from swarm_agent.core.gradient import GradientStatus
 from swarm_agent.core.scenario import load_scenario
+from swarm_agent.model_messages import OdometryReading
 from swarm_agent.publisher_watch import EXIT_INTRUSION, PublisherWatch
 from swarm_agent.spinning import init_without_signal_handlers, spin_until
 from swarm_msgs.msg import Concentration, ConsensusState
@@ -85,8 +88,8 @@ class AgentNode(Node):
         self._expected_cmd_subs = 1 + extra
 
         self.consensus_pub = self.create_publisher(ConsensusState, topics.CONSENSUS, topics.RELIABLE)
-        cmd_name, cmd_type = topics.command_topic(self.model)
-        self.cmd_pub = self.create_publisher(cmd_type, cmd_name, topics.RELIABLE)
+        self.messages = model_messages.for_model(self.model)
+        self.cmd_pub = self.create_publisher(self.messages.command_type, self.messages.command_topic, topics.RELIABLE)
         for j in self.config.neighbour_ids:
             self.create_subscription(
                 ConsensusState, topics.topic(j, topics.CONSENSUS), partial(self.on_neighbour_state, j), topics.RELIABLE
@@ -94,13 +97,12 @@ class AgentNode(Node):
         self.exit_code: int | None = None
         self._ignored: Counter[str] = Counter()  # reason -> neighbour states ignored
         self._last_acted = -self.period_ns  # stamp of the last step acted on (lockstep)
-        watched = [topics.ODOM, topics.CONCENTRATION] + ([topics.NEARBY_AGENTS] if self.model == "unicycle" else [])
+        watched = [topics.ODOM, topics.CONCENTRATION] + ([topics.NEARBY_AGENTS] if self.model.senses_nearby_agents else [])
         watched += [topics.topic(j, topics.CONSENSUS) for j in self.config.neighbour_ids]
         watched += [topics.CLOCK] if sim_time and not realtime else []
         self.watch = PublisherWatch(self, [self.resolve_topic_name(t) for t in watched], self.on_intrusion)
         # Step bookkeeping, keyed by stamp [ns].
-        # Odometry readings: (position, velocity, heading, attitude (6,) for quadrotors else None).
-        self._odom: dict[int, tuple[np.ndarray, np.ndarray, float, np.ndarray | None]] = {}
+        self._odom: dict[int, OdometryReading] = {}
         self._concentration: dict[int, float] = {}
         self._nearby: dict[int, np.ndarray] = {}
         self._own: dict[int, SharedState] = {}
@@ -108,7 +110,7 @@ class AgentNode(Node):
         self._latest_neighbour: dict[int, tuple[int, SharedState]] = {}
         self._warned_fallback = False
         # Fallback for a non-finite measurement: hold the last valid one (documented in docs/topics.md).
-        self._last_odom: tuple[np.ndarray, np.ndarray, float, np.ndarray | None] | None = None
+        self._last_odom: OdometryReading | None = None
         self._last_concentration: float | None = None
         self._t0: int | None = None  # mission start [ns]: 0 in lockstep, the first measurement in real time
         # A steady clock: under use_sim_time a ROS-time timer would wait for /clock forever.
@@ -127,10 +129,10 @@ class AgentNode(Node):
         if self.cmd_pub.get_subscription_count() < self._expected_cmd_subs:
             return
         self._handshake.cancel()
-        self.create_subscription(topics.Odometry, topics.ODOM, self.on_odom, topics.RELIABLE)
+        self.create_subscription(Odometry, topics.ODOM, self.on_odom, topics.RELIABLE)
         self.create_subscription(Concentration, topics.CONCENTRATION, self.on_concentration, topics.RELIABLE)
-        if self.model == "unicycle":
-            self.create_subscription(topics.PoseArray, topics.NEARBY_AGENTS, self.on_nearby, topics.RELIABLE)
+        if self.model.senses_nearby_agents:
+            self.create_subscription(PoseArray, topics.NEARBY_AGENTS, self.on_nearby, topics.RELIABLE)
         if self.realtime:
             self.create_timer(self.config.control_period_s, self.on_control_timer)
         self.get_logger().info(f"ready: neighbours {list(self.config.neighbour_ids)}")
@@ -138,14 +140,8 @@ class AgentNode(Node):
     # -- measurements ------------------------------------------------------
     def on_odom(self, msg) -> None:
         stamp = conversions.ns_from_stamp(msg.header.stamp)
-        reading: tuple[np.ndarray, np.ndarray, float, np.ndarray | None]
-        if self.model == "quadrotor":
-            position, velocity, attitude = conversions.quadrotor_odometry_arrays(msg)
-            reading = (position, velocity, float(attitude[4]), attitude)
-        else:
-            reading = (*conversions.odometry_arrays(msg), None)
-        finite = [np.all(np.isfinite(part)) for part in reading if part is not None]
-        if not all(finite):
+        reading = self.messages.odometry_reading(msg)
+        if not reading.finite():
             if self._last_odom is None:
                 self.get_logger().warning("non-finite odometry before any valid one: step skipped", throttle_duration_sec=2.0)
                 return
@@ -179,10 +175,10 @@ class AgentNode(Node):
         """Share the own state of a step once all its measurements are in (lockstep)."""
         if self.realtime or stamp not in self._odom or stamp not in self._concentration:
             return
-        if self.model == "unicycle" and stamp not in self._nearby:
+        if self.model.senses_nearby_agents and stamp not in self._nearby:
             return
-        position, velocity, _, _ = self._odom[stamp]
-        own = self.controller.share(stamp // self.period_ns, position, velocity, self._concentration[stamp])
+        odom = self._odom[stamp]
+        own = self.controller.share(stamp // self.period_ns, odom.position, odom.velocity, self._concentration[stamp])
         self._own[stamp] = own
         self.consensus_pub.publish(conversions.consensus_state(stamp, own))
         self._try_act(stamp)
@@ -250,14 +246,14 @@ class AgentNode(Node):
                 del book[old]
 
     def _act(self, stamp: int, own: SharedState, neighbours: list[SharedState]) -> None:
-        _, _, heading, attitude = self._odom.get(stamp, (None, None, 0.0, None))
+        odom = self._odom[stamp]
         nearby = self._nearby.get(stamp, np.zeros((0, 2)))
         t = (stamp - (self._t0 or 0)) / 1e9
-        out = self.controller.act(t, own, heading, neighbours, nearby, attitude)
+        out = self.controller.act(t, own, odom.heading, neighbours, nearby, odom.attitude)
         if out.status != GradientStatus.OK and not self._warned_fallback:
             self._warned_fallback = True
             self.get_logger().warning(f"gradient not determined at t = {t:.3f} s; fallback {out.status.name} (reported once)")
-        self.cmd_pub.publish(conversions.command_message(self.model, stamp, self.frame, out.command))
+        self.cmd_pub.publish(self.messages.command_message(stamp, self.frame, out.command))
 
     def on_control_timer(self) -> None:
         """Real time: act on the newest own data and the neighbours' data that is fresh enough."""
@@ -272,8 +268,10 @@ class AgentNode(Node):
             return
         if self._t0 is None:
             self._t0 = stamp  # mission time starts at the first measurement
-        position, velocity, _, _ = self._odom[stamp]
-        own = self.controller.share((stamp - self._t0) // self.period_ns, position, velocity, self._concentration[psi_stamp])
+        odom = self._odom[stamp]
+        own = self.controller.share(
+            (stamp - self._t0) // self.period_ns, odom.position, odom.velocity, self._concentration[psi_stamp]
+        )
         self.consensus_pub.publish(conversions.consensus_state(stamp, own))
         fresh = [
             s for j, (t, s) in self._latest_neighbour.items() if now - t <= self.max_age_ns and j in self.config.neighbour_ids

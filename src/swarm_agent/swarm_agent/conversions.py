@@ -6,10 +6,9 @@ import math
 
 import numpy as np
 from builtin_interfaces.msg import Time
-from geometry_msgs.msg import AccelStamped, Pose, PoseArray, TwistStamped, WrenchStamped
+from geometry_msgs.msg import Pose, PoseArray
 from nav_msgs.msg import Odometry
 
-from swarm_agent.core import quadrotor
 from swarm_agent.core.agent import SharedState
 from swarm_agent.topics import WORLD_FRAME
 from swarm_msgs.msg import Concentration, ConsensusState
@@ -158,53 +157,6 @@ def shared_state(m: ConsensusState, dimension: int = 2) -> SharedState:
         gradient=np.array([m.gradient.x, m.gradient.y]),
         gradient_valid=m.gradient_valid,
     )
-
-
-def command_message(model: str, stamp_ns: int, frame: str, command) -> AccelStamped | TwistStamped | WrenchStamped:
-    """The command of a model: AccelStamped (double integrator), TwistStamped (velocity, or v and w),
-    WrenchStamped (quadrotor, body frame: collective thrust including hover m g on force.z, torques)."""
-    if model == "quadrotor":
-        w = WrenchStamped()
-        w.header.stamp, w.header.frame_id = stamp_from_ns(stamp_ns), frame
-        thrust, roll_force, pitch_force, yaw_torque = (float(c) for c in command)
-        w.wrench.force.z = quadrotor.MASS * quadrotor.GRAVITY + thrust
-        w.wrench.torque.x = quadrotor.ARM_LENGTH * roll_force
-        w.wrench.torque.y = quadrotor.ARM_LENGTH * pitch_force
-        w.wrench.torque.z = yaw_torque
-        return w
-    if model == "double_integrator":
-        a = AccelStamped()
-        a.header.stamp, a.header.frame_id = stamp_from_ns(stamp_ns), WORLD_FRAME
-        a.accel.linear.x, a.accel.linear.y = float(command[0]), float(command[1])
-        return a
-    t = TwistStamped()
-    t.header.stamp = stamp_from_ns(stamp_ns)
-    if model == "unicycle":  # body frame: forward speed and turn rate
-        t.header.frame_id = frame
-        t.twist.linear.x, t.twist.angular.z = float(command[0]), float(command[1])
-    else:
-        t.header.frame_id = WORLD_FRAME
-        t.twist.linear.x, t.twist.linear.y = float(command[0]), float(command[1])
-    return t
-
-
-def command_array(model: str, m: AccelStamped | TwistStamped | WrenchStamped) -> np.ndarray:
-    """Inverse of ``command_message``: (2,) acceleration, velocity or (v, w); (4,) quadrotor inputs."""
-    if isinstance(m, WrenchStamped):
-        w = m.wrench
-        return np.array(
-            [
-                w.force.z - quadrotor.MASS * quadrotor.GRAVITY,
-                w.torque.x / quadrotor.ARM_LENGTH,
-                w.torque.y / quadrotor.ARM_LENGTH,
-                w.torque.z,
-            ]
-        )
-    if isinstance(m, AccelStamped):
-        return np.array([m.accel.linear.x, m.accel.linear.y])
-    if model == "unicycle":
-        return np.array([m.twist.linear.x, m.twist.angular.z])
-    return np.array([m.twist.linear.x, m.twist.linear.y])
 
 
 def pose_array(stamp_ns: int, frame: str, offsets) -> PoseArray:

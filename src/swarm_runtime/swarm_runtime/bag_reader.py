@@ -22,9 +22,10 @@ from mcap.records import Channel, Message, Metadata, Schema
 from mcap.stream_reader import StreamReader
 from rclpy.serialization import deserialize_message
 
-from swarm_agent import conversions, topics
+from swarm_agent import conversions, model_messages, topics
 from swarm_agent.core.errors import ScenarioError
-from swarm_agent.core.scenario import Scenario, position_dimension, scenario_from_dict
+from swarm_agent.core.models import Model
+from swarm_agent.core.scenario import Scenario, scenario_from_dict
 from swarm_agent.core.scenario_file import parse_yaml
 
 SCENARIO_METADATA = "swarm_seek"  # MCAP metadata record holding the run's scenario
@@ -199,20 +200,18 @@ class Trajectories:
             return cls(**{field.name: f[field.name] for field in dataclasses.fields(cls)})
 
 
-def ground_truth(path: Path, n_agents: int, model: str) -> Trajectories:
+def ground_truth(path: Path, n_agents: int, model: Model) -> Trajectories:
     """True states from the ground_truth/odom topics, one row per simulated step."""
     wanted = {topics.topic(i, topics.GROUND_TRUTH_ODOM): i - 1 for i in range(1, n_agents + 1)}
+    messages = model_messages.for_model(model)
     rows: dict[int, dict[int, tuple]] = {}
     for topic, _, msg in read_messages(path, set(wanted)):
         stamp = conversions.ns_from_stamp(msg.header.stamp)
-        if model == "quadrotor":
-            position, velocity, attitude = conversions.quadrotor_odometry_arrays(msg)
-            reading = (position, velocity, float(attitude[4]), float(np.hypot(attitude[0], attitude[2])))
-        else:
-            reading = (*conversions.odometry_arrays(msg), 0.0)
-        rows.setdefault(stamp, {})[wanted[topic]] = reading
+        r = messages.odometry_reading(msg)
+        tilted = float(np.hypot(r.attitude[0], r.attitude[2])) if r.attitude is not None else 0.0  # |(roll, pitch)|
+        rows.setdefault(stamp, {})[wanted[topic]] = (r.position, r.velocity, r.heading, tilted)
     stamps = sorted(s for s, r in rows.items() if len(r) == n_agents)
-    dim = position_dimension(model)
+    dim = model.position_dimension
     pos = np.array([[rows[s][i][0] for i in range(n_agents)] for s in stamps]).reshape(-1, n_agents, dim)
     vel = np.array([[rows[s][i][1] for i in range(n_agents)] for s in stamps]).reshape(-1, n_agents, dim)
     head = np.array([[rows[s][i][2] for i in range(n_agents)] for s in stamps]).reshape(-1, n_agents)

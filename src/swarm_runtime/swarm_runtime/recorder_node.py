@@ -32,7 +32,7 @@ import rclpy
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, LivelinessPolicy, QoSProfile, ReliabilityPolicy
 
-from swarm_agent import topics
+from swarm_agent import model_messages, topics
 from swarm_agent.core.errors import ScenarioError
 from swarm_agent.core.scenario import load_scenario
 from swarm_agent.publisher_watch import EXIT_INTRUSION, PublisherWatch
@@ -138,7 +138,7 @@ def main(argv: list[str] | None = None) -> int:
     )
     # The run's end: the simulator's last ground truth of every agent (steps + 1 of each).
     end = {topics.topic(i, topics.GROUND_TRUTH_ODOM): scenario.steps + 1 for i in range(1, scenario.n_agents + 1)}
-    run_topics = topics.run_topics(scenario.n_agents, scenario.model, clock=not opts.realtime)
+    run_topics = model_messages.run_topics(scenario.n_agents, scenario.model, clock=not opts.realtime)
     node = RecorderNode(run_topics, bag, stop_on_intrusion=not opts.realtime, end=end)
     print("ready", flush=True)
     try:

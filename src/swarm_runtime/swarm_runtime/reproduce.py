@@ -430,7 +430,7 @@ def _quick_variant(exp: Experiment, path: Path, workdir: Path) -> Path:
         shift = np.zeros(start.shape[1])
         shift[:2] = (source - centroid) * (1.0 - exp.quick_start_m / np.linalg.norm(source - centroid))
         data["agents"]["initial_positions"] = (start + shift).tolist()
-        if scenario.model == "quadrotor":  # the LQR loop holds the thesis' origin: move it with the agents
+        if "hold_position" in scenario.model.model_only_gains:  # the LQR loop holds the thesis' origin: move it along
             data["controller"]["hold_position"] = (np.array(scenario.controller.hold_position) + shift).tolist()
     out = workdir / f"{exp.name}.yaml"
     out.write_text(yaml.safe_dump(data, sort_keys=False))
@@ -448,10 +448,10 @@ def _extras(scenario, traj) -> dict:
     far = np.linalg.norm(centroid - source_track(ScalarField(scenario.field), traj.time), axis=1)[1:] > 5.0
     travelling = speed[far & (traj.time[1:] > TRAVEL_AFTER_S)]
     extras["travel_speed"] = float(np.median(travelling)) if len(travelling) else float("nan")
-    if scenario.model == "quadrotor":
-        from swarm_agent.core import quadrotor
-
-        extras["set_speed"] = scenario.controller.k_t * quadrotor.ramp_gain(quadrotor.thesis_design())
+    set_speed = scenario.model.set_speed(scenario.controller)
+    if set_speed is not None:
+        extras["set_speed"] = set_speed
+    if scenario.model.attitude_size:
         extras["max_tilt_deg"] = float(np.degrees(traj.tilts.max()))
     if scenario.disturbances and any(p.psi_ref is not None for p in scenario.mode.phases):
         extras["recovery_s"] = _recovery_time(scenario, traj, centroid)

@@ -22,8 +22,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from swarm_agent.core import consensus, control, gradient, quadrotor
+from swarm_agent.core import consensus, control, gradient
 from swarm_agent.core.gradient import GradientStatus
+from swarm_agent.core.models import ControlStep, Model, Sensing
 from swarm_agent.core.scenario import (
     FIELD_DIMENSION,
     ControllerConfig,
@@ -32,7 +33,6 @@ from swarm_agent.core.scenario import (
     ModeConfig,
     Obstacle,
     Scenario,
-    position_dimension,
 )
 
 
@@ -44,7 +44,7 @@ class AgentConfig:
     neighbour_ids: tuple[int, ...]  # 1-based, ascending
     offset: tuple[float, ...]  # own formation offset r_Fi
     neighbour_offsets: tuple[tuple[float, ...], ...]  # in neighbour_ids order
-    model: str
+    model: Model
     estimator: EstimatorConfig
     filters: FilterConfig
     controller: ControllerConfig
@@ -95,23 +95,20 @@ class AgentOutput:
 
 
 class AgentController:
-    """The per-agent state machine: filter states, the unicycle's desired heading, K_FT's state."""
+    """The per-agent state machine: filter states and the model's controller state (a stack of one agent)."""
 
     def __init__(self, config: AgentConfig):
         self.config = config
-        self.dimension = position_dimension(config.model)
+        self.model = config.model
+        self.dimension = config.model.position_dimension
         self._offsets = dict(zip(config.neighbour_ids, config.neighbour_offsets, strict=True))
         self._position_state = np.zeros(self.dimension)
         given = config.filters.initial_concentration
         self._concentration_state = given[config.agent_id - 1] if given is not None else 0.0
-        self._desired_heading: float | None = None
         self._started = False
         self._last_gradient = np.zeros(2)
         self._last_valid = False
-        if config.model == "quadrotor":
-            self._lti = quadrotor.sampled_controller(quadrotor.thesis_design(), config.control_period_s)
-            self._lti_state = np.zeros(self._lti.order)  # v_i(0) = 0
-            self._hold = quadrotor.state_vector(config.controller.hold_position, np.zeros(3), np.zeros(6))
+        self._control_state = self.model.initial_control_state(1, config.controller, config.control_period_s)
 
     def share(self, step: int, position, velocity, concentration: float) -> SharedState:
         """Step 1: the own measurements of ``step`` and the current filter states."""
@@ -182,77 +179,49 @@ class AgentController:
         self._last_gradient, self._last_valid = g, status == GradientStatus.OK
 
         phase = cfg.mode.phase_at(time)
-        nb_offsets = np.array([self._offsets[n.agent_id] for n in neighbours]).reshape(-1, dim)
-        e = control.formation_error(own.position_input, nb_pos_in, cfg.offset, nb_offsets)
         if cfg.mode.velocity is not None:  # prescribed motion: the estimate is computed and shared, not used
-            command = np.array(cfg.mode.velocity, dtype=float)
-        elif cfg.model == "quadrotor":
-            if attitude is None:
-                raise ValueError("a quadrotor agent needs its measured attitude")
-            e_f = e / max(len(neighbours), 1)  # eq. (5.3): averaged over the neighbours present
-            if phase.psi_ref is None:
-                e_t = phase.k_t * g_used  # eq. (5.3)
-            else:
-                e_t = control.lti_level_curve_input(g, est_psi, phase.psi_ref, c.k_psi, phase.k_t, cfg.mode.clockwise)
-            state = quadrotor.state_vector(own.position_input, own.velocity, attitude)
-            command, self._lti_state = quadrotor.lti_command(
-                state, self._lti_state, e_f + control.with_altitude(e_t), self._lti, self._hold
-            )
-        elif cfg.model == "unicycle":
-            near = np.asarray(nearby_agents, dtype=float).reshape(-1, 2)
-            push_a = control.avoidance_push(
-                near, np.linalg.norm(near, axis=-1), c.avoidance_radius, c.detection_radius, c.avoidance_cap
-            )
-            push_o = self._obstacle_push(own.position_input)
-            direction = control.unicycle_direction(e, g_used, push_a, push_o, c.k_f, phase.k_t, c.k_a, c.k_o)
-            if self._desired_heading is None:
-                norm = np.linalg.norm(direction)
-                self._desired_heading = float(np.arctan2(direction[1], direction[0])) if norm > 0 else heading
-            v, w, phi_d = control.unicycle_command(direction, heading, self._desired_heading, c.k_phi, cfg.control_period_s)
-            self._desired_heading = float(phi_d)
-            command = np.array([float(v), float(w)])
-        elif cfg.model == "single_integrator":
-            command = control.single_integrator_command(e, g_used, c.k_f, phase.k_t)
-        else:
-            dv = control.velocity_disagreement(own.velocity, np.array([n.velocity for n in neighbours]).reshape(-1, 2))
-            if phase.psi_ref is None:
-                command = control.double_integrator_command(e, dv, own.velocity, g_used, c.k_f, phase.k_t, phase.gamma, c.theta)
-            else:
-                command = control.level_curve_command(
-                    e,
-                    dv,
-                    own.velocity,
-                    g,
-                    est_psi,
-                    phase.psi_ref,
-                    c.k_f,
-                    c.k_psi,
-                    phase.k_t,
-                    phase.gamma,
-                    c.theta,
-                    cfg.mode.clockwise,
-                )
-        return AgentOutput(np.asarray(command, dtype=float), g, status)
-
-    def _obstacle_push(self, position: np.ndarray) -> np.ndarray:
-        """Push from the mapped obstacles (scenario), seen from the measured position."""
-        c = self.config.controller
-        if not self.config.obstacles:
-            return np.zeros(2)
-        offsets, clearances = obstacle_offsets(position[None, :], self.config.obstacles, c.detection_radius)[0]
-        return control.avoidance_push(offsets, clearances, c.avoidance_radius, c.detection_radius, c.avoidance_cap)
+            return AgentOutput(np.array(cfg.mode.velocity, dtype=float), g, status)
+        nb_offsets = np.array([self._offsets[n.agent_id] for n in neighbours]).reshape(-1, dim)
+        nb_velocities = np.array([n.velocity for n in neighbours]).reshape(-1, dim)
+        n_attitude = self.model.attitude_size
+        if n_attitude and attitude is None:
+            raise ValueError(f"a {self.model.name} agent needs its measured attitude")
+        sensing = Sensing(
+            positions=own.position_input[None, :],
+            velocities=own.velocity[None, :],
+            headings=np.array([heading], dtype=float),
+            attitudes=np.asarray(attitude if n_attitude else np.zeros(0), dtype=float).reshape(1, n_attitude),
+            nearby_agents=[np.asarray(nearby_agents, dtype=float).reshape(-1, planar)] if self.model.senses_nearby_agents else [],
+        )
+        step = ControlStep(
+            sensing=sensing,
+            neighbourhood=AgentNeighbourhood(own, cfg.offset, nb_pos_in, nb_offsets, nb_velocities),
+            gradient=g[None, :],
+            gradient_used=g_used[None, :],
+            concentration_estimate=np.array([est_psi], dtype=float),
+            phase=phase,
+            controller=c,
+            clockwise=cfg.mode.clockwise,
+            obstacles=cfg.obstacles,
+            period=cfg.control_period_s,
+        )
+        command, self._control_state = self.model.control(step, self._control_state)
+        return AgentOutput(np.asarray(command[0], dtype=float), g, status)
 
 
-def obstacle_offsets(
-    positions: np.ndarray, obstacles: tuple[Obstacle, ...], detection_radius: float
-) -> list[tuple[np.ndarray, np.ndarray]]:
-    """Per position: offsets r - c to each obstacle centre and clearances to its surface, within S."""
-    centres = np.array([o.center for o in obstacles]).reshape(-1, 2)
-    radii = np.array([o.radius for o in obstacles])
-    out = []
-    for r in positions:
-        offsets = r - centres
-        clearance = np.linalg.norm(offsets, axis=-1) - radii
-        near = clearance < detection_radius
-        out.append((offsets[near], clearance[near]))
-    return out
+class AgentNeighbourhood:
+    """The graph terms of one agent from its neighbours' shared states (a stack of one)."""
+
+    def __init__(self, own: SharedState, offset, nb_positions: np.ndarray, nb_offsets: np.ndarray, nb_velocities: np.ndarray):
+        self._own, self._offset = own, offset
+        self._nb_positions, self._nb_offsets, self._nb_velocities = nb_positions, nb_offsets, nb_velocities
+
+    def formation_error(self) -> np.ndarray:
+        e = control.formation_error(self._own.position_input, self._nb_positions, self._offset, self._nb_offsets)
+        return e[None, :]
+
+    def velocity_disagreement(self) -> np.ndarray:
+        return control.velocity_disagreement(self._own.velocity, self._nb_velocities)[None, :]
+
+    def degrees(self) -> np.ndarray:
+        return np.array([[max(len(self._nb_positions), 1)]], dtype=float)

@@ -12,8 +12,6 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.linalg import expm
 
-MODELS = ("single_integrator", "double_integrator", "unicycle", "quadrotor")  # quadrotor: core.quadrotor
-
 
 @dataclass(frozen=True)
 class LinearModel:

@@ -21,6 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from swarm_agent.core import graph
 from swarm_agent.core.dynamics import double_integrator, zero_order_hold
 
 
@@ -30,6 +31,11 @@ class LoopCheck:
 
     name: str  # which loop, e.g. "formation mode lambda=5.414"
     radius: float  # spectral radius of the sampled closed loop (< 1: stable)
+
+
+def laplacian_modes(adjacency: np.ndarray) -> list[float]:
+    """The Laplacian's eigenvalues lambda, ascending, the zero one exactly 0.0 (the modes of Sec. 4.3)."""
+    return [0.0 if abs(lam) < 1e-9 else float(lam) for lam in graph.laplacian_spectrum(adjacency)]
 
 
 def single_integrator_radius(lam: float, k_f: float, period: float) -> float:

@@ -18,18 +18,13 @@ from typing import Any
 
 import numpy as np
 
-from swarm_agent.core import consensus, graph, quadrotor, sampled_data
-from swarm_agent.core.dynamics import MODELS
+from swarm_agent.core import consensus, graph, sampled_data
 from swarm_agent.core.errors import SampledDataUnstableError, ScenarioError
 from swarm_agent.core.gradient import FALLBACKS, METHODS
+from swarm_agent.core.models import REGISTRY, Model
 from swarm_agent.core.scenario_file import read_scenario_data
 
 FIELD_DIMENSION = 2  # the field and its gradient live in the horizontal plane
-
-
-def position_dimension(model: str) -> int:
-    """Components of an agent's position: 3 for quadrotors (x, y, altitude), 2 otherwise."""
-    return 3 if model == "quadrotor" else 2
 
 
 # Limits that keep every run bounded and every quantity finite after arithmetic (squares, sums, exp).
@@ -177,7 +172,7 @@ class Disturbance:
 class Scenario:
     name: str
     description: str
-    model: str
+    model: Model  # models.REGISTRY[agents.model]
     initial_positions: tuple[tuple[float, ...], ...]
     initial_velocities: tuple[tuple[float, ...], ...]
     initial_headings_deg: tuple[float, ...]
@@ -425,20 +420,22 @@ def scenario_from_dict(data: Any, source: str = "<memory>") -> Scenario:
     description = top.text("description", "", max_chars=MAX_DESCRIPTION_CHARS, one_line=False)
 
     ag = top.section("agents")
-    model = ag.choice("model", MODELS)
+    model = REGISTRY[ag.choice("model", tuple(REGISTRY))]
     positions = ag.items("initial_positions")
     n = len(positions)
-    dim = position_dimension(model)
+    dim = model.position_dimension
     if n < FIELD_DIMENSION + 1:
         raise ScenarioError(
             f"agents.initial_positions: {n} agent(s); a {FIELD_DIMENSION}-D gradient needs at least {FIELD_DIMENSION + 1}"
         )
     initial_positions = _points(positions, ag.where("initial_positions"), n, dim)
     initial_velocities = _points(ag.items("initial_velocities", [[0.0] * dim] * n), ag.where("initial_velocities"), n, dim)
-    if ag.has("initial_velocities") and model not in ("double_integrator", "quadrotor"):
-        raise ScenarioError(f"agents.initial_velocities: {model} agents are commanded in velocity and start at rest; remove it")
-    if ag.has("initial_headings_deg") and model != "unicycle":
-        raise ScenarioError(f"agents.initial_headings_deg: only unicycle agents have a heading, not {model}; remove it")
+    if ag.has("initial_velocities") and not model.has_velocity_state:
+        raise ScenarioError(
+            f"agents.initial_velocities: {model.name} agents are commanded in velocity and start at rest; remove it"
+        )
+    if ag.has("initial_headings_deg") and not model.has_heading:
+        raise ScenarioError(f"agents.initial_headings_deg: {model.name} agents have no heading; remove it")
     headings = ag.items("initial_headings_deg", [0.0] * n)
     if len(headings) != n:
         raise ScenarioError(f"agents.initial_headings_deg: {len(headings)} entries for {n} agents")
@@ -506,15 +503,11 @@ def scenario_from_dict(data: Any, source: str = "<memory>") -> Scenario:
 
     prescribed = isinstance(top.data.get("mode"), dict) and top.data["mode"].get("kind") == "prescribed"
     co = top.section("controller", {"k_f": 1.0, "k_t": 0.0} if prescribed else _REQUIRED)
-    if model == "quadrotor":
-        for key in ("k_f", "theta", "gamma"):
-            if co.has(key):
-                raise ScenarioError(
-                    f"controller.{key}: not used by quadrotor agents, whose formation controller is the H-infinity "
-                    "K_FT of eq. (5.2) (docs/quadrotor.md); remove it"
-                )
+    for key in model.unused_gains:
+        if co.has(key):
+            raise ScenarioError(f"controller.{key}: not used by {model.name} agents ({model.thesis}); remove it")
     controller = ControllerConfig(
-        k_f=co.number("k_f", 1.0 if model == "quadrotor" else _REQUIRED, positive=True),
+        k_f=co.number("k_f", 1.0 if "k_f" in model.unused_gains else _REQUIRED, positive=True),
         k_t=co.number("k_t", minimum=0.0),
         gamma=co.number("gamma", 1.0, positive=True),
         theta=co.number("theta", 0.0, minimum=0.0),
@@ -527,8 +520,9 @@ def scenario_from_dict(data: Any, source: str = "<memory>") -> Scenario:
         avoidance_cap=co.number("avoidance_cap", 20.0, positive=True),
         hold_position=_vector(co.raw("hold_position", [0.0, 0.0, 0.0]), co.where("hold_position"), 3),  # type: ignore[arg-type]
     )
-    if co.has("hold_position") and model != "quadrotor":
-        raise ScenarioError(f"controller.hold_position: only quadrotor agents have an LQR loop to hold, not {model}")
+    for key in ("hold_position",):
+        if co.has(key) and key not in model.model_only_gains:
+            raise ScenarioError(f"controller.{key}: not used by {model.name} agents ({model.thesis}); remove it")
     co.finish()
     mode = _read_mode(top.section("mode", {"kind": "source_seeking"}), controller)
 
@@ -605,7 +599,7 @@ def _check_consistency(s: Scenario) -> None:
             f"agents.initial_positions: agents {i + 1} and {j + 1} both start at {list(start[i])}; "
             "two agents cannot share a point (move one of them)"
         )
-    if s.model == "unicycle" and s.controller.k_a > 0 and dist[i, j] <= s.controller.avoidance_radius:
+    if s.model.avoids_collisions and s.controller.k_a > 0 and dist[i, j] <= s.controller.avoidance_radius:
         raise ScenarioError(
             f"agents.initial_positions: agents {i + 1} and {j + 1} start {dist[i, j]:.3g} m apart, inside the "
             f"avoidance radius controller.avoidance_radius = {s.controller.avoidance_radius} m"
@@ -615,19 +609,21 @@ def _check_consistency(s: Scenario) -> None:
         raise ScenarioError(
             f"controller.detection_radius: {c.detection_radius} must exceed controller.avoidance_radius ({c.avoidance_radius})"
         )
-    if s.model == "unicycle":
-        if c.k_phi <= 0:
-            raise ScenarioError("controller.k_phi: must be positive for unicycle agents (heading gain of eq. (6.2))")
-        if s.mode.kind != "source_seeking":
-            raise ScenarioError(f"mode.kind: {s.mode.kind!r} is not available for unicycle agents (only source_seeking)")
-    elif s.obstacles or c.k_a or c.k_o:
+    model_problem = s.model.check(c)
+    if model_problem:
+        raise ScenarioError(model_problem)
+    if s.mode.kind not in s.model.mode_kinds:
+        able = sorted(m.name for m in REGISTRY.values() if s.mode.kind in m.mode_kinds)
         raise ScenarioError(
-            f"obstacles / controller.k_a / controller.k_o: avoidance is implemented for unicycle agents only, not {s.model}"
+            f"mode.kind: {s.mode.kind!r} is not available for {s.model.name} agents (they fly "
+            f"{', '.join(s.model.mode_kinds)}); {s.mode.kind} needs {' or '.join(able)} agents"
         )
-    if s.mode.kind == "prescribed" and s.model != "single_integrator":
-        raise ScenarioError(f"mode.kind: prescribed moves single_integrator agents at mode.velocity, not {s.model} agents")
-    if s.model == "single_integrator" and s.mode.kind not in ("source_seeking", "prescribed"):
-        raise ScenarioError("mode.kind: level-curve tracking (eq. (7.2)) needs double_integrator agents")
+    if not s.model.avoids_collisions and (s.obstacles or c.k_a or c.k_o):
+        able = sorted(m.name for m in REGISTRY.values() if m.avoids_collisions)
+        raise ScenarioError(
+            f"obstacles / controller.k_a / controller.k_o: avoidance is implemented for {' and '.join(able)} agents only, "
+            f"not {s.model.name}"
+        )
     if any(p.law == "level_curve" for p in s.mode.phases) and c.k_psi <= 0:
         raise ScenarioError("controller.k_psi: must be positive for level-curve tracking (eq. (7.2))")
     if 1.0 + s.field.spread_rate * s.duration_s <= 0.1:
@@ -645,30 +641,7 @@ def _check_consistency(s: Scenario) -> None:
 
 def sampled_loop_radii(s: Scenario, period: float) -> list[sampled_data.LoopCheck]:
     """Spectral radii of every sampled linear loop of scenario ``s`` at control period ``period``."""
-    c = s.controller
-    checks = []
-    if s.model == "quadrotor":
-        design = quadrotor.thesis_design()
-        for lam in np.sort(np.linalg.eigvals(graph.normalised_laplacian(s.adjacency())).real):
-            radius = quadrotor.sampled_mode_radius(design, period, float(lam))
-            checks.append(sampled_data.LoopCheck(f"quadrotor formation mode lambda={lam:.3f} (eq. (5.7))", radius))
-    lams: list[float] = list(graph.laplacian_spectrum(s.adjacency())) if s.model != "quadrotor" else []
-    for phase in {(p.law, p.k_t, p.gamma) for p in s.mode.phases}:
-        law, k_t, gamma = phase
-        if law == "prescribed":
-            continue  # the command does not feed back the formation
-        for lam in lams:
-            lam = 0.0 if abs(lam) < 1e-9 else float(lam)
-            if s.model == "double_integrator":
-                damping = k_t * gamma if law == "source_seeking" else gamma
-                radius = sampled_data.double_integrator_radius(lam, c.k_f, c.theta, damping, period)
-            elif lam == 0.0:
-                continue  # the centroid of kinematic agents is moved by the gradient only
-            else:
-                radius = sampled_data.single_integrator_radius(lam, c.k_f, period)
-            checks.append(sampled_data.LoopCheck(f"formation mode lambda={lam:.3f} ({law})", radius))
-    if s.model == "unicycle":
-        checks.append(sampled_data.LoopCheck("heading loop k_phi", sampled_data.euler_radius(c.k_phi, period)))
+    checks = s.model.sampled_loops(s.adjacency(), s.controller, s.mode.phases, period)
     if s.filters.enabled:
         for label, beta in (("concentration", s.filters.beta_concentration), ("position", s.filters.beta_position)):
             f, _ = consensus.filter_matrices(s.filters.kind, s.adjacency(), beta)

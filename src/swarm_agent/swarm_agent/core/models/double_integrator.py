@@ -1,0 +1,57 @@
+"""Double integrators, rddot = u (thesis eq. (1.3)): source seeking (4.28) and level curves (7.2)."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from swarm_agent.core import control, dynamics, sampled_data
+from swarm_agent.core.models.base import ControlStep, Dynamics, Model, TruthState
+
+if TYPE_CHECKING:
+    from swarm_agent.core.scenario import ControllerConfig, Phase
+
+
+class DoubleIntegratorDynamics(Dynamics):
+    """[r, v][k+1] = A_d [r, v][k] + B_d a[k] (exact ZOH of eq. (1.3))."""
+
+    def __init__(self, period: float):
+        model = dynamics.double_integrator(2)
+        self.a_d, self.b_d = dynamics.zero_order_hold(model.a, model.b, period)
+
+    def advance(self, state: TruthState, commands: np.ndarray, time_after: float) -> TruthState:
+        x = dynamics.linear_step(self.a_d, self.b_d, np.hstack([state.positions, state.velocities]), commands)
+        return TruthState(x[:, :2], x[:, 2:], state.headings, state.attitudes)
+
+
+class DoubleIntegrator(Model):
+    name = "double_integrator"
+    thesis = "eq. (1.3); control eqs. (4.28), (7.2)"
+    command_meaning = "acceleration (a_x, a_y) [m/s^2], world frame"
+    has_velocity_state = True
+    mode_kinds = ("source_seeking", "level_curve", "combined")
+
+    def control(self, step: ControlStep, state: Any) -> tuple[np.ndarray, Any]:
+        nb, c, phase, v = step.neighbourhood, step.controller, step.phase, step.sensing.velocities
+        e, dv = nb.formation_error(), nb.velocity_disagreement()
+        if phase.psi_ref is None:  # source seeking, eq. (4.28)
+            return control.double_integrator_command(e, dv, v, step.gradient_used, c.k_f, phase.k_t, phase.gamma, c.theta), state
+        command = control.level_curve_command(  # eq. (7.2)
+            e, dv, v, step.gradient, step.concentration_estimate, phase.psi_ref,
+            c.k_f, c.k_psi, phase.k_t, phase.gamma, c.theta, step.clockwise,
+        )  # fmt: skip
+        return command, state
+
+    def dynamics(self, period: float) -> Dynamics:
+        return DoubleIntegratorDynamics(period)
+
+    def sampled_loops(self, adjacency: np.ndarray, controller: ControllerConfig, phases: tuple[Phase, ...], period: float):
+        """The ZOH-sampled modes of eqs. (4.29)/(7.3) per Laplacian eigenvalue."""
+        checks = []
+        for law, k_t, gamma in sorted({(p.law, p.k_t, p.gamma) for p in phases}):
+            damping = k_t * gamma if law == "source_seeking" else gamma
+            for lam in sampled_data.laplacian_modes(adjacency):
+                radius = sampled_data.double_integrator_radius(lam, controller.k_f, controller.theta, damping, period)
+                checks.append(sampled_data.LoopCheck(f"formation mode lambda={lam:.3f} ({law})", radius))
+        return checks

@@ -1,0 +1,167 @@
+"""Each agent model's messages at the ROS edge: its command topic and type, and its odometry layout.
+
+The one place per model that knows how its command array and its state
+travel as standard ROS messages (docs/topics.md). ``for_model`` is the
+registry, keyed like core.models.REGISTRY; a new model adds one class and
+one line here.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, ClassVar
+
+import numpy as np
+from geometry_msgs.msg import AccelStamped, PoseArray, TwistStamped, WrenchStamped
+from nav_msgs.msg import Odometry
+from rosgraph_msgs.msg import Clock
+
+from swarm_agent import conversions, topics
+from swarm_agent.core import quadrotor
+from swarm_agent.core.models import Model
+from swarm_agent.topics import CMD_ACCEL, CMD_VEL, CMD_WRENCH, WORLD_FRAME
+from swarm_msgs.msg import Concentration, ConsensusState
+
+
+@dataclass(frozen=True)
+class OdometryReading:
+    """What an Odometry message says about an agent, as the core's arrays."""
+
+    position: np.ndarray  # (p,) [m]
+    velocity: np.ndarray  # (p,) world frame [m/s]
+    heading: float  # [rad]
+    attitude: np.ndarray | None  # (attitude_size,) or None for models without one
+
+    def finite(self) -> bool:
+        parts = [self.position, self.velocity, np.array([self.heading])]
+        return all(np.all(np.isfinite(p)) for p in parts + ([self.attitude] if self.attitude is not None else []))
+
+
+class ModelMessages:
+    """A planar model: Odometry with (x, y) and the heading; subclasses define the command."""
+
+    command_topic: ClassVar[str]
+    command_type: ClassVar[Any]
+
+    def command_message(self, stamp_ns: int, frame: str, command: np.ndarray) -> Any:
+        raise NotImplementedError
+
+    def command_array(self, msg: Any) -> np.ndarray:
+        raise NotImplementedError
+
+    def odometry(self, stamp_ns: int, frame: str, position, velocity, heading: float, attitude) -> Odometry:
+        return conversions.odometry(stamp_ns, frame, position, velocity, heading)
+
+    def odometry_reading(self, msg: Odometry) -> OdometryReading:
+        position, velocity, heading = conversions.odometry_arrays(msg)
+        return OdometryReading(position, velocity, heading, None)
+
+
+class WorldVelocityMessages(ModelMessages):
+    """Single integrators: TwistStamped (v_x, v_y) in the world frame."""
+
+    command_topic, command_type = CMD_VEL, TwistStamped
+
+    def command_message(self, stamp_ns: int, frame: str, command: np.ndarray) -> TwistStamped:
+        t = TwistStamped()
+        t.header.stamp, t.header.frame_id = conversions.stamp_from_ns(stamp_ns), WORLD_FRAME
+        t.twist.linear.x, t.twist.linear.y = float(command[0]), float(command[1])
+        return t
+
+    def command_array(self, msg: TwistStamped) -> np.ndarray:
+        return np.array([msg.twist.linear.x, msg.twist.linear.y])
+
+
+class AccelerationMessages(ModelMessages):
+    """Double integrators: AccelStamped (a_x, a_y) in the world frame."""
+
+    command_topic, command_type = CMD_ACCEL, AccelStamped
+
+    def command_message(self, stamp_ns: int, frame: str, command: np.ndarray) -> AccelStamped:
+        a = AccelStamped()
+        a.header.stamp, a.header.frame_id = conversions.stamp_from_ns(stamp_ns), WORLD_FRAME
+        a.accel.linear.x, a.accel.linear.y = float(command[0]), float(command[1])
+        return a
+
+    def command_array(self, msg: AccelStamped) -> np.ndarray:
+        return np.array([msg.accel.linear.x, msg.accel.linear.y])
+
+
+class BodyVelocityMessages(ModelMessages):
+    """Unicycles: TwistStamped in the body frame, forward speed on linear.x and turn rate on angular.z."""
+
+    command_topic, command_type = CMD_VEL, TwistStamped
+
+    def command_message(self, stamp_ns: int, frame: str, command: np.ndarray) -> TwistStamped:
+        t = TwistStamped()
+        t.header.stamp, t.header.frame_id = conversions.stamp_from_ns(stamp_ns), frame
+        t.twist.linear.x, t.twist.angular.z = float(command[0]), float(command[1])
+        return t
+
+    def command_array(self, msg: TwistStamped) -> np.ndarray:
+        return np.array([msg.twist.linear.x, msg.twist.angular.z])
+
+
+class QuadrotorMessages(ModelMessages):
+    """Quadrotors: WrenchStamped in the body frame (collective thrust including hover m g on force.z,
+    torques), and 3-D Odometry with the attitude (conversions.quadrotor_odometry)."""
+
+    command_topic, command_type = CMD_WRENCH, WrenchStamped
+
+    def command_message(self, stamp_ns: int, frame: str, command: np.ndarray) -> WrenchStamped:
+        w = WrenchStamped()
+        w.header.stamp, w.header.frame_id = conversions.stamp_from_ns(stamp_ns), frame
+        thrust, roll_force, pitch_force, yaw_torque = (float(c) for c in command)
+        w.wrench.force.z = quadrotor.MASS * quadrotor.GRAVITY + thrust
+        w.wrench.torque.x = quadrotor.ARM_LENGTH * roll_force
+        w.wrench.torque.y = quadrotor.ARM_LENGTH * pitch_force
+        w.wrench.torque.z = yaw_torque
+        return w
+
+    def command_array(self, msg: WrenchStamped) -> np.ndarray:
+        w = msg.wrench
+        return np.array(
+            [
+                w.force.z - quadrotor.MASS * quadrotor.GRAVITY,
+                w.torque.x / quadrotor.ARM_LENGTH,
+                w.torque.y / quadrotor.ARM_LENGTH,
+                w.torque.z,
+            ]
+        )
+
+    def odometry(self, stamp_ns: int, frame: str, position, velocity, heading: float, attitude) -> Odometry:
+        return conversions.quadrotor_odometry(stamp_ns, frame, position, velocity, attitude)
+
+    def odometry_reading(self, msg: Odometry) -> OdometryReading:
+        position, velocity, attitude = conversions.quadrotor_odometry_arrays(msg)
+        return OdometryReading(position, velocity, float(attitude[4]), attitude)
+
+
+_MESSAGES: dict[str, ModelMessages] = {
+    "single_integrator": WorldVelocityMessages(),
+    "double_integrator": AccelerationMessages(),
+    "unicycle": BodyVelocityMessages(),
+    "quadrotor": QuadrotorMessages(),
+}
+
+
+def for_model(model: Model) -> ModelMessages:
+    """The messages of ``model`` (every model of core.models.REGISTRY has an entry; tests check it)."""
+    return _MESSAGES[model.name]
+
+
+def run_topics(n_agents: int, model: Model, clock: bool = True) -> dict[str, type]:
+    """Every topic of a simulated run and its type (what the recorder subscribes to).
+
+    ``clock=False`` for a real-time run, which has no /clock."""
+    messages = for_model(model)
+    run: dict[str, type] = {topics.CLOCK: Clock} if clock else {}
+    for i in range(1, n_agents + 1):
+        run[topics.topic(i, topics.ODOM)] = Odometry
+        run[topics.topic(i, topics.CONCENTRATION)] = Concentration
+        run[topics.topic(i, topics.CONSENSUS)] = ConsensusState
+        run[topics.topic(i, messages.command_topic)] = messages.command_type
+        run[topics.topic(i, topics.GROUND_TRUTH_ODOM)] = Odometry
+        if model.senses_nearby_agents:
+            run[topics.topic(i, topics.NEARBY_AGENTS)] = PoseArray
+    return run
