@@ -1,8 +1,6 @@
 """The per-agent controller (what each agent node runs) reproduces the
 vectorised batch simulator when every agent only sees its neighbours' data."""
 
-import dataclasses
-
 import numpy as np
 import pytest
 
@@ -13,7 +11,7 @@ from swarm_agent.core.agent import AgentConfig, AgentController
 
 def run_distributed(scenario):
     truth = TruthSimulator(scenario)
-    agents = [AgentController(AgentConfig.from_scenario(scenario, i + 1)) for i in range(scenario.n_agents)]
+    agents = [AgentController(AgentConfig.from_mission(scenario.mission, i + 1)) for i in range(scenario.n_agents)]
     positions = [truth.positions.copy()]
     while not truth.done:
         m = truth.measure()
@@ -31,7 +29,7 @@ def run_distributed(scenario):
 @pytest.mark.parametrize("name", ["default", "single_integrator", "unicycle", "level_curve", "combined", "thesis/ch5_quadrotor"])
 def test_per_agent_controllers_equal_the_batch_run(scenario_named, name):
     sc = scenario_named(name)
-    sc = dataclasses.replace(sc, duration_s=min(sc.duration_s, 200 * sc.control_period_s if name != "combined" else 200.0))
+    sc = sc.replaced(duration_s=min(sc.world.duration_s, 200 * sc.mission.control_period_s if name != "combined" else 200.0))
     batch = run_batch(sc).positions
     distributed = run_distributed(sc)
     assert distributed.shape == batch.shape

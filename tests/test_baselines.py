@@ -1,7 +1,6 @@
 """The baselines the thesis argues against (batch simulator) and the parameter-sweep tool."""
 
 import csv
-import dataclasses
 import subprocess
 
 import numpy as np
@@ -24,7 +23,7 @@ def rows(request):
     from swarm_agent.core.scenario import load_scenario
 
     s = load_scenario(SCENARIOS / "default.yaml")
-    return {(r["gradient"], r["filters"]): r for r in compare(dataclasses.replace(s, duration_s=200.0))}
+    return {(r["gradient"], r["filters"]): r for r in compare(s.replaced(duration_s=200.0))}
 
 
 def test_the_ideal_and_the_centralised_gradient_lead_and_raw_distributed_estimates_trail(rows):

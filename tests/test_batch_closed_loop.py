@@ -28,10 +28,9 @@ def test_default_scenario_with_noise_reaches_the_source_in_formation(scenario_na
 
 def test_default_scenario_without_noise_ends_within_0_3_m(scenario_named):
     sc = scenario_named("default")
-    quiet = dataclasses.replace(
-        sc,
-        noise=dataclasses.replace(sc.noise, position_variance=(0.0,) * 7, concentration_variance=(0.0,) * 7),
-        filters=dataclasses.replace(sc.filters, enabled=False),
+    quiet = sc.replaced(
+        noise=dataclasses.replace(sc.world.noise, position_variance=(0.0,) * 7, concentration_variance=(0.0,) * 7),
+        filters=dataclasses.replace(sc.mission.filters, enabled=False),
     )
     _, s = summary_of(quiet)
     assert s["final_distance_to_source"] < 0.3
@@ -39,10 +38,10 @@ def test_default_scenario_without_noise_ends_within_0_3_m(scenario_named):
 
 
 def test_runs_are_deterministic_for_a_seed(scenario_named):
-    sc = dataclasses.replace(scenario_named("default"), duration_s=20.0)
+    sc = scenario_named("default").replaced(duration_s=20.0)
     a, b = run_batch(sc), run_batch(sc)
     assert np.array_equal(a.positions, b.positions)
-    c = run_batch(dataclasses.replace(sc, seed=sc.seed + 1))
+    c = run_batch(sc.replaced(seed=sc.world.seed + 1))
     assert not np.array_equal(a.positions, c.positions)
 
 
@@ -50,12 +49,12 @@ def test_level_curve_centroid_tracks_psi_ref_at_the_commanded_speed(scenario_nam
     sc = scenario_named("level_curve")
     r, s = summary_of(sc)
     assert s["level_error_mean"] < 0.05
-    phase = sc.mode.phases[0]
+    phase = sc.mission.mode.phases[0]
     centroid = r.positions.mean(axis=1)
-    late = r.time >= sc.duration_s / 2
-    speed = np.linalg.norm(np.diff(centroid[late], axis=0), axis=1).mean() / sc.control_period_s
+    late = r.time >= sc.world.duration_s / 2
+    speed = np.linalg.norm(np.diff(centroid[late], axis=0), axis=1).mean() / sc.mission.control_period_s
     assert speed == pytest.approx(phase.k_t / phase.gamma, rel=0.1)
-    field = ScalarField(sc.field)
+    field = ScalarField(sc.world.field)
     agent_err = np.abs(field.value(r.positions[late], 0.0) - phase.psi_ref).mean()
     print(f"centroid level error {s['level_error_mean']:.4f}, agents' {agent_err:.3f}, speed {speed:.3f} m/s")
 
@@ -63,10 +62,10 @@ def test_level_curve_centroid_tracks_psi_ref_at_the_commanded_speed(scenario_nam
 def test_combined_mode_switches_from_seeking_to_tracking_both_levels(scenario_named):
     sc = scenario_named("combined")
     r, s = summary_of(sc)
-    field = ScalarField(sc.field)
+    field = ScalarField(sc.world.field)
     centroid = r.positions.mean(axis=1)
-    for k, phase in enumerate(sc.mode.phases[1:], start=1):
-        end = sc.mode.phases[k + 1].start_s if k + 1 < len(sc.mode.phases) else sc.duration_s
+    for k, phase in enumerate(sc.mission.mode.phases[1:], start=1):
+        end = sc.mission.mode.phases[k + 1].start_s if k + 1 < len(sc.mission.mode.phases) else sc.world.duration_s
         late = (r.time > (phase.start_s + end) / 2) & (r.time <= end)
         assert np.abs(field.value(centroid[late]) - phase.psi_ref).mean() < 0.1, f"phase {k}"
     assert s["level_error_max"] < 0.5
@@ -77,8 +76,8 @@ def test_unicycles_reach_the_source_without_entering_the_avoidance_radius(scenar
     _, s = summary_of(sc)
     print(json.dumps(s, indent=1))
     assert s["final_distance_to_source"] < 1.0
-    assert s["min_interagent_distance"] > sc.controller.avoidance_radius
-    assert s["min_obstacle_clearance"] > sc.controller.avoidance_radius
+    assert s["min_interagent_distance"] > sc.mission.controller.avoidance_radius
+    assert s["min_obstacle_clearance"] > sc.mission.controller.avoidance_radius
 
 
 def test_single_integrators_reach_the_source(scenario_named):

@@ -4,7 +4,8 @@ from numpy.testing import assert_allclose
 
 from field_server.fields import ScalarField
 from swarm_agent.core import control, dynamics, graph, sampled_data
-from swarm_agent.core.scenario import FIELD_PRESETS, FieldConfig, GaussianComponent
+from swarm_agent.core.scenario import FieldConfig, GaussianComponent
+from swarm_agent.core.scenario.presets import FIELD_PRESETS
 
 ADJ = graph.adjacency(7, graph.THESIS_FIG_1_4_EDGES)
 

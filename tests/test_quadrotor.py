@@ -90,23 +90,22 @@ def test_batch_quadrotor_swarm_finds_the_source_at_the_speed_set_by_k_t(scenario
     """Ch. 5 without noise, started 25 m from the source: travel at k_T x ramp gain, then stop at the source."""
     s = scenario_named("thesis/ch5_quadrotor")
     shift = np.array([40.0 - 1.3 - 15.0, 80.0 - 0.4 - 20.0, 0.0])
-    s = dataclasses.replace(
-        s,
-        initial_positions=tuple(map(tuple, np.array(s.initial_positions) + shift)),
-        controller=dataclasses.replace(s.controller, hold_position=tuple(shift)),
-        noise=dataclasses.replace(s.noise, position_variance=(0.0,) * 7, concentration_variance=(0.0,) * 7),
-        filters=dataclasses.replace(s.filters, enabled=False),
+    s = s.replaced(
+        initial_positions=tuple(map(tuple, np.array(s.world.initial_positions) + shift)),
+        controller=dataclasses.replace(s.mission.controller, hold_position=tuple(shift)),
+        noise=dataclasses.replace(s.world.noise, position_variance=(0.0,) * 7, concentration_variance=(0.0,) * 7),
+        filters=dataclasses.replace(s.mission.filters, enabled=False),
         duration_s=80.0,
     )
     r = run_batch(s)
     centroid = r.positions.mean(axis=1)
     assert np.linalg.norm(centroid[-1, :2] - [40.0, 80.0]) < 0.5
     assert np.abs(centroid[:, 2]).max() < 0.05  # altitude held
-    speed = np.linalg.norm(np.diff(centroid[:, :2], axis=0), axis=1) / s.control_period_s
+    speed = np.linalg.norm(np.diff(centroid[:, :2], axis=0), axis=1) / s.mission.control_period_s
     travelling = speed[(r.time[1:] > 10) & (r.time[1:] < 25)]
-    expected = s.controller.k_t * quadrotor.ramp_gain(quadrotor.thesis_design())
+    expected = s.mission.controller.k_t * quadrotor.ramp_gain(quadrotor.thesis_design())
     assert abs(np.median(travelling) / expected - 1) < 0.1, (np.median(travelling), expected)
-    offsets = np.array(s.offsets)
+    offsets = np.array(s.mission.offsets)
     shape = (r.positions - centroid[:, None]) - (offsets - offsets.mean(axis=0))
     during = np.sqrt(np.mean(np.sum(shape[(r.time > 10) & (r.time < 25)] ** 2, axis=-1)))
     assert during < 0.5

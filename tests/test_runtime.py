@@ -46,16 +46,38 @@ def test_lockstep_run_equals_the_batch_run(tmp_path, name, duration):
     check_bag(tmp_path / "run" / "run.mcap")
     sc = load_scenario(scenario)
     batch = run_batch(sc)
-    ros = ground_truth(tmp_path / "run" / "run.mcap", sc.n_agents, sc.model)
+    ros = ground_truth(tmp_path / "run" / "run.mcap", sc.n_agents, sc.mission.model)
     assert ros.positions.shape == batch.positions.shape
     assert np.max(np.abs(ros.positions - batch.positions)) < 1e-9
-    if sc.filters.enabled:  # the agents' filter states, as shared on their consensus topics
+    if sc.mission.filters.enabled:  # the agents' filter states, as shared on their consensus topics
         shared = consensus_series(tmp_path / "run" / "run.mcap", sc.n_agents)
         assert np.array_equal(shared.steps, np.arange(sc.steps))
         assert np.max(np.abs(shared.concentration_state - batch.concentration_estimates)) < 1e-9
     summary = json.loads((tmp_path / "run" / "summary.json").read_text())
     assert summary["steps"] == sc.steps and summary["scenario"] == sc.name
     assert (tmp_path / "run" / "trajectories.png").exists()
+
+
+def test_agents_run_from_a_mission_only_file_and_the_run_equals_the_batch_run(tmp_path):
+    """What a robot carries: the mission alone (no field, start positions, noise or duration)."""
+    scenario = shortened("default", tmp_path, 5.0)
+    data = yaml.safe_load(scenario.read_text())
+    mission = {k: v for k, v in data.items() if k not in ("field", "noise", "disturbances", "duration_s", "seed")}
+    mission["agents"] = {"model": data["agents"]["model"]}
+    mission_file = tmp_path / "mission.yaml"
+    mission_file.write_text(yaml.safe_dump(mission))
+    proc = run_swarm(scenario, tmp_path / "run", "--mission", str(mission_file), "--no-figures")
+    assert proc.returncode == 0, proc.stderr
+    sc = load_scenario(scenario)
+    ros = ground_truth(tmp_path / "run" / "run.mcap", sc.n_agents, sc.mission.model)
+    assert ros.positions.shape == (sc.steps + 1, 7, 2)
+    assert np.max(np.abs(ros.positions - run_batch(sc).positions)) < 1e-9
+    # A mission that is not the scenario's is refused before anything starts.
+    mission["controller"]["k_t"] = 3.0
+    mission_file.write_text(yaml.safe_dump(mission))
+    refused = run_swarm(scenario, tmp_path / "refused", "--mission", str(mission_file))
+    assert refused.returncode == 2 and "differs from the one of" in refused.stderr and "controller" in refused.stderr
+    assert not (tmp_path / "refused").exists() and stray_node_processes() == []
 
 
 def test_bad_scenario_starts_nothing(tmp_path):
@@ -107,7 +129,7 @@ print(json.dumps(endpoints()))
 def test_agents_subscribe_only_to_their_own_and_their_neighbours_topics_and_ctrl_c_stops_everything(tmp_path):
     scenario = shortened("default", tmp_path, 300.0)
     sc = load_scenario(scenario)
-    neighbours = graph.neighbour_lists(sc.adjacency())
+    neighbours = graph.neighbour_lists(sc.mission.adjacency())
     expected = {}
     for i in range(1, sc.n_agents + 1):
         subs = {f"/agent_{i}/odom", f"/agent_{i}/concentration", "/clock"} | {
@@ -179,8 +201,8 @@ def test_two_runs_at_once_do_not_see_each_other(tmp_path):
         sc = load_scenario(s)
         bag = tmp_path / f"run_{k}" / "run.mcap"
         report = check_bag(bag)
-        assert f"/agent_1/{'cmd_accel' if sc.model.name == 'double_integrator' else 'cmd_vel'}" in report
-        ros = ground_truth(bag, sc.n_agents, sc.model)
+        assert f"/agent_1/{'cmd_accel' if sc.mission.model.name == 'double_integrator' else 'cmd_vel'}" in report
+        ros = ground_truth(bag, sc.n_agents, sc.mission.model)
         assert np.max(np.abs(ros.positions - run_batch(sc).positions)) < 1e-9
     assert stray_node_processes() == []
 

@@ -9,15 +9,25 @@ import yaml
 
 from conftest import ROOT, SCENARIOS
 from swarm_agent.core.errors import SampledDataUnstableError, ScenarioError
-from swarm_agent.core.scenario import load_scenario, scenario_from_dict
+from swarm_agent.core.scenario import load_mission, load_scenario, mission_from_dict, scenario_from_dict
+from swarm_agent.core.scenario.checks import mission_differences
 
-SHIPPED = sorted(SCENARIOS.rglob("*.yaml"))
+MISSIONS = SCENARIOS / "missions"
+SHIPPED = sorted(p for p in SCENARIOS.rglob("*.yaml") if MISSIONS not in p.parents)
+WORLD_KEYS = ("field", "noise", "disturbances", "duration_s", "seed")
+
+
+def mission_only(data: dict) -> dict:
+    """A scenario's YAML data without its world: what a robot's agent reads."""
+    mission = {k: v for k, v in data.items() if k not in WORLD_KEYS}
+    mission["agents"] = {"model": data["agents"]["model"]}
+    return mission
 
 
 @pytest.mark.parametrize("path", SHIPPED, ids=[p.stem for p in SHIPPED])
 def test_shipped_scenarios_load(path):
     s = load_scenario(path)
-    assert s.n_agents == len(s.offsets) and s.steps > 0
+    assert s.n_agents == len(s.mission.offsets) and s.steps > 0
 
 
 def default_dict():
@@ -133,10 +143,10 @@ def test_a_static_sensor_network_scenario_reads_its_signal_and_initial_states():
     from field_server.fields import ScalarField
 
     s = load_scenario(SCENARIOS / "thesis" / "ch3_sensor_network.yaml")
-    field = ScalarField(s.field)
-    assert not field.has_source and s.mode.velocity == (0.0, 0.0)
+    field = ScalarField(s.world.field)
+    assert not field.has_source and s.mission.mode.velocity == (0.0, 0.0)
     assert field.value(np.array([[3.0, -7.0]]), 0.0)[0] == pytest.approx(5 + np.sin(3) + np.sin(4))
-    assert s.filters.initial_state == "given" and s.filters.initial_concentration == (0, 2, 4, 6, 8, 10, 12)
+    assert s.mission.filters.initial_state == "given" and s.mission.filters.initial_concentration == (0, 2, 4, 6, 8, 10, 12)
     data = yaml.safe_load((SCENARIOS / "thesis" / "ch3_sensor_network.yaml").read_text())
     data["filters"]["initial_state"] = [0, 1]
     with pytest.raises(ScenarioError, match=r"filters\.initial_state: 2 values given for 7 agents"):
@@ -157,12 +167,12 @@ def test_prescribed_motion_keeps_the_shape_and_the_estimators_still_run():
     r = run_batch(s)
     shape = r.positions - r.positions[:, :1]
     assert np.allclose(shape, shape[0], atol=1e-9)
-    assert np.allclose(r.positions[-1, 0], np.array(s.initial_positions[0]) + 0.5 * s.duration_s)
+    assert np.allclose(r.positions[-1, 0], np.array(s.world.initial_positions[0]) + 0.5 * s.world.duration_s)
     assert np.abs(r.gradients).max() > 0.1  # estimated along the way
 
 
 def test_a_small_alias_is_fine_but_an_exploding_one_is_refused():
-    from swarm_agent.core.scenario_file import parse_yaml
+    from swarm_agent.core.scenario.yaml_file import parse_yaml
 
     assert parse_yaml("gains: &g {k_f: 4}\nagain: *g\n") == {"gains": {"k_f": 4}, "again": {"k_f": 4}}
     laughs = "a: &a [1, 1, 1, 1, 1, 1, 1, 1, 1, 1]\n" + "".join(
@@ -172,3 +182,41 @@ def test_a_small_alias_is_fine_but_an_exploding_one_is_refused():
         parse_yaml(laughs)
     with pytest.raises(ScenarioError, match="duplicate key 'name'"):
         parse_yaml("name: a\nname: b\n")
+
+
+def test_the_shipped_mission_file_is_the_default_scenarios_mission():
+    scenario = load_scenario(SCENARIOS / "default.yaml")
+    mission = load_mission(MISSIONS / "default.yaml")
+    assert mission_differences(mission, scenario.mission) == []
+    assert load_mission(SCENARIOS / "default.yaml") == scenario.mission  # a scenario file gives its mission
+
+
+@pytest.mark.parametrize("path", SHIPPED, ids=[p.stem for p in SHIPPED])
+def test_every_shipped_scenario_without_its_world_is_a_valid_mission(path):
+    data = yaml.safe_load(path.read_text())
+    assert mission_differences(mission_from_dict(mission_only(data)), load_scenario(path).mission) == []
+
+
+@pytest.mark.parametrize(
+    "change, message",
+    [
+        (lambda m: m.update(duration_s=10.0), r"duration_s: unknown key"),
+        (lambda m: m["agents"].update(initial_positions=[[0, 0]] * 7), r"agents\.initial_positions: unknown key"),
+        (lambda m: m.update(noise={"position_variance": 0.1}), r"noise: unknown key"),
+        (lambda m: m["formation"].update(offsets=[[0, 0], [1, 0]]), r"formation\.offsets: 2 agent\(s\)"),
+        (lambda m: m.update(graph={"edges": [[1, 2]]}), r"graph: .*Assumption 1"),
+        (lambda m: m.update(control_period_s=0.2), r"control_period_s: 0\.2 s makes the sampled closed loop unstable"),
+        (lambda m: m["controller"].update(k_t="fast"), r"controller\.k_t: 'fast' is not a finite number"),
+    ],
+    ids=["duration", "start_positions", "noise", "too_few_agents", "graph", "unstable", "bad_gain"],
+)
+def test_a_mission_file_is_validated_as_strictly_as_a_scenario(change, message):
+    data = mission_only(default_dict())
+    change(data)
+    with pytest.raises(ScenarioError, match=message):
+        mission_from_dict(data)
+
+
+def test_a_mission_file_is_refused_as_a_scenario_with_a_pointer_to_agent_node():
+    with pytest.raises(ScenarioError, match=r"field: missing \(required\).*mission file"):
+        load_scenario(MISSIONS / "default.yaml")

@@ -24,20 +24,19 @@ COLUMNS = ("gradient", "filters", "time_to_within_2m_s", "final_distance_to_sour
 
 def compare(scenario: Scenario) -> list[dict]:
     """One row per gradient source and filter setting (the scenario's noise throughout)."""
-    runs: list[tuple[str, str, str, bool]] = [("true gradient (ideal)", "true", scenario.estimator.method, True)]
+    runs: list[tuple[str, str, str, bool]] = [("true gradient (ideal)", "true", scenario.mission.estimator.method, True)]
     for filtered in (True, False):
-        runs.append(("centralised least squares", "centralised", scenario.estimator.method, filtered))
+        runs.append(("centralised least squares", "centralised", scenario.mission.estimator.method, filtered))
         runs += [(f"distributed {m}", "distributed", m, filtered) for m in METHODS]
     rows = []
     for label, source, method, filtered in runs:
-        s = dataclasses.replace(
-            scenario,
-            estimator=dataclasses.replace(scenario.estimator, method=method),
-            filters=dataclasses.replace(scenario.filters, enabled=filtered and scenario.filters.enabled),
+        s = scenario.replaced(
+            estimator=dataclasses.replace(scenario.mission.estimator, method=method),
+            filters=dataclasses.replace(scenario.mission.filters, enabled=filtered and scenario.mission.filters.enabled),
         )
         r = run_batch(s, gradient_source=source)
         summary = summarise(s, r.time, r.positions, r.velocities, r.wall_time_s)
-        rows.append({"gradient": label, "filters": "n/a" if source == "true" else ("on" if s.filters.enabled else "off")})
+        rows.append({"gradient": label, "filters": "n/a" if source == "true" else ("on" if s.mission.filters.enabled else "off")})
         rows[-1] |= {k: summary[k] for k in COLUMNS[2:]}
     return rows
 
@@ -64,9 +63,10 @@ def main(argv: list[str] | None = None) -> int:
     except ScenarioError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
-    if scenario.mode.kind != "source_seeking":
+    if scenario.mission.mode.kind != "source_seeking":
         print(
-            f"error: {opts.scenario}: mode.kind is {scenario.mode.kind!r}; the baselines compare source seeking", file=sys.stderr
+            f"error: {opts.scenario}: mode.kind is {scenario.mission.mode.kind!r}; the baselines compare source seeking",
+            file=sys.stderr,
         )
         return 2
     print("\n".join(markdown_table(compare(scenario))))

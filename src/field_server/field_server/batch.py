@@ -62,15 +62,15 @@ def run_batch(scenario: Scenario, gradient_source: str = "distributed") -> Batch
         raise ValueError(f"gradient_source {gradient_source!r}: choose one of {', '.join(GRADIENT_SOURCES)}")
     s = scenario
     started = time.perf_counter()
-    n, steps, period = s.n_agents, s.steps, s.control_period_s
-    c, est, flt = s.controller, s.estimator, s.filters
-    adjacency = s.adjacency()
-    offsets = np.array(s.offsets)
+    n, steps, period = s.n_agents, s.steps, s.mission.control_period_s
+    c, est, flt = s.mission.controller, s.mission.estimator, s.mission.filters
+    adjacency = s.mission.adjacency()
+    offsets = np.array(s.mission.offsets)
     truth = TruthSimulator(s)
     dim = truth.dimension
     filt_pos = np.zeros((n, dim))
     filt_psi = np.array(flt.initial_concentration) if flt.initial_concentration is not None else np.zeros(n)
-    model = s.model
+    model = s.mission.model
     control_state = model.initial_control_state(n, c, period)
 
     times = np.arange(steps + 1) * period
@@ -104,9 +104,9 @@ def run_batch(scenario: Scenario, gradient_source: str = "distributed") -> Batch
                 g = np.zeros((n, FIELD_DIMENSION))
         g_used = control.normalised(g) if est.normalise else g
 
-        phase = s.mode.phase_at(t)
-        if s.mode.velocity is not None:  # prescribed motion (Secs. 2.3, 3.3): estimators run, do not steer
-            cmd = np.tile(np.array(s.mode.velocity, dtype=float), (n, 1))
+        phase = s.mission.mode.phase_at(t)
+        if s.mission.mode.velocity is not None:  # prescribed motion (Secs. 2.3, 3.3): estimators run, do not steer
+            cmd = np.tile(np.array(s.mission.mode.velocity, dtype=float), (n, 1))
         else:
             nearby = truth.nearby_agents() if model.senses_nearby_agents else []
             sensing = Sensing(meas_pos, meas_vel, meas.headings, meas.attitudes, nearby)
@@ -118,8 +118,8 @@ def run_batch(scenario: Scenario, gradient_source: str = "distributed") -> Batch
                 concentration_estimate=est_psi,
                 phase=phase,
                 controller=c,
-                clockwise=s.mode.clockwise,
-                obstacles=s.obstacles,
+                clockwise=s.mission.mode.clockwise,
+                obstacles=s.mission.obstacles,
                 period=period,
             )
             cmd, control_state = model.control(step, control_state)

@@ -57,12 +57,12 @@ def source_track(field: ScalarField, time: np.ndarray) -> np.ndarray:
 
 def level_errors(scenario: Scenario, field: ScalarField, time: np.ndarray, centroid: np.ndarray) -> np.ndarray | None:
     """|psi(centroid) - psi_ref| at the samples after convergence, or None without level tracking."""
-    phases = scenario.mode.phases
+    phases = scenario.mission.mode.phases
     errors = []
     for k, phase in enumerate(phases):
         if phase.psi_ref is None:  # not a level-curve phase
             continue
-        end = phases[k + 1].start_s if k + 1 < len(phases) else scenario.duration_s
+        end = phases[k + 1].start_s if k + 1 < len(phases) else scenario.world.duration_s
         window = (time >= phase.start_s + 0.5 * (end - phase.start_s)) & (time <= end)
         for t, c in zip(time[window], centroid[window], strict=True):
             errors.append(abs(float(field.value(c, t)) - phase.psi_ref))
@@ -88,29 +88,29 @@ def summarise(
     scenario: Scenario, time: np.ndarray, positions: np.ndarray, velocities: np.ndarray, wall_time_s: float
 ) -> dict[str, Any]:
     """The summary.json dictionary of a run from its true trajectories."""
-    field = ScalarField(scenario.field)
+    field = ScalarField(scenario.world.field)
     centroid = positions.mean(axis=1)
     planar = centroid[:, :2]  # the field lives in the horizontal plane (quadrotors also have an altitude)
     sources = source_track(field, time)
     dist = np.linalg.norm(planar - sources, axis=-1)
     within = np.flatnonzero(dist <= WITHIN_M)
     last = time >= time[-1] - LAST_WINDOW_S
-    offsets = np.array(scenario.offsets)
+    offsets = np.array(scenario.mission.offsets)
     shape_err = (positions - centroid[:, None]) - (offsets - offsets.mean(axis=0))
     formation_rms = float(np.sqrt(np.mean(np.sum(shape_err[last] ** 2, axis=-1))))
     speed = float(np.linalg.norm(velocities[last], axis=-1).mean())
     levels = level_errors(scenario, field, time, planar)
     after_start = positions[1:]
-    clearance = min_obstacle_clearance(after_start, scenario.obstacles) if scenario.obstacles else None
+    clearance = min_obstacle_clearance(after_start, scenario.mission.obstacles) if scenario.mission.obstacles else None
     n = scenario.n_agents
     duration = float(time[-1])
     return {
         "scenario": scenario.name,
         "n_agents": n,
-        "model": scenario.model.name,
-        "mode": scenario.mode.kind,
+        "model": scenario.mission.model.name,
+        "mode": scenario.mission.mode.kind,
         "duration_s": duration,
-        "control_period_s": scenario.control_period_s,
+        "control_period_s": scenario.mission.control_period_s,
         "final_centroid": centroid[-1].tolist(),
         "source_position": sources[-1].tolist() if field.has_source else None,
         "final_distance_to_source": float(dist[-1]) if field.has_source else None,

@@ -24,7 +24,7 @@ def plot_run(scenario: Scenario, time: np.ndarray, positions: np.ndarray, veloci
 
     Quadrotor runs are drawn in the horizontal plane (the field's plane).
     """
-    field = ScalarField(scenario.field)
+    field = ScalarField(scenario.world.field)
     sources = source_track(field, time)
     positions = positions[..., :2]
     centroid = positions.mean(axis=1)
@@ -42,14 +42,14 @@ def plot_run(scenario: Scenario, time: np.ndarray, positions: np.ndarray, veloci
     if field.has_source:
         ax_xy.plot(sources[:, 0], sources[:, 1], "r--", lw=1)
         ax_xy.plot(*sources[-1], "r*", ms=12, label="source")
-    for o in scenario.obstacles:
+    for o in scenario.mission.obstacles:
         ax_xy.add_patch(plt.Circle(o.center, o.radius, color="grey", alpha=0.6))
     ax_xy.set(xlabel="x [m]", ylabel="y [m]", title=f"{scenario.name}: trajectories", aspect="equal")
     ax_xy.legend(fontsize=7, loc="best")
     dist = np.linalg.norm(centroid - sources, axis=-1)
     ax_t.plot(time, dist, "k", label="centroid to source [m]")
     ax_t.plot(time, np.linalg.norm(velocities, axis=-1).mean(axis=1), "b", lw=0.8, label="mean speed [m/s]")
-    if any(p.law == "level_curve" for p in scenario.mode.phases):
+    if any(p.law == "level_curve" for p in scenario.mission.mode.phases):
         ax_level = ax_t.twinx()
         level = [field.value(c, t) for c, t in zip(centroid, time, strict=True)]
         ax_level.plot(time, level, "g", lw=0.8, label="psi(centroid)")

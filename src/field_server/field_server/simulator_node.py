@@ -65,14 +65,14 @@ class SimulatorNode(Node):
         self.scenario = load_scenario(scenario_file)
         s = self.scenario
         self.truth = TruthSimulator(s)
-        self.n, self.model = s.n_agents, s.model
-        self.period_ns = int(round(s.control_period_s * 1e9))
+        self.n, self.model = s.n_agents, s.mission.model
+        self.period_ns = int(round(s.mission.control_period_s * 1e9))
         self.realtime = realtime
         self.step_timeout_s, self.handshake_timeout_s = step_timeout_s, handshake_timeout_s
         extra = 1 if expect_recorder else 0
         self.exit_code: int | None = None
         self.finished_at = 0.0  # when the run ended (monotonic); errors end at once
-        self._variances = np.array(s.noise.concentration_variance)
+        self._variances = np.array(s.world.noise.concentration_variance)
         self._frames = [f"agent_{i}/base_link" for i in range(1, self.n + 1)]
 
         self.clock_pub = self.create_publisher(Clock, topics.CLOCK, topics.CLOCK_QOS)
@@ -115,7 +115,7 @@ class SimulatorNode(Node):
         self._run_started = time.monotonic()
         self._last_step_wall = self._run_started
         if self.realtime:
-            self.create_timer(self.scenario.control_period_s, self.on_realtime_tick)
+            self.create_timer(self.scenario.mission.control_period_s, self.on_realtime_tick)
         self.publish_step()
 
     # -- stepping ----------------------------------------------------------------
@@ -199,7 +199,7 @@ class SimulatorNode(Node):
         source = self.truth.field.source_position(self.truth.time)
         line = {
             "t": self.truth.time,
-            "duration": self.scenario.duration_s,
+            "duration": self.scenario.world.duration_s,
             "distance": float(np.linalg.norm(centroid - source)) if self.truth.field.has_source else None,
             "realtime_factor": self.truth.time / wall if wall > 0 else None,
             "steps_per_s": self.truth.step / wall if wall > 0 else None,

@@ -42,7 +42,7 @@ METRICS = (
 def error_measures(scenario: Scenario, r: BatchResult) -> dict[str, float]:
     """gradient_rms_error: the estimates against the true gradient at the true positions (all agents and steps);
     filter_rms_error: the concentration estimates against the true field value at the agents, after TRANSIENT_S."""
-    field = ScalarField(scenario.field)
+    field = ScalarField(scenario.world.field)
     true_g = np.array([field.gradient(r.positions[k, :, :2], r.time[k]) for k in range(len(r.gradients))])
     after = r.time[:-1] >= TRANSIENT_S
     return {

@@ -39,19 +39,19 @@ class TruthSimulator:
     def __init__(self, scenario: Scenario):
         s = self.scenario = scenario
         self.n = s.n_agents
-        self.period = s.control_period_s
-        self.field = ScalarField(s.field)
-        self._rng = np.random.default_rng(s.seed)
-        self._sd_pos = np.sqrt(np.array(s.noise.position_variance))[:, None]
-        self._sd_psi = np.sqrt(np.array(s.noise.concentration_variance))
-        self._sd_vel = np.sqrt(np.array(s.noise.velocity_variance))[:, None]
+        self.period = s.mission.control_period_s
+        self.field = ScalarField(s.world.field)
+        self._rng = np.random.default_rng(s.world.seed)
+        self._sd_pos = np.sqrt(np.array(s.world.noise.position_variance))[:, None]
+        self._sd_psi = np.sqrt(np.array(s.world.noise.concentration_variance))
+        self._sd_vel = np.sqrt(np.array(s.world.noise.velocity_variance))[:, None]
         self.step = 0
-        self.model = s.model
-        self.dimension = s.model.position_dimension
-        state = s.model.initial_truth(
-            np.array(s.initial_positions, dtype=float),
-            np.array(s.initial_velocities, dtype=float) if s.model.has_velocity_state else None,
-            np.array(s.initial_headings_deg, dtype=float) if s.model.has_heading else None,
+        self.model = s.mission.model
+        self.dimension = s.mission.model.position_dimension
+        state = s.mission.model.initial_truth(
+            np.array(s.world.initial_positions, dtype=float),
+            np.array(s.world.initial_velocities, dtype=float) if s.mission.model.has_velocity_state else None,
+            np.array(s.world.initial_headings_deg, dtype=float) if s.mission.model.has_heading else None,
         )
         self.positions, self.velocities, self.headings, self.attitudes = (
             state.positions,
@@ -59,8 +59,8 @@ class TruthSimulator:
             state.headings,
             state.attitudes,
         )
-        self._dynamics = s.model.dynamics(self.period)
-        self._pending = sorted(s.disturbances, key=lambda d: d.time_s)
+        self._dynamics = s.mission.model.dynamics(self.period)
+        self._pending = sorted(s.world.disturbances, key=lambda d: d.time_s)
 
     @property
     def time(self) -> float:
@@ -93,7 +93,7 @@ class TruthSimulator:
 
     def nearby_agents(self) -> list[np.ndarray]:
         """Per agent, offsets r_i - r_j (true) of the other agents within the detection radius."""
-        radius = self.scenario.controller.detection_radius
+        radius = self.scenario.mission.controller.detection_radius
         out = []
         for i in range(self.n):
             offsets = self.positions[i] - np.delete(self.positions, i, axis=0)

@@ -39,7 +39,7 @@ from swarm_agent import conversions, model_messages, topics
 from swarm_agent.core.agent import AgentConfig, AgentController, SharedState
 from swarm_agent.core.errors import ScenarioError
 from swarm_agent.core.gradient import GradientStatus
-from swarm_agent.core.scenario import load_scenario
+from swarm_agent.core.scenario import load_mission
 from swarm_agent.model_messages import OdometryReading
 from swarm_agent.publisher_watch import EXIT_INTRUSION, PublisherWatch
 from swarm_agent.spinning import init_without_signal_handlers, spin_until
@@ -51,16 +51,17 @@ LOCKSTEP_STAMP_WINDOW = 2  # lockstep: a neighbour's state is for the step being
 
 
 class AgentNode(Node):
-    """Agent ``agent_id`` of the scenario file ``scenario_file``.
+    """Agent ``agent_id`` of the mission in ``mission_file``.
 
     Everything else (neighbours, offsets, model, gains, mode, filters) comes
-    from the scenario, so a robot and the simulator share one file. Command
-    line: ``agent_node SCENARIO ID [--realtime] [--no-recorder] [--max-age S] [--no-sim-time]``.
+    from the mission: a mission file (what a robot carries) or a scenario
+    file (its mission; the simulator reads the same file). Command line:
+    ``agent_node MISSION_OR_SCENARIO ID [--realtime] [--no-recorder] [--max-age S] [--no-sim-time]``.
     """
 
     def __init__(
         self,
-        scenario_file: str,
+        mission_file: str,
         agent_id: int,
         expect_recorder: bool = True,
         realtime: bool = False,
@@ -76,8 +77,7 @@ class AgentNode(Node):
             # sim_time=False (--no-sim-time) saves one /clock message per agent and step.
             parameter_overrides=[Parameter("use_sim_time", value=sim_time and not realtime)],
         )
-        scenario = load_scenario(scenario_file)
-        self.config = AgentConfig.from_scenario(scenario, agent_id)
+        self.config = AgentConfig.from_mission(load_mission(mission_file), agent_id)
         self.controller = AgentController(self.config)
         self.model = self.config.model
         self.period_ns = int(round(self.config.control_period_s * 1e9))
@@ -287,7 +287,7 @@ class AgentNode(Node):
 def main(argv: list[str] | None = None) -> int:
     args = rclpy.utilities.remove_ros_args(argv if argv is not None else sys.argv)
     parser = argparse.ArgumentParser(prog="agent_node", description="One swarm-seek agent.")
-    parser.add_argument("scenario_file")
+    parser.add_argument("mission_file", help="a mission file, or a scenario file (its mission is used)")
     parser.add_argument("agent_id", type=int)
     parser.add_argument("--no-recorder", action="store_true", help="do not wait for a recorder's subscriptions")
     parser.add_argument("--realtime", action="store_true")
@@ -297,7 +297,7 @@ def main(argv: list[str] | None = None) -> int:
     stop = init_without_signal_handlers(argv)
     try:
         node = AgentNode(
-            opts.scenario_file, opts.agent_id, not opts.no_recorder, opts.realtime, opts.max_age, not opts.no_sim_time
+            opts.mission_file, opts.agent_id, not opts.no_recorder, opts.realtime, opts.max_age, not opts.no_sim_time
         )
     except (ScenarioError, ValueError) as exc:
         print(f"agent {opts.agent_id}: error: {exc}", file=sys.stderr)

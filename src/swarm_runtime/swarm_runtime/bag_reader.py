@@ -26,7 +26,7 @@ from swarm_agent import conversions, model_messages, topics
 from swarm_agent.core.errors import ScenarioError
 from swarm_agent.core.models import Model
 from swarm_agent.core.scenario import Scenario, scenario_from_dict
-from swarm_agent.core.scenario_file import parse_yaml
+from swarm_agent.core.scenario.yaml_file import parse_yaml
 
 SCENARIO_METADATA = "swarm_seek"  # MCAP metadata record holding the run's scenario
 MCAP_MAGIC = b"\x89MCAP0\r\n"

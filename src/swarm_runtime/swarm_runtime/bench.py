@@ -83,10 +83,10 @@ from field_server.metrics import summarise
 scenario = scenario_from_dict(json.loads(sys.argv[1]))
 steps, n = scenario.steps, scenario.n_agents
 rng = np.random.default_rng(0)
-time_s = np.arange(steps + 1) * scenario.control_period_s
+time_s = np.arange(steps + 1) * scenario.mission.control_period_s
 drift = np.cumsum(rng.normal(0.0, 0.05, (steps + 1, 1, 2)), axis=0)
-positions = np.array(scenario.offsets)[None] + drift + rng.normal(0.0, 0.3, (steps + 1, n, 2))
-velocities = np.gradient(positions, scenario.control_period_s, axis=0)
+positions = np.array(scenario.mission.offsets)[None] + drift + rng.normal(0.0, 0.3, (steps + 1, n, 2))
+velocities = np.gradient(positions, scenario.mission.control_period_s, axis=0)
 before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
 started = time.perf_counter()
 summarise(scenario, time_s, positions, velocities, 1.0)

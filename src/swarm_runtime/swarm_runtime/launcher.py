@@ -32,7 +32,8 @@ from pathlib import Path
 from typing import IO
 
 from swarm_agent.core.errors import ScenarioError
-from swarm_agent.core.scenario import Scenario, load_scenario
+from swarm_agent.core.scenario import Scenario, load_mission, load_scenario
+from swarm_agent.core.scenario.checks import mission_differences
 
 EXIT_FAILED, EXIT_BAD_INPUT = 1, 2
 DOMAIN_IDS = range(10, 101)  # ROS_DOMAIN_IDs the launcher picks from (0..101 are safe with default ports)
@@ -263,8 +264,11 @@ def run(
     step_timeout: float,
     sim_time: bool,
     interrupted: list[int],
+    mission_path: Path | None = None,
 ) -> dict:
-    """Start, watch and stop one run in the claimed ``out``; returns the simulator's final progress record."""
+    """Start, watch and stop one run in the claimed ``out``; returns the simulator's final progress record.
+
+    The agents read ``mission_path`` if given (a mission file, as on robots), else the scenario file."""
     logs = out / "logs"
     lock = DomainLock(domain)
     env = dict(os.environ, ROS_DOMAIN_ID=str(lock.domain), PYTHONUNBUFFERED="1")
@@ -293,7 +297,7 @@ def run(
         agents = [
             procs.start(
                 f"agent_{i}",
-                [py, "-m", "swarm_agent.agent_node", str(scenario_path), str(i), *agent_options],
+                [py, "-m", "swarm_agent.agent_node", str(mission_path or scenario_path), str(i), *agent_options],
                 env,
                 logs / f"agent_{i}.log",
             )
@@ -411,7 +415,7 @@ def write_results(scenario: Scenario, out: Path, final: dict, figures: bool = Tr
     from field_server.metrics import summarise
     from swarm_runtime.bag_reader import ground_truth
 
-    traj = ground_truth(out / "run.mcap", scenario.n_agents, scenario.model)
+    traj = ground_truth(out / "run.mcap", scenario.n_agents, scenario.mission.model)
     if len(traj.time) != scenario.steps + 1:
         raise RunError(f"the bag holds {len(traj.time)} ground-truth steps, expected {scenario.steps + 1}")
     summary = summarise(scenario, traj.time, traj.positions, traj.velocities, float(final.get("wall_time_s") or 0.0))
@@ -438,10 +442,23 @@ def main(argv: list[str] | None = None) -> int:
         help="agents do not subscribe to /clock (about 20%% more steps/s; logs show wall time)",
     )
     parser.add_argument("--no-figures", action="store_true", help="skip trajectories.png and states.png (batch jobs)")
+    parser.add_argument(
+        "--mission",
+        metavar="FILE",
+        help="the agents read this mission file, as robots do; it must be the scenario's mission (names may differ)",
+    )
     opts = parser.parse_args(argv)
     path = Path(opts.scenario).resolve()
+    mission_path = Path(opts.mission).resolve() if opts.mission else None
     try:
         scenario = load_scenario(path)
+        if mission_path is not None:
+            differences = mission_differences(load_mission(mission_path), scenario.mission)
+            if differences:
+                raise ScenarioError(
+                    f"{mission_path}: this mission differs from the one of {path} in {', '.join(differences)}; "
+                    "the simulator and the recorder describe the scenario's mission, so the agents must fly the same"
+                )
     except ScenarioError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
@@ -457,7 +474,9 @@ def main(argv: list[str] | None = None) -> int:
         signal.signal(sig, lambda number, _frame: interrupted.append(number))
     started = time.monotonic()
     try:
-        final = run(scenario, path, out, opts.realtime, opts.domain_id, opts.step_timeout, not opts.no_sim_time, interrupted)
+        final = run(
+            scenario, path, out, opts.realtime, opts.domain_id, opts.step_timeout, not opts.no_sim_time, interrupted, mission_path
+        )
     except KeyboardInterrupt:
         print(f"\ninterrupted: every process stopped; {bag_note(bag)}", file=sys.stderr)
         return 128 + interrupted[0]

@@ -138,7 +138,7 @@ def main(argv: list[str] | None = None) -> int:
     )
     # The run's end: the simulator's last ground truth of every agent (steps + 1 of each).
     end = {topics.topic(i, topics.GROUND_TRUTH_ODOM): scenario.steps + 1 for i in range(1, scenario.n_agents + 1)}
-    run_topics = model_messages.run_topics(scenario.n_agents, scenario.model, clock=not opts.realtime)
+    run_topics = model_messages.run_topics(scenario.n_agents, scenario.mission.model, clock=not opts.realtime)
     node = RecorderNode(run_topics, bag, stop_on_intrusion=not opts.realtime, end=end)
     print("ready", flush=True)
     try:

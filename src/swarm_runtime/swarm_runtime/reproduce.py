@@ -170,7 +170,7 @@ def _gradient_errors(run: RunData) -> dict:
     """
     from field_server.fields import ScalarField
 
-    field, traj, c = ScalarField(run.scenario.field), run.trajectories, run.shared
+    field, traj, c = ScalarField(run.scenario.world.field), run.trajectories, run.shared
     made_at = c.steps[1:] - 1
     est = c.gradient[1:]
     true = np.array([field.gradient(traj.positions[k, :, :2], traj.time[k]) for k in made_at])
@@ -213,8 +213,8 @@ def _fusion_errors(run: RunData) -> dict:
     """Ch. 3: filter states x_i[k] against the true signal r(t_k)."""
     from field_server.fields import ScalarField
 
-    field, c = ScalarField(run.scenario.field), run.shared
-    t = c.steps * run.scenario.control_period_s
+    field, c = ScalarField(run.scenario.world.field), run.shared
+    t = c.steps * run.scenario.mission.control_period_s
     truth = np.array([field.signal_value(tk) for tk in t])
     err = c.concentration_state - truth[:, None]
     mean_abs = np.abs(err).mean(axis=1)
@@ -249,7 +249,7 @@ def _plot_estimators(runs: dict[str, RunData], path: Path) -> None:
 
     one = 1.0 if "unweighted x1" in runs else next(x for x in SCALES if f"unweighted x{x:g}" in runs)
     base = runs[f"unweighted x{one:g}"]
-    field, traj, c = ScalarField(base.scenario.field), base.trajectories, base.shared
+    field, traj, c = ScalarField(base.scenario.world.field), base.trajectories, base.shared
     made_at = c.steps[1:] - 1
     true = np.array([field.gradient(traj.positions[k, 0, :2], traj.time[k]) for k in made_at])
     estimates = {m: runs[f"{m} x{one:g}"].shared.gradient[1:, 0] for m in ESTIMATORS}
@@ -262,8 +262,8 @@ def _plot_fusion(runs: dict[str, RunData], path: Path) -> None:
 
     sig = next(s for s in SIGNALS if f"Olfati-Saber {s}" in runs)
     base = runs[f"Olfati-Saber {sig}"]
-    t = base.shared.steps * base.scenario.control_period_s
-    truth = np.array([ScalarField(base.scenario.field).signal_value(tk) for tk in t])
+    t = base.shared.steps * base.scenario.mission.control_period_s
+    truth = np.array([ScalarField(base.scenario.world.field).signal_value(tk) for tk in t])
     states = {f: runs[f"{f} {sig}"].shared.concentration_state for f in FILTERS}
     plot_fusion(t, truth, states, f"sensor fusion of {sig} + noise: node states x_i", path)
 
@@ -424,14 +424,14 @@ def _quick_variant(exp: Experiment, path: Path, workdir: Path) -> Path:
         scenario = load_scenario(path)
         from field_server.fields import ScalarField
 
-        source = ScalarField(scenario.field).source_position(0.0)
-        start = np.array(scenario.initial_positions)
+        source = ScalarField(scenario.world.field).source_position(0.0)
+        start = np.array(scenario.world.initial_positions)
         centroid = start.mean(axis=0)[:2]
         shift = np.zeros(start.shape[1])
         shift[:2] = (source - centroid) * (1.0 - exp.quick_start_m / np.linalg.norm(source - centroid))
         data["agents"]["initial_positions"] = (start + shift).tolist()
-        if "hold_position" in scenario.model.model_only_gains:  # the LQR loop holds the thesis' origin: move it along
-            data["controller"]["hold_position"] = (np.array(scenario.controller.hold_position) + shift).tolist()
+        if "hold_position" in scenario.mission.model.model_only_gains:  # the LQR loop holds the thesis' origin: move it along
+            data["controller"]["hold_position"] = (np.array(scenario.mission.controller.hold_position) + shift).tolist()
     out = workdir / f"{exp.name}.yaml"
     out.write_text(yaml.safe_dump(data, sort_keys=False))
     return out
@@ -442,18 +442,18 @@ def _extras(scenario, traj) -> dict:
     from field_server.fields import ScalarField
     from field_server.metrics import source_track
 
-    extras: dict = {"avoidance_radius": scenario.controller.avoidance_radius}
+    extras: dict = {"avoidance_radius": scenario.mission.controller.avoidance_radius}
     centroid = traj.positions.mean(axis=1)[:, :2]
     speed = np.linalg.norm(np.diff(centroid, axis=0), axis=1) / np.diff(traj.time)
-    far = np.linalg.norm(centroid - source_track(ScalarField(scenario.field), traj.time), axis=1)[1:] > 5.0
+    far = np.linalg.norm(centroid - source_track(ScalarField(scenario.world.field), traj.time), axis=1)[1:] > 5.0
     travelling = speed[far & (traj.time[1:] > TRAVEL_AFTER_S)]
     extras["travel_speed"] = float(np.median(travelling)) if len(travelling) else float("nan")
-    set_speed = scenario.model.set_speed(scenario.controller)
+    set_speed = scenario.mission.model.set_speed(scenario.mission.controller)
     if set_speed is not None:
         extras["set_speed"] = set_speed
-    if scenario.model.attitude_size:
+    if scenario.mission.model.attitude_size:
         extras["max_tilt_deg"] = float(np.degrees(traj.tilts.max()))
-    if scenario.disturbances and any(p.psi_ref is not None for p in scenario.mode.phases):
+    if scenario.world.disturbances and any(p.psi_ref is not None for p in scenario.mission.mode.phases):
         extras["recovery_s"] = _recovery_time(scenario, traj, centroid)
     return extras
 
@@ -467,10 +467,10 @@ def _recovery_time(scenario, traj, centroid: np.ndarray) -> float:
     """
     from field_server.fields import ScalarField
 
-    field, t_d = ScalarField(scenario.field), min(d.time_s for d in scenario.disturbances)
-    ref = np.array([np.nan if (p := scenario.mode.phase_at(t).psi_ref) is None else p for t in traj.time])
+    field, t_d = ScalarField(scenario.world.field), min(d.time_s for d in scenario.world.disturbances)
+    ref = np.array([np.nan if (p := scenario.mission.mode.phase_at(t).psi_ref) is None else p for t in traj.time])
     level = np.abs(np.array([field.value(c, t) for c, t in zip(centroid, traj.time, strict=True)]) - ref)
-    offsets = np.array(scenario.offsets)
+    offsets = np.array(scenario.mission.offsets)
     shape = (traj.positions - traj.positions.mean(axis=1, keepdims=True)) - (offsets - offsets.mean(axis=0))
     shape_rms = np.sqrt(np.mean(np.sum(shape**2, axis=-1), axis=1))
     before = (traj.time >= t_d - RECOVERY_HOLD_S) & (traj.time < t_d)
@@ -479,7 +479,7 @@ def _recovery_time(scenario, traj, centroid: np.ndarray) -> float:
     ok = (level <= max(RECOVERED_LEVEL, float(np.nanmax(level[before])))) & (
         shape_rms <= max(RECOVERED_SHAPE_M, float(shape_rms[before].max()))
     )
-    hold = int(round(RECOVERY_HOLD_S / scenario.control_period_s))
+    hold = int(round(RECOVERY_HOLD_S / scenario.mission.control_period_s))
     for k in np.flatnonzero(traj.time >= t_d):
         if k + hold <= len(ok) and ok[k : k + hold].all():
             return float(traj.time[k] - t_d)
@@ -589,7 +589,7 @@ def baseline_comparison() -> list[str]:
     scenario = load_scenario(ROOT / "scenarios" / "default.yaml")
     return [
         "",
-        f"## Baselines on scenarios/default.yaml ({scenario.duration_s:g} s; `scripts/compare_baselines.sh`)",
+        f"## Baselines on scenarios/default.yaml ({scenario.world.duration_s:g} s; `scripts/compare_baselines.sh`)",
         "",
         "The batch simulator (equal to the lockstep ROS run, tests/test_runtime.py) with the gradient replaced by the "
         "true gradient (the ideal limit) or by one least-squares gradient from all agents' data at the formation's "

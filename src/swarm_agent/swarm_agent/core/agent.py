@@ -23,6 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from swarm_agent.core import consensus, control, gradient
+from swarm_agent.core.errors import ScenarioError
 from swarm_agent.core.gradient import GradientStatus
 from swarm_agent.core.models import ControlStep, Model, Sensing
 from swarm_agent.core.scenario import (
@@ -30,15 +31,15 @@ from swarm_agent.core.scenario import (
     ControllerConfig,
     EstimatorConfig,
     FilterConfig,
+    Mission,
     ModeConfig,
     Obstacle,
-    Scenario,
 )
 
 
 @dataclass(frozen=True)
 class AgentConfig:
-    """Everything agent ``agent_id`` needs to know, taken from a scenario."""
+    """Everything agent ``agent_id`` needs to know, taken from its mission."""
 
     agent_id: int  # 1-based
     neighbour_ids: tuple[int, ...]  # 1-based, ascending
@@ -53,22 +54,22 @@ class AgentConfig:
     control_period_s: float
 
     @classmethod
-    def from_scenario(cls, scenario: Scenario, agent_id: int) -> AgentConfig:
-        if not 1 <= agent_id <= scenario.n_agents:
-            raise ValueError(f"agent_id {agent_id} does not exist (agents are 1..{scenario.n_agents})")
-        nbrs = tuple(j + 1 for j in scenario.neighbours()[agent_id - 1])
+    def from_mission(cls, mission: Mission, agent_id: int) -> AgentConfig:
+        if not 1 <= agent_id <= mission.n_agents:
+            raise ScenarioError(f"agent id {agent_id} does not exist (the mission has agents 1..{mission.n_agents})")
+        nbrs = tuple(j + 1 for j in mission.neighbours()[agent_id - 1])
         return cls(
             agent_id=agent_id,
             neighbour_ids=nbrs,
-            offset=scenario.offsets[agent_id - 1],
-            neighbour_offsets=tuple(scenario.offsets[j - 1] for j in nbrs),
-            model=scenario.model,
-            estimator=scenario.estimator,
-            filters=scenario.filters,
-            controller=scenario.controller,
-            mode=scenario.mode,
-            obstacles=scenario.obstacles,
-            control_period_s=scenario.control_period_s,
+            offset=mission.offsets[agent_id - 1],
+            neighbour_offsets=tuple(mission.offsets[j - 1] for j in nbrs),
+            model=mission.model,
+            estimator=mission.estimator,
+            filters=mission.filters,
+            controller=mission.controller,
+            mode=mission.mode,
+            obstacles=mission.obstacles,
+            control_period_s=mission.control_period_s,
         )
 
 

@@ -18,11 +18,16 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from swarm_agent.core import graph
+from swarm_agent.core import consensus, graph
 from swarm_agent.core.dynamics import double_integrator, zero_order_hold
+from swarm_agent.core.errors import SampledDataUnstableError
+
+if TYPE_CHECKING:
+    from swarm_agent.core.scenario import Mission
 
 
 @dataclass(frozen=True)
@@ -77,3 +82,30 @@ def largest_stable_period(radius_at: Callable[[float], float], upper: float = 10
         mid = 0.5 * (lo + hi)
         lo, hi = (mid, hi) if radius_at(mid) < 1.0 else (lo, mid)
     return float(lo)
+
+
+def loop_radii(m: Mission, period: float) -> list[LoopCheck]:
+    """Spectral radii of every sampled linear loop of mission ``m`` at control period ``period``.
+
+    The model's own loops (models.Model.sampled_loops) and the Euler-integrated consensus filters.
+    """
+    checks = m.model.sampled_loops(m.adjacency(), m.controller, m.mode.phases, period)
+    if m.filters.enabled:
+        for label, beta in (("concentration", m.filters.beta_concentration), ("position", m.filters.beta_position)):
+            f, _ = consensus.filter_matrices(m.filters.kind, m.adjacency(), beta)
+            fastest = float(abs(np.linalg.eigvalsh(f)[0]))
+            checks.append(LoopCheck(f"{label} consensus filter", euler_radius(fastest, period)))
+    return checks
+
+
+def check_stability(m: Mission) -> None:
+    """Refuse a (gains, graph, control period) whose sampled linear loop is unstable, naming the largest stable period."""
+    bad = [c for c in loop_radii(m, m.control_period_s) if c.radius >= 1.0]
+    if bad:
+        worst = max(bad, key=lambda c: c.radius)
+        limit = largest_stable_period(lambda t: max(c.radius for c in loop_radii(m, t)))
+        raise SampledDataUnstableError(
+            f"control_period_s: {m.control_period_s} s makes the sampled closed loop unstable "
+            f"(spectral radius {worst.radius:.3f} >= 1 in the {worst.name}). The largest stable control period "
+            f"for these gains and this graph is {limit:.4g} s: set control_period_s below it, or lower the gains."
+        )

@@ -1,0 +1,99 @@
+"""Checks across the sections of a mission and of a scenario (each section checks itself as it is read).
+
+``check_mission`` is what an agent needs to hold: the graph meets thesis
+Assumption 1, the model can fly the mode and the gains, and the sampled loop
+is stable (core.sampled_data). ``check_world`` adds the run's size, the start
+positions and the times of the world.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from swarm_agent.core import graph, sampled_data
+from swarm_agent.core.errors import ScenarioError
+from swarm_agent.core.models import REGISTRY
+from swarm_agent.core.scenario.schema import FIELD_DIMENSION, MAX_AGENT_STEPS, MAX_STEPS, Mission, Scenario
+
+LABELS = ("name", "description", "source")  # what two equal missions may differ in
+
+
+def check_mission(m: Mission) -> None:
+    """Graph, model, mode and stability of a mission."""
+    offsets = np.array(m.offsets)
+    if m.estimator.method == "average":
+        problems = [p for p in graph.assumption_1_violations(m.adjacency(), offsets[:, :1]) if "collinear" not in p]
+    else:
+        problems = graph.assumption_1_violations(m.adjacency(), offsets[:, :FIELD_DIMENSION])
+    if problems:
+        raise ScenarioError(
+            "graph: thesis Assumption 1 does not hold: "
+            + "; ".join(problems)
+            + ". Add edges so every agent has at least 2 non-collinear neighbours in the formation."
+        )
+    c = m.controller
+    if c.detection_radius <= c.avoidance_radius:
+        raise ScenarioError(
+            f"controller.detection_radius: {c.detection_radius} must exceed controller.avoidance_radius ({c.avoidance_radius})"
+        )
+    model_problem = m.model.check(c)
+    if model_problem:
+        raise ScenarioError(model_problem)
+    if m.mode.kind not in m.model.mode_kinds:
+        able = sorted(model.name for model in REGISTRY.values() if m.mode.kind in model.mode_kinds)
+        raise ScenarioError(
+            f"mode.kind: {m.mode.kind!r} is not available for {m.model.name} agents (they fly "
+            f"{', '.join(m.model.mode_kinds)}); {m.mode.kind} needs {' or '.join(able)} agents"
+        )
+    if not m.model.avoids_collisions and (m.obstacles or c.k_a or c.k_o):
+        able = sorted(model.name for model in REGISTRY.values() if model.avoids_collisions)
+        raise ScenarioError(
+            f"obstacles / controller.k_a / controller.k_o: avoidance is implemented for {' and '.join(able)} agents only, "
+            f"not {m.model.name}"
+        )
+    if any(p.law == "level_curve" for p in m.mode.phases) and c.k_psi <= 0:
+        raise ScenarioError("controller.k_psi: must be positive for level-curve tracking (eq. (7.2))")
+    sampled_data.check_stability(m)
+
+
+def check_world(s: Scenario) -> None:
+    """Run size, start positions and times of a scenario whose mission has passed ``check_mission``."""
+    m, w = s.mission, s.world
+    steps = w.duration_s / m.control_period_s
+    if not steps <= MAX_STEPS or steps * s.n_agents > MAX_AGENT_STEPS:
+        raise ScenarioError(
+            f"duration_s / control_period_s: {steps:.3g} steps of {s.n_agents} agents; a run has at most {MAX_STEPS} steps "
+            f"and {MAX_AGENT_STEPS:.3g} agent-steps (this bounds memory and the bag): shorten duration_s or lengthen "
+            "control_period_s"
+        )
+    start = np.array(w.initial_positions)
+    dist = np.linalg.norm(start[:, None] - start[None, :], axis=-1) + np.diag(np.full(s.n_agents, np.inf))
+    i, j = np.unravel_index(np.argmin(dist), dist.shape)
+    if dist[i, j] == 0.0:
+        raise ScenarioError(
+            f"agents.initial_positions: agents {i + 1} and {j + 1} both start at {list(start[i])}; "
+            "two agents cannot share a point (move one of them)"
+        )
+    c = m.controller
+    if m.model.avoids_collisions and c.k_a > 0 and dist[i, j] <= c.avoidance_radius:
+        raise ScenarioError(
+            f"agents.initial_positions: agents {i + 1} and {j + 1} start {dist[i, j]:.3g} m apart, inside the "
+            f"avoidance radius controller.avoidance_radius = {c.avoidance_radius} m"
+        )
+    if 1.0 + w.field.spread_rate * w.duration_s <= 0.1:
+        raise ScenarioError(
+            f"field.spread_rate: {w.field.spread_rate} shrinks the field to nothing within duration_s = {w.duration_s}; "
+            f"use a rate above {-0.9 / w.duration_s:.3g}"
+        )
+    for k, d in enumerate(w.disturbances):
+        if d.time_s > w.duration_s:
+            raise ScenarioError(f"disturbances[{k}].time_s: {d.time_s} is after the end of the run (duration_s = {w.duration_s})")
+    if abs(s.steps * m.control_period_s - w.duration_s) > 1e-9 * w.duration_s:
+        raise ScenarioError(f"duration_s: {w.duration_s} is not a whole number of control periods ({m.control_period_s} s)")
+
+
+def mission_differences(a: Mission, b: Mission) -> list[str]:
+    """The fields in which two missions differ, their labels (name, description, file) aside."""
+    return [f.name for f in dataclasses.fields(Mission) if f.name not in LABELS and getattr(a, f.name) != getattr(b, f.name)]

@@ -1,0 +1,346 @@
+"""Scenario and mission files -> validated dataclasses (schema.py), every error naming its key.
+
+A scenario file holds a mission and a world (schema.py); a mission file is
+the mission sections alone (no ``field``), what a robot's agent reads.
+Both are read strictly: unknown keys are errors. Cross-field checks are
+checks.py's.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from swarm_agent.core import consensus
+from swarm_agent.core.errors import ScenarioError
+from swarm_agent.core.gradient import FALLBACKS, METHODS
+from swarm_agent.core.models import REGISTRY, Model
+from swarm_agent.core.scenario import checks
+from swarm_agent.core.scenario.presets import FIELD_PRESETS, GRAPH_PRESETS
+from swarm_agent.core.scenario.reading import (
+    REQUIRED,
+    Section,
+    per_agent_values,
+    per_agent_variances,
+    read_number,
+    read_points,
+    read_vector,
+)
+from swarm_agent.core.scenario.schema import (
+    FIELD_DIMENSION,
+    LAWS,
+    MAX_DESCRIPTION_CHARS,
+    MAX_SEED,
+    MIN_SIGMA_M,
+    MODE_KINDS,
+    ControllerConfig,
+    Disturbance,
+    EstimatorConfig,
+    FieldConfig,
+    FilterConfig,
+    GaussianComponent,
+    Mission,
+    ModeConfig,
+    NoiseConfig,
+    Obstacle,
+    Phase,
+    Scenario,
+    UniformSignal,
+    World,
+)
+from swarm_agent.core.scenario.yaml_file import read_scenario_data
+
+
+def _read_signal(sec: Section) -> UniformSignal:
+    terms = []
+    for k, item in enumerate(sec.items("terms", [])):
+        t = Section(item, f"{sec.path}.terms[{k}]")
+        terms.append((t.number("amplitude"), t.number("frequency", minimum=0.0), t.number("phase", 0.0)))
+        t.finish()
+    signal = UniformSignal(sec.number("offset", 0.0), tuple(terms))
+    sec.finish()
+    return signal
+
+
+def _read_field(sec: Section) -> FieldConfig:
+    if sec.has("preset") and sec.has("components"):
+        raise ScenarioError(f"{sec.path}: give one of 'preset' ({', '.join(FIELD_PRESETS)}) or 'components', not both")
+    signal = _read_signal(sec.section("uniform_signal")) if sec.has("uniform_signal") else None
+    if not (sec.has("preset") or sec.has("components") or signal):
+        raise ScenarioError(
+            f"{sec.path}: give 'preset' ({', '.join(FIELD_PRESETS)}), 'components' (Gaussians) or 'uniform_signal'"
+        )
+    components: list[GaussianComponent] = []
+    if sec.has("preset"):
+        for amp, centre, sig in FIELD_PRESETS[sec.choice("preset", tuple(FIELD_PRESETS))]:
+            components.append(GaussianComponent(amp, centre, sig))
+    for k, item in enumerate(sec.items("extra_components", []) + (sec.items("components", []) if sec.has("components") else [])):
+        where = f"{sec.path}.components[{k}]" if sec.has("components") else f"{sec.path}.extra_components[{k}]"
+        c = Section(item, where)
+        sigma = read_vector(c.raw("sigma"), c.where("sigma"))
+        if min(sigma) < MIN_SIGMA_M:
+            raise ScenarioError(f"{c.where('sigma')}: {list(sigma)}: each width must be at least {MIN_SIGMA_M} m")
+        components.append(
+            GaussianComponent(
+                amplitude=c.number("amplitude", positive=True),
+                center=read_vector(c.raw("center"), c.where("center")),  # type: ignore[arg-type]
+                sigma=sigma,  # type: ignore[arg-type]
+                rotation_deg=c.number("rotation_deg", 0.0),
+            )
+        )
+        c.finish()
+    velocity = read_vector(sec.raw("source_velocity", [0.0, 0.0]), sec.where("source_velocity"))
+    spread = sec.number("spread_rate", 0.0)
+    sec.finish()
+    return FieldConfig(tuple(components), velocity, spread, signal)  # type: ignore[arg-type]
+
+
+def _read_mode(sec: Section, ctrl: ControllerConfig) -> ModeConfig:
+    kind = sec.choice("kind", MODE_KINDS)
+    clockwise = sec.flag("clockwise", False)
+    if kind == "combined":
+        phases = []
+        for k, item in enumerate(sec.items("phases")):
+            p = Section(item, f"{sec.path}.phases[{k}]")
+            law = p.choice("law", LAWS)
+            phases.append(
+                Phase(
+                    start_s=p.number("start_s", minimum=0.0),
+                    law=law,
+                    psi_ref=p.number("psi_ref") if law == "level_curve" else None,
+                    k_t=p.number("k_t", ctrl.k_t, positive=True),
+                    gamma=p.number("gamma", ctrl.gamma, positive=True),
+                )
+            )
+            p.finish()
+        if not phases or phases[0].start_s != 0.0:
+            raise ScenarioError(f"{sec.where('phases')}: the first phase must have start_s: 0")
+        if any(b.start_s <= a.start_s for a, b in zip(phases, phases[1:], strict=False)):
+            raise ScenarioError(f"{sec.where('phases')}: start_s must increase from phase to phase")
+    elif kind == "prescribed":
+        velocity = read_vector(sec.raw("velocity", [0.0, 0.0]), sec.where("velocity"))
+        sec.finish()
+        return ModeConfig(kind, (Phase(0.0, kind, None, 0.0, 1.0),), clockwise, velocity)  # type: ignore[arg-type]
+    else:
+        psi_ref = sec.number("psi_ref") if kind == "level_curve" else None
+        phases = [Phase(0.0, kind, psi_ref, ctrl.k_t, ctrl.gamma)]
+    sec.finish()
+    return ModeConfig(kind, tuple(phases), clockwise)
+
+
+def _agent_count(top: Section) -> tuple[int, str]:
+    """How many agents, and the key that says so: agents.initial_positions (scenario) or formation.offsets (mission)."""
+    agents = top.data.get("agents")
+    if isinstance(agents, dict) and isinstance(agents.get("initial_positions"), list):
+        n, counted_by = len(agents["initial_positions"]), "agents.initial_positions"
+    else:
+        formation = top.data.get("formation")
+        offsets = formation.get("offsets") if isinstance(formation, dict) else None
+        n, counted_by = (len(offsets), "formation.offsets") if isinstance(offsets, list) else (0, "formation.offsets")
+    if n < FIELD_DIMENSION + 1:
+        raise ScenarioError(f"{counted_by}: {n} agent(s); a {FIELD_DIMENSION}-D gradient needs at least {FIELD_DIMENSION + 1}")
+    return n, counted_by
+
+
+def _read_edges(gr: Section, n: int) -> tuple[tuple[int, int], ...]:
+    if gr.has("preset") == gr.has("edges"):
+        raise ScenarioError(f"graph: give exactly one of 'preset' ({', '.join(GRAPH_PRESETS)}) or 'edges'")
+    if gr.has("preset"):
+        preset = gr.choice("preset", tuple(GRAPH_PRESETS))
+        edges = GRAPH_PRESETS[preset]
+        if max(max(e) for e in edges) != n:
+            raise ScenarioError(f"graph.preset: {preset} is a graph of 7 agents, but {n} agents are given")
+        return edges
+    edge_list: list[tuple[int, int]] = []
+    for k, e in enumerate(gr.items("edges")):
+        where = f"graph.edges[{k}]"
+        if not isinstance(e, list) or len(e) != 2 or not all(isinstance(v, int) and not isinstance(v, bool) for v in e):
+            raise ScenarioError(f"{where}: expected a pair of agent ids like [1, 2], got {e!r}")
+        for v in e:
+            if not 1 <= v <= n:
+                raise ScenarioError(f"{where}: agent {v} does not exist (agents are 1..{n})")
+        if e[0] == e[1]:
+            raise ScenarioError(f"{where}: an edge from agent {e[0]} to itself is not allowed")
+        if (e[0], e[1]) in edge_list or (e[1], e[0]) in edge_list:
+            raise ScenarioError(f"{where}: duplicate edge {e} (edges are undirected: list each pair once)")
+        edge_list.append((e[0], e[1]))
+    return tuple(edge_list)
+
+
+def _read_controller(top: Section, model: Model) -> ControllerConfig:
+    prescribed = isinstance(top.data.get("mode"), dict) and top.data["mode"].get("kind") == "prescribed"
+    co = top.section("controller", {"k_f": 1.0, "k_t": 0.0} if prescribed else REQUIRED)
+    for key in model.unused_gains:
+        if co.has(key):
+            raise ScenarioError(f"controller.{key}: not used by {model.name} agents ({model.thesis}); remove it")
+    for key in ("hold_position",):
+        if co.has(key) and key not in model.model_only_gains:
+            raise ScenarioError(f"controller.{key}: not used by {model.name} agents ({model.thesis}); remove it")
+    controller = ControllerConfig(
+        k_f=co.number("k_f", 1.0 if "k_f" in model.unused_gains else REQUIRED, positive=True),
+        k_t=co.number("k_t", minimum=0.0),
+        gamma=co.number("gamma", 1.0, positive=True),
+        theta=co.number("theta", 0.0, minimum=0.0),
+        k_psi=co.number("k_psi", 0.0, minimum=0.0),
+        k_phi=co.number("k_phi", 0.0, minimum=0.0),
+        k_a=co.number("k_a", 0.0, minimum=0.0),
+        k_o=co.number("k_o", 0.0, minimum=0.0),
+        avoidance_radius=co.number("avoidance_radius", 1.0, positive=True),
+        detection_radius=co.number("detection_radius", 3.0, positive=True),
+        avoidance_cap=co.number("avoidance_cap", 20.0, positive=True),
+        hold_position=read_vector(co.raw("hold_position", [0.0, 0.0, 0.0]), co.where("hold_position"), 3),  # type: ignore[arg-type]
+    )
+    co.finish()
+    return controller
+
+
+def _read_mission(top: Section, ag: Section, n: int, counted_by: str, source: str) -> Mission:
+    model = REGISTRY[ag.choice("model", tuple(REGISTRY))]
+    fo = top.section("formation")
+    offsets = read_points(fo.items("offsets"), fo.where("offsets"), n, model.position_dimension, counted_by)
+    fo.finish()
+    gr = top.section("graph")
+    edges = _read_edges(gr, n)
+    gr.finish()
+
+    fi = top.section("filters", {"enabled": False})
+    given = isinstance(fi.data.get("initial_state"), list)
+    filters = FilterConfig(
+        enabled=fi.flag("enabled"),
+        kind=fi.choice("kind", consensus.KINDS, "modified"),
+        beta_concentration=fi.number("beta_concentration", 1.0, positive=True),
+        beta_position=fi.number("beta_position", 1.2, positive=True),
+        initial_state="given" if given else fi.choice("initial_state", ("zero", "first_measurement"), "zero"),
+        initial_concentration=per_agent_values(fi, "initial_state", n) if given else None,
+    )
+    fi.finish()
+
+    es = top.section("estimator", {})
+    estimator = EstimatorConfig(
+        method=es.choice("method", METHODS, "unweighted"),
+        fallback=es.choice("fallback", FALLBACKS, "average"),
+        normalise=es.flag("normalise", True),
+    )
+    es.finish()
+
+    controller = _read_controller(top, model)
+    mode = _read_mode(top.section("mode", {"kind": "source_seeking"}), controller)
+    obstacles = []
+    for k, item in enumerate(top.items("obstacles", [])):
+        o = Section(item, f"obstacles[{k}]")
+        obstacles.append(Obstacle(read_vector(o.raw("center"), o.where("center")), o.number("radius", minimum=0.0)))  # type: ignore[arg-type]
+        o.finish()
+    return Mission(
+        name=top.text("name"),
+        description=top.text("description", "", max_chars=MAX_DESCRIPTION_CHARS, one_line=False),
+        model=model,
+        offsets=offsets,
+        edges=edges,
+        filters=filters,
+        estimator=estimator,
+        controller=controller,
+        mode=mode,
+        obstacles=tuple(obstacles),
+        control_period_s=top.number("control_period_s", positive=True),
+        source=source,
+    )
+
+
+def _read_world(top: Section, ag: Section, mission: Mission) -> World:
+    n, model, dim = mission.n_agents, mission.model, mission.model.position_dimension
+    initial_positions = read_points(ag.items("initial_positions"), ag.where("initial_positions"), n, dim)
+    initial_velocities = read_points(ag.items("initial_velocities", [[0.0] * dim] * n), ag.where("initial_velocities"), n, dim)
+    if ag.has("initial_velocities") and not model.has_velocity_state:
+        raise ScenarioError(
+            f"agents.initial_velocities: {model.name} agents are commanded in velocity and start at rest; remove it"
+        )
+    if ag.has("initial_headings_deg") and not model.has_heading:
+        raise ScenarioError(f"agents.initial_headings_deg: {model.name} agents have no heading; remove it")
+    headings = ag.items("initial_headings_deg", [0.0] * n)
+    if len(headings) != n:
+        raise ScenarioError(f"agents.initial_headings_deg: {len(headings)} entries for {n} agents")
+    field_cfg = _read_field(top.section("field"))
+    no = top.section("noise", {})
+    noise = NoiseConfig(
+        per_agent_variances(no, "position_variance", n),
+        per_agent_variances(no, "concentration_variance", n),
+        per_agent_variances(no, "velocity_variance", n),
+    )
+    no.finish()
+    disturbances = []
+    for k, item in enumerate(top.items("disturbances", [])):
+        d = Section(item, f"disturbances[{k}]")
+        ids = d.items("agents")
+        for v in ids:
+            if isinstance(v, bool) or not isinstance(v, int) or not 1 <= v <= n:
+                raise ScenarioError(f"disturbances[{k}].agents: {v!r} is not an agent id (agents are 1..{n})")
+        displacement = read_vector(d.raw("displacement"), d.where("displacement"), dim)
+        disturbances.append(Disturbance(d.number("time_s", minimum=0.0), tuple(ids), displacement))  # type: ignore[arg-type]
+        d.finish()
+    return World(
+        initial_positions=initial_positions,
+        initial_velocities=initial_velocities,
+        initial_headings_deg=tuple(read_number(h, f"agents.initial_headings_deg[{k}]") for k, h in enumerate(headings)),
+        field=field_cfg,
+        noise=noise,
+        disturbances=tuple(disturbances),
+        duration_s=top.number("duration_s", positive=True),
+        seed=top.integer("seed", 0, minimum=0, maximum=MAX_SEED),
+    )
+
+
+def scenario_from_dict(data: Any, source: str = "<memory>") -> Scenario:
+    """Build and validate a Scenario (mission and world) from parsed YAML; raises ScenarioError."""
+    top = Section(data, "")
+    if not is_scenario_data(data):
+        raise ScenarioError(
+            "field: missing (required). A scenario is a mission flown in a world (field, agents.initial_positions, "
+            "duration_s); this looks like a mission file, which is what agent_node reads (docs/scenarios.md)"
+        )
+    n, counted_by = _agent_count(top)
+    ag = top.section("agents")
+    mission = _read_mission(top, ag, n, counted_by, source)
+    world = _read_world(top, ag, mission)
+    ag.finish()
+    top.finish()
+    checks.check_mission(mission)
+    scenario = Scenario(mission, world, source)
+    checks.check_world(scenario)
+    return scenario
+
+
+def mission_from_dict(data: Any, source: str = "<memory>") -> Mission:
+    """Build and validate a mission from parsed YAML: the mission sections only (world keys are unknown here)."""
+    top = Section(data, "")
+    n, counted_by = _agent_count(top)
+    ag = top.section("agents")
+    mission = _read_mission(top, ag, n, counted_by, source)
+    ag.finish()
+    top.finish()
+    checks.check_mission(mission)
+    return mission
+
+
+def is_scenario_data(data: Any) -> bool:
+    """A scenario file has a field; a mission file does not (docs/scenarios.md)."""
+    return isinstance(data, dict) and "field" in data
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Read and validate a scenario YAML file; every problem is a ScenarioError."""
+    path = Path(path)
+    data = read_scenario_data(path)
+    try:
+        return scenario_from_dict(data, str(path))
+    except ScenarioError as exc:
+        raise type(exc)(f"{path}: {exc}") from None
+
+
+def load_mission(path: str | Path) -> Mission:
+    """An agent's configuration from a mission file, or from a scenario file (its mission; the world is validated too)."""
+    path = Path(path)
+    data = read_scenario_data(path)
+    try:
+        return scenario_from_dict(data, str(path)).mission if is_scenario_data(data) else mission_from_dict(data, str(path))
+    except ScenarioError as exc:
+        raise type(exc)(f"{path}: {exc}") from None

@@ -1,0 +1,225 @@
+"""The scenario schema: frozen dataclasses for what a run is, split by who needs it.
+
+A *mission* is what the agents need (model, formation, graph, gains, mode,
+filters, estimator, mapped obstacles, control period); a robot runs from a
+mission alone. A *world* is what only the simulator needs (start states,
+field, noise, disturbances, duration, seed). A *scenario* is both: one run.
+docs/scenarios.md is the reference for the YAML keys.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from swarm_agent.core import graph
+from swarm_agent.core.models import Model
+
+FIELD_DIMENSION = 2  # the field and its gradient live in the horizontal plane
+
+
+# Limits that keep every run bounded and every quantity finite after arithmetic (squares, sums, exp).
+MAX_MAGNITUDE = 1e9  # any number in a scenario
+MAX_LENGTH_M = 1e6  # any position, offset, centre, displacement or velocity component [m, m/s]
+MIN_SIGMA_M = 1e-3  # a field component's width [m]
+MAX_STEPS = 1_000_000  # control steps of one run
+MAX_AGENT_STEPS = 20_000_000  # agents x steps of one run (1000 agents for 200 s at 100 Hz): bounds memory and bag
+MAX_NAME_CHARS = 128
+MAX_DESCRIPTION_CHARS = 2000
+MAX_SEED = 2**63 - 1
+
+LAWS = ("source_seeking", "level_curve")
+# prescribed: single integrators move at a given velocity with a fixed shape (or stand still, a
+# sensor network); estimators and filters run on the data but do not steer (thesis Secs. 2.3, 3.3).
+MODE_KINDS = ("source_seeking", "level_curve", "combined", "prescribed")
+
+
+@dataclass(frozen=True)
+class GaussianComponent:
+    """A psi(r) = A exp(-1/2 (r-c)^T R S^-2 R^T (r-c)) term; sigma along the rotated axes [m]."""
+
+    amplitude: float
+    center: tuple[float, float]
+    sigma: tuple[float, float]
+    rotation_deg: float = 0.0
+
+
+@dataclass(frozen=True)
+class UniformSignal:
+    """psi = offset + sum_k A_k sin(w_k t + phi_k), the same everywhere (the Sec. 3.3 test signals)."""
+
+    offset: float
+    terms: tuple[tuple[float, float, float], ...]  # (amplitude, frequency [rad/s], phase [rad])
+
+
+@dataclass(frozen=True)
+class FieldConfig:
+    components: tuple[GaussianComponent, ...]
+    source_velocity: tuple[float, float] = (0.0, 0.0)  # every centre moves at this velocity [m/s]
+    spread_rate: float = 0.0  # sigmas scale by (1 + spread_rate t): > 0 expands, < 0 contracts [1/s]
+    uniform_signal: UniformSignal | None = None  # added everywhere (a static sensor network's signal)
+
+
+@dataclass(frozen=True)
+class NoiseConfig:
+    """Per-agent variances of white Gaussian noise, one sample per control period."""
+
+    position_variance: tuple[float, ...]  # [m^2] per axis
+    concentration_variance: tuple[float, ...]  # [field unit^2]
+    velocity_variance: tuple[float, ...]  # [(m/s)^2] per axis
+
+    @property
+    def enabled(self) -> bool:
+        return any(v > 0 for v in self.position_variance + self.concentration_variance + self.velocity_variance)
+
+
+@dataclass(frozen=True)
+class FilterConfig:
+    enabled: bool
+    kind: str  # consensus.KINDS
+    beta_concentration: float  # beta_phi of eq. (3.22)
+    beta_position: float  # beta_nu of eq. (3.23)
+    initial_state: str  # "zero" (thesis), "first_measurement" or "given"
+    initial_concentration: tuple[float, ...] | None = None  # "given": phi_i(0) per agent (positions start at 0)
+
+
+@dataclass(frozen=True)
+class EstimatorConfig:
+    method: str  # gradient.METHODS
+    fallback: str  # gradient.FALLBACKS
+    normalise: bool  # use g/||g|| in the control law
+
+
+@dataclass(frozen=True)
+class ControllerConfig:
+    k_f: float
+    k_t: float
+    gamma: float
+    theta: float
+    k_psi: float
+    k_phi: float
+    k_a: float
+    k_o: float
+    avoidance_radius: float  # s of eq. (6.3) [m]
+    detection_radius: float  # S of eq. (6.3) [m]
+    avoidance_cap: float  # largest push of one object [m/s]
+    hold_position: tuple[float, float, float] = (0.0, 0.0, 0.0)  # quadrotors: where the LQR loop regulates to [m]
+
+
+@dataclass(frozen=True)
+class Phase:
+    """One stretch of the mission: a control law from ``start_s`` on."""
+
+    start_s: float
+    law: str  # LAWS
+    psi_ref: float | None
+    k_t: float
+    gamma: float
+
+
+@dataclass(frozen=True)
+class ModeConfig:
+    kind: str  # MODE_KINDS
+    phases: tuple[Phase, ...]
+    clockwise: bool = False
+    velocity: tuple[float, float] | None = None  # prescribed: every agent's velocity command [m/s]
+
+    def phase_at(self, t: float) -> Phase:
+        """The phase active at time t [s] (the last one started)."""
+        active = self.phases[0]
+        for phase in self.phases:
+            if phase.start_s <= t + 1e-12:
+                active = phase
+        return active
+
+
+@dataclass(frozen=True)
+class Obstacle:
+    center: tuple[float, float]
+    radius: float
+
+
+@dataclass(frozen=True)
+class Disturbance:
+    """A step displacement of some agents' true positions at ``time_s``."""
+
+    time_s: float
+    agents: tuple[int, ...]  # 1-based
+    displacement: tuple[float, float]
+
+
+@dataclass(frozen=True)
+class Mission:
+    """What every agent of the swarm needs to fly (the mission sections of a scenario file)."""
+
+    name: str
+    description: str
+    model: Model  # models.REGISTRY[agents.model]
+    offsets: tuple[tuple[float, ...], ...]  # formation offsets r_Fi, one per agent (p components)
+    edges: tuple[tuple[int, int], ...]  # the communication graph, 1-based, undirected
+    filters: FilterConfig
+    estimator: EstimatorConfig
+    controller: ControllerConfig
+    mode: ModeConfig
+    obstacles: tuple[Obstacle, ...]  # the agents' map of the obstacles (eq. (6.3)); the simulator's too
+    control_period_s: float
+    source: str = dataclasses.field(default="<memory>", compare=False)
+
+    @property
+    def n_agents(self) -> int:
+        return len(self.offsets)
+
+    def adjacency(self) -> np.ndarray:
+        return graph.adjacency(self.n_agents, self.edges)
+
+    def neighbours(self) -> list[list[int]]:
+        return graph.neighbour_lists(self.adjacency())
+
+
+@dataclass(frozen=True)
+class World:
+    """What only the simulator needs: the truth the agents measure."""
+
+    initial_positions: tuple[tuple[float, ...], ...]
+    initial_velocities: tuple[tuple[float, ...], ...]  # zeros for models without a velocity state
+    initial_headings_deg: tuple[float, ...]  # zeros for models without a heading
+    field: FieldConfig
+    noise: NoiseConfig
+    disturbances: tuple[Disturbance, ...]
+    duration_s: float
+    seed: int
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """One run: a mission flown in a world."""
+
+    mission: Mission
+    world: World
+    source: str = dataclasses.field(default="<memory>", compare=False)
+
+    @property
+    def name(self) -> str:
+        return self.mission.name
+
+    @property
+    def n_agents(self) -> int:
+        return self.mission.n_agents
+
+    @property
+    def steps(self) -> int:
+        return int(round(self.world.duration_s / self.mission.control_period_s))
+
+    def replaced(self, **changes: Any) -> Scenario:
+        """A copy with fields of its mission or its world changed by name (not validated again)."""
+        mission_keys = {f.name for f in dataclasses.fields(Mission)}
+        world_keys = {f.name for f in dataclasses.fields(World)}
+        unknown = set(changes) - mission_keys - world_keys
+        if unknown:
+            raise TypeError(f"no mission or world field {sorted(unknown)}")
+        mission = dataclasses.replace(self.mission, **{k: v for k, v in changes.items() if k in mission_keys})
+        world = dataclasses.replace(self.world, **{k: v for k, v in changes.items() if k in world_keys})
+        return Scenario(mission, world, self.source)
