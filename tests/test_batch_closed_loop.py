@@ -11,6 +11,7 @@ from conftest import ROOT
 from field_server.batch import run_batch
 from field_server.fields import ScalarField
 from field_server.metrics import SUMMARY_KEYS, summarise
+from field_server.trajectories import Trajectories
 
 
 def summary_of(scenario):
@@ -93,6 +94,8 @@ def test_simulate_script_writes_trajectories_summary_and_plot(tmp_path):
     summary = json.loads((out / "summary.json").read_text())
     assert tuple(summary) == SUMMARY_KEYS
     assert summary["scenario"] == "default" and summary["steps"] == 6000
-    data = np.load(out / "trajectories.npz")
-    assert data["positions"].shape == (6001, 7, 2)
+    traj = Trajectories.load(out / "trajectories.npz")  # the layout run_swarm.sh writes from a bag
+    assert traj.positions.shape == (6001, 7, 2) and traj.tilts.shape == (6001, 7)
+    assert np.load(out / "estimates.npz")["gradients"].shape == (6000, 7, 2)
+    assert (out / "states.png").exists()
     assert (out / "trajectories.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

@@ -351,7 +351,7 @@ def test_a_recorder_killed_hard_leaves_a_bag_readable_up_to_its_last_chunk(tmp_p
 
 def test_quick_thesis_reproduction_holds_every_claim(tmp_path):
     """scripts/reproduce_thesis.sh --quick: the shortened thesis experiments, through the swarm."""
-    from swarm_runtime.reproduce import EXPERIMENTS
+    from swarm_runtime.reproduction.experiments import EXPERIMENTS
 
     proc = subprocess.run(
         [str(ROOT / "scripts" / "reproduce_thesis.sh"), "--quick", "--out", str(tmp_path)],

@@ -21,9 +21,11 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
+from field_server.trajectories import Trajectories, tilts
 from field_server.truth import TruthSimulator
 from swarm_agent.core import consensus, control, gradient
 from swarm_agent.core.errors import RankDeficientNeighbourhoodError
@@ -39,12 +41,29 @@ class BatchResult:
     positions: np.ndarray  # (K+1, N, p) true positions [m] (p = 3 for quadrotors, else 2)
     velocities: np.ndarray  # (K+1, N, p) true velocities [m/s]
     headings: np.ndarray  # (K+1, N) unicycle heading [rad], zeros otherwise
+    tilts: np.ndarray  # (K+1, N) quadrotors: |(roll, pitch)| [rad], zeros otherwise
     gradients: np.ndarray  # (K, N, 2) estimated gradient used at each step
     gradient_status: np.ndarray  # (K, N) gradient.GradientStatus codes
     commands: np.ndarray  # (K, N, m) commands (m = 2; unicycle: v, w; quadrotor: m = 4 inputs)
     concentrations: np.ndarray  # (K, N) true field value at each agent
     concentration_estimates: np.ndarray  # (K, N) what the gradient used: filter states phi_i[k] (raw without filters)
     wall_time_s: float
+
+    def trajectories(self) -> Trajectories:
+        """The true states in the layout a ROS run's bag gives (trajectories.npz)."""
+        return Trajectories(self.time, self.positions, self.velocities, self.headings, self.tilts)
+
+    def save_estimates(self, path: Path) -> None:
+        """What only the batch run records: gradients, their status, commands, concentrations (estimates.npz)."""
+        np.savez_compressed(
+            path,
+            time=self.time,
+            gradients=self.gradients,
+            gradient_status=self.gradient_status,
+            commands=self.commands,
+            concentrations=self.concentrations,
+            concentration_estimates=self.concentration_estimates,
+        )
 
 
 GRADIENT_SOURCES = ("distributed", "true", "centralised")
@@ -75,6 +94,7 @@ def run_batch(scenario: Scenario, gradient_source: str = "distributed") -> Batch
 
     times = np.arange(steps + 1) * period
     out_pos, out_vel, out_head = np.zeros((steps + 1, n, dim)), np.zeros((steps + 1, n, dim)), np.zeros((steps + 1, n))
+    out_tilt = np.zeros((steps + 1, n))
     out_grad, out_status = np.zeros((steps, n, 2)), np.zeros((steps, n), dtype=int)
     out_cmd, out_psi = np.zeros((steps, n, model.command_size)), np.zeros((steps, n))
     out_est_psi = np.zeros((steps, n))
@@ -82,7 +102,12 @@ def run_batch(scenario: Scenario, gradient_source: str = "distributed") -> Batch
     for k in range(steps):
         t = times[k]
         meas = truth.measure()
-        out_pos[k], out_vel[k], out_head[k] = truth.positions, truth.velocities, truth.headings
+        out_pos[k], out_vel[k], out_head[k], out_tilt[k] = (
+            truth.positions,
+            truth.velocities,
+            truth.headings,
+            tilts(truth.attitudes),
+        )
         out_psi[k] = truth.true_concentrations()
         meas_pos, meas_psi, meas_vel = meas.positions, meas.concentrations, meas.velocities
 
@@ -127,8 +152,19 @@ def run_batch(scenario: Scenario, gradient_source: str = "distributed") -> Batch
         out_grad[k], out_status[k], out_cmd[k], out_est_psi[k] = g, status, cmd, est_psi
 
     out_pos[steps], out_vel[steps], out_head[steps] = truth.positions, truth.velocities, truth.headings
+    out_tilt[steps] = tilts(truth.attitudes)
     return BatchResult(
-        times, out_pos, out_vel, out_head, out_grad, out_status, out_cmd, out_psi, out_est_psi, time.perf_counter() - started
+        times,
+        out_pos,
+        out_vel,
+        out_head,
+        out_tilt,
+        out_grad,
+        out_status,
+        out_cmd,
+        out_psi,
+        out_est_psi,
+        time.perf_counter() - started,
     )
 
 

@@ -1,8 +1,10 @@
 """Command line of the batch simulator: ``simulate_batch SCENARIO --out DIR``.
 
 Validates the scenario first (a bad one: a one-paragraph error, exit 2,
-nothing written), runs it, writes DIR/trajectories.npz, DIR/summary.json and
-DIR/trajectories.png, and prints the summary.
+nothing written), runs it, writes DIR/trajectories.npz (the layout of a ROS
+run's, field_server.trajectories), DIR/estimates.npz (gradients, commands,
+concentrations), DIR/summary.json, DIR/trajectories.png and DIR/states.png,
+and prints the summary.
 """
 
 from __future__ import annotations
@@ -11,8 +13,6 @@ import argparse
 import json
 import sys
 from pathlib import Path
-
-import numpy as np
 
 from swarm_agent.core.errors import ScenarioError
 from swarm_agent.core.scenario import load_scenario
@@ -34,7 +34,7 @@ def main(argv: list[str] | None = None) -> int:
 
     from field_server.batch import run_batch
     from field_server.metrics import summarise, summary_table
-    from field_server.plotting import plot_run
+    from field_server.plotting import plot_figures
     from swarm_agent.core.models import ModelRangeError
 
     try:
@@ -45,22 +45,13 @@ def main(argv: list[str] | None = None) -> int:
     summary = summarise(scenario, result.time, result.positions, result.velocities, result.wall_time_s)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    np.savez_compressed(
-        out / "trajectories.npz",
-        time=result.time,
-        positions=result.positions,
-        velocities=result.velocities,
-        headings=result.headings,
-        gradients=result.gradients,
-        gradient_status=result.gradient_status,
-        commands=result.commands,
-        concentrations=result.concentrations,
-    )
+    result.trajectories().save(out / "trajectories.npz")
+    result.save_estimates(out / "estimates.npz")
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
-    plot_run(scenario, result.time, result.positions, result.velocities, out / "trajectories.png")
+    plot_figures(scenario, result.trajectories(), out / "trajectories.png", out / "states.png")
     print(f"batch run of {scenario.name} ({scenario.source}):")
     print(summary_table(summary))
-    print(f"wrote {out}/trajectories.npz, summary.json, trajectories.png")
+    print(f"wrote {out}/trajectories.npz, estimates.npz, summary.json, trajectories.png, states.png")
     return 0
 
 

@@ -138,3 +138,85 @@ def summary_table(summary: dict[str, Any]) -> str:
             value = "[" + ", ".join(f"{v:.3f}" for v in value) + "]"
         lines.append(f"  {key:<{width}}  {value}")
     return "\n".join(lines)
+
+
+# -- measurements of the thesis reproduction (swarm_runtime.reproduction) ---------------------------
+
+TRAVEL_AFTER_S = 10.0  # the travel speed is the centroid's median speed after this, farther than TRAVEL_FAR_M
+TRAVEL_FAR_M = 5.0
+# Disturbance recovery: formation and level errors back below these (or their pre-disturbance range), for this long.
+RECOVERED_LEVEL, RECOVERED_SHAPE_M, RECOVERY_HOLD_S = 0.02, 0.1, 10.0
+
+
+def travel_speed(field: ScalarField, time: np.ndarray, positions: np.ndarray) -> float:
+    """The centroid's median speed while it travels: after TRAVEL_AFTER_S, farther than TRAVEL_FAR_M from the source."""
+    centroid = positions.mean(axis=1)[:, :2]
+    speed = np.linalg.norm(np.diff(centroid, axis=0), axis=1) / np.diff(time)
+    far = np.linalg.norm(centroid - source_track(field, time), axis=1)[1:] > TRAVEL_FAR_M
+    travelling = speed[far & (time[1:] > TRAVEL_AFTER_S)]
+    return float(np.median(travelling)) if len(travelling) else float("nan")
+
+
+def recovery_time(scenario: Scenario, time: np.ndarray, positions: np.ndarray) -> float:
+    """Seconds from the first disturbance until formation and level are back within what they were before.
+
+    Back means: the formation's RMS shape error and the centroid's level error
+    below the largest values of the RECOVERY_HOLD_S before the disturbance
+    (at least RECOVERED_SHAPE_M / RECOVERED_LEVEL), and staying there for
+    RECOVERY_HOLD_S. NaN without a window before the disturbance, inf if never.
+    """
+    field, t_d = ScalarField(scenario.world.field), min(d.time_s for d in scenario.world.disturbances)
+    centroid = positions.mean(axis=1)[:, :2]
+    ref = np.array([np.nan if (p := scenario.mission.mode.phase_at(t).psi_ref) is None else p for t in time])
+    level = np.abs(np.array([field.value(c, t) for c, t in zip(centroid, time, strict=True)]) - ref)
+    offsets = np.array(scenario.mission.offsets)
+    shape = (positions - positions.mean(axis=1, keepdims=True)) - (offsets - offsets.mean(axis=0))
+    shape_rms = np.sqrt(np.mean(np.sum(shape**2, axis=-1), axis=1))
+    before = (time >= t_d - RECOVERY_HOLD_S) & (time < t_d)
+    if not before.any():
+        return float("nan")
+    ok = (level <= max(RECOVERED_LEVEL, float(np.nanmax(level[before])))) & (
+        shape_rms <= max(RECOVERED_SHAPE_M, float(shape_rms[before].max()))
+    )
+    hold = int(round(RECOVERY_HOLD_S / scenario.mission.control_period_s))
+    for k in np.flatnonzero(time >= t_d):
+        if k + hold <= len(ok) and ok[k : k + hold].all():
+            return float(time[k] - t_d)
+    return float("inf")
+
+
+def gradient_errors(
+    field: ScalarField, time: np.ndarray, positions: np.ndarray, steps: np.ndarray, gradients: np.ndarray
+) -> dict:
+    """Ch. 2: the agents' shared estimates against the true gradient at the true positions, agent 1 and all agents.
+
+    ``steps`` (K,) and ``gradients`` (K, N, 2) as shared on the consensus
+    topics, where the state of step k carries the estimate made at step k - 1.
+    """
+    made_at = steps[1:] - 1
+    est = gradients[1:]
+    true = np.array([field.gradient(positions[k, :, :2], time[k]) for k in made_at])
+    err = np.linalg.norm(est - true, axis=-1)
+    cos = np.einsum("kia,kia->ki", est, true) / np.maximum(np.linalg.norm(est, axis=-1) * np.linalg.norm(true, axis=-1), 1e-300)
+    angle = np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
+    return {
+        "rms_agent_1": float(np.sqrt(np.mean(err[:, 0] ** 2))),
+        "rms_all": float(np.sqrt(np.mean(err**2))),
+        "direction_deg_agent_1": float(angle[:, 0].mean()),
+        "direction_deg_all": float(angle.mean()),
+        "peak_gradient": float(np.linalg.norm(true, axis=-1).max()),
+    }
+
+
+def fusion_errors(field: ScalarField, time: np.ndarray, states: np.ndarray, transient_s: float, converged_within: float) -> dict:
+    """Ch. 3: filter states x_i[k] (K, N) at ``time`` (K,) against the true uniform signal r(t_k).
+
+    The RMS error after ``transient_s``, and when the mean |x_i - r| first fell below ``converged_within``.
+    """
+    truth = np.array([field.signal_value(tk) for tk in time])
+    err = states - truth[:, None]
+    converged = np.flatnonzero(np.abs(err).mean(axis=1) < converged_within)
+    return {
+        "rms_after_transient": float(np.sqrt(np.mean(err[time >= transient_s] ** 2))),
+        "convergence_s": float(time[converged[0]]) if len(converged) else float("inf"),
+    }

@@ -16,7 +16,14 @@ import numpy as np  # noqa: E402
 
 from field_server.fields import ScalarField  # noqa: E402
 from field_server.metrics import source_track  # noqa: E402
+from field_server.trajectories import Trajectories  # noqa: E402
 from swarm_agent.core.scenario import Scenario  # noqa: E402
+
+
+def plot_figures(scenario: Scenario, traj: Trajectories, trajectories_png: Path, states_png: Path) -> None:
+    """The two figures of every run: ``plot_run`` (trajectories) and ``plot_states`` (states against time)."""
+    plot_run(scenario, traj.time, traj.positions, traj.velocities, trajectories_png)
+    plot_states(scenario, traj.time, traj.positions, traj.velocities, states_png)
 
 
 def plot_run(scenario: Scenario, time: np.ndarray, positions: np.ndarray, velocities: np.ndarray, path: Path) -> None:

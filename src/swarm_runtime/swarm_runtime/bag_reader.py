@@ -9,7 +9,6 @@ it as a finished bag. Anything else is a BagError with one line saying why.
 
 from __future__ import annotations
 
-import dataclasses
 import importlib
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -22,6 +21,7 @@ from mcap.records import Channel, Message, Metadata, Schema
 from mcap.stream_reader import StreamReader
 from rclpy.serialization import deserialize_message
 
+from field_server.trajectories import Trajectories, tilts
 from swarm_agent import conversions, model_messages, topics
 from swarm_agent.core.errors import ScenarioError
 from swarm_agent.core.models import Model
@@ -182,24 +182,6 @@ def bag_scenario(path: Path) -> Scenario:
     return scenario
 
 
-@dataclass(frozen=True)
-class Trajectories:
-    time: np.ndarray  # (K+1,) time since the first step [s]
-    positions: np.ndarray  # (K+1, N, p) true positions [m] (p = 3 for quadrotors)
-    velocities: np.ndarray  # (K+1, N, p)
-    headings: np.ndarray  # (K+1, N)
-    tilts: np.ndarray  # (K+1, N) quadrotors: |(roll, pitch)| [rad]; zeros otherwise
-
-    def save(self, path: Path) -> None:
-        np.savez_compressed(path, **{f.name: getattr(self, f.name) for f in dataclasses.fields(self)})
-
-    @classmethod
-    def load(cls, path: Path) -> Trajectories:
-        """What ``save`` wrote (run_swarm.sh writes trajectories.npz beside the bag)."""
-        with np.load(path) as f:
-            return cls(**{field.name: f[field.name] for field in dataclasses.fields(cls)})
-
-
 def ground_truth(path: Path, n_agents: int, model: Model) -> Trajectories:
     """True states from the ground_truth/odom topics, one row per simulated step."""
     wanted = {topics.topic(i, topics.GROUND_TRUTH_ODOM): i - 1 for i in range(1, n_agents + 1)}
@@ -208,7 +190,7 @@ def ground_truth(path: Path, n_agents: int, model: Model) -> Trajectories:
     for topic, _, msg in read_messages(path, set(wanted)):
         stamp = conversions.ns_from_stamp(msg.header.stamp)
         r = messages.odometry_reading(msg)
-        tilted = float(np.hypot(r.attitude[0], r.attitude[2])) if r.attitude is not None else 0.0  # |(roll, pitch)|
+        tilted = float(tilts(r.attitude)) if r.attitude is not None else 0.0
         rows.setdefault(stamp, {})[wanted[topic]] = (r.position, r.velocity, r.heading, tilted)
     stamps = sorted(s for s, r in rows.items() if len(r) == n_agents)
     dim = model.position_dimension

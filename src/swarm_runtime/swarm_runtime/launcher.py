@@ -422,10 +422,9 @@ def write_results(scenario: Scenario, out: Path, final: dict, figures: bool = Tr
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     traj.save(out / "trajectories.npz")
     if figures:
-        from field_server.plotting import plot_run, plot_states
+        from field_server.plotting import plot_figures
 
-        plot_run(scenario, traj.time, traj.positions, traj.velocities, out / "trajectories.png")
-        plot_states(scenario, traj.time, traj.positions, traj.velocities, out / "states.png")
+        plot_figures(scenario, traj, out / "trajectories.png", out / "states.png")
     return summary
 
 

@@ -12,7 +12,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from field_server.plotting import plot_run, plot_states
+from field_server.plotting import plot_figures
 from swarm_runtime.bag_reader import UNFINISHED, BagError, bag_file, bag_scenario, bag_status, ground_truth
 
 
@@ -36,8 +36,7 @@ def main(argv: list[str] | None = None) -> int:
     out = Path(opts.out) if opts.out else bag.parent
     try:
         out.mkdir(parents=True, exist_ok=True)
-        plot_run(scenario, traj.time, traj.positions, traj.velocities, out / "trajectories.png")
-        plot_states(scenario, traj.time, traj.positions, traj.velocities, out / "states.png")
+        plot_figures(scenario, traj, out / "trajectories.png", out / "states.png")
     except OSError as exc:
         print(f"error: writing the figures to {out}: {exc.strerror} ({exc.filename or out})", file=sys.stderr)
         return 1
