@@ -8,7 +8,9 @@ import os
 import re
 import subprocess
 import sys
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import pytest
 import yaml
@@ -45,7 +47,8 @@ def _process_table() -> dict[int, tuple[int, str, str]]:
 def stray_node_processes() -> list[str]:
     """Swarm nodes still running among this test session's descendants (another run's are not ours)."""
     table = _process_table()
-    ours, frontier = set(), {os.getpid()}
+    ours: set[int] = set()
+    frontier = {os.getpid()}
     while frontier:
         frontier = {pid for pid, (ppid, _, _) in table.items() if ppid in frontier} - ours
         ours |= frontier
@@ -69,7 +72,7 @@ def check_bag(bag: Path) -> str:
     return proc.stdout
 
 
-def shortened(name: str, tmp_path: Path, duration_s: float, **changes) -> Path:
+def shortened(name: str, tmp_path: Path, duration_s: float, **changes: Any) -> Path:
     """A copy of a shipped scenario with a shorter duration (and other top-level changes)."""
     data = yaml.safe_load((SCENARIOS / f"{name}.yaml").read_text())
     data.update(duration_s=duration_s, **changes)
@@ -90,16 +93,17 @@ def start_run(scenario: Path, out: Path, *args: str) -> tuple[subprocess.Popen, 
         [RUN_SWARM, str(scenario), "--out", str(out), *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
     )
     domain = None
+    assert proc.stdout is not None and proc.stderr is not None
     for line in proc.stdout:
         if m := re.search(r"ROS_DOMAIN_ID=(\d+)", line):
             domain = int(m.group(1))
-        if line.startswith("t ="):
+        if line.startswith("t =") and domain is not None:
             return proc, domain
     raise AssertionError(f"the run never started: {proc.stderr.read()}")
 
 
 @pytest.fixture
-def scenario_named():
+def scenario_named() -> Callable[[str], Scenario]:
     def load(name: str) -> Scenario:
         return load_scenario(SCENARIOS / f"{name}.yaml")
 

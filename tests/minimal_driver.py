@@ -12,6 +12,8 @@ import json
 import math
 import sys
 import time
+from functools import partial
+from typing import Any
 
 import rclpy
 from geometry_msgs.msg import TwistStamped
@@ -24,11 +26,11 @@ N, PERIOD, SOURCE = 7, 0.05, (40.0, 40.0)
 START = [(0, 0), (0, 1), (1, 1), (1, 0), (2, 0), (2, 1), (3, 0)]
 
 
-def field(x, y):
+def field(x: float, y: float) -> float:
     return 10.0 * math.exp(-((x - SOURCE[0]) ** 2 + (y - SOURCE[1]) ** 2) / (2 * 30.0**2))
 
 
-def main():
+def main() -> None:
     run_s = float(sys.argv[1])
     nan_agent = int(sys.argv[2]) if len(sys.argv) > 2 else None
     ticks = [0]
@@ -40,13 +42,13 @@ def main():
     odom_pubs = [node.create_publisher(Odometry, f"/agent_{i + 1}/odom", qos) for i in range(N)]
     conc_pubs = [node.create_publisher(Concentration, f"/agent_{i + 1}/concentration", qos) for i in range(N)]
 
-    def on_cmd(i, msg):
+    def on_cmd(i: int, msg: Any) -> None:
         cmd[i] = [msg.twist.linear.x, msg.twist.linear.y]
 
     for i in range(N):
-        node.create_subscription(TwistStamped, f"/agent_{i + 1}/cmd_vel", lambda m, i=i: on_cmd(i, m), qos)
+        node.create_subscription(TwistStamped, f"/agent_{i + 1}/cmd_vel", partial(on_cmd, i), qos)
 
-    def tick():
+    def tick() -> None:
         ticks[0] += 1
         stamp = node.get_clock().now().to_msg()
         for i in range(N):

@@ -1,15 +1,18 @@
 """The per-agent controller (what each agent node runs) reproduces the
 vectorised batch simulator when every agent only sees its neighbours' data."""
 
+from collections.abc import Callable
+
 import numpy as np
 import pytest
 
 from field_server.batch import run_batch
 from field_server.truth import TruthSimulator
 from swarm_agent.core.agent import AgentConfig, AgentController
+from swarm_agent.core.scenario import Scenario
 
 
-def run_distributed(scenario):
+def run_distributed(scenario: Scenario) -> np.ndarray:
     truth = TruthSimulator(scenario)
     agents = [AgentController(AgentConfig.from_mission(scenario.mission, i + 1)) for i in range(scenario.n_agents)]
     positions = [truth.positions.copy()]
@@ -27,7 +30,7 @@ def run_distributed(scenario):
 
 
 @pytest.mark.parametrize("name", ["default", "single_integrator", "unicycle", "level_curve", "combined", "thesis/ch5_quadrotor"])
-def test_per_agent_controllers_equal_the_batch_run(scenario_named, name):
+def test_per_agent_controllers_equal_the_batch_run(scenario_named: Callable[[str], Scenario], name: str) -> None:
     sc = scenario_named(name)
     sc = sc.replaced(duration_s=min(sc.world.duration_s, 200 * sc.mission.control_period_s if name != "combined" else 200.0))
     batch = run_batch(sc).positions

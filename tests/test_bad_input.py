@@ -8,6 +8,9 @@ import resource
 import subprocess
 import sys
 import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
 
 import pytest
 import yaml
@@ -20,7 +23,7 @@ MEMORY_LIMIT = 3 * 2**30  # address space of the launcher process [bytes]
 TIME_LIMIT_S = 30.0
 
 
-def edited(change) -> bytes:
+def edited(change: Callable[[dict], Any]) -> bytes:
     data = copy.deepcopy(DEFAULT)
     change(data)
     return yaml.safe_dump(data).encode()
@@ -108,7 +111,7 @@ def limit_memory() -> None:
 
 
 @pytest.mark.parametrize("case", list(CASES))
-def test_a_bad_scenario_is_one_line_and_exit_2_fast_in_bounded_memory(tmp_path, case):
+def test_a_bad_scenario_is_one_line_and_exit_2_fast_in_bounded_memory(tmp_path: Path, case: str) -> None:
     content, phrase = CASES[case]
     scenario = tmp_path / "bad.yaml"
     scenario.write_bytes(content)

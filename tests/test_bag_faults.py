@@ -21,7 +21,7 @@ PLOT, REPLAY, REPAIR = (str(ROOT / "scripts" / s) for s in ("plot_run.sh", "repl
 
 
 @pytest.fixture(scope="module")
-def finished_bag(tmp_path_factory) -> Path:
+def finished_bag(tmp_path_factory: pytest.TempPathFactory) -> Path:
     work = tmp_path_factory.mktemp("finished")
     proc = run_swarm(shortened("default", work, 3.0), work / "run")
     assert proc.returncode == 0, proc.stderr
@@ -63,7 +63,7 @@ def one_error_line(proc: subprocess.CompletedProcess) -> str:
     return lines[0]
 
 
-def test_an_unfinished_bag_is_plotted_replayed_and_repaired(finished_bag, tmp_path):
+def test_an_unfinished_bag_is_plotted_replayed_and_repaired(finished_bag: Path, tmp_path: Path) -> None:
     unfinished = tmp_path / "run.mcap"
     data = finished_bag.read_bytes()
     unfinished.write_bytes(data[: int(len(data) * 0.6)])  # what a recorder killed mid-run leaves
@@ -101,7 +101,7 @@ BAD_BAGS = {
 
 
 @pytest.mark.parametrize("case", list(BAD_BAGS))
-def test_plot_run_refuses_a_bad_bag_in_one_line(finished_bag, tmp_path, case):
+def test_plot_run_refuses_a_bad_bag_in_one_line(finished_bag: Path, tmp_path: Path, case: str) -> None:
     make, phrase = BAD_BAGS[case]
     bag = make(finished_bag, tmp_path / "bad.mcap")
     line = one_error_line(run_tool(PLOT, str(bag), "--out", str(tmp_path / "fig")))
@@ -110,12 +110,12 @@ def test_plot_run_refuses_a_bad_bag_in_one_line(finished_bag, tmp_path, case):
 
 
 @pytest.mark.parametrize("case", ["missing", "empty", "text", "random"])
-def test_replay_refuses_a_bad_bag_in_one_line(finished_bag, tmp_path, case):
+def test_replay_refuses_a_bad_bag_in_one_line(finished_bag: Path, tmp_path: Path, case: str) -> None:
     make, phrase = BAD_BAGS[case]
     line = one_error_line(run_tool(REPLAY, str(make(finished_bag, tmp_path / "bad.mcap"))))
     assert phrase in line, line
 
 
 @pytest.mark.parametrize("rate", ["nan", "inf", "0", "-1"])
-def test_replay_refuses_a_rate_that_is_not_a_finite_positive_number(finished_bag, rate):
+def test_replay_refuses_a_rate_that_is_not_a_finite_positive_number(finished_bag: Path, rate: str) -> None:
     assert "--rate" in one_error_line(run_tool(REPLAY, str(finished_bag), "--rate", rate))

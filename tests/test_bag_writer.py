@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import yaml
 from rclpy.serialization import serialize_message
 from rosgraph_msgs.msg import Clock
@@ -10,7 +12,7 @@ from swarm_runtime.bag_writer import BagWriter, QosDescription
 from conftest import check_bag
 
 
-def test_a_written_bag_has_version_9_metadata_with_qos_as_lists_and_passes_the_checker(tmp_path):
+def test_a_written_bag_has_version_9_metadata_with_qos_as_lists_and_passes_the_checker(tmp_path: Path) -> None:
     bag = BagWriter(tmp_path / "run.mcap")
     bag.add_topic("/clock", "rosgraph_msgs/msg/Clock", [QosDescription(history="keep_last", depth=10)])
     for k in range(5):

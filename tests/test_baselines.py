@@ -2,6 +2,7 @@
 
 import csv
 import subprocess
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -11,7 +12,7 @@ from field_server.baselines import compare
 from swarm_agent.core import gradient
 
 
-def test_centralised_gradient_is_exact_on_a_linear_field():
+def test_centralised_gradient_is_exact_on_a_linear_field() -> None:
     rng = np.random.default_rng(4)
     positions = rng.normal(size=(7, 2)) * 5
     g = np.array([0.3, -0.7])
@@ -19,14 +20,14 @@ def test_centralised_gradient_is_exact_on_a_linear_field():
 
 
 @pytest.fixture(scope="module")
-def rows(request):
+def rows(request: pytest.FixtureRequest) -> dict:
     from swarm_agent.core.scenario import load_scenario
 
     s = load_scenario(SCENARIOS / "default.yaml")
     return {(r["gradient"], r["filters"]): r for r in compare(s.replaced(duration_s=200.0))}
 
 
-def test_the_ideal_and_the_centralised_gradient_lead_and_raw_distributed_estimates_trail(rows):
+def test_the_ideal_and_the_centralised_gradient_lead_and_raw_distributed_estimates_trail(rows: dict) -> None:
     true = rows[("true gradient (ideal)", "n/a")]["final_distance_to_source"]
     central = rows[("centralised least squares", "on")]["final_distance_to_source"]
     filtered = rows[("distributed unweighted", "on")]["final_distance_to_source"]
@@ -37,7 +38,7 @@ def test_the_ideal_and_the_centralised_gradient_lead_and_raw_distributed_estimat
 
 
 @pytest.mark.ros
-def test_sweep_writes_a_csv_and_a_plot_and_the_gradient_error_grows_with_the_formation(tmp_path):
+def test_sweep_writes_a_csv_and_a_plot_and_the_gradient_error_grows_with_the_formation(tmp_path: Path) -> None:
     proc = subprocess.run(
         [
             str(ROOT / "scripts" / "sweep.sh"),
@@ -65,7 +66,7 @@ def test_sweep_writes_a_csv_and_a_plot_and_the_gradient_error_grows_with_the_for
 
 
 @pytest.mark.ros
-def test_a_bad_sweep_value_is_refused_before_anything_runs(tmp_path):
+def test_a_bad_sweep_value_is_refused_before_anything_runs(tmp_path: Path) -> None:
     proc = subprocess.run(
         [str(ROOT / "scripts" / "sweep.sh"), str(SCENARIOS / "default.yaml"), "--vary", "estimator.method=unweighted,best"],
         capture_output=True,

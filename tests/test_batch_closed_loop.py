@@ -3,6 +3,9 @@
 import dataclasses
 import json
 import subprocess
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -12,14 +15,15 @@ from field_server.batch import run_batch
 from field_server.fields import ScalarField
 from field_server.metrics import SUMMARY_KEYS, summarise
 from field_server.trajectories import Trajectories
+from swarm_agent.core.scenario import Scenario
 
 
-def summary_of(scenario):
+def summary_of(scenario: Scenario) -> tuple[Any, dict]:
     r = run_batch(scenario)
     return r, summarise(scenario, r.time, r.positions, r.velocities, r.wall_time_s)
 
 
-def test_default_scenario_with_noise_reaches_the_source_in_formation(scenario_named):
+def test_default_scenario_with_noise_reaches_the_source_in_formation(scenario_named: Callable[[str], Scenario]) -> None:
     _, s = summary_of(scenario_named("default"))
     print(json.dumps(s, indent=1))
     assert s["final_distance_to_source"] < 1.0
@@ -27,7 +31,7 @@ def test_default_scenario_with_noise_reaches_the_source_in_formation(scenario_na
     assert s["source_position"] == [40.0, 80.0]
 
 
-def test_default_scenario_without_noise_ends_within_0_3_m(scenario_named):
+def test_default_scenario_without_noise_ends_within_0_3_m(scenario_named: Callable[[str], Scenario]) -> None:
     sc = scenario_named("default")
     quiet = sc.replaced(
         noise=dataclasses.replace(sc.world.noise, position_variance=(0.0,) * 7, concentration_variance=(0.0,) * 7),
@@ -38,7 +42,7 @@ def test_default_scenario_without_noise_ends_within_0_3_m(scenario_named):
     assert s["formation_rms_error"] < 0.5
 
 
-def test_runs_are_deterministic_for_a_seed(scenario_named):
+def test_runs_are_deterministic_for_a_seed(scenario_named: Callable[[str], Scenario]) -> None:
     sc = scenario_named("default").replaced(duration_s=20.0)
     a, b = run_batch(sc), run_batch(sc)
     assert np.array_equal(a.positions, b.positions)
@@ -46,7 +50,7 @@ def test_runs_are_deterministic_for_a_seed(scenario_named):
     assert not np.array_equal(a.positions, c.positions)
 
 
-def test_level_curve_centroid_tracks_psi_ref_at_the_commanded_speed(scenario_named):
+def test_level_curve_centroid_tracks_psi_ref_at_the_commanded_speed(scenario_named: Callable[[str], Scenario]) -> None:
     sc = scenario_named("level_curve")
     r, s = summary_of(sc)
     assert s["level_error_mean"] < 0.05
@@ -60,7 +64,7 @@ def test_level_curve_centroid_tracks_psi_ref_at_the_commanded_speed(scenario_nam
     print(f"centroid level error {s['level_error_mean']:.4f}, agents' {agent_err:.3f}, speed {speed:.3f} m/s")
 
 
-def test_combined_mode_switches_from_seeking_to_tracking_both_levels(scenario_named):
+def test_combined_mode_switches_from_seeking_to_tracking_both_levels(scenario_named: Callable[[str], Scenario]) -> None:
     sc = scenario_named("combined")
     r, s = summary_of(sc)
     field = ScalarField(sc.world.field)
@@ -72,7 +76,7 @@ def test_combined_mode_switches_from_seeking_to_tracking_both_levels(scenario_na
     assert s["level_error_max"] < 0.5
 
 
-def test_unicycles_reach_the_source_without_entering_the_avoidance_radius(scenario_named):
+def test_unicycles_reach_the_source_without_entering_the_avoidance_radius(scenario_named: Callable[[str], Scenario]) -> None:
     sc = scenario_named("unicycle")
     _, s = summary_of(sc)
     print(json.dumps(s, indent=1))
@@ -81,13 +85,13 @@ def test_unicycles_reach_the_source_without_entering_the_avoidance_radius(scenar
     assert s["min_obstacle_clearance"] > sc.mission.controller.avoidance_radius
 
 
-def test_single_integrators_reach_the_source(scenario_named):
+def test_single_integrators_reach_the_source(scenario_named: Callable[[str], Scenario]) -> None:
     _, s = summary_of(scenario_named("single_integrator"))
     assert s["final_distance_to_source"] < 1.0
 
 
 @pytest.mark.ros
-def test_simulate_script_writes_trajectories_summary_and_plot(tmp_path):
+def test_simulate_script_writes_trajectories_summary_and_plot(tmp_path: Path) -> None:
     out = tmp_path / "run"
     proc = subprocess.run([str(ROOT / "scripts" / "simulate.sh"), "--out", str(out)], capture_output=True, text=True, check=True)
     assert "final_distance_to_source" in proc.stdout

@@ -1,6 +1,7 @@
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose
+from numpy.typing import ArrayLike
 
 from swarm_agent.core import consensus, graph
 
@@ -8,15 +9,15 @@ ADJ = graph.adjacency(7, graph.THESIS_FIG_1_4_EDGES)
 NEIGHBOURS = graph.neighbour_lists(ADJ)
 
 
-def run_filter(kind, beta, inputs, x0, period):
+def run_filter(kind: str, beta: float, inputs: ArrayLike, x0: ArrayLike, period: float) -> np.ndarray:
     x, out = np.array(x0, float), []
-    for u in inputs:
+    for u in np.asarray(inputs, float):
         out.append(x)
         x = consensus.filter_step_all(kind, x, u, ADJ, beta, period)
     return np.array(out)
 
 
-def test_modified_filter_tracks_each_agents_own_input_at_dc():
+def test_modified_filter_tracks_each_agents_own_input_at_dc() -> None:
     u = np.arange(7.0) * 1.5 - 2.0
     x = run_filter("modified", 1.4, [u] * 4000, np.zeros(7), 0.005)
     assert_allclose(x[-1], u, atol=1e-9)
@@ -24,13 +25,13 @@ def test_modified_filter_tracks_each_agents_own_input_at_dc():
     assert_allclose(-np.linalg.solve(f, g), np.eye(7), atol=1e-12)  # DC gain is one
 
 
-def test_olfati_saber_filter_has_no_unit_dc_gain():
+def test_olfati_saber_filter_has_no_unit_dc_gain() -> None:
     f, g = consensus.filter_matrices("olfati_saber", ADJ, 1.0)
     assert np.max(np.abs(-np.linalg.solve(f, g) - np.eye(7))) > 0.1
 
 
 @pytest.mark.parametrize("kind", ["modified", "olfati_saber"])
-def test_matrix_form_equals_the_per_agent_update(kind):
+def test_matrix_form_equals_the_per_agent_update(kind: str) -> None:
     rng = np.random.default_rng(2)
     x, u = rng.normal(size=(7, 2)), rng.normal(size=(7, 2))
     batch = consensus.filter_step_all(kind, x, u, ADJ, 1.2, 0.01)
@@ -38,13 +39,13 @@ def test_matrix_form_equals_the_per_agent_update(kind):
         assert_allclose(consensus.filter_step(kind, x[i], u[i], x[n], u[n], 1.2, 0.01), batch[i], atol=1e-12)
 
 
-def test_euler_limit_matches_the_bandwidth():
+def test_euler_limit_matches_the_bandwidth() -> None:
     limit = consensus.euler_stability_limit("modified", ADJ, 1.4)
     assert limit == pytest.approx(2.0 / consensus.modified_filter_bandwidth(ADJ, 1.4))
 
 
 @pytest.mark.parametrize("signal", ["r_a", "r_b", "r_c"])
-def test_modified_filter_beats_olfati_saber_on_the_section_3_3_signals(signal):
+def test_modified_filter_beats_olfati_saber_on_the_section_3_3_signals(signal: str) -> None:
     period = 0.001
     t = np.arange(0.0, 20.0, period)
     r = {

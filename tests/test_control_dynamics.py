@@ -10,7 +10,7 @@ from swarm_agent.core.scenario.presets import FIELD_PRESETS
 ADJ = graph.adjacency(7, graph.THESIS_FIG_1_4_EDGES)
 
 
-def test_batched_formation_terms_equal_per_agent_sums():
+def test_batched_formation_terms_equal_per_agent_sums() -> None:
     rng = np.random.default_rng(1)
     r, rf, v = rng.normal(size=(7, 2)), rng.normal(size=(7, 2)), rng.normal(size=(7, 2))
     e_all = control.formation_errors_all(r, rf, ADJ)
@@ -20,14 +20,14 @@ def test_batched_formation_terms_equal_per_agent_sums():
         assert_allclose(control.velocity_disagreement(v[i], v[n]), dv_all[i], atol=1e-12)
 
 
-def test_double_integrator_law_settles_at_gradient_over_gamma():
+def test_double_integrator_law_settles_at_gradient_over_gamma() -> None:
     # With e = 0 and no disagreement, u = k_T (g - gamma v) = 0 at v = g / gamma.
     g = np.array([0.6, -0.8])
     u = control.double_integrator_command(np.zeros(2), np.zeros(2), g / 1.5, g, 10.0, 2.0, 1.5, 5.0)
     assert_allclose(u, 0.0, atol=1e-15)
 
 
-def test_level_curve_law_moves_along_the_curve_at_kt_over_gamma():
+def test_level_curve_law_moves_along_the_curve_at_kt_over_gamma() -> None:
     g = np.array([0.0, 2.0])  # gradient along +y: the curve runs along x
     v = np.array([-0.4, 0.0])  # counter-clockwise T n = (-1, 0) at k_T / gamma = 0.6 / 1.5
     u = control.level_curve_command(np.zeros(2), np.zeros(2), v, g, 1.0, 1.0, 1.0, 1.0, 0.6, 1.5, 1.0)
@@ -36,7 +36,7 @@ def test_level_curve_law_moves_along_the_curve_at_kt_over_gamma():
     assert u_off[1] > 0  # below the curve: pushed up the gradient
 
 
-def test_avoidance_pushes_away_is_zero_outside_detection_and_keeps_pushing_inside():
+def test_avoidance_pushes_away_is_zero_outside_detection_and_keeps_pushing_inside() -> None:
     s, big_s, cap = 1.0, 3.0, 20.0
     push = control.avoidance_push([[2.0, 0.0]], [2.0], s, big_s, cap)
     assert push[0] > 0 and push[1] == 0  # object at -x: pushed towards +x
@@ -48,20 +48,20 @@ def test_avoidance_pushes_away_is_zero_outside_detection_and_keeps_pushing_insid
     assert closer[0] > push[0]
 
 
-def test_unicycle_command_turns_towards_the_desired_direction():
+def test_unicycle_command_turns_towards_the_desired_direction() -> None:
     v, w, phi_d = control.unicycle_command(np.array([0.0, 2.0]), 0.0, np.pi / 2, 0.2, 0.1)
     assert phi_d == pytest.approx(np.pi / 2)
     assert v == pytest.approx(0.0, abs=1e-12) and w > 0
 
 
-def test_zero_order_hold_of_the_double_integrator_is_exact():
+def test_zero_order_hold_of_the_double_integrator_is_exact() -> None:
     m = dynamics.double_integrator(1)
     a_d, b_d = dynamics.zero_order_hold(m.a, m.b, 0.1)
-    assert_allclose(a_d, [[1, 0.1], [0, 1]], atol=1e-14)
-    assert_allclose(b_d, [[0.005], [0.1]], atol=1e-14)
+    assert_allclose(a_d, np.array([[1, 0.1], [0, 1]]), atol=1e-14)
+    assert_allclose(b_d, np.array([[0.005], [0.1]]), atol=1e-14)
 
 
-def test_unicycle_step_is_the_exact_arc():
+def test_unicycle_step_is_the_exact_arc() -> None:
     pose = np.array([1.0, 2.0, 0.3])
     exact = dynamics.unicycle_step(pose, 1.5, 0.7, 0.5)
     fine = pose.copy()
@@ -72,10 +72,10 @@ def test_unicycle_step_is_the_exact_arc():
     assert_allclose(dynamics.unicycle_step(pose, 1.0, 0.0, 2.0)[:2], pose[:2] + 2 * np.array([np.cos(0.3), np.sin(0.3)]))
 
 
-def test_thesis_chapter_4_gains_need_a_period_below_7_3_ms():
+def test_thesis_chapter_4_gains_need_a_period_below_7_3_ms() -> None:
     lam = graph.laplacian_spectrum(ADJ)[-1]
 
-    def radius(t):
+    def radius(t: float) -> float:
         return sampled_data.double_integrator_radius(lam, 10.0, 5.0, 3.0, t)
 
     assert radius(0.01) > 1.0
@@ -84,7 +84,7 @@ def test_thesis_chapter_4_gains_need_a_period_below_7_3_ms():
 
 
 @pytest.mark.parametrize("preset", list(FIELD_PRESETS))
-def test_field_gradient_and_hessian_match_finite_differences(preset):
+def test_field_gradient_and_hessian_match_finite_differences(preset: str) -> None:
     comps = tuple(GaussianComponent(a, c, s, rotation_deg=17.0) for a, c, s in FIELD_PRESETS[preset])
     field = ScalarField(FieldConfig(comps, source_velocity=(0.2, -0.1), spread_rate=0.001))
     pts, t, h = np.array([[20.0, 50.0], [65.0, 90.0]]), 30.0, 1e-4
@@ -96,7 +96,7 @@ def test_field_gradient_and_hessian_match_finite_differences(preset):
     assert_allclose(field.source_position(t), centre)
 
 
-def test_eq_1_8_peak_and_extra_maximum():
+def test_eq_1_8_peak_and_extra_maximum() -> None:
     eq_1_8 = tuple(GaussianComponent(a, c, s) for a, c, s in FIELD_PRESETS["thesis_eq_1_8"])
     assert ScalarField(FieldConfig(eq_1_8)).value(np.array([40.0, 80.0])) == pytest.approx(6.0)
     extra = GaussianComponent(8.0, (-20.0, 0.0), (10.0, 10.0))

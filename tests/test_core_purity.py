@@ -24,13 +24,13 @@ CORE_MODULES = [
 
 
 @pytest.mark.ros
-def test_core_does_not_import_rclpy():
+def test_core_does_not_import_rclpy() -> None:
     code = "import sys\n" + "".join(f"import {m}\n" for m in CORE_MODULES) + "print('rclpy' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
 
 
-def test_swarm_agent_never_imports_field_server():
+def test_swarm_agent_never_imports_field_server() -> None:
     offenders = []
     for path in (ROOT / "src" / "swarm_agent").rglob("*.py"):
         for node in ast.walk(ast.parse(path.read_text())):
@@ -43,7 +43,7 @@ def test_swarm_agent_never_imports_field_server():
     assert offenders == []
 
 
-def test_only_plotting_imports_matplotlib():
+def test_only_plotting_imports_matplotlib() -> None:
     importers = [
         p.name for p in (ROOT / "src").rglob("*.py") if "import matplotlib" in p.read_text() or "from matplotlib" in p.read_text()
     ]

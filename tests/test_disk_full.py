@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import os
 import subprocess
+from collections.abc import Iterator
+from pathlib import Path
 
 import pytest
 from swarm_runtime.bag_reader import UNFINISHED, bag_status, read_raw
@@ -16,7 +18,7 @@ DISK_BYTES = 1_500_000  # logs fit, a few seconds of bag do not
 
 
 @pytest.fixture
-def small_disk(tmp_path):
+def small_disk(tmp_path: Path) -> Iterator[Path]:
     mount = tmp_path / "small"
     mount.mkdir()
     if os.geteuid() != 0:
@@ -30,7 +32,7 @@ def small_disk(tmp_path):
         subprocess.run(["umount", "-l", str(mount)], check=False)
 
 
-def test_a_full_disk_is_named_and_the_bag_so_far_stays_readable(tmp_path, small_disk):
+def test_a_full_disk_is_named_and_the_bag_so_far_stays_readable(tmp_path: Path, small_disk: Path) -> None:
     out = small_disk / "run"
     proc = subprocess.run(
         [RUN_SWARM, str(shortened("default", tmp_path, 300.0)), "--out", str(out)], capture_output=True, text=True, timeout=300

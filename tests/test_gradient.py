@@ -1,3 +1,5 @@
+from collections.abc import Callable
+
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose
@@ -22,7 +24,7 @@ CH2_FIELD = ScalarField(FieldConfig((GaussianComponent(10.0, (60.0, 60.0), (20.0
 
 
 @pytest.mark.parametrize("estimator", [gradient_unweighted, gradient_weighted])
-def test_least_squares_estimators_are_exact_on_linear_fields(estimator):
+def test_least_squares_estimators_are_exact_on_linear_fields(estimator: Callable[..., np.ndarray]) -> None:
     rng = np.random.default_rng(3)
     for _ in range(20):
         slope, offset = rng.normal(size=2), rng.normal()
@@ -31,13 +33,13 @@ def test_least_squares_estimators_are_exact_on_linear_fields(estimator):
         assert_allclose(estimator(pts[0], pts[1:], psi[0], psi[1:]), slope, atol=1e-10)
 
 
-def _unweighted_error(points, neighbours):
+def _unweighted_error(points: np.ndarray, neighbours: list[list[int]]) -> float:
     psi = CH2_FIELD.value(points)
     est = [gradient_unweighted(points[i], points[n], psi[i], psi[n]) for i, n in enumerate(neighbours)]
-    return np.linalg.norm(np.array(est) - CH2_FIELD.gradient(points)[: len(est)])
+    return float(np.linalg.norm(np.array(est) - CH2_FIELD.gradient(points)[: len(est)]))
 
 
-def test_unweighted_error_bound_2_5_scales_with_the_spacing():
+def test_unweighted_error_bound_2_5_scales_with_the_spacing() -> None:
     """Eq. (2.5): the Taylor residual e_d grows like l_a^2 but ||(R^T R)^-1 R^T||
     falls like 1/l_a, so on the thesis graph the error is first order in l_a;
     where the neighbourhood is centrally symmetric the second-order residual
@@ -50,14 +52,14 @@ def test_unweighted_error_bound_2_5_scales_with_the_spacing():
     assert_allclose(np.array(symmetric[:-1]) / np.array(symmetric[1:]), 4.0, rtol=0.15)
 
 
-def test_average_estimator_is_about_half_the_gradient_for_a_symmetric_neighbourhood():
+def test_average_estimator_is_about_half_the_gradient_for_a_symmetric_neighbourhood() -> None:
     ring = 6.0 * np.array([[np.cos(a), np.sin(a)] for a in np.linspace(0, 2 * np.pi, 6, endpoint=False)])
     slope = np.array([0.3, -0.2])
     g = gradient_average(np.zeros(2), ring, 0.0, ring @ slope)
     assert_allclose(g, slope / 2, atol=1e-12)
 
 
-def test_rank_deficient_neighbourhoods_raise_and_fall_back_explicitly():
+def test_rank_deficient_neighbourhoods_raise_and_fall_back_explicitly() -> None:
     line = np.array([[1.0, 0.0], [2.0, 0.0]])
     with pytest.raises(RankDeficientNeighbourhoodError, match="collinear"):
         gradient_unweighted(np.zeros(2), line, 0.0, np.array([1.0, 2.0]))
@@ -74,7 +76,7 @@ def test_rank_deficient_neighbourhoods_raise_and_fall_back_explicitly():
 
 
 @pytest.mark.parametrize("method", ["unweighted", "weighted", "average"])
-def test_batched_estimates_equal_the_per_agent_ones(method):
+def test_batched_estimates_equal_the_per_agent_ones(method: str) -> None:
     rng = np.random.default_rng(5)
     pts = HEXAGON + rng.normal(scale=0.3, size=HEXAGON.shape)
     pts[2] = pts[1]  # agent 3 coincides with agent 2: degenerate for weighted/average
@@ -86,7 +88,7 @@ def test_batched_estimates_equal_the_per_agent_ones(method):
         assert status[i] == si
 
 
-def test_chapter_2_experiment_error_of_each_estimator():
+def test_chapter_2_experiment_error_of_each_estimator() -> None:
     """Sec. 2.3: the formation crosses the circular field at constant velocity, fixed shape.
 
     Reports (prints) the RMS error and the mean direction error of each method
@@ -105,11 +107,11 @@ def test_chapter_2_experiment_error_of_each_estimator():
             norms = np.linalg.norm(est, axis=1) * np.linalg.norm(true, axis=1)
             cos = np.sum(est * true, axis=1) / np.where(norms > 0, norms, 1.0)
             ang.append(np.where(norms > 1e-9, np.degrees(np.arccos(np.clip(cos, -1, 1))), 0.0))
-        err, ang = np.array(err), np.array(ang)
-        rms[method] = float(np.sqrt(np.mean(err**2)))
+        errors, angles = np.array(err), np.array(ang)
+        rms[method] = float(np.sqrt(np.mean(errors**2)))
         print(
-            f"{method:>10}: RMS error agent 1 {np.sqrt(np.mean(err[:, 0] ** 2)):.4f}, all agents {rms[method]:.4f}; "
-            f"mean direction error {ang.mean():.2f} deg"
+            f"{method:>10}: RMS error agent 1 {np.sqrt(np.mean(errors[:, 0] ** 2)):.4f}, all agents {rms[method]:.4f}; "
+            f"mean direction error {angles.mean():.2f} deg"
         )
     peak = np.max(np.linalg.norm(CH2_FIELD.gradient(path), axis=1))
     assert rms["unweighted"] < 0.2 * peak and rms["weighted"] < 0.2 * peak

@@ -8,6 +8,7 @@ import os
 import signal
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -44,7 +45,7 @@ def wait_under_clock_flood(run: subprocess.Popen, domain: int) -> str:
         flood.communicate(timeout=60)
 
 
-def logs_without_tracebacks(run_dir) -> dict[str, str]:
+def logs_without_tracebacks(run_dir: Path) -> dict[str, str]:
     logs = {p.stem: p.read_text() for p in (run_dir / "logs").glob("*.log")}
     for name, text in logs.items():
         assert "Traceback" not in text, f"{name} crashed:\n{text[-2000:]}"
@@ -56,7 +57,7 @@ def logs_without_tracebacks(run_dir) -> dict[str, str]:
     [("/agent_2/consensus", "forged_state"), ("/agent_4/odom", "odometry")],
     ids=["forged_consensus_states", "foreign_odometry"],
 )
-def test_a_foreign_publisher_stops_a_lockstep_run_and_is_named(tmp_path, topic, kind):
+def test_a_foreign_publisher_stops_a_lockstep_run_and_is_named(tmp_path: Path, topic: str, kind: str) -> None:
     scenario = shortened("default", tmp_path, 300.0)
     proc, domain = start_run(scenario, tmp_path / "run")
     try:
@@ -76,7 +77,7 @@ def test_a_foreign_publisher_stops_a_lockstep_run_and_is_named(tmp_path, topic, 
     check_bag(tmp_path / "run" / "run.mcap")
 
 
-def test_forged_states_in_real_time_are_ignored_and_reported_and_the_run_goes_on(tmp_path):
+def test_forged_states_in_real_time_are_ignored_and_reported_and_the_run_goes_on(tmp_path: Path) -> None:
     scenario = shortened("default", tmp_path, 8.0)
     proc, domain = start_run(scenario, tmp_path / "run", "--realtime")
     sent = intrude(domain, "/agent_2/consensus", "forged_state", 30)
@@ -90,7 +91,7 @@ def test_forged_states_in_real_time_are_ignored_and_reported_and_the_run_goes_on
     check_bag(tmp_path / "run" / "run.mcap")
 
 
-def test_a_busy_peer_on_a_recorded_topic_gets_the_run_stopped_by_name_and_the_bag_finished(tmp_path):
+def test_a_busy_peer_on_a_recorded_topic_gets_the_run_stopped_by_name_and_the_bag_finished(tmp_path: Path) -> None:
     """A peer floods /clock (which the simulator publishes) and never lets it go quiet: the run stops with
     the intrusion named and the recorder finalises its bag within the launcher's grace (no SIGKILL)."""
     scenario = shortened("default", tmp_path, 300.0)
@@ -104,7 +105,7 @@ def test_a_busy_peer_on_a_recorded_topic_gets_the_run_stopped_by_name_and_the_ba
     assert stray_node_processes() == []
 
 
-def test_a_clock_flood_in_real_time_is_not_recorded_and_the_run_completes(tmp_path):
+def test_a_clock_flood_in_real_time_is_not_recorded_and_the_run_completes(tmp_path: Path) -> None:
     """A real-time run has no /clock: a peer flooding it reaches no node of the run."""
     scenario = shortened("default", tmp_path, 4.0)
     proc, domain = start_run(scenario, tmp_path / "run", "--realtime")

@@ -23,7 +23,7 @@ def refused_in_one_line(proc: subprocess.CompletedProcess) -> str:
     return lines[0]
 
 
-def test_two_launches_with_one_out_give_one_run_and_one_refusal(tmp_path):
+def test_two_launches_with_one_out_give_one_run_and_one_refusal(tmp_path: Path) -> None:
     scenario = shortened("default", tmp_path, 3.0)
     out = tmp_path / "shared_out"
     launches = [
@@ -41,7 +41,7 @@ def test_two_launches_with_one_out_give_one_run_and_one_refusal(tmp_path):
 
 
 @pytest.mark.parametrize("where", ["a_file", "under_a_file"])
-def test_an_unusable_out_is_refused_before_anything_starts(tmp_path, where):
+def test_an_unusable_out_is_refused_before_anything_starts(tmp_path: Path, where: str) -> None:
     blocker = tmp_path / "blocker"
     blocker.write_text("not a directory\n")
     out = blocker if where == "a_file" else blocker / "run"
@@ -64,7 +64,7 @@ def launch_with_runtime_dir(tmp_path: Path, runtime: Path, duration_s: float, do
     )
 
 
-def test_a_link_planted_where_the_domain_lock_goes_is_not_followed(tmp_path):
+def test_a_link_planted_where_the_domain_lock_goes_is_not_followed(tmp_path: Path) -> None:
     runtime = tmp_path / "runtime"
     (runtime / "swarm-seek").mkdir(parents=True, mode=0o700)
     target = tmp_path / "precious"
@@ -77,7 +77,7 @@ def test_a_link_planted_where_the_domain_lock_goes_is_not_followed(tmp_path):
     assert stray_node_processes() == []
 
 
-def test_domain_locks_live_in_a_directory_only_the_user_can_write(tmp_path):
+def test_domain_locks_live_in_a_directory_only_the_user_can_write(tmp_path: Path) -> None:
     runtime = tmp_path / "runtime"
     (runtime / "swarm-seek").mkdir(parents=True)
     os.chmod(runtime / "swarm-seek", 0o777)

@@ -8,7 +8,7 @@ from field_server.metrics import min_interagent_distance, min_obstacle_clearance
 from swarm_agent.core.scenario import Obstacle
 
 
-def test_closest_pair_per_step_equals_all_pairwise_distances():
+def test_closest_pair_per_step_equals_all_pairwise_distances() -> None:
     rng = np.random.default_rng(3)
     positions = rng.normal(0.0, 5.0, (40, 9, 2))
     pair = np.linalg.norm(positions[:, :, None] - positions[:, None, :], axis=-1)
@@ -18,7 +18,7 @@ def test_closest_pair_per_step_equals_all_pairwise_distances():
     assert min_interagent_distance(positions) == 0.0
 
 
-def test_obstacle_clearance_is_the_distance_to_the_nearest_edge():
+def test_obstacle_clearance_is_the_distance_to_the_nearest_edge() -> None:
     positions = np.array([[[0.0, 3.0], [10.0, 0.0]], [[3.0, 4.0], [10.0, 2.5]]])
     obstacles = (Obstacle(center=(0.0, 0.0), radius=1.0), Obstacle(center=(10.0, 4.0), radius=1.0))
     assert min_obstacle_clearance(positions, obstacles) == 0.5

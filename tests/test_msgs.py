@@ -6,7 +6,10 @@ import random
 import subprocess
 import sys
 import textwrap
+from collections.abc import Callable
+from typing import Any
 
+import numpy as np
 import pytest
 import rclpy
 import rclpy.executors
@@ -14,11 +17,13 @@ from geometry_msgs.msg import AccelStamped, TwistStamped, WrenchStamped
 from nav_msgs.msg import Odometry
 from rclpy.serialization import deserialize_message, serialize_message
 
+from swarm_agent import conversions, model_messages
+from swarm_agent.core import quadrotor
 from swarm_agent.core.models import REGISTRY
 from swarm_msgs.msg import Concentration, ConsensusState
 
 
-def filled_consensus_state():
+def filled_consensus_state() -> Any:
     m = ConsensusState()
     m.header.stamp.sec, m.header.stamp.nanosec, m.header.frame_id = 12, 345, "world"
     m.agent_id, m.step = 3, 2**40 + 7
@@ -28,32 +33,32 @@ def filled_consensus_state():
     return m
 
 
-def filled_concentration():
+def filled_concentration() -> Any:
     m = Concentration()
     m.header.frame_id, m.value, m.variance = "agent_3/base_link", 5.75, 0.23
     return m
 
 
-def filled_odometry():
+def filled_odometry() -> Any:
     m = Odometry()
     m.header.frame_id, m.child_frame_id = "world", "agent_3/base_link"
     m.pose.pose.position.x, m.twist.twist.linear.y = 1.5, -0.25
     return m
 
 
-def filled_accel():
+def filled_accel() -> Any:
     m = AccelStamped()
     m.accel.linear.x = 3.0
     return m
 
 
-def filled_twist():
+def filled_twist() -> Any:
     m = TwistStamped()
     m.twist.linear.x, m.twist.angular.z = 1.0, -0.2
     return m
 
 
-def filled_wrench():
+def filled_wrench() -> Any:
     m = WrenchStamped()
     m.header.frame_id = "agent_3/base_link"
     m.wrench.force.z, m.wrench.torque.x = 6.4, -0.01
@@ -63,7 +68,7 @@ def filled_wrench():
 @pytest.mark.parametrize(
     "factory", [filled_consensus_state, filled_concentration, filled_odometry, filled_accel, filled_twist, filled_wrench]
 )
-def test_round_trip_through_cdr(factory):
+def test_round_trip_through_cdr(factory: Callable[[], Any]) -> None:
     msg = factory()
     data = serialize_message(msg)
     assert deserialize_message(data, type(msg)) == msg
@@ -94,7 +99,7 @@ SUBSCRIBER = textwrap.dedent(
 
 
 @pytest.mark.ros
-def test_publish_and_subscribe_between_two_processes():
+def test_publish_and_subscribe_between_two_processes() -> None:
     from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
     domain = random.randint(100, 200)
@@ -102,7 +107,7 @@ def test_publish_and_subscribe_between_two_processes():
     cmd = [sys.executable, "-c", SUBSCRIBER]
     with subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) as listener:
         try:
-            assert listener.stdout.readline().strip() == "ready"
+            assert listener.stdout is not None and listener.stdout.readline().strip() == "ready"
             context = rclpy.Context()
             rclpy.init(context=context, domain_id=domain)
             try:
@@ -126,11 +131,8 @@ def test_publish_and_subscribe_between_two_processes():
     assert out.split() == ["3", str(2**40 + 7), "-1.25", "80.0", "True", "5.75", "0.23"]
 
 
-def test_quadrotor_odometry_round_trip_keeps_the_model_state():
+def test_quadrotor_odometry_round_trip_keeps_the_model_state() -> None:
     """The model's attitude -> quaternion and angular twist -> back, up to large angles (below 180 degrees)."""
-    import numpy as np
-
-    from swarm_agent import conversions
 
     rng = np.random.default_rng(3)
     for _ in range(50):
@@ -149,12 +151,7 @@ def test_quadrotor_odometry_round_trip_keeps_the_model_state():
     assert conversions.yaw_from_quaternion(yawed.pose.pose.orientation) == pytest.approx(0.7)  # a planar heading
 
 
-def test_quadrotor_command_is_a_body_wrench_with_the_hover_thrust():
-    import numpy as np
-
-    from swarm_agent import model_messages
-    from swarm_agent.core import quadrotor
-    from swarm_agent.core.models import REGISTRY
+def test_quadrotor_command_is_a_body_wrench_with_the_hover_thrust() -> None:
 
     messages = model_messages.for_model(REGISTRY["quadrotor"])
     u = np.array([0.3, -0.02, 0.05, 0.001])
@@ -165,10 +162,7 @@ def test_quadrotor_command_is_a_body_wrench_with_the_hover_thrust():
 
 
 @pytest.mark.parametrize("name", sorted(REGISTRY))
-def test_every_model_has_messages_whose_command_and_odometry_round_trip(name):
-    import numpy as np
-
-    from swarm_agent import model_messages
+def test_every_model_has_messages_whose_command_and_odometry_round_trip(name: str) -> None:
 
     model = REGISTRY[name]
     messages = model_messages.for_model(model)

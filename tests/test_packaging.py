@@ -7,6 +7,7 @@ import shutil
 import subprocess
 import sys
 import zipfile
+from pathlib import Path
 
 import pytest
 
@@ -17,7 +18,7 @@ PACKAGES = ["swarm_agent", "field_server", "swarm_runtime"]
 
 @pytest.mark.ros
 @pytest.mark.parametrize("package", PACKAGES)
-def test_the_wheel_holds_every_module_of_the_source_tree(tmp_path, package):
+def test_the_wheel_holds_every_module_of_the_source_tree(tmp_path: Path, package: str) -> None:
     source = tmp_path / package
     shutil.copytree(ROOT / "src" / package, source, ignore=shutil.ignore_patterns("__pycache__", "*.egg-info", "build"))
     proc = subprocess.run(

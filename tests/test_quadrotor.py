@@ -5,6 +5,7 @@ import hashlib
 import os
 import subprocess
 import sys
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -13,10 +14,11 @@ from numpy.testing import assert_allclose
 
 from field_server.batch import run_batch
 from swarm_agent.core import graph, quadrotor
+from swarm_agent.core.scenario import Scenario
 from swarm_agent.quadrotor_design import design_report
 
 
-def test_hover_model_is_marginally_stable_and_controllable():
+def test_hover_model_is_marginally_stable_and_controllable() -> None:
     m = quadrotor.hover_model()
     assert_allclose(np.linalg.eigvals(m.a), 0.0)  # Assumption 3
     ctrb = np.hstack([np.linalg.matrix_power(m.a, k) @ m.b for k in range(quadrotor.STATES)])
@@ -24,18 +26,18 @@ def test_hover_model_is_marginally_stable_and_controllable():
     assert m.c.shape == (3, 12) and m.c[0, 0] == m.c[1, 2] == m.c[2, 4] == 1
 
 
-def test_lqr_inner_loop_is_hurwitz():
+def test_lqr_inner_loop_is_hurwitz() -> None:
     m = quadrotor.hover_model()
     plant = quadrotor.locally_stabilised(m, quadrotor.lqr_gain(m))
     assert np.max(np.linalg.eigvals(plant.a).real) < 0
 
 
 @pytest.fixture(scope="module")
-def report():
+def report() -> dict:
     return design_report()
 
 
-def test_formation_controller_order_gamma_and_networked_stability(report):
+def test_formation_controller_order_gamma_and_networked_stability(report: dict) -> None:
     print(report)
     assert report["controller_order"] == 19  # 12 plant + 3 W_S + 4 W_K states, as in the thesis
     assert report["gamma"] < 1.0
@@ -50,7 +52,7 @@ def digest(d: quadrotor.QuadrotorDesign) -> str:
 
 
 @pytest.mark.ros
-def test_synthesis_is_bit_for_bit_reproducible_across_processes_and_through_the_cache(tmp_path):
+def test_synthesis_is_bit_for_bit_reproducible_across_processes_and_through_the_cache(tmp_path: Path) -> None:
     """Processes synthesise or load K_FT themselves: they must agree exactly (the ROS == batch equality needs it)."""
     code = "from test_quadrotor import digest; from swarm_agent.core import quadrotor as q; "
     code += "print(digest(q.synthesise_thesis_design()))"
@@ -66,14 +68,14 @@ def test_synthesis_is_bit_for_bit_reproducible_across_processes_and_through_the_
     assert first == second == here
 
 
-def test_sampled_loop_is_stable_at_100_hz_and_not_at_50_hz():
+def test_sampled_loop_is_stable_at_100_hz_and_not_at_50_hz() -> None:
     d = quadrotor.thesis_design()
     lams = np.linalg.eigvals(graph.normalised_laplacian(graph.adjacency(7, graph.THESIS_FIG_1_4_EDGES))).real
     assert max(quadrotor.sampled_mode_radius(d, 0.01, lam) for lam in lams) < 1
     assert max(quadrotor.sampled_mode_radius(d, 0.02, lam) for lam in lams) > 1
 
 
-def test_lti_command_for_one_agent_equals_the_stacked_form():
+def test_lti_command_for_one_agent_equals_the_stacked_form() -> None:
     d = quadrotor.thesis_design()
     ctl = quadrotor.sampled_controller(d, 0.01)
     rng = np.random.default_rng(0)
@@ -86,7 +88,7 @@ def test_lti_command_for_one_agent_equals_the_stacked_form():
         assert_allclose(v_i, v_all[i], rtol=1e-12, atol=1e-12)
 
 
-def test_batch_quadrotor_swarm_finds_the_source_at_the_speed_set_by_k_t(scenario_named):
+def test_batch_quadrotor_swarm_finds_the_source_at_the_speed_set_by_k_t(scenario_named: Callable[[str], Scenario]) -> None:
     """Ch. 5 without noise, started 25 m from the source: travel at k_T x ramp gain, then stop at the source."""
     s = scenario_named("thesis/ch5_quadrotor")
     shift = np.array([40.0 - 1.3 - 15.0, 80.0 - 0.4 - 20.0, 0.0])

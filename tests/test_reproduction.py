@@ -16,7 +16,7 @@ def filter_run(rms: float, convergence: float) -> dict:
     return {"rms_after_transient": rms, "convergence_s": convergence}
 
 
-def test_a_comparison_that_matches_no_run_does_not_hold():
+def test_a_comparison_that_matches_no_run_does_not_hold() -> None:
     for check in (
         claims.filters_compared(tuple(FILTERS), tuple(SIGNALS), 3.0),
         claims.estimators_compared(ESTIMATORS, SCALES),
@@ -26,7 +26,7 @@ def test_a_comparison_that_matches_no_run_does_not_hold():
         assert not outcome.holds and "no run" in outcome.measured
 
 
-def test_the_filter_comparison_holds_only_when_the_modified_filters_win():
+def test_the_filter_comparison_holds_only_when_the_modified_filters_win() -> None:
     better = {
         "Olfati-Saber r_c": filter_run(0.5, 1.0),
         "beta 1.4 r_c": filter_run(0.4, 0.5),
@@ -37,11 +37,11 @@ def test_the_filter_comparison_holds_only_when_the_modified_filters_win():
     assert not claims.filters_compared(tuple(FILTERS), tuple(SIGNALS), 3.0)(worse).holds
 
 
-def test_every_experiment_names_a_shipped_scenario():
+def test_every_experiment_names_a_shipped_scenario() -> None:
     assert all((THESIS / f"{e.name}.yaml").exists() for e in EXPERIMENTS)
 
 
-def test_fusion_errors_and_travel_speed_measure_what_they_say():
+def test_fusion_errors_and_travel_speed_measure_what_they_say() -> None:
     field = ScalarField(FieldConfig((), uniform_signal=UniformSignal(5.0, ())))
     t = np.arange(0, 10, 0.5)
     states = np.full((len(t), 3), 5.0) + np.where(t < 2.0, 3.0, 0.1)[:, None]

@@ -37,7 +37,7 @@ pytestmark = pytest.mark.ros
         ("thesis/ch3_sensor_network", 1.0),
     ],
 )
-def test_lockstep_run_equals_the_batch_run(tmp_path, name, duration):
+def test_lockstep_run_equals_the_batch_run(tmp_path: Path, name: str, duration: float) -> None:
     # Disturbance steps (thesis Sec. 7.5.1) on the level-curve run, to cover them too.
     extra = {"disturbances": [{"time_s": 5.0, "agents": [1, 3, 4], "displacement": [3.0, -2.0]}]} if name == "level_curve" else {}
     scenario = shortened(name, tmp_path, duration, **extra)
@@ -58,7 +58,7 @@ def test_lockstep_run_equals_the_batch_run(tmp_path, name, duration):
     assert (tmp_path / "run" / "trajectories.png").exists()
 
 
-def test_agents_run_from_a_mission_only_file_and_the_run_equals_the_batch_run(tmp_path):
+def test_agents_run_from_a_mission_only_file_and_the_run_equals_the_batch_run(tmp_path: Path) -> None:
     """What a robot carries: the mission alone (no field, start positions, noise or duration)."""
     scenario = shortened("default", tmp_path, 5.0)
     data = yaml.safe_load(scenario.read_text())
@@ -80,7 +80,7 @@ def test_agents_run_from_a_mission_only_file_and_the_run_equals_the_batch_run(tm
     assert not (tmp_path / "refused").exists() and stray_node_processes() == []
 
 
-def test_bad_scenario_starts_nothing(tmp_path):
+def test_bad_scenario_starts_nothing(tmp_path: Path) -> None:
     bad = tmp_path / "bad.yaml"
     data = yaml.safe_load((SCENARIOS / "default.yaml").read_text())
     data["control_period_s"] = 0.2
@@ -126,7 +126,7 @@ print(json.dumps(endpoints()))
     return {int(k): (set(v[0]), set(v[1])) for k, v in json.loads(proc.stdout).items()}
 
 
-def test_agents_subscribe_only_to_their_own_and_their_neighbours_topics_and_ctrl_c_stops_everything(tmp_path):
+def test_agents_subscribe_only_to_their_own_and_their_neighbours_topics_and_ctrl_c_stops_everything(tmp_path: Path) -> None:
     scenario = shortened("default", tmp_path, 300.0)
     sc = load_scenario(scenario)
     neighbours = graph.neighbour_lists(sc.mission.adjacency())
@@ -159,7 +159,7 @@ def agent_pid(agent_id: int, scenario: Path) -> int:
     raise AssertionError(f"agent {agent_id} is not running")
 
 
-def test_an_agent_that_dies_stops_the_run_and_is_named(tmp_path):
+def test_an_agent_that_dies_stops_the_run_and_is_named(tmp_path: Path) -> None:
     scenario = shortened("default", tmp_path, 300.0)
     proc, _ = start_run(scenario, tmp_path / "run")
     os.kill(agent_pid(3, scenario), signal.SIGKILL)
@@ -170,7 +170,7 @@ def test_an_agent_that_dies_stops_the_run_and_is_named(tmp_path):
     check_bag(tmp_path / "run" / "run.mcap")
 
 
-def test_an_agent_that_stops_answering_times_out_by_name(tmp_path):
+def test_an_agent_that_stops_answering_times_out_by_name(tmp_path: Path) -> None:
     scenario = shortened("default", tmp_path, 300.0)
     proc, _ = start_run(scenario, tmp_path / "run", "--step-timeout", "2")
     os.kill(agent_pid(5, scenario), signal.SIGSTOP)
@@ -183,7 +183,7 @@ def test_an_agent_that_stops_answering_times_out_by_name(tmp_path):
     check_bag(tmp_path / "run" / "run.mcap")
 
 
-def test_two_runs_at_once_do_not_see_each_other(tmp_path):
+def test_two_runs_at_once_do_not_see_each_other(tmp_path: Path) -> None:
     a = shortened("default", tmp_path, 10.0)
     b = shortened("single_integrator", tmp_path, 10.0)
     runs = [
@@ -195,7 +195,7 @@ def test_two_runs_at_once_do_not_see_each_other(tmp_path):
     results = [r.communicate(timeout=240) for r in runs]
     for r, (_, err) in zip(runs, results, strict=True):
         assert r.returncode == 0, err
-    domains = {re.search(r"ROS_DOMAIN_ID=(\d+)", out).group(1) for out, _ in results}
+    domains = {m.group(1) for out, _ in results if (m := re.search(r"ROS_DOMAIN_ID=(\d+)", out))}
     assert len(domains) == 2
     for k, s in enumerate((a, b)):
         sc = load_scenario(s)
@@ -207,7 +207,7 @@ def test_two_runs_at_once_do_not_see_each_other(tmp_path):
     assert stray_node_processes() == []
 
 
-def test_replay_while_recording_again_gives_the_same_messages_in_the_same_order(tmp_path):
+def test_replay_while_recording_again_gives_the_same_messages_in_the_same_order(tmp_path: Path) -> None:
     from swarm_runtime.bag_reader import read_raw, scenario_text
 
     scenario = shortened("default", tmp_path, 3.0)
@@ -226,7 +226,7 @@ def test_replay_while_recording_again_gives_the_same_messages_in_the_same_order(
         text=True,
     )
     try:
-        assert recorder.stdout.readline().strip() == "ready"
+        assert recorder.stdout is not None and recorder.stdout.readline().strip() == "ready"
         replay = subprocess.run(
             [str(ROOT / "scripts" / "replay.sh"), str(original), "--wait-for-subscribers"],
             env=env,
@@ -247,7 +247,7 @@ def test_replay_while_recording_again_gives_the_same_messages_in_the_same_order(
     assert [t for t, _ in second] == [t for t, _ in first]  # the global order too
 
 
-def test_plot_run_makes_the_figures_from_the_bag_alone(tmp_path):
+def test_plot_run_makes_the_figures_from_the_bag_alone(tmp_path: Path) -> None:
     scenario = shortened("unicycle", tmp_path, 2.0)
     assert run_swarm(scenario, tmp_path / "run").returncode == 0
     scenario.unlink()  # the bag must be enough
@@ -261,7 +261,7 @@ def test_plot_run_makes_the_figures_from_the_bag_alone(tmp_path):
         assert (tmp_path / "fig" / name).read_bytes()[:4] == b"\x89PNG"
 
 
-def test_a_minimal_driver_replaces_the_simulator_without_touching_the_agents(tmp_path):
+def test_a_minimal_driver_replaces_the_simulator_without_touching_the_agents(tmp_path: Path) -> None:
     """Agents in real-time mode, driven by tests/minimal_driver.py, which only uses the documented topics.
 
     Agent 2's concentration sensor returns NaN every tenth reading: it must log, hold, and keep going."""
@@ -299,7 +299,7 @@ def test_a_minimal_driver_replaces_the_simulator_without_touching_the_agents(tmp
     start, end = np.array(result["start"]), np.array(result["end"])
     offsets = np.array(data["formation"]["offsets"], dtype=float)
 
-    def shape_error(p):
+    def shape_error(p: np.ndarray) -> float:
         return np.sqrt(np.mean(np.sum(((p - p.mean(0)) - (offsets - offsets.mean(0))) ** 2, axis=1)))
 
     assert shape_error(end) < 0.25 * shape_error(start)
@@ -307,7 +307,7 @@ def test_a_minimal_driver_replaces_the_simulator_without_touching_the_agents(tmp
     assert np.linalg.norm(end.mean(0) - source) < np.linalg.norm(start.mean(0) - source) - 10.0
 
 
-def test_the_default_run_reaches_the_source_in_formation(tmp_path):
+def test_the_default_run_reaches_the_source_in_formation(tmp_path: Path) -> None:
     """The README's main job, as shipped: scripts/run_swarm.sh with no scenario argument."""
     proc = subprocess.run([RUN_SWARM, "--out", str(tmp_path / "run")], capture_output=True, text=True, timeout=600)
     assert proc.returncode == 0, proc.stderr
@@ -321,7 +321,7 @@ def test_the_default_run_reaches_the_source_in_formation(tmp_path):
     assert summary["steps"] == 6000 and (tmp_path / "run" / "trajectories.npz").exists()
 
 
-def test_a_recorder_killed_hard_leaves_a_bag_readable_up_to_its_last_chunk(tmp_path):
+def test_a_recorder_killed_hard_leaves_a_bag_readable_up_to_its_last_chunk(tmp_path: Path) -> None:
     from mcap.records import Message
     from mcap.stream_reader import StreamReader
 
@@ -349,7 +349,7 @@ def test_a_recorder_killed_hard_leaves_a_bag_readable_up_to_its_last_chunk(tmp_p
     assert messages > 1000
 
 
-def test_quick_thesis_reproduction_holds_every_claim(tmp_path):
+def test_quick_thesis_reproduction_holds_every_claim(tmp_path: Path) -> None:
     """scripts/reproduce_thesis.sh --quick: the shortened thesis experiments, through the swarm."""
     from swarm_runtime.reproduction.experiments import EXPERIMENTS
 

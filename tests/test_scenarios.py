@@ -2,6 +2,9 @@
 clear paragraph, exit code 2, no traceback and no output files."""
 
 import subprocess
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -25,16 +28,16 @@ def mission_only(data: dict) -> dict:
 
 
 @pytest.mark.parametrize("path", SHIPPED, ids=[p.stem for p in SHIPPED])
-def test_shipped_scenarios_load(path):
+def test_shipped_scenarios_load(path: Path) -> None:
     s = load_scenario(path)
     assert s.n_agents == len(s.mission.offsets) and s.steps > 0
 
 
-def default_dict():
+def default_dict() -> dict:
     return yaml.safe_load((SCENARIOS / "default.yaml").read_text())
 
 
-def edit(change):
+def edit(change: Callable[[dict], Any]) -> dict:
     data = default_dict()
     change(data)
     return data
@@ -68,7 +71,7 @@ BAD = {
 }
 
 
-def quadrotor_dict():
+def quadrotor_dict() -> dict:
     return yaml.safe_load((SCENARIOS / "thesis" / "ch5_quadrotor.yaml").read_text())
 
 
@@ -87,7 +90,7 @@ QUADROTOR_BAD = {
 
 
 @pytest.mark.parametrize("case", list(QUADROTOR_BAD))
-def test_bad_quadrotor_scenarios_name_the_field(case):
+def test_bad_quadrotor_scenarios_name_the_field(case: str) -> None:
     change, message = QUADROTOR_BAD[case]
     data = quadrotor_dict()
     change(data)
@@ -96,13 +99,13 @@ def test_bad_quadrotor_scenarios_name_the_field(case):
 
 
 @pytest.mark.parametrize("case", list(BAD))
-def test_bad_scenarios_name_the_field(case):
+def test_bad_scenarios_name_the_field(case: str) -> None:
     change, message = BAD[case]
     with pytest.raises(ScenarioError, match=message):
         scenario_from_dict(edit(change))
 
 
-def test_unstable_period_is_its_own_error_type():
+def test_unstable_period_is_its_own_error_type() -> None:
     with pytest.raises(SampledDataUnstableError):
         scenario_from_dict(edit(lambda d: d.update(control_period_s=0.2)))
 
@@ -120,7 +123,7 @@ CLI_CASES = {
 
 @pytest.mark.ros
 @pytest.mark.parametrize("case", list(CLI_CASES))
-def test_simulate_script_rejects_bad_input_with_exit_2_and_writes_nothing(case, tmp_path):
+def test_simulate_script_rejects_bad_input_with_exit_2_and_writes_nothing(case: str, tmp_path: Path) -> None:
     scenario = tmp_path / "bad.yaml"
     scenario.write_text(CLI_CASES[case])
     out = tmp_path / "out"
@@ -134,12 +137,12 @@ def test_simulate_script_rejects_bad_input_with_exit_2_and_writes_nothing(case, 
     assert not out.exists()
 
 
-def test_missing_file_is_a_clear_error(tmp_path):
+def test_missing_file_is_a_clear_error(tmp_path: Path) -> None:
     with pytest.raises(ScenarioError, match="cannot read the scenario file"):
         load_scenario(tmp_path / "nope.yaml")
 
 
-def test_a_static_sensor_network_scenario_reads_its_signal_and_initial_states():
+def test_a_static_sensor_network_scenario_reads_its_signal_and_initial_states() -> None:
     from field_server.fields import ScalarField
 
     s = load_scenario(SCENARIOS / "thesis" / "ch3_sensor_network.yaml")
@@ -160,7 +163,7 @@ def test_a_static_sensor_network_scenario_reads_its_signal_and_initial_states():
         scenario_from_dict(data)
 
 
-def test_prescribed_motion_keeps_the_shape_and_the_estimators_still_run():
+def test_prescribed_motion_keeps_the_shape_and_the_estimators_still_run() -> None:
     from field_server.batch import run_batch
 
     s = load_scenario(SCENARIOS / "thesis" / "ch2_estimators.yaml")
@@ -171,7 +174,7 @@ def test_prescribed_motion_keeps_the_shape_and_the_estimators_still_run():
     assert np.abs(r.gradients).max() > 0.1  # estimated along the way
 
 
-def test_a_small_alias_is_fine_but_an_exploding_one_is_refused():
+def test_a_small_alias_is_fine_but_an_exploding_one_is_refused() -> None:
     from swarm_agent.core.scenario.yaml_file import parse_yaml
 
     assert parse_yaml("gains: &g {k_f: 4}\nagain: *g\n") == {"gains": {"k_f": 4}, "again": {"k_f": 4}}
@@ -184,7 +187,7 @@ def test_a_small_alias_is_fine_but_an_exploding_one_is_refused():
         parse_yaml("name: a\nname: b\n")
 
 
-def test_the_shipped_mission_file_is_the_default_scenarios_mission():
+def test_the_shipped_mission_file_is_the_default_scenarios_mission() -> None:
     scenario = load_scenario(SCENARIOS / "default.yaml")
     mission = load_mission(MISSIONS / "default.yaml")
     assert mission_differences(mission, scenario.mission) == []
@@ -192,7 +195,7 @@ def test_the_shipped_mission_file_is_the_default_scenarios_mission():
 
 
 @pytest.mark.parametrize("path", SHIPPED, ids=[p.stem for p in SHIPPED])
-def test_every_shipped_scenario_without_its_world_is_a_valid_mission(path):
+def test_every_shipped_scenario_without_its_world_is_a_valid_mission(path: Path) -> None:
     data = yaml.safe_load(path.read_text())
     assert mission_differences(mission_from_dict(mission_only(data)), load_scenario(path).mission) == []
 
@@ -210,13 +213,13 @@ def test_every_shipped_scenario_without_its_world_is_a_valid_mission(path):
     ],
     ids=["duration", "start_positions", "noise", "too_few_agents", "graph", "unstable", "bad_gain"],
 )
-def test_a_mission_file_is_validated_as_strictly_as_a_scenario(change, message):
+def test_a_mission_file_is_validated_as_strictly_as_a_scenario(change: Callable[[dict], Any], message: str) -> None:
     data = mission_only(default_dict())
     change(data)
     with pytest.raises(ScenarioError, match=message):
         mission_from_dict(data)
 
 
-def test_a_mission_file_is_refused_as_a_scenario_with_a_pointer_to_agent_node():
+def test_a_mission_file_is_refused_as_a_scenario_with_a_pointer_to_agent_node() -> None:
     with pytest.raises(ScenarioError, match=r"field: missing \(required\).*mission file"):
         load_scenario(MISSIONS / "default.yaml")

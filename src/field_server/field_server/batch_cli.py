@@ -14,11 +14,9 @@ import json
 import sys
 from pathlib import Path
 
+from swarm_agent import exit_codes
 from swarm_agent.core.errors import ScenarioError
 from swarm_agent.core.scenario import load_scenario
-
-EXIT_BAD_INPUT = 2
-EXIT_MODEL_RANGE = 4  # the truth left what the model and the messages can represent
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -30,7 +28,7 @@ def main(argv: list[str] | None = None) -> int:
         scenario = load_scenario(args.scenario)
     except ScenarioError as exc:
         print(f"error: {exc}", file=sys.stderr)
-        return EXIT_BAD_INPUT
+        return exit_codes.BAD_INPUT
 
     from field_server.batch import run_batch
     from field_server.metrics import summarise, summary_table
@@ -41,7 +39,7 @@ def main(argv: list[str] | None = None) -> int:
         result = run_batch(scenario)
     except ModelRangeError as exc:
         print(f"error: {scenario.source}: {exc}", file=sys.stderr)
-        return EXIT_MODEL_RANGE
+        return exit_codes.MODEL_RANGE
     summary = summarise(scenario, result.time, result.positions, result.velocities, result.wall_time_s)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)

@@ -49,7 +49,7 @@ class ScalarField:
             return 0.0
         return self.signal.offset + sum(a * np.sin(w * t + phi) for a, w, phi in self.signal.terms)
 
-    def _terms(self, points: np.ndarray, t: float):
+    def _terms(self, points: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         points = np.asarray(points, dtype=float)
         d = points[..., None, :] - (self.centers + self.velocity * t)  # (..., K, 2)
         h = self.precisions / (1.0 + self.spread_rate * t) ** 2

@@ -16,13 +16,14 @@ pairwise distance of every step at once.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
 from scipy.spatial import cKDTree
 
 from field_server.fields import ScalarField
-from swarm_agent.core.scenario import Scenario
+from swarm_agent.core.scenario import Obstacle, Scenario
 
 SUMMARY_KEYS = (
     "scenario",
@@ -77,7 +78,7 @@ def min_interagent_distance(positions: np.ndarray) -> float:
     return min(float(cKDTree(p).query(p, k=2)[0][:, 1].min()) for p in positions)
 
 
-def min_obstacle_clearance(positions: np.ndarray, obstacles) -> float:
+def min_obstacle_clearance(positions: np.ndarray, obstacles: Sequence[Obstacle]) -> float:
     """The smallest distance from an agent to an obstacle's edge over (K, N, D) positions, step by step."""
     centres = np.array([o.center for o in obstacles])
     radii = np.array([o.radius for o in obstacles])

@@ -26,6 +26,7 @@ import json
 import sys
 import time
 from functools import partial
+from typing import Any
 
 import numpy as np
 import rclpy
@@ -35,16 +36,14 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 
 from field_server.truth import TruthSimulator
-from swarm_agent import conversions, model_messages, topics
+from swarm_agent import conversions, exit_codes, model_messages, topics
 from swarm_agent.core.errors import ScenarioError
 from swarm_agent.core.models import ModelRangeError
 from swarm_agent.core.scenario import load_scenario
-from swarm_agent.publisher_watch import EXIT_INTRUSION, PublisherWatch
+from swarm_agent.publisher_watch import PublisherWatch
 from swarm_agent.spinning import init_without_signal_handlers, spin_until
 from swarm_msgs.msg import Concentration
 
-EXIT_AGENT_TIMEOUT = 3
-EXIT_MODEL_RANGE = 4
 # After the last step the node keeps spinning this long before it exits: a reliable writer's samples
 # go with its node, and exiting right after the last publish once cost the recorder the run's final
 # ground truth. (Waiting for the readers' acknowledgements costs Fast DDS's 3 s heartbeat period.)
@@ -66,14 +65,14 @@ class SimulatorNode(Node):
         s = self.scenario
         self.truth = TruthSimulator(s)
         self.n, self.model = s.n_agents, s.mission.model
-        self.period_ns = int(round(s.mission.control_period_s * 1e9))
+        self.period_ns = topics.period_ns(s.mission.control_period_s)
         self.realtime = realtime
         self.step_timeout_s, self.handshake_timeout_s = step_timeout_s, handshake_timeout_s
         extra = 1 if expect_recorder else 0
         self.exit_code: int | None = None
         self.finished_at = 0.0  # when the run ended (monotonic); errors end at once
         self._variances = np.array(s.world.noise.concentration_variance)
-        self._frames = [f"agent_{i}/base_link" for i in range(1, self.n + 1)]
+        self._frames = [topics.base_frame(i) for i in range(1, self.n + 1)]
 
         self.clock_pub = self.create_publisher(Clock, topics.CLOCK, topics.CLOCK_QOS)
         self.odom_pubs, self.conc_pubs, self.truth_pubs, self.nearby_pubs = [], [], [], []
@@ -107,7 +106,7 @@ class SimulatorNode(Node):
             if time.monotonic() - self._started_wall > self.handshake_timeout_s:
                 agents = sorted({name.split("/")[1] for name in missing})
                 self.fail(
-                    EXIT_AGENT_TIMEOUT,
+                    exit_codes.AGENT_TIMEOUT,
                     f"not ready after {self.handshake_timeout_s:.0f} s: nobody listens on {missing[:4]} ({', '.join(agents)})",
                 )
             return
@@ -149,10 +148,12 @@ class SimulatorNode(Node):
                 self._odometry(stamp, i, truth.positions[i], truth.velocities[i], truth.headings[i], truth.attitudes[i])
             )
 
-    def _odometry(self, stamp: int, i: int, position, velocity, heading: float, attitude):
+    def _odometry(
+        self, stamp: int, i: int, position: np.ndarray, velocity: np.ndarray, heading: float, attitude: np.ndarray
+    ) -> Odometry:
         return self.messages.odometry(stamp, self._frames[i], position, velocity, heading, attitude)
 
-    def on_command(self, agent_id: int, msg) -> None:
+    def on_command(self, agent_id: int, msg: Any) -> None:
         command = self.messages.command_array(msg)
         if not np.all(np.isfinite(command)):
             self.get_logger().error(
@@ -179,7 +180,7 @@ class SimulatorNode(Node):
         try:
             self.truth.advance(commands)
         except ModelRangeError as exc:
-            self.fail(EXIT_MODEL_RANGE, str(exc))
+            self.fail(exit_codes.MODEL_RANGE, str(exc))
             return
         self._last_step_wall = time.monotonic()
         self.publish_step()
@@ -216,7 +217,7 @@ class SimulatorNode(Node):
             if time.monotonic() - self._last_step_wall > self.step_timeout_s:
                 silent = [i for i in range(1, self.n + 1) if i not in self._commands]
                 self.fail(
-                    EXIT_AGENT_TIMEOUT,
+                    exit_codes.AGENT_TIMEOUT,
                     f"agent(s) {silent} sent no command for t = {self.truth.time:.3f} s within {self.step_timeout_s:.0f} s "
                     "(an agent waits for its neighbours' states, so the neighbours of a silent agent fall silent too)",
                 )
@@ -225,7 +226,7 @@ class SimulatorNode(Node):
         if self.realtime:
             self.get_logger().warning(f"intrusion: {line}", throttle_duration_sec=10.0)
         elif self.exit_code is None:
-            self.fail(EXIT_INTRUSION, f"intrusion: {line}")
+            self.fail(exit_codes.INTRUSION, f"intrusion: {line}")
 
     def fail(self, code: int, message: str) -> None:
         print(f"field_server: error: {message}", file=sys.stderr, flush=True)
@@ -246,7 +247,7 @@ def main(argv: list[str] | None = None) -> int:
     except ScenarioError as exc:
         print(f"field_server: error: {exc}", file=sys.stderr)
         rclpy.try_shutdown()
-        return 2
+        return exit_codes.BAD_INPUT
     spin_until(node, stop, done=lambda: node.exit_code is not None and time.monotonic() >= node.finished_at + LINGER_S)
     if stop.signal_number is not None:
         return 128 + stop.signal_number

@@ -26,6 +26,7 @@ import argparse
 import sys
 from collections import Counter
 from functools import partial
+from typing import Any, Generic, TypeVar
 
 import numpy as np
 import rclpy
@@ -35,19 +36,39 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
-from swarm_agent import conversions, model_messages, topics
+from swarm_agent import conversions, exit_codes, model_messages, topics
 from swarm_agent.core.agent import AgentConfig, AgentController, SharedState
 from swarm_agent.core.errors import ScenarioError
 from swarm_agent.core.gradient import GradientStatus
 from swarm_agent.core.scenario import load_mission
 from swarm_agent.model_messages import OdometryReading
-from swarm_agent.publisher_watch import EXIT_INTRUSION, PublisherWatch
+from swarm_agent.publisher_watch import PublisherWatch
 from swarm_agent.spinning import init_without_signal_handlers, spin_until
 from swarm_msgs.msg import Concentration, ConsensusState
+
+T = TypeVar("T")
 
 HANDSHAKE_PERIOD_S = 0.02
 PLAUSIBLE_MAGNITUDE = 1e9  # a shared state component beyond this is not a measurement of this world
 LOCKSTEP_STAMP_WINDOW = 2  # lockstep: a neighbour's state is for the step being acted on (or the next)
+
+
+class HoldLastValid(Generic[T]):
+    """The rule for a non-finite measurement (docs/topics.md): hold the last valid one; before any, skip the step."""
+
+    def __init__(self, what: str, logger: Any):
+        self.what, self.logger = what, logger
+        self.last: T | None = None
+
+    def hold(self, reading: T, finite: bool) -> T | None:
+        """The reading to use (this one, or the last valid one), or None to skip the step."""
+        if finite:
+            self.last = reading
+        elif self.last is None:
+            self.logger.warning(f"non-finite {self.what} before any valid one: step skipped", throttle_duration_sec=2.0)
+        else:
+            self.logger.warning(f"non-finite {self.what}: holding the last valid one", throttle_duration_sec=2.0)
+        return self.last
 
 
 class AgentNode(Node):
@@ -80,8 +101,8 @@ class AgentNode(Node):
         self.config = AgentConfig.from_mission(load_mission(mission_file), agent_id)
         self.controller = AgentController(self.config)
         self.model = self.config.model
-        self.period_ns = int(round(self.config.control_period_s * 1e9))
-        self.frame = f"agent_{agent_id}/base_link"
+        self.period_ns = topics.period_ns(self.config.control_period_s)
+        self.frame = topics.base_frame(agent_id)
         self.realtime, self.max_age_ns = realtime, int(max_age_s * 1e9)
         extra = 1 if expect_recorder else 0
         self._expected_consensus_subs = len(self.config.neighbour_ids) + extra
@@ -109,9 +130,8 @@ class AgentNode(Node):
         self._neighbours: dict[int, dict[int, SharedState]] = {}
         self._latest_neighbour: dict[int, tuple[int, SharedState]] = {}
         self._warned_fallback = False
-        # Fallback for a non-finite measurement: hold the last valid one (documented in docs/topics.md).
-        self._last_odom: OdometryReading | None = None
-        self._last_concentration: float | None = None
+        self._odom_hold: HoldLastValid[OdometryReading] = HoldLastValid("odometry", self.get_logger())
+        self._concentration_hold: HoldLastValid[float] = HoldLastValid("concentration", self.get_logger())
         self._t0: int | None = None  # mission start [ns]: 0 in lockstep, the first measurement in real time
         # A steady clock: under use_sim_time a ROS-time timer would wait for /clock forever.
         self._handshake = self.create_timer(
@@ -138,35 +158,22 @@ class AgentNode(Node):
         self.get_logger().info(f"ready: neighbours {list(self.config.neighbour_ids)}")
 
     # -- measurements ------------------------------------------------------
-    def on_odom(self, msg) -> None:
-        stamp = conversions.ns_from_stamp(msg.header.stamp)
+    def on_odom(self, msg: Any) -> None:
         reading = self.messages.odometry_reading(msg)
-        if not reading.finite():
-            if self._last_odom is None:
-                self.get_logger().warning("non-finite odometry before any valid one: step skipped", throttle_duration_sec=2.0)
-                return
-            self.get_logger().warning("non-finite odometry: holding the last valid one", throttle_duration_sec=2.0)
-            reading = self._last_odom
-        self._last_odom = reading
-        self._odom[stamp] = reading
-        self._start_step(stamp)
+        held = self._odom_hold.hold(reading, reading.finite())
+        if held is not None:
+            stamp = conversions.ns_from_stamp(msg.header.stamp)
+            self._odom[stamp] = held
+            self._start_step(stamp)
 
     def on_concentration(self, msg: Concentration) -> None:
-        stamp = conversions.ns_from_stamp(msg.header.stamp)
-        value = msg.value
-        if not np.isfinite(value):
-            if self._last_concentration is None:
-                self.get_logger().warning(
-                    "non-finite concentration before any valid one: step skipped", throttle_duration_sec=2.0
-                )
-                return
-            self.get_logger().warning("non-finite concentration: holding the last valid one", throttle_duration_sec=2.0)
-            value = self._last_concentration
-        self._last_concentration = value
-        self._concentration[stamp] = value
-        self._start_step(stamp)
+        held = self._concentration_hold.hold(msg.value, bool(np.isfinite(msg.value)))
+        if held is not None:
+            stamp = conversions.ns_from_stamp(msg.header.stamp)
+            self._concentration[stamp] = held
+            self._start_step(stamp)
 
-    def on_nearby(self, msg) -> None:
+    def on_nearby(self, msg: Any) -> None:
         stamp = conversions.ns_from_stamp(msg.header.stamp)
         self._nearby[stamp] = conversions.nearby_offsets(msg)
         self._start_step(stamp)
@@ -188,7 +195,7 @@ class AgentNode(Node):
             self.get_logger().warning(f"intrusion: {line}", throttle_duration_sec=10.0)
         elif self.exit_code is None:
             self.get_logger().error(f"intrusion: {line}; stopping this lockstep run")
-            self.exit_code = EXIT_INTRUSION
+            self.exit_code = exit_codes.INTRUSION
 
     def _implausible(self, sender: int, msg: ConsensusState, stamp: int) -> str | None:
         """Why a neighbour's state cannot be used, or None."""
@@ -299,10 +306,10 @@ def main(argv: list[str] | None = None) -> int:
         node = AgentNode(
             opts.mission_file, opts.agent_id, not opts.no_recorder, opts.realtime, opts.max_age, not opts.no_sim_time
         )
-    except (ScenarioError, ValueError) as exc:
+    except ScenarioError as exc:
         print(f"agent {opts.agent_id}: error: {exc}", file=sys.stderr)
         rclpy.try_shutdown()
-        return 2
+        return exit_codes.BAD_INPUT
     spin_until(node, stop, done=lambda: node.exit_code is not None)
     return node.exit_code or 0
 

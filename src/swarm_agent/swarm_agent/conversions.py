@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 from builtin_interfaces.msg import Time
@@ -13,6 +15,8 @@ from swarm_agent.core.agent import SharedState
 from swarm_agent.topics import WORLD_FRAME
 from swarm_msgs.msg import Concentration, ConsensusState
 
+Vector = np.ndarray | Sequence[float]  # a position, velocity or attitude, as array or list
+
 
 def stamp_from_ns(ns: int) -> Time:
     return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
@@ -22,12 +26,14 @@ def ns_from_stamp(stamp: Time) -> int:
     return stamp.sec * 1_000_000_000 + stamp.nanosec
 
 
-def yaw_from_quaternion(q) -> float:
+def yaw_from_quaternion(q: Any) -> float:
     """Heading of a planar orientation (rotation about z)."""
     return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
 
 
-def odometry(stamp_ns: int, child_frame: str, position, velocity, heading: float, yaw_rate: float = 0.0) -> Odometry:
+def odometry(
+    stamp_ns: int, child_frame: str, position: Vector, velocity: Vector, heading: float, yaw_rate: float = 0.0
+) -> Odometry:
     """nav_msgs/Odometry in the world frame; the twist is in the child (body) frame (REP 105)."""
     m = Odometry()
     m.header.stamp = stamp_from_ns(stamp_ns)
@@ -54,7 +60,7 @@ def odometry_arrays(m: Odometry) -> tuple[np.ndarray, np.ndarray, float]:
     return np.array([m.pose.pose.position.x, m.pose.pose.position.y]), velocity, heading
 
 
-def quaternion_from_rotation_vector(theta) -> tuple[float, float, float, float]:
+def quaternion_from_rotation_vector(theta: Vector) -> tuple[float, float, float, float]:
     """(x, y, z, w) of the rotation by |theta| about theta/|theta| (the exponential map)."""
     theta = np.asarray(theta, float)
     angle = float(np.linalg.norm(theta))
@@ -64,7 +70,7 @@ def quaternion_from_rotation_vector(theta) -> tuple[float, float, float, float]:
     return float(axis[0]), float(axis[1]), float(axis[2]), math.cos(angle / 2.0)
 
 
-def rotation_vector_from_quaternion(q) -> np.ndarray:
+def rotation_vector_from_quaternion(q: Any) -> np.ndarray:
     """Inverse of ``quaternion_from_rotation_vector`` (the logarithm map), for rotations below 180 degrees."""
     v, w = np.array([q.x, q.y, q.z]), q.w
     if w < 0.0:  # q and -q are the same rotation; take the short way
@@ -85,7 +91,7 @@ def _rotation_matrix(theta: np.ndarray) -> np.ndarray:
     return np.eye(3) + math.sin(angle) * cross + (1.0 - math.cos(angle)) * cross @ cross
 
 
-def quadrotor_odometry(stamp_ns: int, child_frame: str, position, velocity, attitude) -> Odometry:
+def quadrotor_odometry(stamp_ns: int, child_frame: str, position: Vector, velocity: Vector, attitude: Vector) -> Odometry:
     """nav_msgs/Odometry of a quadrotor: 3-D position, orientation, body-frame twist (REP 105).
 
     ``attitude`` = [roll, roll', pitch, pitch', yaw, yaw'], the hover model's
@@ -159,7 +165,7 @@ def shared_state(m: ConsensusState, dimension: int = 2) -> SharedState:
     )
 
 
-def pose_array(stamp_ns: int, frame: str, offsets) -> PoseArray:
+def pose_array(stamp_ns: int, frame: str, offsets: Vector) -> PoseArray:
     """Detected agents as positions relative to the sensing agent, world-aligned axes (r_j - r_i)."""
     m = PoseArray()
     m.header.stamp, m.header.frame_id = stamp_from_ns(stamp_ns), frame

@@ -17,6 +17,7 @@ from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 
 from swarm_agent import conversions, topics
+from swarm_agent.conversions import Vector
 from swarm_agent.core import quadrotor
 from swarm_agent.core.models import Model
 from swarm_agent.topics import CMD_ACCEL, CMD_VEL, CMD_WRENCH, WORLD_FRAME
@@ -49,7 +50,15 @@ class ModelMessages:
     def command_array(self, msg: Any) -> np.ndarray:
         raise NotImplementedError
 
-    def odometry(self, stamp_ns: int, frame: str, position, velocity, heading: float, attitude) -> Odometry:
+    def odometry(
+        self,
+        stamp_ns: int,
+        frame: str,
+        position: Vector,
+        velocity: Vector,
+        heading: float,
+        attitude: Vector,
+    ) -> Odometry:
         return conversions.odometry(stamp_ns, frame, position, velocity, heading)
 
     def odometry_reading(self, msg: Odometry) -> OdometryReading:
@@ -129,7 +138,15 @@ class QuadrotorMessages(ModelMessages):
             ]
         )
 
-    def odometry(self, stamp_ns: int, frame: str, position, velocity, heading: float, attitude) -> Odometry:
+    def odometry(
+        self,
+        stamp_ns: int,
+        frame: str,
+        position: Vector,
+        velocity: Vector,
+        heading: float,
+        attitude: Vector,
+    ) -> Odometry:
         return conversions.quadrotor_odometry(stamp_ns, frame, position, velocity, attitude)
 
     def odometry_reading(self, msg: Odometry) -> OdometryReading:

@@ -17,7 +17,6 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
 CHECK_PERIOD_S = 1.0
-EXIT_INTRUSION = 5  # exit code of a node that stopped on an intrusion
 
 
 def publisher_names(node: Node, topic: str) -> list[str]:

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import json
 import sys
+from collections.abc import Iterable
 
 import numpy as np
 
@@ -25,7 +26,7 @@ def design_report() -> dict:
     lap = graph.normalised_laplacian(graph.adjacency(7, graph.THESIS_FIG_1_4_EDGES))
     lams = np.linalg.eigvals(lap).real
 
-    def worst_mode(eigenvalues) -> float:
+    def worst_mode(eigenvalues: Iterable[complex]) -> float:
         """Largest real part of A_hat over single modes (eq. (5.7)) with these normalised-Laplacian eigenvalues."""
         return max(
             float(np.max(np.linalg.eigvals(quadrotor.networked_closed_loop(plant, k, np.array([[lam]]))).real))

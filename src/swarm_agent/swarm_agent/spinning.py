@@ -11,6 +11,7 @@ from __future__ import annotations
 import signal
 import time
 from collections.abc import Callable
+from typing import Any
 
 import rclpy
 import rclpy.experimental
@@ -28,7 +29,7 @@ class StopFlag:
         for sig in STOP_SIGNALS:
             signal.signal(sig, self._handle)
 
-    def _handle(self, number, _frame) -> None:
+    def _handle(self, number: int, _frame: Any) -> None:
         self.signal_number = number
 
     @property

@@ -35,6 +35,16 @@ def namespace(agent_id: int) -> str:
     return f"/agent_{agent_id}"
 
 
+def base_frame(agent_id: int) -> str:
+    """An agent's body frame, e.g. base_frame(3) == 'agent_3/base_link' (REP 105; the child frame of its odometry)."""
+    return f"agent_{agent_id}/base_link"
+
+
+def period_ns(period_s: float) -> int:
+    """The control period in whole nanoseconds: lockstep stamps step k at k * period_ns on both sides."""
+    return int(round(period_s * 1e9))
+
+
 def topic(agent_id: int, name: str) -> str:
     """Absolute name of an agent's topic, e.g. topic(3, ODOM) == '/agent_3/odom'."""
     return f"{namespace(agent_id)}/{name}"

@@ -16,6 +16,7 @@ from pathlib import Path
 import yaml
 from mcap.records import Channel, Message, Metadata, Schema
 
+from swarm_agent import exit_codes
 from swarm_runtime.bag_reader import COMPLETE, BagError, bag_file, bag_status, stream_records
 from swarm_runtime.bag_writer import BagWriter, QosDescription
 
@@ -71,9 +72,9 @@ def main(argv: list[str] | None = None) -> int:
         original, count = repair(bag)
     except (BagError, OSError) as exc:
         print(f"error: {exc}", file=sys.stderr)
-        return 2
+        return exit_codes.BAD_INPUT
     print(f"wrote {bag} ({count} messages, finished); the unfinished original is {original}")
-    return 0
+    return exit_codes.OK
 
 
 if __name__ == "__main__":

@@ -31,11 +31,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO
 
+from swarm_agent import exit_codes
 from swarm_agent.core.errors import ScenarioError
 from swarm_agent.core.scenario import Scenario, load_mission, load_scenario
 from swarm_agent.core.scenario.checks import mission_differences
 
-EXIT_FAILED, EXIT_BAD_INPUT = 1, 2
 DOMAIN_IDS = range(10, 101)  # ROS_DOMAIN_IDs the launcher picks from (0..101 are safe with default ports)
 READY_TIMEOUT_S = 60.0
 STOP_GRACE_S = 10.0
@@ -460,13 +460,13 @@ def main(argv: list[str] | None = None) -> int:
                 )
     except ScenarioError as exc:
         print(f"error: {exc}", file=sys.stderr)
-        return EXIT_BAD_INPUT
+        return exit_codes.BAD_INPUT
     out = Path(opts.out) if opts.out else Path("runs") / path.stem / time.strftime("%Y%m%d-%H%M%S")
     try:
         bag = claim_output(out)
     except LaunchRefused as exc:
         print(f"error: {exc}", file=sys.stderr)
-        return EXIT_BAD_INPUT
+        return exit_codes.BAD_INPUT
 
     interrupted: list[int] = []
     for sig in (signal.SIGINT, signal.SIGTERM):
@@ -482,20 +482,20 @@ def main(argv: list[str] | None = None) -> int:
     except LaunchRefused as exc:
         bag_note(bag)
         print(f"error: {exc}", file=sys.stderr)
-        return EXIT_BAD_INPUT
+        return exit_codes.BAD_INPUT
     except RunError as exc:
         print(f"\nerror: {exc}{disk_note(out)}. Every process was stopped; {bag_note(bag)}", file=sys.stderr)
-        return EXIT_FAILED
+        return exit_codes.FAILED
     from field_server.metrics import summary_table
 
     try:
         summary = write_results(scenario, out, final, figures=not opts.no_figures)
     except RunError as exc:
         print(f"\nerror: {exc}; see {out / 'run.mcap'}", file=sys.stderr)
-        return EXIT_FAILED
+        return exit_codes.FAILED
     except OSError as exc:
         print(f"\nerror: writing the results to {out}: {exc.strerror} ({exc.filename or out}); the bag is {bag}", file=sys.stderr)
-        return EXIT_FAILED
+        return exit_codes.FAILED
     print(f"\n{scenario.name}: {scenario.steps} steps in {time.monotonic() - started:.1f} s (start-up included)")
     print(summary_table(summary))
     if "latency_p50_ms" in final:

@@ -13,6 +13,7 @@ import sys
 from pathlib import Path
 
 from field_server.plotting import plot_figures
+from swarm_agent import exit_codes
 from swarm_runtime.bag_reader import UNFINISHED, BagError, bag_file, bag_scenario, bag_status, ground_truth
 
 
@@ -29,19 +30,19 @@ def main(argv: list[str] | None = None) -> int:
             print(f"warning: {bag} is unfinished (recorder killed or disk full): plotting what it holds", file=sys.stderr)
     except BagError as exc:
         print(f"error: {exc}", file=sys.stderr)
-        return 2
+        return exit_codes.BAD_INPUT
     if len(traj.time) < 2:
         print(f"error: {bag}: fewer than two complete ground-truth steps; nothing to plot", file=sys.stderr)
-        return 2
+        return exit_codes.BAD_INPUT
     out = Path(opts.out) if opts.out else bag.parent
     try:
         out.mkdir(parents=True, exist_ok=True)
         plot_figures(scenario, traj, out / "trajectories.png", out / "states.png")
     except OSError as exc:
         print(f"error: writing the figures to {out}: {exc.strerror} ({exc.filename or out})", file=sys.stderr)
-        return 1
+        return exit_codes.FAILED
     print(f"wrote {out}/trajectories.png, {out}/states.png")
-    return 0
+    return exit_codes.OK
 
 
 if __name__ == "__main__":

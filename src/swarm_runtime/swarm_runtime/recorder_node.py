@@ -32,16 +32,14 @@ import rclpy
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, LivelinessPolicy, QoSProfile, ReliabilityPolicy
 
-from swarm_agent import model_messages, topics
+from swarm_agent import exit_codes, model_messages, topics
 from swarm_agent.core.errors import ScenarioError
 from swarm_agent.core.scenario import load_scenario
-from swarm_agent.publisher_watch import EXIT_INTRUSION, PublisherWatch
+from swarm_agent.publisher_watch import PublisherWatch
 from swarm_agent.spinning import init_without_signal_handlers, spin_until
 from swarm_runtime.bag_reader import SCENARIO_METADATA
 from swarm_runtime.bag_writer import BagWriter, QosDescription
 from swarm_runtime.ros2msg import full_type_name
-
-EXIT_WRITE_FAILED = 6
 
 
 def report(line: str) -> None:
@@ -99,7 +97,7 @@ class RecorderNode(Node):
             self.get_logger().warning(f"intrusion: {line}", throttle_duration_sec=10.0)
         elif self.exit_code is None:
             report(f"recorder: error: intrusion: {line}; the bag is closed here")
-            self.exit_code = EXIT_INTRUSION
+            self.exit_code = exit_codes.INTRUSION
 
     def on_message(self, topic: str, data: bytes) -> None:
         # rosbag2 takes publish_time from the message info's source timestamp;
@@ -114,7 +112,7 @@ class RecorderNode(Node):
             self.bag.write(topic, data, received, received)
         except OSError as exc:
             report(f"recorder: error: cannot write {self.bag.path}: {exc.strerror}")
-            self.exit_code = EXIT_WRITE_FAILED
+            self.exit_code = exit_codes.WRITE_FAILED
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -130,7 +128,7 @@ def main(argv: list[str] | None = None) -> int:
         scenario = load_scenario(opts.scenario_file)
     except ScenarioError as exc:
         print(f"recorder: error: {exc}", file=sys.stderr)
-        return 2
+        return exit_codes.BAD_INPUT
     stop = init_without_signal_handlers(argv)
     bag = BagWriter(Path(opts.bag))
     bag.add_metadata(
@@ -154,7 +152,7 @@ def main(argv: list[str] | None = None) -> int:
             bag.close()
         except OSError as exc:
             report(f"recorder: error: cannot finish {bag.path}: {exc.strerror}; it stays unfinished")
-            node.exit_code = node.exit_code or EXIT_WRITE_FAILED
+            node.exit_code = node.exit_code or exit_codes.WRITE_FAILED
     return node.exit_code or 0
 
 

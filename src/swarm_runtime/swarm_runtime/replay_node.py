@@ -18,7 +18,7 @@ import rclpy
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 
-from swarm_agent import conversions, topics
+from swarm_agent import conversions, exit_codes, topics
 from swarm_agent.spinning import init_without_signal_handlers
 from swarm_runtime.bag_reader import UNFINISHED, BagError, bag_file, bag_status, message_class, read_raw
 
@@ -39,7 +39,7 @@ def main(argv: list[str] | None = None) -> int:
     bag = bag_file(opts.bag)
     if not (math.isfinite(opts.rate) and opts.rate > 0):
         print(f"replay: error: --rate {opts.rate}: give a finite positive speed factor", file=sys.stderr)
-        return 2
+        return exit_codes.BAD_INPUT
     try:
         if bag_status(bag) == UNFINISHED:
             print(f"replay: warning: {bag} is unfinished: replaying what it holds, in written order", file=sys.stderr)
@@ -48,13 +48,13 @@ def main(argv: list[str] | None = None) -> int:
             message_class(type_name)
     except BagError as exc:
         print(f"replay: error: {exc}", file=sys.stderr)
-        return 2
+        return exit_codes.BAD_INPUT
     except (ImportError, AttributeError, ValueError) as exc:
         print(f"replay: error: {bag}: a message type is not installed here ({exc})", file=sys.stderr)
-        return 2
+        return exit_codes.BAD_INPUT
     if not messages:
         print(f"replay: error: {bag} holds no messages on {opts.topics or 'any topic'}", file=sys.stderr)
-        return 2
+        return exit_codes.BAD_INPUT
     stop = init_without_signal_handlers(argv)
     node = Node("replay", start_parameter_services=False, enable_rosout=False)
     publishers = {}
@@ -68,7 +68,7 @@ def main(argv: list[str] | None = None) -> int:
             while any(p.get_subscription_count() == 0 for p in publishers.values()) and not stop.stopped:
                 if time.monotonic() > deadline:
                     print("replay: error: not every topic has a subscriber", file=sys.stderr)
-                    return 1
+                    return exit_codes.FAILED
                 time.sleep(0.02)
         while not stop.stopped:
             start_wall, first_log = time.monotonic(), messages[0][2]
@@ -87,7 +87,7 @@ def main(argv: list[str] | None = None) -> int:
     finally:
         node.destroy_node()
         rclpy.try_shutdown()
-    return 0
+    return exit_codes.OK
 
 
 if __name__ == "__main__":

@@ -21,6 +21,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from swarm_agent.core import consensus, control, gradient
 from swarm_agent.core.errors import ScenarioError
@@ -111,7 +112,7 @@ class AgentController:
         self._last_valid = False
         self._control_state = self.model.initial_control_state(1, config.controller, config.control_period_s)
 
-    def share(self, step: int, position, velocity, concentration: float) -> SharedState:
+    def share(self, step: int, position: ArrayLike, velocity: ArrayLike, concentration: float) -> SharedState:
         """Step 1: the own measurements of ``step`` and the current filter states."""
         position = np.asarray(position, dtype=float)
         if not self._started and self.config.filters.enabled and self.config.filters.initial_state == "first_measurement":
@@ -135,7 +136,7 @@ class AgentController:
         own: SharedState,
         heading: float,
         neighbours: list[SharedState],
-        nearby_agents,
+        nearby_agents: ArrayLike,
         attitude: np.ndarray | None = None,
     ) -> AgentOutput:
         """Step 2: gradient, filter update and command from the step's shared states.
@@ -213,7 +214,9 @@ class AgentController:
 class AgentNeighbourhood:
     """The graph terms of one agent from its neighbours' shared states (a stack of one)."""
 
-    def __init__(self, own: SharedState, offset, nb_positions: np.ndarray, nb_offsets: np.ndarray, nb_velocities: np.ndarray):
+    def __init__(
+        self, own: SharedState, offset: ArrayLike, nb_positions: np.ndarray, nb_offsets: np.ndarray, nb_velocities: np.ndarray
+    ):
         self._own, self._offset = own, offset
         self._nb_positions, self._nb_offsets, self._nb_velocities = nb_positions, nb_offsets, nb_velocities
 

@@ -15,13 +15,14 @@ along axis 0.
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from swarm_agent.core.graph import degree_matrix, laplacian
 
 KINDS = ("modified", "olfati_saber")
 
 
-def modified_filter_rate(x_i, u_i, x_nb, u_nb, beta: float) -> np.ndarray:
+def modified_filter_rate(x_i: ArrayLike, u_i: ArrayLike, x_nb: ArrayLike, u_nb: ArrayLike, beta: float) -> np.ndarray:
     """Modified consensus filter of thesis eq. (3.4) for agent i.
 
     xdot_i = beta [sum_j (u_i - u_j) - sum_j (x_i - x_j) + (1 + d_i)(u_i - x_i)].
@@ -34,7 +35,7 @@ def modified_filter_rate(x_i, u_i, x_nb, u_nb, beta: float) -> np.ndarray:
     return beta * ((u_i - u_nb).sum(axis=0) - (x_i - x_nb).sum(axis=0) + (1 + d_i) * (u_i - x_i))
 
 
-def olfati_saber_rate(x_i, u_i, x_nb, u_nb) -> np.ndarray:
+def olfati_saber_rate(x_i: ArrayLike, u_i: ArrayLike, x_nb: ArrayLike, u_nb: ArrayLike) -> np.ndarray:
     """Low-pass consensus filter of Olfati-Saber & Shamma (2005), thesis eq. (3.3).
 
     xdot_i = -sum_j (u_i - u_j) - sum_j (x_i - x_j) + (1 + d_i)(u_i - x_i).
@@ -45,7 +46,9 @@ def olfati_saber_rate(x_i, u_i, x_nb, u_nb) -> np.ndarray:
     return -(u_i - u_nb).sum(axis=0) - (x_i - x_nb).sum(axis=0) + (1 + d_i) * (u_i - x_i)
 
 
-def filter_step(kind: str, x_i, u_i, x_nb, u_nb, beta: float, period: float) -> np.ndarray:
+def filter_step(
+    kind: str, x_i: ArrayLike, u_i: ArrayLike, x_nb: ArrayLike, u_nb: ArrayLike, beta: float, period: float
+) -> np.ndarray:
     """One Euler step of agent i's filter: x_i[k+1] = x_i[k] + T xdot_i."""
     rate = modified_filter_rate(x_i, u_i, x_nb, u_nb, beta) if kind == "modified" else olfati_saber_rate(x_i, u_i, x_nb, u_nb)
     return np.asarray(x_i, float) + period * rate

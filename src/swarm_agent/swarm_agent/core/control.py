@@ -14,6 +14,7 @@ integrator, unicycle v), m/s^2 (double integrator) and rad/s (unicycle w).
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from swarm_agent.core.graph import laplacian
 
@@ -21,14 +22,14 @@ from swarm_agent.core.graph import laplacian
 ROTATE_CCW = np.array([[0.0, -1.0], [1.0, 0.0]])
 
 
-def formation_error(r_i, r_nb, offset_i, offset_nb) -> np.ndarray:
+def formation_error(r_i: ArrayLike, r_nb: ArrayLike, offset_i: ArrayLike, offset_nb: ArrayLike) -> np.ndarray:
     """e_i = sum_j [(r_Fi - r_Fj) - (r_i - r_j)], the formation term of eqs. (4.2), (4.28), (6.2)."""
     r_i, r_nb = np.asarray(r_i, float), np.asarray(r_nb, float)
     offset_i, offset_nb = np.asarray(offset_i, float), np.asarray(offset_nb, float)
     return ((offset_i - offset_nb) - (r_i - r_nb)).sum(axis=0)
 
 
-def velocity_disagreement(v_i, v_nb) -> np.ndarray:
+def velocity_disagreement(v_i: ArrayLike, v_nb: ArrayLike) -> np.ndarray:
     """sum_j (v_i - v_j), the damping term of eqs. (4.28) and (7.2)."""
     return (np.asarray(v_i, float) - np.asarray(v_nb, float)).sum(axis=0)
 
@@ -50,12 +51,14 @@ def normalised(g: np.ndarray) -> np.ndarray:
     return np.divide(g, norm, out=np.zeros_like(g), where=norm > 0.0)
 
 
-def single_integrator_command(e_i, g_i, k_f: float, k_t: float) -> np.ndarray:
+def single_integrator_command(e_i: ArrayLike, g_i: ArrayLike, k_f: float, k_t: float) -> np.ndarray:
     """Velocity command of thesis eq. (4.2): u_i = k_F e_i + k_T g_i."""
     return k_f * np.asarray(e_i) + k_t * np.asarray(g_i)
 
 
-def double_integrator_command(e_i, dv_i, v_i, g_i, k_f: float, k_t: float, gamma: float, theta: float) -> np.ndarray:
+def double_integrator_command(
+    e_i: ArrayLike, dv_i: ArrayLike, v_i: ArrayLike, g_i: ArrayLike, k_f: float, k_t: float, gamma: float, theta: float
+) -> np.ndarray:
     """Acceleration command of thesis eq. (4.28).
 
     u_i = k_F (e_i - theta sum_j (v_i - v_j)) + k_T (g_i - gamma v_i); the
@@ -65,11 +68,11 @@ def double_integrator_command(e_i, dv_i, v_i, g_i, k_f: float, k_t: float, gamma
 
 
 def level_curve_command(
-    e_i,
-    dv_i,
-    v_i,
-    g_i,
-    psi_i,
+    e_i: ArrayLike,
+    dv_i: ArrayLike,
+    v_i: ArrayLike,
+    g_i: ArrayLike,
+    psi_i: ArrayLike,
     psi_ref: float,
     k_f: float,
     k_psi: float,
@@ -85,7 +88,7 @@ def level_curve_command(
     T the counter-clockwise quarter turn (or -T, ``clockwise``). Along the
     curve the formation moves at k_T / gamma.
     """
-    n_i = normalised(g_i)
+    n_i = normalised(np.asarray(g_i, float))
     rotation = -ROTATE_CCW if clockwise else ROTATE_CCW
     psi_err = np.asarray(psi_ref - np.asarray(psi_i, float))[..., None]
     return (
@@ -96,13 +99,15 @@ def level_curve_command(
     )
 
 
-def lti_level_curve_input(g_i, psi_i, psi_ref: float, k_psi: float, k_t: float, clockwise: bool = False) -> np.ndarray:
+def lti_level_curve_input(
+    g_i: ArrayLike, psi_i: ArrayLike, psi_ref: float, k_psi: float, k_t: float, clockwise: bool = False
+) -> np.ndarray:
     """e_T of thesis eq. (7.17): k_psi (psi_ref - psi_i) n_i + k_T T n_i, n_i = g_i / ||g_i||.
 
     The tracking input of the LTI (quadrotor) formation controller; in
     source seeking (eq. (5.3)) it is k_T g_i instead. In the plane (2,).
     """
-    n_i = normalised(g_i)
+    n_i = normalised(np.asarray(g_i, float))
     rotation = -ROTATE_CCW if clockwise else ROTATE_CCW
     psi_err = np.asarray(psi_ref - np.asarray(psi_i, float))[..., None]
     return k_psi * psi_err * n_i + k_t * n_i @ rotation.T
@@ -114,7 +119,7 @@ def with_altitude(planar: np.ndarray) -> np.ndarray:
     return np.concatenate([planar, np.zeros(planar.shape[:-1] + (1,))], axis=-1)
 
 
-def avoidance_push(offsets, clearances, s: float, big_s: float, cap: float) -> np.ndarray:
+def avoidance_push(offsets: ArrayLike, clearances: ArrayLike, s: float, big_s: float, cap: float) -> np.ndarray:
     """Repulsion -dV/dr_i from detected objects, thesis eq. (6.3) corrected.
 
     V = (min{0, (d^2 - S^2)/(d^2 - s^2)})^2 (the printed denominator
@@ -138,17 +143,28 @@ def avoidance_push(offsets, clearances, s: float, big_s: float, cap: float) -> n
     return (magnitude[:, None] * unit).sum(axis=0)
 
 
-def unicycle_direction(e_i, g_i, push_agents, push_obstacles, k_f: float, k_t: float, k_a: float, k_o: float) -> np.ndarray:
+def unicycle_direction(
+    e_i: ArrayLike,
+    g_i: ArrayLike,
+    push_agents: ArrayLike,
+    push_obstacles: ArrayLike,
+    k_f: float,
+    k_t: float,
+    k_a: float,
+    k_o: float,
+) -> np.ndarray:
     """E_i = k_F e_i + k_T g_i + k_a push_a + k_o push_o, the desired velocity of eq. (6.2)."""
     return k_f * np.asarray(e_i) + k_t * np.asarray(g_i) + k_a * np.asarray(push_agents) + k_o * np.asarray(push_obstacles)
 
 
-def wrap_angle(a):
+def wrap_angle(a: ArrayLike) -> np.ndarray:
     """Angle(s) wrapped to [-pi, pi)."""
     return (np.asarray(a, float) + np.pi) % (2 * np.pi) - np.pi
 
 
-def unicycle_command(direction, heading, previous_desired_heading, k_phi: float, period: float):
+def unicycle_command(
+    direction: ArrayLike, heading: ArrayLike, previous_desired_heading: ArrayLike, k_phi: float, period: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Unicycle inputs of thesis eq. (6.2) from the desired velocity E_i.
 
     phi_d = atan2(E_y, E_x), D = ||E||, e_phi = phi - phi_d,

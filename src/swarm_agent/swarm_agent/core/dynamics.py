@@ -10,6 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.linalg import expm
 
 
@@ -50,7 +51,7 @@ def linear_step(a_d: np.ndarray, b_d: np.ndarray, states: np.ndarray, inputs: np
     return states @ a_d.T + inputs @ b_d.T
 
 
-def unicycle_step(pose: np.ndarray, v, w, period: float) -> np.ndarray:
+def unicycle_step(pose: np.ndarray, v: ArrayLike, w: ArrayLike, period: float) -> np.ndarray:
     """Exact step of the unicycle (eq. (1.7)) under constant (v, w) over T.
 
     ``pose`` (..., 3) = [x, y, phi]; the agent moves on a circular arc (a

@@ -18,6 +18,7 @@ from __future__ import annotations
 from enum import IntEnum
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from swarm_agent.core.errors import RankDeficientNeighbourhoodError
 
@@ -36,7 +37,7 @@ class GradientStatus(IntEnum):
     FALLBACK_ZERO = 2  # no estimate possible; the gradient term is zero
 
 
-def _relative(r_i, r_nb, psi_i, psi_nb):
+def _relative(r_i: ArrayLike, r_nb: ArrayLike, psi_i: float, psi_nb: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     z = np.asarray(r_i, dtype=float) - np.asarray(r_nb, dtype=float)
     dpsi = float(psi_i) - np.asarray(psi_nb, dtype=float)
     return z, dpsi
@@ -61,7 +62,7 @@ def _squared_distances(z: np.ndarray) -> np.ndarray:
     return d2
 
 
-def gradient_unweighted(r_i, r_nb, psi_i, psi_nb) -> np.ndarray:
+def gradient_unweighted(r_i: ArrayLike, r_nb: ArrayLike, psi_i: float, psi_nb: ArrayLike) -> np.ndarray:
     """Unweighted least-squares gradient, thesis eq. (2.3) (and (3.25)).
 
     g_i = (sum_j z_ij z_ij^T)^-1 sum_j z_ij (psi_i - psi_j), z_ij = r_i - r_j.
@@ -71,7 +72,7 @@ def gradient_unweighted(r_i, r_nb, psi_i, psi_nb) -> np.ndarray:
     return _weighted_least_squares(z, dpsi, np.ones(len(z)))
 
 
-def centralised_gradient(positions, psi) -> np.ndarray:
+def centralised_gradient(positions: ArrayLike, psi: ArrayLike) -> np.ndarray:
     """One least-squares gradient from ALL agents' data at the formation's centre (all-to-all).
 
     The baseline the thesis argues against (Sec. 1.2: it needs every agent's
@@ -84,7 +85,7 @@ def centralised_gradient(positions, psi) -> np.ndarray:
     return _weighted_least_squares(z, psi - psi.mean(), np.ones(len(z)))
 
 
-def gradient_weighted(r_i, r_nb, psi_i, psi_nb) -> np.ndarray:
+def gradient_weighted(r_i: ArrayLike, r_nb: ArrayLike, psi_i: float, psi_nb: ArrayLike) -> np.ndarray:
     """Distance-weighted least-squares gradient, thesis eq. (2.7) (and (3.27)).
 
     Rows are weighted by w_ij = 1/||r_i - r_j||, i.e. W_i^2 = diag(1/||z_ij||^2).
@@ -93,7 +94,7 @@ def gradient_weighted(r_i, r_nb, psi_i, psi_nb) -> np.ndarray:
     return _weighted_least_squares(z, dpsi, 1.0 / _squared_distances(z))
 
 
-def gradient_average(r_i, r_nb, psi_i, psi_nb) -> np.ndarray:
+def gradient_average(r_i: ArrayLike, r_nb: ArrayLike, psi_i: float, psi_nb: ArrayLike) -> np.ndarray:
     """Average of the directional slopes, thesis eq. (2.10).
 
     g_i = 1/|N_i| sum_j (psi_i - psi_j)/||z_ij||^2 z_ij. Needs no rank
@@ -113,7 +114,9 @@ _ESTIMATORS = {
 }
 
 
-def estimate_with_fallback(method: str, fallback: str, r_i, r_nb, psi_i, psi_nb) -> tuple[np.ndarray, GradientStatus]:
+def estimate_with_fallback(
+    method: str, fallback: str, r_i: ArrayLike, r_nb: ArrayLike, psi_i: float, psi_nb: ArrayLike
+) -> tuple[np.ndarray, GradientStatus]:
     """One agent's gradient by ``method``, applying the explicit ``fallback``.
 
     ``fallback`` is "average" (eq. (2.10), then zero if that fails too),

@@ -27,6 +27,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.linalg import solve_continuous_are
 
 from swarm_agent.core.dynamics import zero_order_hold
@@ -228,7 +229,9 @@ def sampled_mode_radius(design: QuadrotorDesign, period: float, lam: complex) ->
     return float(np.max(np.abs(np.linalg.eigvals(np.vstack([top, bottom])))))
 
 
-def lti_command(states: np.ndarray, controller_states: np.ndarray, errors: np.ndarray, ctl: SampledController, hold: np.ndarray):
+def lti_command(
+    states: np.ndarray, controller_states: np.ndarray, errors: np.ndarray, ctl: SampledController, hold: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
     """One control step of eq. (5.2)/(7.17) with the LQR inner loop, for one agent or stacked agents.
 
     ``states`` (..., 12) the measured agent states (Appendix A order),
@@ -255,7 +258,7 @@ def ramp_gain(design: QuadrotorDesign) -> float:
     return float(abs((s * g @ kk)[0, 0]))
 
 
-def state_vector(position, velocity, attitude) -> np.ndarray:
+def state_vector(position: ArrayLike, velocity: ArrayLike, attitude: ArrayLike) -> np.ndarray:
     """Appendix A's state [r_x, r_x', r_y, r_y', r_z, r_z', roll, roll', pitch, pitch', yaw, yaw'].
 
     ``position``/``velocity`` (..., 3), ``attitude`` (..., 6) = [roll, roll', pitch, pitch', yaw, yaw'].

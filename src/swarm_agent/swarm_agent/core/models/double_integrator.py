@@ -46,7 +46,9 @@ class DoubleIntegrator(Model):
     def dynamics(self, period: float) -> Dynamics:
         return DoubleIntegratorDynamics(period)
 
-    def sampled_loops(self, adjacency: np.ndarray, controller: ControllerConfig, phases: tuple[Phase, ...], period: float):
+    def sampled_loops(
+        self, adjacency: np.ndarray, controller: ControllerConfig, phases: tuple[Phase, ...], period: float
+    ) -> list[sampled_data.LoopCheck]:
         """The ZOH-sampled modes of eqs. (4.29)/(7.3) per Laplacian eigenvalue."""
         checks = []
         for law, k_t, gamma in sorted({(p.law, p.k_t, p.gamma) for p in phases}):

@@ -84,7 +84,9 @@ class Quadrotor(Model):
         """k_T times K_FT's ramp gain (core.quadrotor.ramp_gain): the speed of source seeking with normalised g."""
         return controller.k_t * quadrotor.ramp_gain(quadrotor.thesis_design())
 
-    def sampled_loops(self, adjacency: np.ndarray, controller: ControllerConfig, phases: tuple[Phase, ...], period: float):
+    def sampled_loops(
+        self, adjacency: np.ndarray, controller: ControllerConfig, phases: tuple[Phase, ...], period: float
+    ) -> list[sampled_data.LoopCheck]:
         """Eq. (5.7) sampled, per eigenvalue of the normalised Laplacian."""
         design = quadrotor.thesis_design()
         checks = []

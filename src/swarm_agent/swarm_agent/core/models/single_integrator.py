@@ -24,7 +24,9 @@ class LinearDynamics(Dynamics):
         return TruthState(positions, np.array(commands, dtype=float), state.headings, state.attitudes)
 
 
-def kinematic_loops(adjacency: np.ndarray, controller: ControllerConfig, phases: tuple[Phase, ...], period: float):
+def kinematic_loops(
+    adjacency: np.ndarray, controller: ControllerConfig, phases: tuple[Phase, ...], period: float
+) -> list[sampled_data.LoopCheck]:
     """|1 - T k_F lambda| per Laplacian eigenvalue but 0 (the centroid moves with the gradient only)."""
     checks = []
     for law in sorted({p.law for p in phases} - {"prescribed"}):
@@ -48,5 +50,7 @@ class SingleIntegrator(Model):
     def dynamics(self, period: float) -> Dynamics:
         return LinearDynamics(dynamics.single_integrator(2), period)
 
-    def sampled_loops(self, adjacency, controller, phases, period):
+    def sampled_loops(
+        self, adjacency: np.ndarray, controller: ControllerConfig, phases: tuple[Phase, ...], period: float
+    ) -> list[sampled_data.LoopCheck]:
         return kinematic_loops(adjacency, controller, phases, period)

@@ -87,6 +87,8 @@ class Unicycle(Model):
             return "controller.k_phi: must be positive for unicycle agents (heading gain of eq. (6.2))"
         return None
 
-    def sampled_loops(self, adjacency: np.ndarray, controller: ControllerConfig, phases: tuple[Phase, ...], period: float):
+    def sampled_loops(
+        self, adjacency: np.ndarray, controller: ControllerConfig, phases: tuple[Phase, ...], period: float
+    ) -> list[sampled_data.LoopCheck]:
         heading = sampled_data.LoopCheck("heading loop k_phi", sampled_data.euler_radius(controller.k_phi, period))
         return [*kinematic_loops(adjacency, controller, phases, period), heading]
