@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The main job: a swarm run as ROS 2 processes (simulator, one process per
 # agent, recorder), recorded to MCAP.
-# Usage: scripts/run_swarm.sh [SCENARIO] [--out DIR] [--realtime] [--domain-id N] [--step-timeout S]
+# Usage: scripts/run_swarm.sh [SCENARIO] [--out DIR] [--realtime] [--mission FILE] [--domain-id N] [--step-timeout S]
 # Defaults: scenarios/default.yaml, runs/<scenario>/<date-time>.
 set -euo pipefail
 source "$(dirname "$0")/caller_paths.sh"
@@ -13,6 +13,7 @@ args=()
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --out) args+=(--out "$(absolute "${2:?--out needs a directory}")"); shift 2 ;;
+    --mission) args+=(--mission "$(absolute "${2:?--mission needs a file}")"); shift 2 ;;
     *) args+=("$1"); shift ;;
   esac
 done
