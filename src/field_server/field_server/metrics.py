@@ -128,6 +128,26 @@ def summarise(
     }
 
 
+def survivor_summary(scenario: Scenario, time: np.ndarray, positions: np.ndarray, survivors: list[int]) -> dict[str, Any]:
+    """The survivors' figures of a run that lost agents: their centroid's final distance to the source and their
+    formation RMS error over the last LAST_WINDOW_S (against their own offsets), ids 1-based."""
+    rows = [i - 1 for i in survivors]
+    if not rows:
+        return {"survivors": [], "survivors_final_distance_to_source": None, "survivors_formation_rms_error": None}
+    field = ScalarField(scenario.world.field)
+    pos = positions[:, rows]
+    centroid = pos.mean(axis=1)
+    offsets = np.array(scenario.mission.offsets)[rows]
+    last = time >= time[-1] - LAST_WINDOW_S
+    shape_err = (pos - centroid[:, None]) - (offsets - offsets.mean(axis=0))
+    distance = float(np.linalg.norm(centroid[-1, :2] - field.source_position(float(time[-1])))) if field.has_source else None
+    return {
+        "survivors": survivors,
+        "survivors_final_distance_to_source": distance,
+        "survivors_formation_rms_error": float(np.sqrt(np.mean(np.sum(shape_err[last] ** 2, axis=-1)))),
+    }
+
+
 def summary_table(summary: dict[str, Any]) -> str:
     """The summary as an aligned two-column table (floats to 4 significant digits)."""
     width = max(len(k) for k in summary)
@@ -136,7 +156,7 @@ def summary_table(summary: dict[str, Any]) -> str:
         if isinstance(value, float):
             value = f"{value:.4g}"
         elif isinstance(value, list):
-            value = "[" + ", ".join(f"{v:.3f}" for v in value) + "]"
+            value = "[" + ", ".join(f"{v:.3f}" if isinstance(v, float) else str(v) for v in value) + "]"
         lines.append(f"  {key:<{width}}  {value}")
     return "\n".join(lines)
 

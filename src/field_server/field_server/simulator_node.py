@@ -12,7 +12,10 @@ An agent that does not answer within ``step_timeout_s`` stops the run with
 an error naming it (exit code 3). Real time: the simulator integrates the
 latest commands at the control rate of a wall-clock timer, stamps its
 messages with the system time (as a robot driver does), publishes no
-/clock, and reports the agents' measurement-to-command latency.
+/clock, and reports the agents' measurement-to-command latency and the
+fraction of measurements no command answered. A command older than the
+mission's command_timeout_s is stale: that agent's body brakes to a stop
+(Model.brake) until fresh commands come, and the simulator logs both.
 
 A second publisher on an agent's command topic (publisher_watch) stops a
 lockstep run (exit 5, topic and publishers named) and is reported in real
@@ -82,6 +85,13 @@ class SimulatorNode(Node):
         self._latencies_ns: list[int] = []  # real time: command receipt minus its measurement's stamp
         self._command_size = self.model.command_size
         self._latest_commands = np.zeros((self.n, self._command_size))
+        # Real time: the stamp of each agent's newest command (None before its first), whether it is braking,
+        # and the measurements published and answered per agent (the missed fraction).
+        self._command_stamps: list[int | None] = [None] * self.n
+        self._braking = [False] * self.n
+        self._command_timeout_ns = int(s.mission.command_timeout_s * 1e9)
+        self._measured = 0
+        self._answered: list[set[int]] = [set() for _ in range(self.n)]
         for i in range(1, self.n + 1):
             self.odom_pubs.append(self.create_publisher(Odometry, topics.topic(i, topics.ODOM), topics.RELIABLE))
             self.conc_pubs.append(self.create_publisher(Concentration, topics.topic(i, topics.CONCENTRATION), topics.RELIABLE))
@@ -135,6 +145,7 @@ class SimulatorNode(Node):
         frames = self._frames
         if not truth.done:
             m = truth.measure()
+            self._measured += 1
             nearby = truth.nearby_agents() if self.model.senses_nearby_agents else None
             for i in range(self.n):
                 self.odom_pubs[i].publish(
@@ -161,8 +172,13 @@ class SimulatorNode(Node):
             )
             command = np.zeros(self._command_size)
         if self.realtime:
-            self._latest_commands[agent_id - 1] = command
-            self._latencies_ns.append(self.get_clock().now().nanoseconds - conversions.ns_from_stamp(msg.header.stamp))
+            stamp = conversions.ns_from_stamp(msg.header.stamp)
+            newest = self._command_stamps[agent_id - 1]
+            if newest is None or stamp > newest:
+                self._latest_commands[agent_id - 1] = command
+                self._command_stamps[agent_id - 1] = stamp
+            self._answered[agent_id - 1].add(stamp)
+            self._latencies_ns.append(self.get_clock().now().nanoseconds - stamp)
             return
         if conversions.ns_from_stamp(msg.header.stamp) != self.truth.step * self.period_ns:
             return  # a command for another step (cannot happen in lockstep; ignore)
@@ -174,7 +190,31 @@ class SimulatorNode(Node):
 
     def on_realtime_tick(self) -> None:
         if self.exit_code is None:
-            self.advance(self._latest_commands.copy())
+            self.advance(self._realtime_commands())
+
+    def _realtime_commands(self) -> np.ndarray:
+        """The newest command of each agent; a stale one (older than command_timeout_s) is replaced by braking.
+
+        What a real base does when its commands stop (docs/robots.md): it
+        brakes to a stop and holds, and goes on once fresh commands come.
+        """
+        now = self.get_clock().now().nanoseconds
+        commands = self._latest_commands.copy()
+        stale = [stamp is None or now - stamp > self._command_timeout_ns for stamp in self._command_stamps]
+        if any(stale):
+            brake = self.model.brake(self.truth.state(), self.scenario.mission.control_period_s)
+            commands[stale] = brake[stale]
+        for i, (was, now_stale) in enumerate(zip(self._braking, stale, strict=True)):
+            if now_stale != was and self._command_stamps[i] is not None:
+                if now_stale:
+                    self.get_logger().warning(
+                        f"agent {i + 1}: no command for {self.scenario.mission.command_timeout_s:g} s at "
+                        f"t = {self.truth.time:.2f} s: braking to a stop"
+                    )
+                else:
+                    self.get_logger().info(f"agent {i + 1}: commands again at t = {self.truth.time:.2f} s")
+                self._braking[i] = now_stale
+        return commands
 
     def advance(self, commands: np.ndarray) -> None:
         try:
@@ -198,7 +238,7 @@ class SimulatorNode(Node):
         wall = self._last_progress - self._run_started
         centroid = self.truth.positions.mean(axis=0)[:2]
         source = self.truth.field.source_position(self.truth.time)
-        line = {
+        line: dict[str, Any] = {
             "t": self.truth.time,
             "duration": self.scenario.world.duration_s,
             "distance": float(np.linalg.norm(centroid - source)) if self.truth.field.has_source else None,
@@ -210,6 +250,12 @@ class SimulatorNode(Node):
         if self.realtime and self._latencies_ns:
             p50, p99 = np.percentile(np.array(self._latencies_ns) / 1e6, [50, 99])
             line |= {"latency_p50_ms": float(p50), "latency_p99_ms": float(p99), "latency_samples": len(self._latencies_ns)}
+        if self.realtime and self._measured:
+            answered = sum(len(a) for a in self._answered)
+            line |= {
+                "missed_fraction": max(0.0, 1.0 - answered / (self._measured * self.n)),
+                "agents_braking": [i + 1 for i, b in enumerate(self._braking) if b],
+            }
         print(json.dumps(line), flush=True)
 
     def check_progress(self) -> None:

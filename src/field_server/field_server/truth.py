@@ -100,6 +100,10 @@ class TruthSimulator:
             out.append(offsets[np.linalg.norm(offsets, axis=-1) < radius])
         return out
 
+    def state(self) -> TruthState:
+        """The true states now (copies)."""
+        return TruthState(self.positions.copy(), self.velocities.copy(), self.headings.copy(), self.attitudes.copy())
+
     def advance(self, commands: np.ndarray) -> None:
         """Hold ``commands`` (N, model.command_size) for one period (models.Model.dynamics)."""
         before = TruthState(self.positions, self.velocities, self.headings, self.attitudes)

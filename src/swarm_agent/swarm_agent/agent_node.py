@@ -8,9 +8,10 @@ messages and keeps the step bookkeeping.
 
 Lockstep: step k starts when its own odom and concentration stamped t_k
 arrive; it shares its state, waits for every neighbour's state of step k,
-then publishes its command stamped t_k. Real time: a timer at the control
-rate acts on the newest data and treats neighbour data older than
-``max_age_s`` as missing (those neighbours are left out of the step).
+then publishes its command stamped t_k. Real time, event-driven: the agent
+acts as soon as its own measurement is in (no timer), with the newest
+neighbour states; measurements and neighbour states older than
+``max_age_s`` are left out.
 
 Peers are screened: a neighbour's state counts only if it comes on that
 neighbour's own topic with its own id, finite, of plausible size and with a
@@ -117,7 +118,8 @@ class AgentNode(Node):
             )
         self.exit_code: int | None = None
         self._ignored: Counter[str] = Counter()  # reason -> neighbour states ignored
-        self._last_acted = -self.period_ns  # stamp of the last step acted on (lockstep)
+        self._last_acted = -self.period_ns  # stamp of the last step acted on
+        self.stale_measurements = 0  # real time: own measurements dropped as older than the max age
         watched = [topics.ODOM, topics.CONCENTRATION] + ([topics.NEARBY_AGENTS] if self.model.senses_nearby_agents else [])
         watched += [topics.topic(j, topics.CONSENSUS) for j in self.config.neighbour_ids]
         watched += [topics.CLOCK] if sim_time and not realtime else []
@@ -153,8 +155,6 @@ class AgentNode(Node):
         self.create_subscription(Concentration, topics.CONCENTRATION, self.on_concentration, topics.RELIABLE)
         if self.model.senses_nearby_agents:
             self.create_subscription(PoseArray, topics.NEARBY_AGENTS, self.on_nearby, topics.RELIABLE)
-        if self.realtime:
-            self.create_timer(self.config.control_period_s, self.on_control_timer)
         self.get_logger().info(f"ready: neighbours {list(self.config.neighbour_ids)}")
 
     # -- measurements ------------------------------------------------------
@@ -179,8 +179,11 @@ class AgentNode(Node):
         self._start_step(stamp)
 
     def _start_step(self, stamp: int) -> None:
-        """Share the own state of a step once all its measurements are in (lockstep)."""
-        if self.realtime or stamp not in self._odom or stamp not in self._concentration:
+        """Share the own state of a step once all its measurements are in (lockstep; real time: _realtime_step)."""
+        if self.realtime:
+            self._realtime_step()
+            return
+        if stamp not in self._odom or stamp not in self._concentration:
             return
         if self.model.senses_nearby_agents and stamp not in self._nearby:
             return
@@ -262,23 +265,41 @@ class AgentNode(Node):
             self.get_logger().warning(f"gradient not determined at t = {t:.3f} s; fallback {out.status.name} (reported once)")
         self.cmd_pub.publish(self.messages.command_message(stamp, self.frame, out.command))
 
-    def on_control_timer(self) -> None:
-        """Real time: act on the newest own data and the neighbours' data that is fresh enough."""
+    def _realtime_step(self) -> None:
+        """Real time: act once per own measurement, as soon as its odometry and concentration are in.
+
+        The two (and, for models with a proximity sensor, the nearby agents)
+        count as one measurement when their stamps are within half a period;
+        the step is stamped with the odometry's. Measurements older than the
+        max age (queued while the agent was paused, say) are dropped, never
+        acted on; neighbours whose newest state is older than that are left out.
+        """
         if not self._odom or not self._concentration:
             return
         stamp, psi_stamp = max(self._odom), max(self._concentration)
-        self._odom = {stamp: self._odom[stamp]}
-        self._concentration = {psi_stamp: self._concentration[psi_stamp]}
+        window = self.period_ns // 2
+        if abs(stamp - psi_stamp) > window or max(stamp, psi_stamp) <= self._last_acted:
+            return
+        nearby_stamp = max(self._nearby, default=None)
+        if self.model.senses_nearby_agents and (nearby_stamp is None or abs(nearby_stamp - stamp) > window):
+            return
+        self._last_acted = max(stamp, psi_stamp)
+        odom, psi = self._odom[stamp], self._concentration[psi_stamp]
+        nearby = self._nearby[nearby_stamp] if nearby_stamp is not None else np.zeros((0, 2))
+        self._odom, self._concentration, self._nearby = {stamp: odom}, {psi_stamp: psi}, {}
+        if nearby_stamp is not None:
+            self._nearby[stamp] = nearby
         now = self.get_clock().now().nanoseconds
         if now - stamp > self.max_age_ns:
-            self.get_logger().warning("own measurements are stale; holding", throttle_duration_sec=2.0)
+            self.stale_measurements += 1
+            self.get_logger().warning(
+                f"dropped {self.stale_measurements} measurement(s) older than {self.max_age_ns / 1e9:g} s so far",
+                throttle_duration_sec=2.0,
+            )
             return
         if self._t0 is None:
             self._t0 = stamp  # mission time starts at the first measurement
-        odom = self._odom[stamp]
-        own = self.controller.share(
-            (stamp - self._t0) // self.period_ns, odom.position, odom.velocity, self._concentration[psi_stamp]
-        )
+        own = self.controller.share((stamp - self._t0) // self.period_ns, odom.position, odom.velocity, psi)
         self.consensus_pub.publish(conversions.consensus_state(stamp, own))
         fresh = [
             s for j, (t, s) in self._latest_neighbour.items() if now - t <= self.max_age_ns and j in self.config.neighbour_ids

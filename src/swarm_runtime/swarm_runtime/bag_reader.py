@@ -140,14 +140,20 @@ def _metadata_records(path: Path) -> Iterator[tuple[str, dict[str, str]]]:
             yield record.name, dict(record.metadata)
 
 
-def scenario_text(path: Path) -> tuple[str, str]:
-    """(file name, YAML text) of the scenario the run was started with (stored by the recorder)."""
+def run_metadata(path: Path) -> dict[str, str]:
+    """The recorder's metadata record of a run: scenario_file, scenario_yaml and, if any were injected, faults."""
     for name, metadata in _metadata_records(path):
         if name == SCENARIO_METADATA:
-            if not {"scenario_file", "scenario_yaml"} <= set(metadata):
-                raise BagError(f"{path}: its '{SCENARIO_METADATA}' metadata record lacks the scenario")
-            return metadata["scenario_file"], metadata["scenario_yaml"]
+            return metadata
     raise BagError(f"{path}: no '{SCENARIO_METADATA}' metadata record: not a swarm-seek run bag")
+
+
+def scenario_text(path: Path) -> tuple[str, str]:
+    """(file name, YAML text) of the scenario the run was started with (stored by the recorder)."""
+    metadata = run_metadata(path)
+    if not {"scenario_file", "scenario_yaml"} <= set(metadata):
+        raise BagError(f"{path}: its '{SCENARIO_METADATA}' metadata record lacks the scenario")
+    return metadata["scenario_file"], metadata["scenario_yaml"]
 
 
 def bag_topics(path: Path) -> set[str]:

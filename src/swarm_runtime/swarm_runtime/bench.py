@@ -5,8 +5,9 @@ Measures, through scripts/run_swarm.sh (recorder included, as in every run):
   and with 20 agents (a 4 x 5 grid formation, grid graph), each with the
   agents following /clock (use_sim_time, the default) and without
   (--no-sim-time);
-- in real time at 100 Hz with 7 agents, the measurement-to-command latency
-  (p50, p99) the simulator sees;
+- in real time, 7 agents at 100 Hz and 20 at 50 Hz: the measurement-to-command
+  latency (p50, p99) the simulator sees and the fraction of measurements no
+  command answered (missed steps);
 - per process kind, CPU (% of one core, averaged over the run) and the
   largest resident memory (of this benchmark's own runs only);
 - ``summary``: wall time and peak resident memory of the run summary
@@ -191,21 +192,23 @@ def runtime_benchmark(seconds: float) -> dict:
                 run = measured_run(dict(scenario, duration_s=seconds, name=f"bench_{name}"), work, *args)
                 results["lockstep"][name] = {"steps_per_s": run["final"].get("steps_per_s"), "resources": run["resources"]}
                 print(f"lockstep {name}: {run['final'].get('steps_per_s', 0):.1f} steps/s", flush=True)
-        rt = dict(default, duration_s=10.0, control_period_s=0.01, name="bench_realtime_100hz")
-        run = measured_run(rt, work, "--realtime")
-        f = run["final"]
-        results["realtime"]["7_agents_100hz"] = {
-            "latency_p50_ms": f.get("latency_p50_ms"),
-            "latency_p99_ms": f.get("latency_p99_ms"),
-            "latency_samples": f.get("latency_samples"),
-            "realtime_factor": f.get("realtime_factor"),
-            "resources": run["resources"],
-        }
-        print(
-            f"real time 7 agents at 100 Hz: latency p50 {f.get('latency_p50_ms', 0):.2f} ms, "
-            f"p99 {f.get('latency_p99_ms', 0):.2f} ms",
-            flush=True,
-        )
+        for label, base, period in (("7_agents_100hz", default, 0.01), ("20_agents_50hz", grid_scenario(), 0.02)):
+            rt = dict(base, duration_s=10.0, control_period_s=period, name=f"bench_realtime_{label}")
+            run = measured_run(rt, work, "--realtime")
+            f = run["final"]
+            results["realtime"][label] = {
+                "latency_p50_ms": f.get("latency_p50_ms"),
+                "latency_p99_ms": f.get("latency_p99_ms"),
+                "latency_samples": f.get("latency_samples"),
+                "missed_fraction": f.get("missed_fraction"),
+                "realtime_factor": f.get("realtime_factor"),
+                "resources": run["resources"],
+            }
+            print(
+                f"real time {label}: latency p50 {f.get('latency_p50_ms', 0):.2f} ms, p99 {f.get('latency_p99_ms', 0):.2f} ms, "
+                f"missed {100 * (f.get('missed_fraction') or 0):.2f} % of the steps",
+                flush=True,
+            )
     return results
 
 

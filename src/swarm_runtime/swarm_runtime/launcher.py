@@ -27,6 +27,7 @@ import stat
 import subprocess
 import sys
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO
@@ -35,6 +36,7 @@ from swarm_agent import exit_codes
 from swarm_agent.core.errors import ScenarioError
 from swarm_agent.core.scenario import Scenario, load_mission, load_scenario
 from swarm_agent.core.scenario.checks import mission_differences
+from swarm_runtime.faults import Action, Fault, FaultError, parse_fault, schedule
 
 DOMAIN_IDS = range(10, 101)  # ROS_DOMAIN_IDs the launcher picks from (0..101 are safe with default ports)
 READY_TIMEOUT_S = 60.0
@@ -93,8 +95,9 @@ class ProcessSet:
         self.children.append(child)
         return child
 
-    def first_dead(self) -> Child | None:
-        return next((c for c in self.children if c.process.poll() is not None), None)
+    def first_dead(self, known: list[Child] | None = None) -> Child | None:
+        """A child that has exited and is not among the ``known`` dead."""
+        return next((c for c in self.children if c.process.poll() is not None and c not in (known or [])), None)
 
     def stop(self, children: list[Child]) -> list[Child]:
         """SIGCONT (in case it was stopped) and SIGINT; SIGKILL whoever is left after the grace period.
@@ -265,10 +268,12 @@ def run(
     sim_time: bool,
     interrupted: list[int],
     mission_path: Path | None = None,
-) -> dict:
+    faults: list[Fault] | None = None,
+) -> tuple[dict, list[dict]]:
     """Start, watch and stop one run in the claimed ``out``; returns the simulator's final progress record.
 
-    The agents read ``mission_path`` if given (a mission file, as on robots), else the scenario file."""
+    The agents read ``mission_path`` if given (a mission file, as on robots), else the scenario file.
+    Also returns the agents lost in real time: [{"id", "time_s", "why"}] (a lost agent ends a lockstep run)."""
     logs = out / "logs"
     lock = DomainLock(domain)
     env = dict(os.environ, ROS_DOMAIN_ID=str(lock.domain), PYTHONUNBUFFERED="1")
@@ -284,25 +289,26 @@ def run(
     mode = ["--realtime"] if realtime else []
     agent_options = mode + (["--no-sim-time"] if not sim_time else [])
     final: dict = {}
+    lost: list[dict] = []
+    faults = faults or []
     try:
         print(f"run {scenario.name}: ROS_DOMAIN_ID={lock.domain}, {scenario.n_agents} agents, logs in {logs}", flush=True)
         recorder = procs.start(
             "recorder",
-            [py, "-m", "swarm_runtime.recorder_node", str(scenario_path), str(out / "run.mcap")] + mode,
+            [py, "-m", "swarm_runtime.recorder_node", str(scenario_path), str(out / "run.mcap")]
+            + mode
+            + [f"--fault={f.label()}" for f in faults],
             env,
             logs / "recorder.log",
             stdout_pipe=True,
         )
         _wait_for_line(recorder, "ready", interrupted)
-        agents = [
-            procs.start(
-                f"agent_{i}",
-                [py, "-m", "swarm_agent.agent_node", str(mission_path or scenario_path), str(i), *agent_options],
-                env,
-                logs / f"agent_{i}.log",
-            )
-            for i in range(1, scenario.n_agents + 1)
-        ]
+
+        def start_agent(i: int, log_name: str) -> Child:
+            argv = [py, "-m", "swarm_agent.agent_node", str(mission_path or scenario_path), str(i), *agent_options]
+            return procs.start(f"agent_{i}", argv, env, logs / log_name)
+
+        agents = {i: start_agent(i, f"agent_{i}.log") for i in range(1, scenario.n_agents + 1)}
         sim = procs.start(
             "field_server",
             [py, "-m", "field_server.simulator_node", str(scenario_path), "--step-timeout", str(step_timeout), *mode],
@@ -310,16 +316,18 @@ def run(
             logs / "field_server.log",
             stdout_pipe=True,
         )
-        final = _watch(sim, procs, interrupted)
+        watched = RunFaults(faults, agents, start_agent, lost, survive=realtime) if realtime or faults else None
+        final = _watch(sim, procs, interrupted, watched)
         (logs / "progress.json").write_text(json.dumps(final, indent=2) + "\n")  # the simulator's final report
-        killed = procs.stop(agents + [recorder])
+        running = [c for c in agents.values() if c.process.poll() is None]
+        killed = procs.stop(running + [recorder])
         try:
             code = sim.process.wait(timeout=STOP_GRACE_S)
         except subprocess.TimeoutExpired:
             code = None
         if code != 0:
             raise RunError(f"the simulator did not end cleanly after its last step: {_last_error(sim.log_path) or code}")
-        for c in agents + [recorder]:
+        for c in running + [recorder]:
             if c in killed and c is not recorder:  # the run is complete; an agent slow to exit loses nothing
                 print(
                     f"warning: {_agent_name(c)} did not exit within {STOP_GRACE_S:.0f} s of SIGINT and was killed",
@@ -333,7 +341,55 @@ def run(
     finally:
         procs.stop_all()
         lock.release()
-    return final
+    return final, lost
+
+
+@dataclass
+class RunFaults:
+    """What the watch loop does about agents in a real-time run (or one with --fault): inject the faults
+    when their run time comes, and note an agent that dies (injected or not) instead of ending the run."""
+
+    faults: list[Fault]
+    agents: dict[int, Child]  # the current process of each agent (a restart replaces it)
+    start_agent: Callable[[int, str], Child]
+    lost: list[dict]  # the agents lost so far: {"id", "time_s", "why"}
+    actions: list[Action] = field(default_factory=list)
+    dead: list[Child] = field(default_factory=list)  # exited agent processes already noted
+    restarts: int = 0
+    survive: bool = True  # real time: the swarm goes on; lockstep: a dead agent ends the run
+
+    def __post_init__(self) -> None:
+        self.actions = schedule(self.faults)
+
+    def inject(self, t: float) -> None:
+        """Carry out the actions due at run time ``t``."""
+        while self.actions and self.actions[0].at_s <= t:
+            action = self.actions.pop(0)
+            child = self.agents[action.agent]
+            alive = child.process.poll() is None
+            if action.what == "kill" and alive:
+                child.process.kill()
+            elif action.what == "stop" and alive:
+                child.process.send_signal(signal.SIGSTOP)
+            elif action.what == "continue" and alive:
+                child.process.send_signal(signal.SIGCONT)
+            elif action.what == "restart":
+                if alive:
+                    child.process.kill()
+                    child.process.wait()
+                    self.note(child, t, "killed to restart")
+                self.restarts += 1
+                self.agents[action.agent] = self.start_agent(action.agent, f"agent_{action.agent}.restart{self.restarts}.log")
+                print(f"\nfault: agent_{action.agent} restarted at t = {t:.1f} s", flush=True)
+                continue
+            print(f"\nfault: {action.what} agent_{action.agent} at t = {t:.1f} s ({action.fault.label()})", flush=True)
+
+    def note(self, child: Child, t: float, why: str) -> None:
+        """An agent process exited: note it as lost (real time) once."""
+        self.dead.append(child)
+        agent = int(child.name.split("_")[1])
+        self.lost.append({"id": agent, "time_s": round(t, 3), "why": why})
+        print(f"\nagent_{agent} lost at t = {t:.1f} s ({why}); the swarm goes on without it", flush=True)
 
 
 def discovery_profile() -> Path:
@@ -364,28 +420,37 @@ def _wait_for_line(child: Child, expected: str, interrupted: list[int]) -> None:
     raise RunError(f"{child.name} did not start (no '{expected}' within {READY_TIMEOUT_S:.0f} s); see {child.log_path}")
 
 
-def _watch(sim: Child, procs: ProcessSet, interrupted: list[int]) -> dict:
+def _watch(sim: Child, procs: ProcessSet, interrupted: list[int], faults: RunFaults | None = None) -> dict:
     """Show progress until the simulator reports its final step; fail fast if any process dies.
 
+    With ``faults`` (real time, or --fault) the faults are injected on time and,
+    in real time, an agent that dies is noted as lost and the run goes on.
     The simulator lingers briefly after its final report (its last samples go with its node), so
     the others are stopped meanwhile and its own exit is checked after."""
     progress = Progress(sys.stdout)
     sel = selectors.DefaultSelector()
     sel.register(sim.stdout, selectors.EVENT_READ)
     last: dict = {}
+    seen_at = time.monotonic()  # when the last progress line came: run time is extrapolated from it
     try:
         while True:
             if interrupted:
                 raise KeyboardInterrupt
-            for _ in sel.select(timeout=0.2):
+            for _ in sel.select(timeout=0.05 if faults else 0.2):
                 line = sim.stdout.readline()
                 if line.startswith("{"):
-                    last = json.loads(line)
+                    last, seen_at = json.loads(line), time.monotonic()
                     progress.show(last)
                     if last.get("final"):
                         return last
-            dead = procs.first_dead()
+            run_time = last.get("t", 0.0) + (time.monotonic() - seen_at if last else 0.0)
+            if faults is not None and last:
+                faults.inject(run_time)
+            dead = procs.first_dead(faults.dead if faults else None)
             if dead is None:
+                continue
+            if faults is not None and faults.survive and dead.name.startswith("agent_") and dead is not sim:
+                faults.note(dead, run_time, _exit_reason(dead.process.returncode))
                 continue
             if dead is sim:
                 for line in sim.stdout:  # the final progress lines, if any
@@ -410,15 +475,28 @@ def _last_error(log: Path) -> str | None:
     return lines[-1] if lines else None
 
 
-def write_results(scenario: Scenario, out: Path, final: dict, figures: bool = True) -> dict:
-    """summary.json, trajectories.npz (the true states per step) and the figures, from the bag alone."""
-    from field_server.metrics import summarise
+def write_results(
+    scenario: Scenario,
+    out: Path,
+    final: dict,
+    figures: bool = True,
+    faults: dict | None = None,
+) -> dict:
+    """summary.json, trajectories.npz (the true states per step) and the figures, from the bag alone.
+
+    ``faults`` (real-time runs and runs with --fault): {"faults": [...], "agents_lost": [...]}, added to
+    the summary with the survivors' figures (field_server.metrics.survivor_summary)."""
+    from field_server.metrics import summarise, survivor_summary
     from swarm_runtime.bag_reader import ground_truth
 
     traj = ground_truth(out / "run.mcap", scenario.n_agents, scenario.mission.model)
     if len(traj.time) != scenario.steps + 1:
         raise RunError(f"the bag holds {len(traj.time)} ground-truth steps, expected {scenario.steps + 1}")
     summary = summarise(scenario, traj.time, traj.positions, traj.velocities, float(final.get("wall_time_s") or 0.0))
+    if faults is not None:
+        lost_at_end = {a["id"] for a in faults["agents_lost"]} - {a["id"] for a in faults["agents_rejoined"]}
+        survivors = [i for i in range(1, scenario.n_agents + 1) if i not in lost_at_end]
+        summary |= faults | survivor_summary(scenario, traj.time, traj.positions, survivors)
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     traj.save(out / "trajectories.npz")
     if figures:
@@ -442,6 +520,13 @@ def main(argv: list[str] | None = None) -> int:
     )
     parser.add_argument("--no-figures", action="store_true", help="skip trajectories.png and states.png (batch jobs)")
     parser.add_argument(
+        "--fault",
+        action="append",
+        default=[],
+        metavar="FAULT",
+        help="inject a fault: kill:AGENT@T, stop:AGENT@T+D (SIGSTOP for D s), restart:AGENT@T (docs/robots.md)",
+    )
+    parser.add_argument(
         "--mission",
         metavar="FILE",
         help="the agents read this mission file, as robots do; it must be the scenario's mission (names may differ)",
@@ -458,7 +543,8 @@ def main(argv: list[str] | None = None) -> int:
                     f"{mission_path}: this mission differs from the one of {path} in {', '.join(differences)}; "
                     "the simulator and the recorder describe the scenario's mission, so the agents must fly the same"
                 )
-    except ScenarioError as exc:
+        faults = [parse_fault(text, scenario.n_agents, scenario.world.duration_s) for text in opts.fault]
+    except (ScenarioError, FaultError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return exit_codes.BAD_INPUT
     out = Path(opts.out) if opts.out else Path("runs") / path.stem / time.strftime("%Y%m%d-%H%M%S")
@@ -473,8 +559,17 @@ def main(argv: list[str] | None = None) -> int:
         signal.signal(sig, lambda number, _frame: interrupted.append(number))
     started = time.monotonic()
     try:
-        final = run(
-            scenario, path, out, opts.realtime, opts.domain_id, opts.step_timeout, not opts.no_sim_time, interrupted, mission_path
+        final, lost = run(
+            scenario,
+            path,
+            out,
+            opts.realtime,
+            opts.domain_id,
+            opts.step_timeout,
+            not opts.no_sim_time,
+            interrupted,
+            mission_path,
+            faults,
         )
     except KeyboardInterrupt:
         print(f"\ninterrupted: every process stopped; {bag_note(bag)}", file=sys.stderr)
@@ -489,7 +584,11 @@ def main(argv: list[str] | None = None) -> int:
     from field_server.metrics import summary_table
 
     try:
-        summary = write_results(scenario, out, final, figures=not opts.no_figures)
+        restarted = [{"id": f.agent, "time_s": f.at_s} for f in faults if f.kind == "restart"]
+        fault_record = {"faults": [f.as_dict() for f in faults], "agents_lost": lost, "agents_rejoined": restarted}
+        summary = write_results(
+            scenario, out, final, figures=not opts.no_figures, faults=fault_record if opts.realtime or faults else None
+        )
     except RunError as exc:
         print(f"\nerror: {exc}; see {out / 'run.mcap'}", file=sys.stderr)
         return exit_codes.FAILED

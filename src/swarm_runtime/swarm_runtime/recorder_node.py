@@ -123,6 +123,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--realtime", action="store_true", help="a real-time run: no /clock; a second publisher is logged, not an error"
     )
+    parser.add_argument("--fault", action="append", default=[], help="a fault the launcher injects (kept in the metadata)")
     opts = parser.parse_args(args[1:])
     try:
         scenario = load_scenario(opts.scenario_file)
@@ -131,9 +132,8 @@ def main(argv: list[str] | None = None) -> int:
         return exit_codes.BAD_INPUT
     stop = init_without_signal_handlers(argv)
     bag = BagWriter(Path(opts.bag))
-    bag.add_metadata(
-        SCENARIO_METADATA, {"scenario_file": str(opts.scenario_file), "scenario_yaml": Path(opts.scenario_file).read_text()}
-    )
+    metadata = {"scenario_file": str(opts.scenario_file), "scenario_yaml": Path(opts.scenario_file).read_text()}
+    bag.add_metadata(SCENARIO_METADATA, metadata | ({"faults": " ".join(opts.fault)} if opts.fault else {}))
     # The run's end: the simulator's last ground truth of every agent (steps + 1 of each).
     end = {topics.topic(i, topics.GROUND_TRUTH_ODOM): scenario.steps + 1 for i in range(1, scenario.n_agents + 1)}
     run_topics = model_messages.run_topics(scenario.n_agents, scenario.mission.model, clock=not opts.realtime)

@@ -125,6 +125,13 @@ class Model(ABC):
     def control(self, step: ControlStep, state: Any) -> tuple[np.ndarray, Any]:
         """(commands (N, command_size), the controller state after this step)."""
 
+    def brake(self, state: TruthState, period: float) -> np.ndarray:
+        """Commands (N, command_size) that bring these agents to rest, what a base does when its commands stop.
+
+        The default, zero, stops a velocity-commanded agent at once.
+        """
+        return np.zeros((len(state.positions), self.command_size))
+
     @abstractmethod
     def dynamics(self, period: float) -> Dynamics:
         """The truth's dynamics at control period ``period``."""

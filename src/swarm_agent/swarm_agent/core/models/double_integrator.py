@@ -43,6 +43,10 @@ class DoubleIntegrator(Model):
         )  # fmt: skip
         return command, state
 
+    def brake(self, state: TruthState, period: float) -> np.ndarray:
+        """a = -v / T: at rest after one period (the ZOH step of eq. (1.3))."""
+        return -state.velocities / period
+
     def dynamics(self, period: float) -> Dynamics:
         return DoubleIntegratorDynamics(period)
 

@@ -77,6 +77,12 @@ class Quadrotor(Model):
         command, state.states = quadrotor.lti_command(x, state.states, e_f + control.with_altitude(e_t), state.lti, state.hold)
         return command, state
 
+    def brake(self, state: TruthState, period: float) -> np.ndarray:
+        """The LQR loop alone (Sec. 5.2.1) about the current position: it damps velocity and attitude to hover."""
+        x = quadrotor.state_vector(state.positions, state.velocities, state.attitudes)
+        hold = quadrotor.state_vector(state.positions, np.zeros_like(state.velocities), np.zeros_like(state.attitudes))
+        return -(x - hold) @ quadrotor.thesis_design().k_l.T
+
     def dynamics(self, period: float) -> Dynamics:
         return QuadrotorDynamics(period)
 

@@ -51,9 +51,6 @@ class Unicycle(Model):
     senses_nearby_agents = True
     avoids_collisions = True
 
-    def initial_control_state(self, n: int, controller: ControllerConfig, period: float) -> Any:
-        return None  # the desired heading, set at the first step
-
     def control(self, step: ControlStep, state: Any) -> tuple[np.ndarray, Any]:
         """Eq. (6.2) with the pushes of eq. (6.3); ``state`` is the desired heading phi_d (N,) of the last step."""
         c, sensing = step.controller, step.sensing

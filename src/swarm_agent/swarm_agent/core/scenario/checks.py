@@ -55,6 +55,11 @@ def check_mission(m: Mission) -> None:
         )
     if any(p.law == "level_curve" for p in m.mode.phases) and c.k_psi <= 0:
         raise ScenarioError("controller.k_psi: must be positive for level-curve tracking (eq. (7.2))")
+    if m.command_timeout_s < m.control_period_s:
+        raise ScenarioError(
+            f"command_timeout_s: {m.command_timeout_s} s is shorter than control_period_s ({m.control_period_s} s): "
+            "every command would be stale before the next one; use a few control periods"
+        )
     sampled_data.check_stability(m)
 
 

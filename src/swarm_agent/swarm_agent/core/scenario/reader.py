@@ -27,6 +27,7 @@ from swarm_agent.core.scenario.reading import (
     read_vector,
 )
 from swarm_agent.core.scenario.schema import (
+    COMMAND_TIMEOUT_PERIODS,
     FIELD_DIMENSION,
     LAWS,
     MAX_DESCRIPTION_CHARS,
@@ -230,6 +231,7 @@ def _read_mission(top: Section, ag: Section, n: int, counted_by: str, source: st
         o = Section(item, f"obstacles[{k}]")
         obstacles.append(Obstacle(read_vector(o.raw("center"), o.where("center")), o.number("radius", minimum=0.0)))  # type: ignore[arg-type]
         o.finish()
+    period = top.number("control_period_s", positive=True)
     return Mission(
         name=top.text("name"),
         description=top.text("description", "", max_chars=MAX_DESCRIPTION_CHARS, one_line=False),
@@ -241,7 +243,8 @@ def _read_mission(top: Section, ag: Section, n: int, counted_by: str, source: st
         controller=controller,
         mode=mode,
         obstacles=tuple(obstacles),
-        control_period_s=top.number("control_period_s", positive=True),
+        control_period_s=period,
+        command_timeout_s=top.number("command_timeout_s", COMMAND_TIMEOUT_PERIODS * period, positive=True),
         source=source,
     )
 

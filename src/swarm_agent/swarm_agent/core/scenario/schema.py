@@ -30,6 +30,7 @@ MAX_AGENT_STEPS = 20_000_000  # agents x steps of one run (1000 agents for 200 s
 MAX_NAME_CHARS = 128
 MAX_DESCRIPTION_CHARS = 2000
 MAX_SEED = 2**63 - 1
+COMMAND_TIMEOUT_PERIODS = 5  # default command timeout, in control periods
 
 LAWS = ("source_seeking", "level_curve")
 # prescribed: single integrators move at a given velocity with a fixed shape (or stand still, a
@@ -166,6 +167,7 @@ class Mission:
     mode: ModeConfig
     obstacles: tuple[Obstacle, ...]  # the agents' map of the obstacles (eq. (6.3)); the simulator's too
     control_period_s: float
+    command_timeout_s: float  # real time: a command older than this is stale; the base brakes to a stop
     source: str = dataclasses.field(default="<memory>", compare=False)
 
     @property

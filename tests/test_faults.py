@@ -1,0 +1,89 @@
+"""Faults in a run: parsing --fault (in process), and a real-time swarm that goes on when agents stall,
+die and come back (real processes, real bags)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from swarm_runtime.bag_reader import run_metadata
+from swarm_runtime.faults import FaultError, parse_fault, schedule
+
+from conftest import SCENARIOS, check_bag, run_swarm, stray_node_processes
+
+
+def near_source(tmp_path: Path, start_m: float, duration_s: float) -> Path:
+    """The default scenario with the formation started ``start_m`` from the source (a short real-time run)."""
+    data = yaml.safe_load((SCENARIOS / "default.yaml").read_text())
+    start = np.array(data["agents"]["initial_positions"], dtype=float)
+    source = np.array([40.0, 80.0])
+    centroid = start.mean(axis=0)
+    shift = (source - centroid) * (1.0 - start_m / np.linalg.norm(source - centroid))
+    data["agents"]["initial_positions"] = (start + shift).tolist()
+    data["duration_s"] = duration_s
+    path = tmp_path / "near.yaml"
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
+def test_faults_parse_and_schedule_and_bad_ones_are_named() -> None:
+    stop = parse_fault("stop:3@8+2", 7, 30.0)
+    assert (stop.kind, stop.agent, stop.at_s, stop.duration_s) == ("stop", 3, 8.0, 2.0) and stop.label() == "stop:3@8+2"
+    actions = schedule([parse_fault("kill:5@12", 7, 30.0), stop, parse_fault("restart:5@20", 7, 30.0)])
+    assert [(a.what, a.agent, a.at_s) for a in actions] == [
+        ("stop", 3, 8.0),
+        ("continue", 3, 10.0),
+        ("kill", 5, 12.0),
+        ("restart", 5, 20.0),
+    ]
+    for bad, message in [
+        ("explode:3@8", "not a fault"),
+        ("kill:9@8", "agent 9 does not exist"),
+        ("kill:3@40", "not within the run"),
+        ("stop:3@8", "a stop takes"),
+        ("kill:3@8+2", "a stop takes"),
+        ("kill:three@8", "write kill:AGENT@T"),
+    ]:
+        with pytest.raises(FaultError, match=message):
+            parse_fault(bad, 7, 30.0)
+
+
+@pytest.mark.ros
+def test_a_stalled_agent_brakes_and_the_swarm_still_reaches_the_source(tmp_path: Path) -> None:
+    """The issue's case: an agent stopped (SIGSTOP) for 2 s in real time while the formation still forms (large
+    commands). Its body brakes instead of flying on with its last command, and the swarm ends within 1.5 m of
+    the source (undisturbed, the batch run ends 0.78 m from it)."""
+    out = tmp_path / "run"
+    proc = run_swarm(near_source(tmp_path, 8.0, 50.0), out, "--realtime", "--fault", "stop:3@1+2", "--no-figures")
+    assert proc.returncode == 0, proc.stderr
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["faults"] == [{"kind": "stop", "agent": 3, "at_s": 1.0, "duration_s": 2.0}]
+    assert summary["agents_lost"] == [] and summary["final_distance_to_source"] < 1.5, summary
+    log = (out / "logs" / "field_server.log").read_text()
+    assert "agent 3: no command for" in log and "braking to a stop" in log and "agent 3: commands again" in log
+    check_bag(out / "run.mcap")
+    assert run_metadata(out / "run.mcap")["faults"] == "stop:3@1+2"
+
+
+@pytest.mark.ros
+def test_the_swarm_goes_on_when_agents_die_and_a_restarted_one_rejoins(tmp_path: Path) -> None:
+    """Agents 3 and 5 killed at t = 5 s, agent 3 restarted at 12 s: the run completes, the loss is reported
+    with its time, and the survivors (all but 5) reach the source in their formation."""
+    out = tmp_path / "run"
+    faults = ["--fault", "kill:3@5", "--fault", "kill:5@5", "--fault", "restart:3@12"]
+    proc = run_swarm(near_source(tmp_path, 8.0, 50.0), out, "--realtime", *faults, "--no-figures")
+    assert proc.returncode == 0, proc.stderr
+    assert "agent_5 lost at t = " in proc.stdout and "the swarm goes on" in proc.stdout
+    summary = json.loads((out / "summary.json").read_text())
+    lost = {a["id"]: a["time_s"] for a in summary["agents_lost"]}
+    assert set(lost) == {3, 5} and all(4.5 < t < 7.0 for t in lost.values()), summary["agents_lost"]
+    assert summary["agents_rejoined"] == [{"id": 3, "time_s": 12.0}] and summary["survivors"] == [1, 2, 3, 4, 6, 7]
+    assert summary["survivors_final_distance_to_source"] < 1.5, summary
+    assert summary["survivors_formation_rms_error"] < 0.5, summary
+    assert "agent 5: no command for" in (out / "logs" / "field_server.log").read_text()
+    assert (out / "logs" / "agent_3.restart1.log").exists()
+    check_bag(out / "run.mcap")
+    assert stray_node_processes() == []
