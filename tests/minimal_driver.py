@@ -2,7 +2,7 @@
 
 Seven single-integrator "robots" integrate their /agent_<i>/cmd_vel at 20 Hz
 (wall clock) and publish /agent_<i>/odom and /agent_<i>/concentration with
-system-time stamps, in a field of its own (one Gaussian at SOURCE). It does
+system-time stamps, best effort (sensor data, as drivers do), in a field of its own (one Gaussian at SOURCE). It does
 not import the simulator. After RUN_S seconds it prints the start and end
 positions as JSON. With NAN_AGENT, that agent's concentration is NaN every
 tenth tick (a faulty sensor). Usage: python minimal_driver.py RUN_S [NAN_AGENT]
@@ -37,10 +37,11 @@ def main() -> None:
     rclpy.init()
     node = rclpy.create_node("minimal_driver")
     qos = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
+    sensor = QoSProfile(depth=5, reliability=ReliabilityPolicy.BEST_EFFORT)  # as robot drivers publish sensor data
     pos = [list(map(float, p)) for p in START]
     cmd = [[0.0, 0.0] for _ in range(N)]
-    odom_pubs = [node.create_publisher(Odometry, f"/agent_{i + 1}/odom", qos) for i in range(N)]
-    conc_pubs = [node.create_publisher(Concentration, f"/agent_{i + 1}/concentration", qos) for i in range(N)]
+    odom_pubs = [node.create_publisher(Odometry, f"/agent_{i + 1}/odom", sensor) for i in range(N)]
+    conc_pubs = [node.create_publisher(Concentration, f"/agent_{i + 1}/concentration", sensor) for i in range(N)]
 
     def on_cmd(i: int, msg: Any) -> None:
         cmd[i] = [msg.twist.linear.x, msg.twist.linear.y]

@@ -262,17 +262,29 @@ def test_plot_run_makes_the_figures_from_the_bag_alone(tmp_path: Path) -> None:
 
 
 def test_a_minimal_driver_replaces_the_simulator_without_touching_the_agents(tmp_path: Path) -> None:
-    """Agents in real-time mode, driven by tests/minimal_driver.py, which only uses the documented topics.
+    """Agents in real-time mode, driven by tests/minimal_driver.py, which only uses the documented topics and
+    publishes its sensor data best effort.
 
-    Agent 2's concentration sensor returns NaN every tenth reading: it must log, hold, and keep going."""
+    Agents 1-3 are configured by the old command line, 4-5 by ROS parameters (--ros-args -p), 6-7 by a params
+    file. Agent 2's concentration sensor returns NaN every tenth reading: it must log, hold, and keep going."""
     data = yaml.safe_load((SCENARIOS / "single_integrator.yaml").read_text())
     data.pop("noise"), data.pop("filters")
     scenario = tmp_path / "robots.yaml"
     scenario.write_text(yaml.safe_dump(data))
+    params = tmp_path / "robot_params.yaml"
+    params.write_text(
+        yaml.safe_dump({"/**": {"ros__parameters": {"realtime": True, "expect_recorder": False, "max_age_s": 0.5}}})
+    )
     env = dict(os.environ, ROS_DOMAIN_ID="8", ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
+    configured = {
+        1: ["--realtime", "--no-recorder"],
+        4: ["--ros-args", "-p", "realtime:=true", "-p", "expect_recorder:=false", "-p", "use_sim_time:=false"],
+        6: ["--ros-args", "--params-file", str(params)],
+    }
+    options = {i: configured[1 if i <= 3 else 4 if i <= 5 else 6] for i in range(1, 8)}
     agents = [
         subprocess.Popen(
-            [sys.executable, "-m", "swarm_agent.agent_node", str(scenario), str(i), "--realtime", "--no-recorder"],
+            [sys.executable, "-m", "swarm_agent.agent_node", str(scenario), str(i), *options[i]],
             env=env,
             stdout=subprocess.DEVNULL,
             stderr=subprocess.PIPE,
@@ -295,6 +307,7 @@ def test_a_minimal_driver_replaces_the_simulator_without_touching_the_agents(tmp
     assert driver.returncode == 0, driver.stderr
     assert all(a.returncode == 0 for a in agents), errors
     assert "non-finite concentration: holding the last valid one" in errors[1]
+    assert all("ready: neighbours" in e and "real time" in e for e in errors), errors  # the parameters took
     result = json.loads(driver.stdout)
     start, end = np.array(result["start"]), np.array(result["end"])
     offsets = np.array(data["formation"]["offsets"], dtype=float)
@@ -305,6 +318,23 @@ def test_a_minimal_driver_replaces_the_simulator_without_touching_the_agents(tmp
     assert shape_error(end) < 0.25 * shape_error(start)
     source = np.array([40.0, 40.0])
     assert np.linalg.norm(end.mean(0) - source) < np.linalg.norm(start.mean(0) - source) - 10.0
+
+
+def test_an_agent_refuses_sim_time_in_real_time_and_a_bad_parameter(tmp_path: Path) -> None:
+    """ROS parameters are validated like the rest: one line, exit 2, before anything runs."""
+    for extra, message in [
+        (["--realtime", "--ros-args", "-p", "use_sim_time:=true"], "parameter use_sim_time: true in real time"),
+        (["--ros-args", "-p", "max_age_s:=-1.0"], "parameter max_age_s: -1.0 must be positive"),
+        (["--ros-args", "-p", "agent_id:=4"], "parameter agent_id: 4 differs from the command line's ID 3"),
+    ]:
+        proc = subprocess.run(
+            [sys.executable, "-m", "swarm_agent.agent_node", str(SCENARIOS / "default.yaml"), "3", *extra],
+            env=dict(os.environ, ROS_DOMAIN_ID="8", ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST"),
+            capture_output=True,
+            text=True,
+            timeout=60,
+        )
+        assert proc.returncode == 2 and message in proc.stderr and "Traceback" not in proc.stderr, proc.stderr
 
 
 def test_the_default_run_reaches_the_source_in_formation(tmp_path: Path) -> None:

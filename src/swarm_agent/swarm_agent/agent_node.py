@@ -88,17 +88,33 @@ class AgentNode(Node):
         expect_recorder: bool = True,
         realtime: bool = False,
         max_age_s: float = 0.5,
-        sim_time: bool = True,
+        sim_time: bool | None = None,
     ):
         super().__init__(
             f"agent_{agent_id}",
             namespace=topics.namespace(agent_id),
             start_parameter_services=False,
             enable_rosout=False,
-            # Lockstep follows /clock by ROS convention; the agent itself only reads stamps, so
-            # sim_time=False (--no-sim-time) saves one /clock message per agent and step.
-            parameter_overrides=[Parameter("use_sim_time", value=sim_time and not realtime)],
+            # use_sim_time is a ROS parameter (default false, as in ROS; the launcher sets it in lockstep, where
+            # the agent still only reads stamps); --no-sim-time (sim_time=False) forces it off.
+            parameter_overrides=[Parameter("use_sim_time", value=False)] if sim_time is False else None,
         )
+        # ROS parameters: the command line's values are the defaults; --ros-args -p NAME:=V and
+        # --ros-args --params-file FILE override them (docs/robots.md).
+        mission_file = self.declare_parameter("mission_file", mission_file).value
+        if self.declare_parameter("agent_id", agent_id).value != agent_id:
+            raise ScenarioError(
+                f"parameter agent_id: {self.get_parameter('agent_id').value} differs from the command line's ID {agent_id}, "
+                "which names the node and its namespace; give the ID on the command line only"
+            )
+        realtime = bool(self.declare_parameter("realtime", realtime).value)
+        max_age_s = float(self.declare_parameter("max_age_s", max_age_s).value)
+        expect_recorder = bool(self.declare_parameter("expect_recorder", expect_recorder).value)
+        sim_time = bool(self.get_parameter("use_sim_time").value)
+        if realtime and sim_time:
+            raise ScenarioError("parameter use_sim_time: true in real time; real time follows the system clock (set it false)")
+        if not max_age_s > 0:
+            raise ScenarioError(f"parameter max_age_s: {max_age_s} must be positive [s]")
         self.config = AgentConfig.from_mission(load_mission(mission_file), agent_id)
         self.controller = AgentController(self.config)
         self.model = self.config.model
@@ -122,7 +138,7 @@ class AgentNode(Node):
         self.stale_measurements = 0  # real time: own measurements dropped as older than the max age
         watched = [topics.ODOM, topics.CONCENTRATION] + ([topics.NEARBY_AGENTS] if self.model.senses_nearby_agents else [])
         watched += [topics.topic(j, topics.CONSENSUS) for j in self.config.neighbour_ids]
-        watched += [topics.CLOCK] if sim_time and not realtime else []
+        watched += [topics.CLOCK] if sim_time else []
         self.watch = PublisherWatch(self, [self.resolve_topic_name(t) for t in watched], self.on_intrusion)
         # Step bookkeeping, keyed by stamp [ns].
         self._odom: dict[int, OdometryReading] = {}
@@ -151,11 +167,13 @@ class AgentNode(Node):
         if self.cmd_pub.get_subscription_count() < self._expected_cmd_subs:
             return
         self._handshake.cancel()
-        self.create_subscription(Odometry, topics.ODOM, self.on_odom, topics.RELIABLE)
-        self.create_subscription(Concentration, topics.CONCENTRATION, self.on_concentration, topics.RELIABLE)
+        sensors = topics.measurement_qos(self.realtime)
+        self.create_subscription(Odometry, topics.ODOM, self.on_odom, sensors)
+        self.create_subscription(Concentration, topics.CONCENTRATION, self.on_concentration, sensors)
         if self.model.senses_nearby_agents:
-            self.create_subscription(PoseArray, topics.NEARBY_AGENTS, self.on_nearby, topics.RELIABLE)
-        self.get_logger().info(f"ready: neighbours {list(self.config.neighbour_ids)}")
+            self.create_subscription(PoseArray, topics.NEARBY_AGENTS, self.on_nearby, sensors)
+        mode = "real time" if self.realtime else "lockstep"
+        self.get_logger().info(f"ready: neighbours {list(self.config.neighbour_ids)}, {mode}")
 
     # -- measurements ------------------------------------------------------
     def on_odom(self, msg: Any) -> None:
@@ -320,12 +338,17 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--no-recorder", action="store_true", help="do not wait for a recorder's subscriptions")
     parser.add_argument("--realtime", action="store_true")
     parser.add_argument("--max-age", type=float, default=0.5, help="real time: neighbour data older than this is missing [s]")
-    parser.add_argument("--no-sim-time", action="store_true", help="lockstep without a /clock subscription (faster)")
+    parser.add_argument("--no-sim-time", action="store_true", help="force the use_sim_time parameter off")
     opts = parser.parse_args(args[1:])
     stop = init_without_signal_handlers(argv)
     try:
         node = AgentNode(
-            opts.mission_file, opts.agent_id, not opts.no_recorder, opts.realtime, opts.max_age, not opts.no_sim_time
+            opts.mission_file,
+            opts.agent_id,
+            not opts.no_recorder,
+            opts.realtime,
+            opts.max_age,
+            False if opts.no_sim_time else None,
         )
     except ScenarioError as exc:
         print(f"agent {opts.agent_id}: error: {exc}", file=sys.stderr)

@@ -20,6 +20,18 @@ CLOCK_QOS = QoSProfile(
     history=HistoryPolicy.KEEP_LAST, depth=10, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE
 )
 
+# Real time: the measurement topics are sensor data (REP 2003's sensor QoS: best effort, a few samples):
+# a late measurement is worth nothing, and a best-effort subscription takes reliable publishers too.
+SENSOR = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST, depth=5, reliability=ReliabilityPolicy.BEST_EFFORT, durability=DurabilityPolicy.VOLATILE
+)
+
+
+def measurement_qos(realtime: bool) -> QoSProfile:
+    """The QoS of odom, concentration and nearby_agents: lockstep's lossless RELIABLE, or SENSOR in real time."""
+    return SENSOR if realtime else RELIABLE
+
+
 ODOM = "odom"  # nav_msgs/Odometry: measured pose + velocity (driver -> agent)
 CONCENTRATION = "concentration"  # swarm_msgs/Concentration: field reading (driver -> agent)
 NEARBY_AGENTS = "nearby_agents"  # geometry_msgs/PoseArray: proximity sensor, unicycles (driver -> agent)

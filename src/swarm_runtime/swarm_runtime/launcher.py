@@ -287,7 +287,8 @@ def run(
     py = sys.executable
     procs = ProcessSet()
     mode = ["--realtime"] if realtime else []
-    agent_options = mode + (["--no-sim-time"] if not sim_time else [])
+    # ROS convention: under a simulator's /clock the nodes run with use_sim_time (lockstep; the agents only read stamps).
+    agent_options = mode + (["--ros-args", "-p", "use_sim_time:=true"] if sim_time and not realtime else [])
     final: dict = {}
     lost: list[dict] = []
     faults = faults or []

@@ -53,6 +53,12 @@ def report(line: str) -> None:
 RECORD_QOS = QoSProfile(
     history=HistoryPolicy.KEEP_LAST, depth=1000, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE
 )
+# A best-effort subscription matches reliable and best-effort publishers alike (a reliable one only reliable
+# publishers): the real-time measurement topics are recorded with it, whatever their drivers offer.
+RECORD_ANY_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST, depth=1000, reliability=ReliabilityPolicy.BEST_EFFORT, durability=DurabilityPolicy.VOLATILE
+)
+MEASUREMENTS = (topics.ODOM, topics.CONCENTRATION, topics.NEARBY_AGENTS)
 
 
 def offered_qos(node: Node, topic: str) -> list[QosDescription]:
@@ -74,9 +80,15 @@ def offered_qos(node: Node, topic: str) -> list[QosDescription]:
 
 class RecorderNode(Node):
     def __init__(
-        self, topic_types: dict[str, type], bag: BagWriter, stop_on_intrusion: bool = False, end: dict[str, int] | None = None
+        self,
+        topic_types: dict[str, type],
+        bag: BagWriter,
+        stop_on_intrusion: bool = False,
+        end: dict[str, int] | None = None,
+        any_qos: set[str] | None = None,
     ):
-        """``end``: the run's end, as the number of messages each of some topics holds then."""
+        """``end``: the run's end, as the number of messages each of some topics holds then; ``any_qos``: topics
+        recorded from reliable and best-effort publishers alike (RECORD_ANY_QOS)."""
         super().__init__("recorder", start_parameter_services=False, enable_rosout=False)
         self.bag = bag
         self._end = dict(end or {})
@@ -86,7 +98,8 @@ class RecorderNode(Node):
         self._type_names = {t: full_type_name(c) for t, c in topic_types.items()}
         for topic, msg_type in topic_types.items():
             # partial, not a lambda with a default: rclpy counts parameters to decide on message info.
-            self.create_subscription(msg_type, topic, partial(self.on_message, topic), RECORD_QOS, raw=True)
+            qos = RECORD_ANY_QOS if topic in (any_qos or set()) else RECORD_QOS
+            self.create_subscription(msg_type, topic, partial(self.on_message, topic), qos, raw=True)
 
     def run_end_recorded(self) -> bool:
         """Every end topic holds its last message (a complete run's last step is in the bag)."""
@@ -137,7 +150,8 @@ def main(argv: list[str] | None = None) -> int:
     # The run's end: the simulator's last ground truth of every agent (steps + 1 of each).
     end = {topics.topic(i, topics.GROUND_TRUTH_ODOM): scenario.steps + 1 for i in range(1, scenario.n_agents + 1)}
     run_topics = model_messages.run_topics(scenario.n_agents, scenario.mission.model, clock=not opts.realtime)
-    node = RecorderNode(run_topics, bag, stop_on_intrusion=not opts.realtime, end=end)
+    measured = {t for t in run_topics if t.rsplit("/", 1)[-1] in MEASUREMENTS} if opts.realtime else set()
+    node = RecorderNode(run_topics, bag, stop_on_intrusion=not opts.realtime, end=end, any_qos=measured)
     print("ready", flush=True)
     try:
         spin_until(
