@@ -27,6 +27,13 @@ if ((${#missing[@]})); then
     fail "debian-tools" "Install them by hand: apt-get install ${pkgs[*]}"
 fi
 
+# 1b. As root: what scripts/multihost.sh needs (network namespaces, and nftables to drop packets).
+if [[ $(id -u) == 0 ]] && ! { command -v ip && command -v nft; } >/dev/null; then
+  say "installing Debian packages: iproute2 nftables (scripts/multihost.sh)"
+  { apt-get update -qq && apt-get install -y -qq iproute2 nftables >/dev/null; } ||
+    fail "debian-network-tools" "Install them by hand: apt-get install iproute2 nftables"
+fi
+
 # 2. The virtual environment.
 if [[ ! -x "$VENV/bin/python" ]]; then
   say "creating $VENV"

@@ -12,6 +12,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pytest
 import yaml
 
@@ -77,6 +78,20 @@ def shortened(name: str, tmp_path: Path, duration_s: float, **changes: Any) -> P
     data = yaml.safe_load((SCENARIOS / f"{name}.yaml").read_text())
     data.update(duration_s=duration_s, **changes)
     path = tmp_path / f"{Path(name).name}.yaml"
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
+def near_source(tmp_path: Path, start_m: float, duration_s: float) -> Path:
+    """The default scenario with the formation started ``start_m`` from the source (a short real-time run)."""
+    data = yaml.safe_load((SCENARIOS / "default.yaml").read_text())
+    start = np.array(data["agents"]["initial_positions"], dtype=float)
+    source = np.array([40.0, 80.0])
+    centroid = start.mean(axis=0)
+    shift = (source - centroid) * (1.0 - start_m / np.linalg.norm(source - centroid))
+    data["agents"]["initial_positions"] = (start + shift).tolist()
+    data["duration_s"] = duration_s
+    path = tmp_path / "near.yaml"
     path.write_text(yaml.safe_dump(data))
     return path
 

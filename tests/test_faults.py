@@ -6,27 +6,11 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-import numpy as np
 import pytest
-import yaml
 from swarm_runtime.bag_reader import run_metadata
 from swarm_runtime.faults import FaultError, parse_fault, schedule
 
-from conftest import SCENARIOS, check_bag, run_swarm, stray_node_processes
-
-
-def near_source(tmp_path: Path, start_m: float, duration_s: float) -> Path:
-    """The default scenario with the formation started ``start_m`` from the source (a short real-time run)."""
-    data = yaml.safe_load((SCENARIOS / "default.yaml").read_text())
-    start = np.array(data["agents"]["initial_positions"], dtype=float)
-    source = np.array([40.0, 80.0])
-    centroid = start.mean(axis=0)
-    shift = (source - centroid) * (1.0 - start_m / np.linalg.norm(source - centroid))
-    data["agents"]["initial_positions"] = (start + shift).tolist()
-    data["duration_s"] = duration_s
-    path = tmp_path / "near.yaml"
-    path.write_text(yaml.safe_dump(data))
-    return path
+from conftest import check_bag, near_source, run_swarm, stray_node_processes
 
 
 def test_faults_parse_and_schedule_and_bad_ones_are_named() -> None:

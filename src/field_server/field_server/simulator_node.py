@@ -92,14 +92,14 @@ class SimulatorNode(Node):
         self._command_timeout_ns = int(s.mission.command_timeout_s * 1e9)
         self._measured = 0
         self._answered: list[set[int]] = [set() for _ in range(self.n)]
-        sensors = topics.measurement_qos(realtime)
+        sensors, control = topics.measurement_qos(realtime), topics.control_qos(realtime)
         for i in range(1, self.n + 1):
             self.odom_pubs.append(self.create_publisher(Odometry, topics.topic(i, topics.ODOM), sensors))
             self.conc_pubs.append(self.create_publisher(Concentration, topics.topic(i, topics.CONCENTRATION), sensors))
             self.truth_pubs.append(self.create_publisher(Odometry, topics.topic(i, topics.GROUND_TRUTH_ODOM), topics.RELIABLE))
             if self.model.senses_nearby_agents:
                 self.nearby_pubs.append(self.create_publisher(PoseArray, topics.topic(i, topics.NEARBY_AGENTS), sensors))
-            self.create_subscription(cmd_type, topics.topic(i, cmd_name), partial(self.on_command, i), topics.RELIABLE)
+            self.create_subscription(cmd_type, topics.topic(i, cmd_name), partial(self.on_command, i), control)
         # Who must be listening before step 0: the agent (measurements) and the recorder (everything).
         self._expected = [(p, 1 + extra) for p in self.odom_pubs + self.conc_pubs + self.nearby_pubs]
         self._expected += [(p, extra) for p in self.truth_pubs]

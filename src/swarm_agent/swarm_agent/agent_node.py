@@ -125,12 +125,13 @@ class AgentNode(Node):
         self._expected_consensus_subs = len(self.config.neighbour_ids) + extra
         self._expected_cmd_subs = 1 + extra
 
-        self.consensus_pub = self.create_publisher(ConsensusState, topics.CONSENSUS, topics.RELIABLE)
+        control = topics.control_qos(self.realtime)
+        self.consensus_pub = self.create_publisher(ConsensusState, topics.CONSENSUS, control)
         self.messages = model_messages.for_model(self.model)
-        self.cmd_pub = self.create_publisher(self.messages.command_type, self.messages.command_topic, topics.RELIABLE)
+        self.cmd_pub = self.create_publisher(self.messages.command_type, self.messages.command_topic, control)
         for j in self.config.neighbour_ids:
             self.create_subscription(
-                ConsensusState, topics.topic(j, topics.CONSENSUS), partial(self.on_neighbour_state, j), topics.RELIABLE
+                ConsensusState, topics.topic(j, topics.CONSENSUS), partial(self.on_neighbour_state, j), control
             )
         self.exit_code: int | None = None
         self._ignored: Counter[str] = Counter()  # reason -> neighbour states ignored

@@ -32,6 +32,13 @@ def measurement_qos(realtime: bool) -> QoSProfile:
     return SENSOR if realtime else RELIABLE
 
 
+def control_qos(realtime: bool) -> QoSProfile:
+    """The QoS of consensus states and commands: RELIABLE in lockstep; best effort in real time, where each is
+    superseded by the next within a period and a reliable queue would hold the newer ones back behind a
+    retransmission of a lost one (measured: 1.6 s median latency at 20 % loss)."""
+    return SENSOR if realtime else RELIABLE
+
+
 ODOM = "odom"  # nav_msgs/Odometry: measured pose + velocity (driver -> agent)
 CONCENTRATION = "concentration"  # swarm_msgs/Concentration: field reading (driver -> agent)
 NEARBY_AGENTS = "nearby_agents"  # geometry_msgs/PoseArray: proximity sensor, unicycles (driver -> agent)
@@ -39,6 +46,7 @@ CONSENSUS = "consensus"  # swarm_msgs/ConsensusState (agent -> neighbours)
 CMD_ACCEL = "cmd_accel"  # geometry_msgs/AccelStamped: double integrators (agent -> driver)
 CMD_VEL = "cmd_vel"  # geometry_msgs/TwistStamped: single integrators and unicycles (agent -> driver)
 CMD_WRENCH = "cmd_wrench"  # geometry_msgs/WrenchStamped: quadrotors, body frame (agent -> driver)
+COMMANDS = (CMD_ACCEL, CMD_VEL, CMD_WRENCH)
 GROUND_TRUTH_ODOM = "ground_truth/odom"  # nav_msgs/Odometry: true state, simulator only, never read by agents
 CLOCK = "/clock"
 

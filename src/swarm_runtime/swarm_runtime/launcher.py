@@ -269,11 +269,13 @@ def run(
     interrupted: list[int],
     mission_path: Path | None = None,
     faults: list[Fault] | None = None,
+    placement: Callable[[str], list[str]] | None = None,
 ) -> tuple[dict, list[dict]]:
     """Start, watch and stop one run in the claimed ``out``; returns the simulator's final progress record.
 
     The agents read ``mission_path`` if given (a mission file, as on robots), else the scenario file.
-    Also returns the agents lost in real time: [{"id", "time_s", "why"}] (a lost agent ends a lockstep run)."""
+    Also returns the agents lost in real time: [{"id", "time_s", "why"}] (a lost agent ends a lockstep run).
+    ``placement`` gives each process's command prefix by name (multihost: ``ip netns exec HOST``)."""
     logs = out / "logs"
     lock = DomainLock(domain)
     env = dict(os.environ, ROS_DOMAIN_ID=str(lock.domain), PYTHONUNBUFFERED="1")
@@ -286,6 +288,7 @@ def run(
         env["FASTRTPS_DEFAULT_PROFILES_FILE"] = str(discovery_profile())
     py = sys.executable
     procs = ProcessSet()
+    where = placement or (lambda name: [])
     mode = ["--realtime"] if realtime else []
     # ROS convention: under a simulator's /clock the nodes run with use_sim_time (lockstep; the agents only read stamps).
     agent_options = mode + (["--ros-args", "-p", "use_sim_time:=true"] if sim_time and not realtime else [])
@@ -296,7 +299,8 @@ def run(
         print(f"run {scenario.name}: ROS_DOMAIN_ID={lock.domain}, {scenario.n_agents} agents, logs in {logs}", flush=True)
         recorder = procs.start(
             "recorder",
-            [py, "-m", "swarm_runtime.recorder_node", str(scenario_path), str(out / "run.mcap")]
+            where("recorder")
+            + [py, "-m", "swarm_runtime.recorder_node", str(scenario_path), str(out / "run.mcap")]
             + mode
             + [f"--fault={f.label()}" for f in faults],
             env,
@@ -307,12 +311,13 @@ def run(
 
         def start_agent(i: int, log_name: str) -> Child:
             argv = [py, "-m", "swarm_agent.agent_node", str(mission_path or scenario_path), str(i), *agent_options]
-            return procs.start(f"agent_{i}", argv, env, logs / log_name)
+            return procs.start(f"agent_{i}", where(f"agent_{i}") + argv, env, logs / log_name)
 
         agents = {i: start_agent(i, f"agent_{i}.log") for i in range(1, scenario.n_agents + 1)}
         sim = procs.start(
             "field_server",
-            [py, "-m", "field_server.simulator_node", str(scenario_path), "--step-timeout", str(step_timeout), *mode],
+            where("field_server")
+            + [py, "-m", "field_server.simulator_node", str(scenario_path), "--step-timeout", str(step_timeout), *mode],
             env,
             logs / "field_server.log",
             stdout_pipe=True,
@@ -393,16 +398,19 @@ class RunFaults:
         print(f"\nagent_{agent} lost at t = {t:.1f} s ({why}); the swarm goes on without it", flush=True)
 
 
-def discovery_profile() -> Path:
-    """The Fast DDS profile with quicker discovery announcements (config/fastdds_discovery.xml).
-
-    Found beside the sources (editable install) or in the package's share directory (colcon).
-    """
+def config_file(name: str) -> Path:
+    """A file of the package's config/ (Fast DDS profiles): beside the sources (editable install) or in the
+    package's share directory (colcon)."""
     here = Path(__file__).resolve().parent
     for candidate in (here.parent / "config", here.parents[3] / "share" / "swarm_runtime" / "config"):
-        if (candidate / "fastdds_discovery.xml").is_file():
-            return candidate / "fastdds_discovery.xml"
-    raise FileNotFoundError("fastdds_discovery.xml is missing from the swarm_runtime package")
+        if (candidate / name).is_file():
+            return candidate / name
+    raise FileNotFoundError(f"{name} is missing from the swarm_runtime package")
+
+
+def discovery_profile() -> Path:
+    """The Fast DDS profile with quicker discovery announcements (config/fastdds_discovery.xml)."""
+    return config_file("fastdds_discovery.xml")
 
 
 def _wait_for_line(child: Child, expected: str, interrupted: list[int]) -> None:
@@ -508,6 +516,11 @@ def write_results(
 
 
 def main(argv: list[str] | None = None) -> int:
+    return launch(argv)[0]
+
+
+def launch(argv: list[str] | None = None, placement: Callable[[str], list[str]] | None = None) -> tuple[int, Path | None]:
+    """The launcher's command line: (exit code, the output directory once claimed)."""
     parser = argparse.ArgumentParser(prog="run_swarm.sh", description="Run a swarm: simulator, one process per agent, recorder.")
     parser.add_argument("scenario", help="scenario YAML file")
     parser.add_argument("--out", help="output directory (default runs/<scenario>/<date-time>)")
@@ -547,13 +560,13 @@ def main(argv: list[str] | None = None) -> int:
         faults = [parse_fault(text, scenario.n_agents, scenario.world.duration_s) for text in opts.fault]
     except (ScenarioError, FaultError) as exc:
         print(f"error: {exc}", file=sys.stderr)
-        return exit_codes.BAD_INPUT
+        return exit_codes.BAD_INPUT, None
     out = Path(opts.out) if opts.out else Path("runs") / path.stem / time.strftime("%Y%m%d-%H%M%S")
     try:
         bag = claim_output(out)
     except LaunchRefused as exc:
         print(f"error: {exc}", file=sys.stderr)
-        return exit_codes.BAD_INPUT
+        return exit_codes.BAD_INPUT, None
 
     interrupted: list[int] = []
     for sig in (signal.SIGINT, signal.SIGTERM):
@@ -571,17 +584,18 @@ def main(argv: list[str] | None = None) -> int:
             interrupted,
             mission_path,
             faults,
+            placement,
         )
     except KeyboardInterrupt:
         print(f"\ninterrupted: every process stopped; {bag_note(bag)}", file=sys.stderr)
-        return 128 + interrupted[0]
+        return 128 + interrupted[0], out
     except LaunchRefused as exc:
         bag_note(bag)
         print(f"error: {exc}", file=sys.stderr)
-        return exit_codes.BAD_INPUT
+        return exit_codes.BAD_INPUT, out
     except RunError as exc:
         print(f"\nerror: {exc}{disk_note(out)}. Every process was stopped; {bag_note(bag)}", file=sys.stderr)
-        return exit_codes.FAILED
+        return exit_codes.FAILED, out
     from field_server.metrics import summary_table
 
     try:
@@ -592,10 +606,10 @@ def main(argv: list[str] | None = None) -> int:
         )
     except RunError as exc:
         print(f"\nerror: {exc}; see {out / 'run.mcap'}", file=sys.stderr)
-        return exit_codes.FAILED
+        return exit_codes.FAILED, out
     except OSError as exc:
         print(f"\nerror: writing the results to {out}: {exc.strerror} ({exc.filename or out}); the bag is {bag}", file=sys.stderr)
-        return exit_codes.FAILED
+        return exit_codes.FAILED, out
     print(f"\n{scenario.name}: {scenario.steps} steps in {time.monotonic() - started:.1f} s (start-up included)")
     print(summary_table(summary))
     if "latency_p50_ms" in final:
@@ -605,7 +619,7 @@ def main(argv: list[str] | None = None) -> int:
         )
     figures = "" if opts.no_figures else ", trajectories.png, states.png"
     print(f"wrote {out}/run.mcap, metadata.yaml, summary.json, trajectories.npz{figures}")
-    return 0
+    return 0, out
 
 
 if __name__ == "__main__":

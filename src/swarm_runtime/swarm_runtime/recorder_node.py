@@ -58,7 +58,7 @@ RECORD_QOS = QoSProfile(
 RECORD_ANY_QOS = QoSProfile(
     history=HistoryPolicy.KEEP_LAST, depth=1000, reliability=ReliabilityPolicy.BEST_EFFORT, durability=DurabilityPolicy.VOLATILE
 )
-MEASUREMENTS = (topics.ODOM, topics.CONCENTRATION, topics.NEARBY_AGENTS)
+BEST_EFFORT_IN_REAL_TIME = (topics.ODOM, topics.CONCENTRATION, topics.NEARBY_AGENTS, topics.CONSENSUS, *topics.COMMANDS)
 
 
 def offered_qos(node: Node, topic: str) -> list[QosDescription]:
@@ -150,8 +150,8 @@ def main(argv: list[str] | None = None) -> int:
     # The run's end: the simulator's last ground truth of every agent (steps + 1 of each).
     end = {topics.topic(i, topics.GROUND_TRUTH_ODOM): scenario.steps + 1 for i in range(1, scenario.n_agents + 1)}
     run_topics = model_messages.run_topics(scenario.n_agents, scenario.mission.model, clock=not opts.realtime)
-    measured = {t for t in run_topics if t.rsplit("/", 1)[-1] in MEASUREMENTS} if opts.realtime else set()
-    node = RecorderNode(run_topics, bag, stop_on_intrusion=not opts.realtime, end=end, any_qos=measured)
+    any_qos = {t for t in run_topics if t.rsplit("/", 1)[-1] in BEST_EFFORT_IN_REAL_TIME} if opts.realtime else set()
+    node = RecorderNode(run_topics, bag, stop_on_intrusion=not opts.realtime, end=end, any_qos=any_qos)
     print("ready", flush=True)
     try:
         spin_until(
