@@ -92,7 +92,7 @@ class SimulatorNode(Node):
         self._command_timeout_ns = int(s.mission.command_timeout_s * 1e9)
         self._measured = 0
         self._answered: list[set[int]] = [set() for _ in range(self.n)]
-        sensors, control = topics.measurement_qos(realtime), topics.control_qos(realtime)
+        sensors, control = topics.measurement_qos(realtime), topics.control_subscription_qos(realtime)
         for i in range(1, self.n + 1):
             self.odom_pubs.append(self.create_publisher(Odometry, topics.topic(i, topics.ODOM), sensors))
             self.conc_pubs.append(self.create_publisher(Concentration, topics.topic(i, topics.CONCENTRATION), sensors))

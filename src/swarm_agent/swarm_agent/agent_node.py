@@ -125,10 +125,10 @@ class AgentNode(Node):
         self._expected_consensus_subs = len(self.config.neighbour_ids) + extra
         self._expected_cmd_subs = 1 + extra
 
-        control = topics.control_qos(self.realtime)
-        self.consensus_pub = self.create_publisher(ConsensusState, topics.CONSENSUS, control)
+        control = topics.control_subscription_qos(self.realtime)
+        self.consensus_pub = self.create_publisher(ConsensusState, topics.CONSENSUS, topics.RELIABLE)
         self.messages = model_messages.for_model(self.model)
-        self.cmd_pub = self.create_publisher(self.messages.command_type, self.messages.command_topic, control)
+        self.cmd_pub = self.create_publisher(self.messages.command_type, self.messages.command_topic, topics.RELIABLE)
         for j in self.config.neighbour_ids:
             self.create_subscription(
                 ConsensusState, topics.topic(j, topics.CONSENSUS), partial(self.on_neighbour_state, j), control

@@ -32,10 +32,12 @@ def measurement_qos(realtime: bool) -> QoSProfile:
     return SENSOR if realtime else RELIABLE
 
 
-def control_qos(realtime: bool) -> QoSProfile:
-    """The QoS of consensus states and commands: RELIABLE in lockstep; best effort in real time, where each is
-    superseded by the next within a period and a reliable queue would hold the newer ones back behind a
-    retransmission of a lost one (measured: 1.6 s median latency at 20 % loss)."""
+def control_subscription_qos(realtime: bool) -> QoSProfile:
+    """How the swarm's nodes subscribe to consensus states and commands: RELIABLE in lockstep; best effort in
+    real time, where each is superseded by the next within a period and a reliable reader would hold the newer
+    ones back behind the repair of a lost one (measured: 1.6 s median latency at 20 % loss). Their publishers
+    stay RELIABLE, so a driver's reliable cmd_vel subscription still matches; a best-effort reader of a
+    reliable writer gets best-effort delivery."""
     return SENSOR if realtime else RELIABLE
 
 
