@@ -154,8 +154,10 @@ def test_agents_subscribe_only_to_their_own_and_their_neighbours_topics_and_ctrl
 def agent_pid(agent_id: int, scenario: Path) -> int:
     out = subprocess.run(["ps", "-ww", "-eo", "pid,args"], capture_output=True, text=True).stdout
     for line in out.splitlines():
-        if "swarm_agent.agent_node" in line and str(scenario) in line and line.split()[-1] == str(agent_id):
-            return int(line.split()[0])
+        words = line.split()
+        if "swarm_agent.agent_node" in words and str(scenario) in words:
+            if words[words.index(str(scenario)) + 1] == str(agent_id):  # agent_node SCENARIO ID [options]
+                return int(words[0])
     raise AssertionError(f"agent {agent_id} is not running")
 
 
