@@ -6,13 +6,8 @@ set -euo pipefail
 source "$(dirname "$0")/caller_paths.sh"
 cd "$(dirname "$0")/.."
 scripts/setup.sh
-args=()
-if [[ $# -gt 0 && "$1" != -* ]]; then args+=("$(absolute "$1")"); shift; fi
-while [[ $# -gt 0 ]]; do
-  case "$1" in
-    --out) args+=(--out "$(absolute "${2:?--out needs a directory}")"); shift 2 ;;
-    --mission) args+=(--mission "$(absolute "${2:?--mission needs a file}")"); shift 2 ;;
-    *) args+=("$1"); shift ;;
-  esac
-done
+scenario=()
+if [[ $# -gt 0 && "$1" != -* ]]; then scenario=("$(absolute "$1")"); shift; fi
+launcher_args "$@"
+args=("${scenario[@]}" "${args[@]}")
 exec .venv/bin/python -m swarm_runtime.multihost "${args[@]}"

@@ -9,12 +9,5 @@ cd "$(dirname "$0")/.."
 scripts/setup.sh
 scenario=scenarios/default.yaml
 if [[ $# -gt 0 && "$1" != -* ]]; then scenario=$(absolute "$1"); shift; fi
-args=()
-while [[ $# -gt 0 ]]; do
-  case "$1" in
-    --out) args+=(--out "$(absolute "${2:?--out needs a directory}")"); shift 2 ;;
-    --mission) args+=(--mission "$(absolute "${2:?--mission needs a file}")"); shift 2 ;;
-    *) args+=("$1"); shift ;;
-  esac
-done
+launcher_args "$@"
 exec .venv/bin/python -m swarm_runtime.launcher "$scenario" "${args[@]}"

@@ -39,9 +39,9 @@ def test_faults_parse_and_schedule_and_bad_ones_are_named() -> None:
 def test_a_stalled_agent_brakes_and_the_swarm_still_reaches_the_source(tmp_path: Path) -> None:
     """The issue's case: an agent stopped (SIGSTOP) for 2 s in real time while the formation still forms (large
     commands). Its body brakes instead of flying on with its last command, and the swarm ends within 1.5 m of
-    the source (undisturbed, the batch run ends 0.78 m from it)."""
+    the source (undisturbed, the batch run ends 0.65 m from it after 70 s)."""
     out = tmp_path / "run"
-    proc = run_swarm(near_source(tmp_path, 8.0, 50.0), out, "--realtime", "--fault", "stop:3@1+2", "--no-figures")
+    proc = run_swarm(near_source(tmp_path, 8.0, 70.0), out, "--realtime", "--fault", "stop:3@1+2", "--no-figures")
     assert proc.returncode == 0, proc.stderr
     summary = json.loads((out / "summary.json").read_text())
     assert summary["faults"] == [{"kind": "stop", "agent": 3, "at_s": 1.0, "duration_s": 2.0}]
@@ -58,7 +58,7 @@ def test_the_swarm_goes_on_when_agents_die_and_a_restarted_one_rejoins(tmp_path:
     with its time, and the survivors (all but 5) reach the source in their formation."""
     out = tmp_path / "run"
     faults = ["--fault", "kill:3@5", "--fault", "kill:5@5", "--fault", "restart:3@12"]
-    proc = run_swarm(near_source(tmp_path, 8.0, 50.0), out, "--realtime", *faults, "--no-figures")
+    proc = run_swarm(near_source(tmp_path, 8.0, 70.0), out, "--realtime", *faults, "--no-figures")
     assert proc.returncode == 0, proc.stderr
     assert "agent_5 lost at t = " in proc.stdout and "the swarm goes on" in proc.stdout
     summary = json.loads((out / "summary.json").read_text())

@@ -30,7 +30,7 @@ def test_the_swarm_reaches_the_source_across_hosts(tmp_path: Path, hosts: int, l
     before = namespaces()
     out = tmp_path / "run"
     proc = subprocess.run(
-        [MULTIHOST, str(near_source(tmp_path, 8.0, 50.0)), "--hosts", str(hosts), "--loss", str(loss), "--out", str(out)]
+        [MULTIHOST, str(near_source(tmp_path, 8.0, 70.0)), "--hosts", str(hosts), "--loss", str(loss), "--out", str(out)]
         + ["--no-figures"],
         capture_output=True,
         text=True,

@@ -91,7 +91,7 @@ class SimulatorNode(Node):
         self._braking = [False] * self.n
         self._command_timeout_ns = int(s.mission.command_timeout_s * 1e9)
         self._measured = 0
-        self._answered: list[set[int]] = [set() for _ in range(self.n)]
+        self._answered = 0  # commands that answered a measurement not answered before (newest stamp so far)
         sensors, control = topics.measurement_qos(realtime), topics.control_subscription_qos(realtime)
         for i in range(1, self.n + 1):
             self.odom_pubs.append(self.create_publisher(Odometry, topics.topic(i, topics.ODOM), sensors))
@@ -178,7 +178,7 @@ class SimulatorNode(Node):
             if newest is None or stamp > newest:
                 self._latest_commands[agent_id - 1] = command
                 self._command_stamps[agent_id - 1] = stamp
-            self._answered[agent_id - 1].add(stamp)
+                self._answered += 1
             self._latencies_ns.append(self.get_clock().now().nanoseconds - stamp)
             return
         if conversions.ns_from_stamp(msg.header.stamp) != self.truth.step * self.period_ns:
@@ -252,9 +252,8 @@ class SimulatorNode(Node):
             p50, p99 = np.percentile(np.array(self._latencies_ns) / 1e6, [50, 99])
             line |= {"latency_p50_ms": float(p50), "latency_p99_ms": float(p99), "latency_samples": len(self._latencies_ns)}
         if self.realtime and self._measured:
-            answered = sum(len(a) for a in self._answered)
             line |= {
-                "missed_fraction": max(0.0, 1.0 - answered / (self._measured * self.n)),
+                "missed_fraction": max(0.0, 1.0 - self._answered / (self._measured * self.n)),
                 "agents_braking": [i + 1 for i, b in enumerate(self._braking) if b],
             }
         print(json.dumps(line), flush=True)

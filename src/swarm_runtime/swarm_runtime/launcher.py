@@ -359,7 +359,7 @@ class RunFaults:
     agents: dict[int, Child]  # the current process of each agent (a restart replaces it)
     start_agent: Callable[[int, str], Child]
     lost: list[dict]  # the agents lost so far: {"id", "time_s", "why"}
-    actions: list[Action] = field(default_factory=list)
+    actions: list[Action] = field(init=False)
     dead: list[Child] = field(default_factory=list)  # exited agent processes already noted
     restarts: int = 0
     survive: bool = True  # real time: the swarm goes on; lockstep: a dead agent ends the run
