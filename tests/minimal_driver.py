@@ -1,9 +1,11 @@
 """A stand-in for real robot drivers: it only speaks the topics of docs/topics.md.
 
-Seven single-integrator "robots" integrate their /agent_<i>/cmd_vel at 20 Hz
-(wall clock) and publish /agent_<i>/odom and /agent_<i>/concentration with
-system-time stamps, best effort (sensor data, as drivers do), in a field of its own (one Gaussian at SOURCE). It does
-not import the simulator. After RUN_S seconds it prints the start and end
+Seven single-integrator "robots" named /tb3_<i> integrate the plain
+geometry_msgs/Twist on their cmd_vel at 20 Hz (wall clock) and publish
+odometry and concentration with system-time stamps, best effort (sensor
+data, as drivers do), in a field of its own (one Gaussian at SOURCE). Robot
+1's odometry is on /tb3_1/odom_filtered (its agent remaps it). It does not
+import the simulator. After RUN_S seconds it prints the start and end
 positions as JSON. With NAN_AGENT, that agent's concentration is NaN every
 tenth tick (a faulty sensor). Usage: python minimal_driver.py RUN_S [NAN_AGENT]
 """
@@ -16,7 +18,7 @@ from functools import partial
 from typing import Any
 
 import rclpy
-from geometry_msgs.msg import TwistStamped
+from geometry_msgs.msg import Twist
 from nav_msgs.msg import Odometry
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 
@@ -40,14 +42,15 @@ def main() -> None:
     sensor = QoSProfile(depth=5, reliability=ReliabilityPolicy.BEST_EFFORT)  # as robot drivers publish sensor data
     pos = [list(map(float, p)) for p in START]
     cmd = [[0.0, 0.0] for _ in range(N)]
-    odom_pubs = [node.create_publisher(Odometry, f"/agent_{i + 1}/odom", sensor) for i in range(N)]
-    conc_pubs = [node.create_publisher(Concentration, f"/agent_{i + 1}/concentration", sensor) for i in range(N)]
+    odom_names = ["/tb3_1/odom_filtered"] + [f"/tb3_{i + 1}/odom" for i in range(1, N)]
+    odom_pubs = [node.create_publisher(Odometry, name, sensor) for name in odom_names]
+    conc_pubs = [node.create_publisher(Concentration, f"/tb3_{i + 1}/concentration", sensor) for i in range(N)]
 
     def on_cmd(i: int, msg: Any) -> None:
-        cmd[i] = [msg.twist.linear.x, msg.twist.linear.y]
+        cmd[i] = [msg.linear.x, msg.linear.y]
 
     for i in range(N):
-        node.create_subscription(TwistStamped, f"/agent_{i + 1}/cmd_vel", partial(on_cmd, i), qos)
+        node.create_subscription(Twist, f"/tb3_{i + 1}/cmd_vel", partial(on_cmd, i), qos)
 
     def tick() -> None:
         ticks[0] += 1
@@ -56,13 +59,13 @@ def main() -> None:
             pos[i][0] += PERIOD * cmd[i][0]
             pos[i][1] += PERIOD * cmd[i][1]
             o = Odometry()
-            o.header.stamp, o.header.frame_id, o.child_frame_id = stamp, "world", f"agent_{i + 1}/base_link"
+            o.header.stamp, o.header.frame_id, o.child_frame_id = stamp, "world", f"tb3_{i + 1}/base_link"
             o.pose.pose.position.x, o.pose.pose.position.y = pos[i]
             o.pose.pose.orientation.w = 1.0
             o.twist.twist.linear.x, o.twist.twist.linear.y = cmd[i]
             odom_pubs[i].publish(o)
             c = Concentration()
-            c.header.stamp, c.header.frame_id, c.value = stamp, f"agent_{i + 1}/base_link", field(*pos[i])
+            c.header.stamp, c.header.frame_id, c.value = stamp, f"tb3_{i + 1}/base_link", field(*pos[i])
             if i + 1 == nan_agent and ticks[0] % 10 == 0:
                 c.value = math.nan
             conc_pubs[i].publish(c)

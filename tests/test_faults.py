@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import numpy as np
 import pytest
 from swarm_runtime.bag_reader import run_metadata
 from swarm_runtime.faults import FaultError, parse_fault, schedule
@@ -71,3 +72,29 @@ def test_the_swarm_goes_on_when_agents_die_and_a_restarted_one_rejoins(tmp_path:
     assert (out / "logs" / "agent_3.restart1.log").exists()
     check_bag(out / "run.mcap")
     assert stray_node_processes() == []
+
+
+@pytest.mark.ros
+def test_a_cut_graph_leaves_the_isolated_agent_holding_and_the_connected_part_going_on(tmp_path: Path) -> None:
+    """Agents 2 and 4 killed at t = 5 s (graph of Fig. 1.4: ring 2..7, spokes 1-2, 1-4, 1-6): agent 3 loses
+    both its neighbours and is cut off; agents 1, 5 and 7 keep one neighbour each (6), fewer than the two the
+    gradient needs, so their estimate falls back to eq. (2.10). The isolated agent has neither a formation
+    term nor a gradient (fallback zero): its damping brings it to rest and it holds. The connected part
+    {1, 5, 6, 7} goes on to the source (measured: 6.2 m at the cut, 1.3 m after 40 s)."""
+    out = tmp_path / "run"
+    proc = run_swarm(near_source(tmp_path, 8.0, 40.0), out, "--realtime", "--fault", "kill:2@5", "--fault", "kill:4@5")
+    assert proc.returncode == 0, proc.stderr
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["survivors"] == [1, 3, 5, 6, 7], summary
+    run = np.load(out / "trajectories.npz")
+    t, positions = run["time"], run["positions"]
+    source = np.array([40.0, 80.0])
+    connected = positions[:, [0, 4, 5, 6]].mean(axis=1)
+    at_cut = float(np.linalg.norm(connected[np.searchsorted(t, 5.0)] - source))
+    assert float(np.linalg.norm(connected[-1] - source)) < min(3.0, at_cut - 2.0), (at_cut, connected[-1])
+    isolated = positions[np.searchsorted(t, 12.0) :, 2]
+    assert np.max(np.linalg.norm(isolated - isolated[0], axis=1)) < 0.05  # at rest from a few seconds after the cut
+    log = (out / "logs" / "agent_3.log").read_text()
+    assert "no usable neighbour" in log and "holds" in log, log[-600:]
+    assert "gradient by the fallback" in (out / "logs" / "agent_1.log").read_text()
+    check_bag(out / "run.mcap")

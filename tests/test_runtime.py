@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from swarm_runtime.bag_reader import consensus_series, ground_truth
+from swarm_runtime.bag_reader import bag_topics, consensus_series, ground_truth
 from swarm_runtime.bag_writer import CHUNK_SIZE
 
 from conftest import ROOT, RUN_SWARM, SCENARIOS, check_bag, run_swarm, shortened, start_run, stray_node_processes
@@ -46,11 +46,11 @@ def test_lockstep_run_equals_the_batch_run(tmp_path: Path, name: str, duration: 
     check_bag(tmp_path / "run" / "run.mcap")
     sc = load_scenario(scenario)
     batch = run_batch(sc)
-    ros = ground_truth(tmp_path / "run" / "run.mcap", sc.n_agents, sc.mission.model)
+    ros = ground_truth(tmp_path / "run" / "run.mcap", sc.mission)
     assert ros.positions.shape == batch.positions.shape
     assert np.max(np.abs(ros.positions - batch.positions)) < 1e-9
     if sc.mission.filters.enabled:  # the agents' filter states, as shared on their consensus topics
-        shared = consensus_series(tmp_path / "run" / "run.mcap", sc.n_agents)
+        shared = consensus_series(tmp_path / "run" / "run.mcap", sc.mission)
         assert np.array_equal(shared.steps, np.arange(sc.steps))
         assert np.max(np.abs(shared.concentration_state - batch.concentration_estimates)) < 1e-9
     summary = json.loads((tmp_path / "run" / "summary.json").read_text())
@@ -59,9 +59,12 @@ def test_lockstep_run_equals_the_batch_run(tmp_path: Path, name: str, duration: 
 
 
 def test_agents_run_from_a_mission_only_file_and_the_run_equals_the_batch_run(tmp_path: Path) -> None:
-    """What a robot carries: the mission alone (no field, start positions, noise or duration)."""
+    """What a robot carries: the mission alone (no field, start positions, noise or duration); its robots have
+    names of their own (robots.namespace), which every node follows."""
     scenario = shortened("default", tmp_path, 5.0)
     data = yaml.safe_load(scenario.read_text())
+    data["robots"] = {"namespace": "/lab/robot_{id}"}
+    scenario.write_text(yaml.safe_dump(data))
     mission = {k: v for k, v in data.items() if k not in ("field", "noise", "disturbances", "duration_s", "seed")}
     mission["agents"] = {"model": data["agents"]["model"]}
     mission_file = tmp_path / "mission.yaml"
@@ -69,7 +72,8 @@ def test_agents_run_from_a_mission_only_file_and_the_run_equals_the_batch_run(tm
     proc = run_swarm(scenario, tmp_path / "run", "--mission", str(mission_file), "--no-figures")
     assert proc.returncode == 0, proc.stderr
     sc = load_scenario(scenario)
-    ros = ground_truth(tmp_path / "run" / "run.mcap", sc.n_agents, sc.mission.model)
+    assert "/lab/robot_3/consensus" in bag_topics(tmp_path / "run" / "run.mcap")
+    ros = ground_truth(tmp_path / "run" / "run.mcap", sc.mission)
     assert ros.positions.shape == (sc.steps + 1, 7, 2)
     assert np.max(np.abs(ros.positions - run_batch(sc).positions)) < 1e-9
     # A mission that is not the scenario's is refused before anything starts.
@@ -204,7 +208,7 @@ def test_two_runs_at_once_do_not_see_each_other(tmp_path: Path) -> None:
         bag = tmp_path / f"run_{k}" / "run.mcap"
         report = check_bag(bag)
         assert f"/agent_1/{'cmd_accel' if sc.mission.model.name == 'double_integrator' else 'cmd_vel'}" in report
-        ros = ground_truth(bag, sc.n_agents, sc.mission.model)
+        ros = ground_truth(bag, sc.mission)
         assert np.max(np.abs(ros.positions - run_batch(sc).positions)) < 1e-9
     assert stray_node_processes() == []
 
@@ -264,13 +268,16 @@ def test_plot_run_makes_the_figures_from_the_bag_alone(tmp_path: Path) -> None:
 
 
 def test_a_minimal_driver_replaces_the_simulator_without_touching_the_agents(tmp_path: Path) -> None:
-    """Agents in real-time mode, driven by tests/minimal_driver.py, which only uses the documented topics and
-    publishes its sensor data best effort.
+    """Agents in real-time mode, driven by tests/minimal_driver.py, which only uses the documented topics, names its
+    robots /tb3_<i>, publishes its sensor data best effort and takes plain Twist commands (the mission says so).
 
     Agents 1-3 are configured by the old command line, 4-5 by ROS parameters (--ros-args -p), 6-7 by a params
-    file. Agent 2's concentration sensor returns NaN every tenth reading: it must log, hold, and keep going."""
+    file; agent 1 remaps its odometry to the driver's odom_filtered. scripts/start_mission.sh's node gives the
+    swarm its mission start. Agent 2's concentration sensor returns NaN every tenth reading: it must log, hold,
+    and keep going."""
     data = yaml.safe_load((SCENARIOS / "single_integrator.yaml").read_text())
     data.pop("noise"), data.pop("filters")
+    data["robots"] = {"namespace": "/tb3_{id}", "unstamped_commands": True}
     scenario = tmp_path / "robots.yaml"
     scenario.write_text(yaml.safe_dump(data))
     params = tmp_path / "robot_params.yaml"
@@ -284,16 +291,15 @@ def test_a_minimal_driver_replaces_the_simulator_without_touching_the_agents(tmp
         6: ["--ros-args", "--params-file", str(params)],
     }
     options = {i: configured[1 if i <= 3 else 4 if i <= 5 else 6] for i in range(1, 8)}
-    agents = [
-        subprocess.Popen(
-            [sys.executable, "-m", "swarm_agent.agent_node", str(scenario), str(i), *options[i]],
-            env=env,
-            stdout=subprocess.DEVNULL,
-            stderr=subprocess.PIPE,
-            text=True,
+    options[1] = options[1] + ["--ros-args", "-r", "odom:=odom_filtered"]
+
+    def launch(*argv: str) -> subprocess.Popen[str]:
+        return subprocess.Popen(
+            [sys.executable, "-m", *argv], env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True
         )
-        for i in range(1, 8)
-    ]
+
+    starter = launch("swarm_runtime.mission_start")
+    agents = [launch("swarm_agent.agent_node", str(scenario), str(i), *options[i]) for i in range(1, 8)]
     try:
         driver = subprocess.run(
             [sys.executable, str(ROOT / "tests" / "minimal_driver.py"), "15", "2"],
@@ -303,13 +309,15 @@ def test_a_minimal_driver_replaces_the_simulator_without_touching_the_agents(tmp
             timeout=120,
         )
     finally:
-        for a in agents:
+        for a in [*agents, starter]:
             a.send_signal(signal.SIGINT)
         errors = [a.communicate(timeout=30)[1] for a in agents]
+        starter.communicate(timeout=30)
     assert driver.returncode == 0, driver.stderr
-    assert all(a.returncode == 0 for a in agents), errors
+    assert all(a.returncode == 0 for a in [*agents, starter]), errors
     assert "non-finite concentration: holding the last valid one" in errors[1]
     assert all("ready: neighbours" in e and "real time" in e for e in errors), errors  # the parameters took
+    assert all("mission start from /mission_start" in e for e in errors), errors  # one t = 0 for the swarm
     result = json.loads(driver.stdout)
     start, end = np.array(result["start"]), np.array(result["end"])
     offsets = np.array(data["formation"]["offsets"], dtype=float)

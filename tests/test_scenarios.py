@@ -13,7 +13,7 @@ import yaml
 from conftest import ROOT, SCENARIOS
 from swarm_agent.core.errors import SampledDataUnstableError, ScenarioError
 from swarm_agent.core.scenario import load_mission, load_scenario, mission_from_dict, scenario_from_dict
-from swarm_agent.core.scenario.checks import mission_differences
+from swarm_agent.core.scenario.checks import check_run_mode, mission_differences
 
 MISSIONS = SCENARIOS / "missions"
 SHIPPED = sorted(p for p in SCENARIOS.rglob("*.yaml") if MISSIONS not in p.parents)
@@ -68,6 +68,20 @@ BAD = {
         r"graph\.edges\[0\]: agent 9 does not exist \(agents are 1\.\.7\)",
     ),
     "bad_model": (lambda d: d["agents"].update(model="tank"), r"agents\.model: 'tank' is not allowed; choose one of"),
+    "robots_one_name": (lambda d: d.update(robots={"namespace": "/tb3"}), r"robots\.namespace: '/tb3' names every robot"),
+    "robots_bad_name": (
+        lambda d: d.update(robots={"namespace": "tb3_{id}"}),
+        r"robots\.namespace: 'tb3_1' \(agent 1\) is not an absolute ROS namespace",
+    ),
+    "robots_twice": (
+        lambda d: d.update(robots={"namespace": [f"/r{i % 6}" for i in range(7)]}),
+        r"robots\.namespace: /r0 is given to more than one agent",
+    ),
+    "robots_count": (lambda d: d.update(robots={"namespace": ["/a", "/b"]}), r"robots\.namespace: 2 namespaces for 7"),
+    "robots_twist_for_accelerations": (
+        lambda d: d.update(robots={"unstamped_commands": True}),
+        r"robots\.unstamped_commands: double_integrator agents are not commanded in velocity",
+    ),
 }
 
 
@@ -218,6 +232,19 @@ def test_a_mission_file_is_validated_as_strictly_as_a_scenario(change: Callable[
     change(data)
     with pytest.raises(ScenarioError, match=message):
         mission_from_dict(data)
+
+
+def test_robots_are_named_by_a_pattern_or_a_list_and_plain_twist_needs_real_time() -> None:
+    names = [f"/lab/robot_{c}" for c in "abcdefg"]
+    assert scenario_from_dict(edit(lambda d: d.update(robots={"namespace": names}))).mission.robots.namespaces == tuple(names)
+    assert default_dict().get("robots") is None and scenario_from_dict(default_dict()).mission.robots.namespaces[2] == "/agent_3"
+    data = yaml.safe_load((SCENARIOS / "single_integrator.yaml").read_text())
+    data["robots"] = {"namespace": "/tb3_{id}", "unstamped_commands": True}
+    mission = scenario_from_dict(data).mission
+    assert mission.robots.namespaces[6] == "/tb3_7" and mission.robots.unstamped_commands
+    check_run_mode(mission, realtime=True)
+    with pytest.raises(ScenarioError, match=r"robots\.unstamped_commands: lockstep pairs each command .*\(--realtime\)"):
+        check_run_mode(mission, realtime=False)
 
 
 def test_a_mission_file_is_refused_as_a_scenario_with_a_pointer_to_agent_node() -> None:

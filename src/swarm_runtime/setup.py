@@ -24,6 +24,7 @@ setup(
             "replay = swarm_runtime.replay_node:main",
             "plot_run = swarm_runtime.plot_bag:main",
             "bench = swarm_runtime.bench:main",
+            "start_mission = swarm_runtime.mission_start:main",
         ]
     },
 )

@@ -33,6 +33,7 @@ from typing import Any
 
 import numpy as np
 import rclpy
+from builtin_interfaces.msg import Time
 from geometry_msgs.msg import PoseArray
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
@@ -43,6 +44,7 @@ from swarm_agent import conversions, exit_codes, model_messages, topics
 from swarm_agent.core.errors import ScenarioError
 from swarm_agent.core.models import ModelRangeError
 from swarm_agent.core.scenario import load_scenario
+from swarm_agent.core.scenario.checks import check_run_mode
 from swarm_agent.publisher_watch import PublisherWatch
 from swarm_agent.spinning import init_without_signal_handlers, spin_until
 from swarm_msgs.msg import Concentration
@@ -66,6 +68,7 @@ class SimulatorNode(Node):
         super().__init__("field_server", start_parameter_services=False, enable_rosout=False)
         self.scenario = load_scenario(scenario_file)
         s = self.scenario
+        check_run_mode(s.mission, realtime)
         self.truth = TruthSimulator(s)
         self.n, self.model = s.n_agents, s.mission.model
         self.period_ns = topics.period_ns(s.mission.control_period_s)
@@ -75,11 +78,12 @@ class SimulatorNode(Node):
         self.exit_code: int | None = None
         self.finished_at = 0.0  # when the run ended (monotonic); errors end at once
         self._variances = np.array(s.world.noise.concentration_variance)
-        self._frames = [topics.base_frame(i) for i in range(1, self.n + 1)]
+        self._frames = [topics.base_frame(s.mission, i) for i in range(1, self.n + 1)]
 
         self.clock_pub = self.create_publisher(Clock, topics.CLOCK, topics.CLOCK_QOS)
+        self.start_pub = self.create_publisher(Time, topics.MISSION_START, topics.MISSION_START_QOS) if realtime else None
         self.odom_pubs, self.conc_pubs, self.truth_pubs, self.nearby_pubs = [], [], [], []
-        self.messages = model_messages.for_model(self.model)
+        self.messages = model_messages.for_mission(s.mission)
         cmd_name, cmd_type = self.messages.command_topic, self.messages.command_type
         self._commands: dict[int, np.ndarray] = {}
         self._latencies_ns: list[int] = []  # real time: command receipt minus its measurement's stamp
@@ -94,19 +98,20 @@ class SimulatorNode(Node):
         self._answered = 0  # commands that answered a measurement not answered before (newest stamp so far)
         sensors, control = topics.measurement_qos(realtime), topics.control_subscription_qos(realtime)
         for i in range(1, self.n + 1):
-            self.odom_pubs.append(self.create_publisher(Odometry, topics.topic(i, topics.ODOM), sensors))
-            self.conc_pubs.append(self.create_publisher(Concentration, topics.topic(i, topics.CONCENTRATION), sensors))
-            self.truth_pubs.append(self.create_publisher(Odometry, topics.topic(i, topics.GROUND_TRUTH_ODOM), topics.RELIABLE))
+            name = partial(topics.topic, s.mission, i)
+            self.odom_pubs.append(self.create_publisher(Odometry, name(topics.ODOM), sensors))
+            self.conc_pubs.append(self.create_publisher(Concentration, name(topics.CONCENTRATION), sensors))
+            self.truth_pubs.append(self.create_publisher(Odometry, name(topics.GROUND_TRUTH_ODOM), topics.RELIABLE))
             if self.model.senses_nearby_agents:
-                self.nearby_pubs.append(self.create_publisher(PoseArray, topics.topic(i, topics.NEARBY_AGENTS), sensors))
-            self.create_subscription(cmd_type, topics.topic(i, cmd_name), partial(self.on_command, i), control)
+                self.nearby_pubs.append(self.create_publisher(PoseArray, name(topics.NEARBY_AGENTS), sensors))
+            self.create_subscription(cmd_type, name(cmd_name), partial(self.on_command, i), control)
         # Who must be listening before step 0: the agent (measurements) and the recorder (everything).
         self._expected = [(p, 1 + extra) for p in self.odom_pubs + self.conc_pubs + self.nearby_pubs]
         self._expected += [(p, extra) for p in self.truth_pubs]
         self._started_wall = time.monotonic()
         self._run_wall = 0.0
         self._last_step_wall = self._last_progress = 0.0
-        self.watch = PublisherWatch(self, [topics.topic(i, cmd_name) for i in range(1, self.n + 1)], self.on_intrusion)
+        self.watch = PublisherWatch(self, [topics.topic(s.mission, i, cmd_name) for i in range(1, self.n + 1)], self.on_intrusion)
         self._handshake = self.create_timer(0.02, self.complete_handshake)
         self._watchdog = self.create_timer(0.5, self.check_progress)
 
@@ -137,6 +142,8 @@ class SimulatorNode(Node):
         """
         if self.realtime:
             stamp = self.get_clock().now().nanoseconds
+            if self.start_pub is not None and self.truth.step == 0:
+                self.start_pub.publish(conversions.stamp_from_ns(stamp))  # mission t = 0 for every agent
         else:
             stamp = self.truth.step * self.period_ns
             clock = Clock()
@@ -173,13 +180,16 @@ class SimulatorNode(Node):
             )
             command = np.zeros(self._command_size)
         if self.realtime:
-            stamp = conversions.ns_from_stamp(msg.header.stamp)
+            now = self.get_clock().now().nanoseconds
+            # A plain Twist has no stamp: it counts as of its arrival (no latency to measure).
+            stamp = conversions.ns_from_stamp(msg.header.stamp) if self.messages.stamped else now
             newest = self._command_stamps[agent_id - 1]
             if newest is None or stamp > newest:
                 self._latest_commands[agent_id - 1] = command
                 self._command_stamps[agent_id - 1] = stamp
                 self._answered += 1
-            self._latencies_ns.append(self.get_clock().now().nanoseconds - stamp)
+            if self.messages.stamped:
+                self._latencies_ns.append(now - stamp)
             return
         if conversions.ns_from_stamp(msg.header.stamp) != self.truth.step * self.period_ns:
             return  # a command for another step (cannot happen in lockstep; ignore)

@@ -31,6 +31,7 @@ from typing import Any, Generic, TypeVar
 
 import numpy as np
 import rclpy
+from builtin_interfaces.msg import Time
 from geometry_msgs.msg import PoseArray
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
@@ -41,7 +42,8 @@ from swarm_agent import conversions, exit_codes, model_messages, topics
 from swarm_agent.core.agent import AgentConfig, AgentController, SharedState
 from swarm_agent.core.errors import ScenarioError
 from swarm_agent.core.gradient import GradientStatus
-from swarm_agent.core.scenario import load_mission
+from swarm_agent.core.scenario import FIELD_DIMENSION, load_mission
+from swarm_agent.core.scenario.checks import check_run_mode
 from swarm_agent.model_messages import OdometryReading
 from swarm_agent.publisher_watch import PublisherWatch
 from swarm_agent.spinning import init_without_signal_handlers, spin_until
@@ -90,9 +92,11 @@ class AgentNode(Node):
         max_age_s: float = 0.5,
         sim_time: bool | None = None,
     ):
+        mission = load_mission(mission_file)  # before the node: the mission names its namespace (robots.namespace)
+        config = AgentConfig.from_mission(mission, agent_id)
         super().__init__(
             f"agent_{agent_id}",
-            namespace=topics.namespace(agent_id),
+            namespace=topics.namespace(mission, agent_id),
             start_parameter_services=False,
             enable_rosout=False,
             # use_sim_time is a ROS parameter (default false, as in ROS; the launcher sets it in lockstep, where
@@ -100,13 +104,14 @@ class AgentNode(Node):
             parameter_overrides=[Parameter("use_sim_time", value=False)] if sim_time is False else None,
         )
         # ROS parameters: the command line's values are the defaults; --ros-args -p NAME:=V and
-        # --ros-args --params-file FILE override them (docs/robots.md).
-        mission_file = self.declare_parameter("mission_file", mission_file).value
-        if self.declare_parameter("agent_id", agent_id).value != agent_id:
-            raise ScenarioError(
-                f"parameter agent_id: {self.get_parameter('agent_id').value} differs from the command line's ID {agent_id}, "
-                "which names the node and its namespace; give the ID on the command line only"
-            )
+        # --ros-args --params-file FILE override them (docs/robots.md). The mission file and the id name the
+        # node and its namespace, so they come from the command line only.
+        for name, given in (("mission_file", mission_file), ("agent_id", agent_id)):
+            if self.declare_parameter(name, given).value != given:
+                raise ScenarioError(
+                    f"parameter {name}: {self.get_parameter(name).value} differs from the command line's {given}, "
+                    "which names the node and its namespace; give it on the command line only"
+                )
         realtime = bool(self.declare_parameter("realtime", realtime).value)
         max_age_s = float(self.declare_parameter("max_age_s", max_age_s).value)
         expect_recorder = bool(self.declare_parameter("expect_recorder", expect_recorder).value)
@@ -115,11 +120,13 @@ class AgentNode(Node):
             raise ScenarioError("parameter use_sim_time: true in real time; real time follows the system clock (set it false)")
         if not max_age_s > 0:
             raise ScenarioError(f"parameter max_age_s: {max_age_s} must be positive [s]")
-        self.config = AgentConfig.from_mission(load_mission(mission_file), agent_id)
+        check_run_mode(mission, realtime)
+        self.mission = mission
+        self.config = config
         self.controller = AgentController(self.config)
         self.model = self.config.model
         self.period_ns = topics.period_ns(self.config.control_period_s)
-        self.frame = topics.base_frame(agent_id)
+        self.frame = topics.base_frame(mission, agent_id)
         self.realtime, self.max_age_ns = realtime, int(max_age_s * 1e9)
         extra = 1 if expect_recorder else 0
         self._expected_consensus_subs = len(self.config.neighbour_ids) + extra
@@ -127,18 +134,18 @@ class AgentNode(Node):
 
         control = topics.control_subscription_qos(self.realtime)
         self.consensus_pub = self.create_publisher(ConsensusState, topics.CONSENSUS, topics.RELIABLE)
-        self.messages = model_messages.for_model(self.model)
+        self.messages = model_messages.for_mission(mission)
         self.cmd_pub = self.create_publisher(self.messages.command_type, self.messages.command_topic, topics.RELIABLE)
         for j in self.config.neighbour_ids:
             self.create_subscription(
-                ConsensusState, topics.topic(j, topics.CONSENSUS), partial(self.on_neighbour_state, j), control
+                ConsensusState, topics.topic(mission, j, topics.CONSENSUS), partial(self.on_neighbour_state, j), control
             )
         self.exit_code: int | None = None
         self._ignored: Counter[str] = Counter()  # reason -> neighbour states ignored
         self._last_acted = -self.period_ns  # stamp of the last step acted on
         self.stale_measurements = 0  # real time: own measurements dropped as older than the max age
         watched = [topics.ODOM, topics.CONCENTRATION] + ([topics.NEARBY_AGENTS] if self.model.senses_nearby_agents else [])
-        watched += [topics.topic(j, topics.CONSENSUS) for j in self.config.neighbour_ids]
+        watched += [topics.topic(mission, j, topics.CONSENSUS) for j in self.config.neighbour_ids]
         watched += [topics.CLOCK] if sim_time else []
         self.watch = PublisherWatch(self, [self.resolve_topic_name(t) for t in watched], self.on_intrusion)
         # Step bookkeeping, keyed by stamp [ns].
@@ -148,10 +155,17 @@ class AgentNode(Node):
         self._own: dict[int, SharedState] = {}
         self._neighbours: dict[int, dict[int, SharedState]] = {}
         self._latest_neighbour: dict[int, tuple[int, SharedState]] = {}
+        self._usable: set[int] = set()  # real time: the neighbours acted with last step
+        self._lost: set[int] = set()  # real time: neighbours lost and not back yet
         self._warned_fallback = False
         self._odom_hold: HoldLastValid[OdometryReading] = HoldLastValid("odometry", self.get_logger())
         self._concentration_hold: HoldLastValid[float] = HoldLastValid("concentration", self.get_logger())
-        self._t0: int | None = None  # mission start [ns]: 0 in lockstep, the first measurement in real time
+        # Mission start [ns]: 0 in lockstep; in real time the swarm's /mission_start, or until one comes (robots
+        # started without it) this agent's first measurement.
+        self._t0: int | None = None
+        self._t0_shared = False
+        if realtime:
+            self.create_subscription(Time, topics.MISSION_START, self.on_mission_start, topics.MISSION_START_QOS)
         # A steady clock: under use_sim_time a ROS-time timer would wait for /clock forever.
         self._handshake = self.create_timer(
             HANDSHAKE_PERIOD_S, self.complete_handshake, clock=Clock(clock_type=ClockType.STEADY_TIME)
@@ -196,6 +210,14 @@ class AgentNode(Node):
         stamp = conversions.ns_from_stamp(msg.header.stamp)
         self._nearby[stamp] = conversions.nearby_offsets(msg)
         self._start_step(stamp)
+
+    def on_mission_start(self, msg: Time) -> None:
+        start = conversions.ns_from_stamp(msg)
+        if self._t0 is not None and not self._t0_shared:
+            self.get_logger().info(f"mission time from {topics.MISSION_START} now (shifted by {(self._t0 - start) / 1e9:+.3f} s)")
+        elif self._t0 != start:
+            self.get_logger().info(f"mission start from {topics.MISSION_START}")
+        self._t0, self._t0_shared = start, True
 
     def _start_step(self, stamp: int) -> None:
         """Share the own state of a step once all its measurements are in (lockstep; real time: _realtime_step)."""
@@ -317,18 +339,45 @@ class AgentNode(Node):
             )
             return
         if self._t0 is None:
-            self._t0 = stamp  # mission time starts at the first measurement
-        own = self.controller.share((stamp - self._t0) // self.period_ns, odom.position, odom.velocity, psi)
+            self._t0 = stamp
+            self.get_logger().warning(
+                f"no {topics.MISSION_START} yet: mission time starts at this agent's first measurement (docs/robots.md)"
+            )
+        step = max(0, (stamp - self._t0) // self.period_ns)  # a clock offset between hosts may put it before t = 0
+        own = self.controller.share(step, odom.position, odom.velocity, psi)
         self.consensus_pub.publish(conversions.consensus_state(stamp, own))
         fresh = [
             s for j, (t, s) in self._latest_neighbour.items() if now - t <= self.max_age_ns and j in self.config.neighbour_ids
         ]
         fresh.sort(key=lambda s: s.agent_id)
-        if len(fresh) < len(self.config.neighbour_ids):
-            self.get_logger().warning(
-                f"{len(self.config.neighbour_ids) - len(fresh)} neighbour(s) stale", throttle_duration_sec=2.0
-            )
+        self._report_neighbours({s.agent_id for s in fresh})
         self._act(stamp, own, fresh)
+
+    def _report_neighbours(self, usable: set[int]) -> None:
+        """Real time: say when neighbours are lost (their newest state older than the max age) or come back, and
+        what the agent does with fewer (docs/robots.md, "When robots fail")."""
+        lost, back = self._usable - usable, usable & self._lost
+        self._usable = usable
+        log = self.get_logger()
+        if lost:
+            self._lost |= lost
+            gone = f"neighbour(s) {sorted(lost)} lost (no state for {self.max_age_ns / 1e9:g} s)"
+            if not usable:
+                log.warning(
+                    f"{gone}: no usable neighbour left, cut off from the swarm; without a formation term or a "
+                    "gradient estimate the agent comes to rest and holds until a neighbour is back"
+                )
+            elif len(usable) < FIELD_DIMENSION:
+                log.warning(
+                    f"{gone}: {len(usable)} usable neighbour(s) {sorted(usable)}, fewer than the {FIELD_DIMENSION} the "
+                    f"gradient estimate needs; gradient by the fallback {self.config.estimator.fallback!r} "
+                    "(estimator.fallback), formation with the ones left"
+                )
+            else:
+                log.warning(f"{gone}: going on with {sorted(usable)}")
+        if back:
+            self._lost -= back
+            log.info(f"neighbour(s) {sorted(back)} back: acting with {sorted(usable)}")
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -12,7 +12,8 @@ from dataclasses import dataclass
 from typing import Any, ClassVar
 
 import numpy as np
-from geometry_msgs.msg import AccelStamped, PoseArray, TwistStamped, WrenchStamped
+from builtin_interfaces.msg import Time
+from geometry_msgs.msg import AccelStamped, PoseArray, Twist, TwistStamped, WrenchStamped
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 
@@ -20,6 +21,7 @@ from swarm_agent import conversions, topics
 from swarm_agent.conversions import Vector
 from swarm_agent.core import quadrotor
 from swarm_agent.core.models import Model
+from swarm_agent.core.scenario import Mission
 from swarm_agent.topics import CMD_ACCEL, CMD_VEL, CMD_WRENCH, WORLD_FRAME
 from swarm_msgs.msg import Concentration, ConsensusState
 
@@ -43,6 +45,7 @@ class ModelMessages:
 
     command_topic: ClassVar[str]
     command_type: ClassVar[Any]
+    stamped: ClassVar[bool] = True  # the command has a header (its stamp names the measurement it answers)
 
     def command_message(self, stamp_ns: int, frame: str, command: np.ndarray) -> Any:
         raise NotImplementedError
@@ -154,6 +157,23 @@ class QuadrotorMessages(ModelMessages):
         return OdometryReading(position, velocity, float(attitude[4]), attitude)
 
 
+class UnstampedVelocityMessages(ModelMessages):
+    """robots.unstamped_commands: a velocity model's command as plain geometry_msgs/Twist, the same fields as
+    its TwistStamped without the header (so without a stamp: real time only)."""
+
+    command_topic, command_type = CMD_VEL, Twist
+    stamped = False
+
+    def __init__(self, stamped: ModelMessages):
+        self._stamped = stamped
+
+    def command_message(self, stamp_ns: int, frame: str, command: np.ndarray) -> Twist:
+        return self._stamped.command_message(stamp_ns, frame, command).twist
+
+    def command_array(self, msg: Twist) -> np.ndarray:
+        return self._stamped.command_array(TwistStamped(twist=msg))
+
+
 _MESSAGES: dict[str, ModelMessages] = {
     "single_integrator": WorldVelocityMessages(),
     "double_integrator": AccelerationMessages(),
@@ -167,18 +187,24 @@ def for_model(model: Model) -> ModelMessages:
     return _MESSAGES[model.name]
 
 
-def run_topics(n_agents: int, model: Model, clock: bool = True) -> dict[str, type]:
+def for_mission(mission: Mission) -> ModelMessages:
+    """The messages of the mission's model, with plain Twist commands if its robots take them."""
+    messages = for_model(mission.model)
+    return UnstampedVelocityMessages(messages) if mission.robots.unstamped_commands else messages
+
+
+def run_topics(mission: Mission, clock: bool = True) -> dict[str, type]:
     """Every topic of a simulated run and its type (what the recorder subscribes to).
 
-    ``clock=False`` for a real-time run, which has no /clock."""
-    messages = for_model(model)
-    run: dict[str, type] = {topics.CLOCK: Clock} if clock else {}
-    for i in range(1, n_agents + 1):
-        run[topics.topic(i, topics.ODOM)] = Odometry
-        run[topics.topic(i, topics.CONCENTRATION)] = Concentration
-        run[topics.topic(i, topics.CONSENSUS)] = ConsensusState
-        run[topics.topic(i, messages.command_topic)] = messages.command_type
-        run[topics.topic(i, topics.GROUND_TRUTH_ODOM)] = Odometry
+    ``clock=False`` for a real-time run, which has no /clock but a mission start."""
+    messages, model = for_mission(mission), mission.model
+    run: dict[str, type] = {topics.CLOCK: Clock} if clock else {topics.MISSION_START: Time}
+    for i in range(1, mission.n_agents + 1):
+        run[topics.topic(mission, i, topics.ODOM)] = Odometry
+        run[topics.topic(mission, i, topics.CONCENTRATION)] = Concentration
+        run[topics.topic(mission, i, topics.CONSENSUS)] = ConsensusState
+        run[topics.topic(mission, i, messages.command_topic)] = messages.command_type
+        run[topics.topic(mission, i, topics.GROUND_TRUTH_ODOM)] = Odometry
         if model.senses_nearby_agents:
-            run[topics.topic(i, topics.NEARBY_AGENTS)] = PoseArray
+            run[topics.topic(mission, i, topics.NEARBY_AGENTS)] = PoseArray
     return run

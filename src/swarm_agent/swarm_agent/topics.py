@@ -1,7 +1,8 @@
 """The topic contract between agents and whatever drives them (simulator or robots).
 
-Names are relative to the agent's namespace ``/agent_<id>``; docs/topics.md
-is the reference for robot drivers. QoS: everything a run needs to be
+Names are relative to the agent's namespace, ``/agent_<id>`` unless the
+mission names its robots (``robots.namespace``, e.g. ``/tb3_<id>``);
+docs/topics.md is the reference for robot drivers. QoS: everything a run needs to be
 deterministic is reliable, volatile, keep-last with a deep queue (lockstep
 publishes each message once and waits for the answer, so nothing may be
 dropped); ``/clock`` follows the ROS convention (best effort would also do).
@@ -10,6 +11,8 @@ dropped); ``/clock`` follows the ROS convention (best effort would also do).
 from __future__ import annotations
 
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+from swarm_agent.core.scenario import Mission
 
 WORLD_FRAME = "world"
 
@@ -41,25 +44,34 @@ def control_subscription_qos(realtime: bool) -> QoSProfile:
     return SENSOR if realtime else RELIABLE
 
 
+# Real time: the instant mission time is 0, one for the whole swarm (so mode phases switch together). Whoever
+# starts the mission publishes it once (the simulator; scripts/start_mission.sh on robots); transient local, so
+# an agent that starts or restarts later still gets it.
+MISSION_START_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL
+)
+
 ODOM = "odom"  # nav_msgs/Odometry: measured pose + velocity (driver -> agent)
 CONCENTRATION = "concentration"  # swarm_msgs/Concentration: field reading (driver -> agent)
 NEARBY_AGENTS = "nearby_agents"  # geometry_msgs/PoseArray: proximity sensor, unicycles (driver -> agent)
 CONSENSUS = "consensus"  # swarm_msgs/ConsensusState (agent -> neighbours)
 CMD_ACCEL = "cmd_accel"  # geometry_msgs/AccelStamped: double integrators (agent -> driver)
-CMD_VEL = "cmd_vel"  # geometry_msgs/TwistStamped: single integrators and unicycles (agent -> driver)
+CMD_VEL = "cmd_vel"  # geometry_msgs/TwistStamped (or Twist, robots.unstamped_commands): single integrators and unicycles
 CMD_WRENCH = "cmd_wrench"  # geometry_msgs/WrenchStamped: quadrotors, body frame (agent -> driver)
 COMMANDS = (CMD_ACCEL, CMD_VEL, CMD_WRENCH)
 GROUND_TRUTH_ODOM = "ground_truth/odom"  # nav_msgs/Odometry: true state, simulator only, never read by agents
 CLOCK = "/clock"
+MISSION_START = "/mission_start"  # builtin_interfaces/Time: mission t = 0 (real time; whoever starts -> agents)
 
 
-def namespace(agent_id: int) -> str:
-    return f"/agent_{agent_id}"
+def namespace(mission: Mission, agent_id: int) -> str:
+    """The namespace of agent ``agent_id`` (1-based): '/agent_3' by default, the mission's robots.namespace if named."""
+    return mission.robots.namespaces[agent_id - 1]
 
 
-def base_frame(agent_id: int) -> str:
-    """An agent's body frame, e.g. base_frame(3) == 'agent_3/base_link' (REP 105; the child frame of its odometry)."""
-    return f"agent_{agent_id}/base_link"
+def base_frame(mission: Mission, agent_id: int) -> str:
+    """An agent's body frame, e.g. 'agent_3/base_link' (REP 105; the child frame of its odometry)."""
+    return f"{namespace(mission, agent_id)[1:]}/base_link"
 
 
 def period_ns(period_s: float) -> int:
@@ -67,6 +79,6 @@ def period_ns(period_s: float) -> int:
     return int(round(period_s * 1e9))
 
 
-def topic(agent_id: int, name: str) -> str:
-    """Absolute name of an agent's topic, e.g. topic(3, ODOM) == '/agent_3/odom'."""
-    return f"{namespace(agent_id)}/{name}"
+def topic(mission: Mission, agent_id: int, name: str) -> str:
+    """Absolute name of an agent's topic, e.g. '/agent_3/odom' for topic(mission, 3, ODOM)."""
+    return f"{namespace(mission, agent_id)}/{name}"

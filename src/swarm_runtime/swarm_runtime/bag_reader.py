@@ -24,8 +24,7 @@ from rclpy.serialization import deserialize_message
 from field_server.trajectories import Trajectories, tilts
 from swarm_agent import conversions, model_messages, topics
 from swarm_agent.core.errors import ScenarioError
-from swarm_agent.core.models import Model
-from swarm_agent.core.scenario import Scenario, scenario_from_dict
+from swarm_agent.core.scenario import Mission, Scenario, scenario_from_dict
 from swarm_agent.core.scenario.yaml_file import parse_yaml
 
 SCENARIO_METADATA = "swarm_seek"  # MCAP metadata record holding the run's scenario
@@ -179,7 +178,7 @@ def bag_scenario(path: Path) -> Scenario:
     except ScenarioError as exc:
         raise BagError(f"{path}: the scenario stored in the bag is not valid: {exc}") from None
     recorded = {t for t in bag_topics(path) if t.endswith("/" + topics.GROUND_TRUTH_ODOM)}
-    expected = {topics.topic(i, topics.GROUND_TRUTH_ODOM) for i in range(1, scenario.n_agents + 1)}
+    expected = {topics.topic(scenario.mission, i, topics.GROUND_TRUTH_ODOM) for i in range(1, scenario.n_agents + 1)}
     if recorded != expected:
         raise BagError(
             f"{path}: the stored scenario has {scenario.n_agents} agents but the bag records the ground truth of "
@@ -188,9 +187,10 @@ def bag_scenario(path: Path) -> Scenario:
     return scenario
 
 
-def ground_truth(path: Path, n_agents: int, model: Model) -> Trajectories:
+def ground_truth(path: Path, mission: Mission) -> Trajectories:
     """True states from the ground_truth/odom topics, one row per simulated step."""
-    wanted = {topics.topic(i, topics.GROUND_TRUTH_ODOM): i - 1 for i in range(1, n_agents + 1)}
+    n_agents, model = mission.n_agents, mission.model
+    wanted = {topics.topic(mission, i, topics.GROUND_TRUTH_ODOM): i - 1 for i in range(1, n_agents + 1)}
     messages = model_messages.for_model(model)
     rows: dict[int, dict[int, tuple]] = {}
     for topic, _, msg in read_messages(path, set(wanted)):
@@ -218,8 +218,9 @@ class ConsensusSeries:
     gradient: np.ndarray  # (K, N, 2) the estimate of step k - 1 (ConsensusState.gradient)
 
 
-def consensus_series(path: Path, n_agents: int) -> ConsensusSeries:
-    wanted = {topics.topic(i, topics.CONSENSUS): i - 1 for i in range(1, n_agents + 1)}
+def consensus_series(path: Path, mission: Mission) -> ConsensusSeries:
+    n_agents = mission.n_agents
+    wanted = {topics.topic(mission, i, topics.CONSENSUS): i - 1 for i in range(1, n_agents + 1)}
     rows: dict[int, dict[int, Any]] = {}
     for topic, _, msg in read_messages(path, set(wanted)):
         rows.setdefault(msg.step, {})[wanted[topic]] = msg

@@ -35,7 +35,7 @@ from typing import IO
 from swarm_agent import exit_codes
 from swarm_agent.core.errors import ScenarioError
 from swarm_agent.core.scenario import Scenario, load_mission, load_scenario
-from swarm_agent.core.scenario.checks import mission_differences
+from swarm_agent.core.scenario.checks import check_run_mode, mission_differences
 from swarm_runtime.faults import Action, Fault, FaultError, parse_fault, schedule
 
 DOMAIN_IDS = range(10, 101)  # ROS_DOMAIN_IDs the launcher picks from (0..101 are safe with default ports)
@@ -498,7 +498,7 @@ def write_results(
     from field_server.metrics import summarise, survivor_summary
     from swarm_runtime.bag_reader import ground_truth
 
-    traj = ground_truth(out / "run.mcap", scenario.n_agents, scenario.mission.model)
+    traj = ground_truth(out / "run.mcap", scenario.mission)
     if len(traj.time) != scenario.steps + 1:
         raise RunError(f"the bag holds {len(traj.time)} ground-truth steps, expected {scenario.steps + 1}")
     summary = summarise(scenario, traj.time, traj.positions, traj.velocities, float(final.get("wall_time_s") or 0.0))
@@ -550,6 +550,7 @@ def launch(argv: list[str] | None = None, placement: Callable[[str], list[str]] 
     mission_path = Path(opts.mission).resolve() if opts.mission else None
     try:
         scenario = load_scenario(path)
+        check_run_mode(scenario.mission, opts.realtime)
         if mission_path is not None:
             differences = mission_differences(load_mission(mission_path), scenario.mission)
             if differences:

@@ -25,7 +25,7 @@ def main(argv: list[str] | None = None) -> int:
     bag = bag_file(opts.bag)
     try:
         scenario = bag_scenario(bag)
-        traj = ground_truth(bag, scenario.n_agents, scenario.mission.model)
+        traj = ground_truth(bag, scenario.mission)
         if bag_status(bag) == UNFINISHED:
             print(f"warning: {bag} is unfinished (recorder killed or disk full): plotting what it holds", file=sys.stderr)
     except BagError as exc:

@@ -112,7 +112,7 @@ def run_experiments(out: Path, quick: bool, only: list[str] | None = None) -> li
                     break
                 scenario = load_scenario(path)
                 traj = Trajectories.load(run_dir / "trajectories.npz")  # the launcher's reading of the bag
-                shared = consensus_series(run_dir / "run.mcap", scenario.n_agents) if exp.measure else None
+                shared = consensus_series(run_dir / "run.mcap", scenario.mission) if exp.measure else None
                 run = RunData(scenario, traj, shared)
                 data[variant.label] = run
                 summary = json.loads((run_dir / "summary.json").read_text())

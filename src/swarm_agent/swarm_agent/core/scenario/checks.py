@@ -99,6 +99,15 @@ def check_world(s: Scenario) -> None:
         raise ScenarioError(f"duration_s: {w.duration_s} is not a whole number of control periods ({m.control_period_s} s)")
 
 
+def check_run_mode(m: Mission, realtime: bool) -> None:
+    """What a mission needs of the run's mode: plain Twist commands carry no stamp, so they need real time."""
+    if m.robots.unstamped_commands and not realtime:
+        raise ScenarioError(
+            "robots.unstamped_commands: lockstep pairs each command with its step by the stamp; plain Twist has "
+            "none, so run in real time (--realtime) or remove it"
+        )
+
+
 def mission_differences(a: Mission, b: Mission) -> list[str]:
     """The fields in which two missions differ, their labels (name, description, file) aside."""
     return [f.name for f in dataclasses.fields(Mission) if f.name not in LABELS and getattr(a, f.name) != getattr(b, f.name)]

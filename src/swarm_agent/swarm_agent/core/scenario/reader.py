@@ -8,6 +8,7 @@ checks.py's.
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 from typing import Any
 
@@ -25,9 +26,11 @@ from swarm_agent.core.scenario.reading import (
     read_number,
     read_points,
     read_vector,
+    short,
 )
 from swarm_agent.core.scenario.schema import (
     COMMAND_TIMEOUT_PERIODS,
+    DEFAULT_NAMESPACE,
     FIELD_DIMENSION,
     LAWS,
     MAX_DESCRIPTION_CHARS,
@@ -45,6 +48,7 @@ from swarm_agent.core.scenario.schema import (
     NoiseConfig,
     Obstacle,
     Phase,
+    RobotNames,
     Scenario,
     UniformSignal,
     World,
@@ -195,6 +199,44 @@ def _read_controller(top: Section, model: Model) -> ControllerConfig:
     return controller
 
 
+ROS_NAMESPACE = re.compile(r"(/[A-Za-z_][A-Za-z0-9_]*)+")  # absolute, tokens of letters, digits, _; no digit first
+
+
+def _read_robots(top: Section, n: int, model: Model) -> RobotNames:
+    """``robots``: ``namespace`` (a pattern with {id}, or a list of one namespace per agent) and
+    ``unstamped_commands`` (plain Twist on cmd_vel, for the models commanded in velocity)."""
+    ro = top.section("robots", {})
+    where = ro.where("namespace")
+    given = ro.raw("namespace", DEFAULT_NAMESPACE)
+    if isinstance(given, str):
+        if "{id}" not in given:
+            raise ScenarioError(f"{where}: {short(given)} names every robot the same; put {{id}} where the agent id goes")
+        names = [given.replace("{id}", str(i)) for i in range(1, n + 1)]
+    elif isinstance(given, list) and all(isinstance(v, str) for v in given):
+        if len(given) != n:
+            raise ScenarioError(f"{where}: {len(given)} namespaces for {n} agents; give one per agent, or a pattern with {{id}}")
+        names = list(given)
+    else:
+        raise ScenarioError(f"{where}: {short(given)} is neither a pattern like '/tb3_{{id}}' nor a list of namespaces")
+    for i, name in enumerate(names, start=1):
+        if not ROS_NAMESPACE.fullmatch(name):
+            raise ScenarioError(
+                f"{where}: {short(name)} (agent {i}) is not an absolute ROS namespace: '/' then tokens of letters, "
+                "digits and '_' (no digit first), e.g. /tb3_1 or /lab/robot_1"
+            )
+    twins = sorted({name for name in names if names.count(name) > 1})
+    if twins:
+        raise ScenarioError(f"{where}: {twins[0]} is given to more than one agent; each robot needs its own namespace")
+    unstamped = ro.flag("unstamped_commands", False)
+    if unstamped and model.has_velocity_state:
+        raise ScenarioError(
+            f"robots.unstamped_commands: {model.name} agents are not commanded in velocity; plain Twist commands are for "
+            "single_integrator and unicycle agents (remove it)"
+        )
+    ro.finish()
+    return RobotNames(tuple(names), unstamped)
+
+
 def _read_mission(top: Section, ag: Section, n: int, counted_by: str, source: str) -> Mission:
     model = REGISTRY[ag.choice("model", tuple(REGISTRY))]
     fo = top.section("formation")
@@ -245,6 +287,7 @@ def _read_mission(top: Section, ag: Section, n: int, counted_by: str, source: st
         obstacles=tuple(obstacles),
         control_period_s=period,
         command_timeout_s=top.number("command_timeout_s", COMMAND_TIMEOUT_PERIODS * period, positive=True),
+        robots=_read_robots(top, n, model),
         source=source,
     )
 

@@ -152,6 +152,22 @@ class Disturbance:
     displacement: tuple[float, float]
 
 
+DEFAULT_NAMESPACE = "/agent_{id}"
+
+
+@dataclass(frozen=True)
+class RobotNames:
+    """How the robots are named on ROS (docs/scenarios.md, robots): one namespace per agent, and whether their
+    velocity commands go as plain geometry_msgs/Twist (no header) instead of TwistStamped."""
+
+    namespaces: tuple[str, ...]  # e.g. ("/tb3_1", ...); the default is "/agent_<id>"
+    unstamped_commands: bool = False
+
+    @staticmethod
+    def default(n_agents: int) -> RobotNames:
+        return RobotNames(tuple(DEFAULT_NAMESPACE.format(id=i) for i in range(1, n_agents + 1)))
+
+
 @dataclass(frozen=True)
 class Mission:
     """What every agent of the swarm needs to fly (the mission sections of a scenario file)."""
@@ -168,6 +184,7 @@ class Mission:
     obstacles: tuple[Obstacle, ...]  # the agents' map of the obstacles (eq. (6.3)); the simulator's too
     control_period_s: float
     command_timeout_s: float  # real time: a command older than this is stale; the base brakes to a stop
+    robots: RobotNames
     source: str = dataclasses.field(default="<memory>", compare=False)
 
     @property
