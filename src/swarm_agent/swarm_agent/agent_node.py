@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import argparse
 import sys
-from collections import Counter
+from collections import Counter, deque
 from functools import partial
 from typing import Any, Generic, TypeVar
 
@@ -91,6 +91,7 @@ class AgentNode(Node):
         realtime: bool = False,
         max_age_s: float = 0.5,
         sim_time: bool | None = None,
+        receive_delay_s: float = 0.0,
     ):
         mission = load_mission(mission_file)  # before the node: the mission names its namespace (robots.namespace)
         config = AgentConfig.from_mission(mission, agent_id)
@@ -114,12 +115,17 @@ class AgentNode(Node):
                 )
         realtime = bool(self.declare_parameter("realtime", realtime).value)
         max_age_s = float(self.declare_parameter("max_age_s", max_age_s).value)
+        receive_delay_s = float(self.declare_parameter("receive_delay_s", receive_delay_s).value)
         expect_recorder = bool(self.declare_parameter("expect_recorder", expect_recorder).value)
         sim_time = bool(self.get_parameter("use_sim_time").value)
         if realtime and sim_time:
             raise ScenarioError("parameter use_sim_time: true in real time; real time follows the system clock (set it false)")
         if not max_age_s > 0:
             raise ScenarioError(f"parameter max_age_s: {max_age_s} must be positive [s]")
+        if not 0.0 <= receive_delay_s <= 10.0 or (receive_delay_s and not realtime):
+            raise ScenarioError(
+                f"parameter receive_delay_s: {receive_delay_s} must be 0..10 s, and is for real time only (it models a link)"
+            )
         check_run_mode(mission, realtime)
         self.mission = mission
         self.config = config
@@ -155,7 +161,10 @@ class AgentNode(Node):
         self._own: dict[int, SharedState] = {}
         self._neighbours: dict[int, dict[int, SharedState]] = {}
         self._latest_neighbour: dict[int, tuple[int, SharedState]] = {}
-        self._usable: set[int] = set()  # real time: the neighbours acted with last step
+        # receive_delay_s (real time): a neighbour's state is used only this long after it arrived, the delay of a
+        # link where the kernel cannot make one (no netem here); held meanwhile as (arrival, stamp, state).
+        self.receive_delay_ns = int(receive_delay_s * 1e9)
+        self._arriving: deque[tuple[int, int, SharedState]] = deque()
         self._lost: set[int] = set()  # real time: neighbours lost and not back yet
         self._warned_fallback = False
         self._odom_hold: HoldLastValid[OdometryReading] = HoldLastValid("odometry", self.get_logger())
@@ -279,6 +288,9 @@ class AgentNode(Node):
             )
             return
         state = conversions.shared_state(msg, self.controller.dimension)
+        if self.receive_delay_ns:
+            self._arriving.append((self.get_clock().now().nanoseconds, stamp, state))
+            return
         self._latest_neighbour[sender] = (stamp, state)
         if not self.realtime:
             self._neighbours.setdefault(stamp, {})[sender] = state
@@ -346,6 +358,9 @@ class AgentNode(Node):
         step = max(0, (stamp - self._t0) // self.period_ns)  # a clock offset between hosts may put it before t = 0
         own = self.controller.share(step, odom.position, odom.velocity, psi)
         self.consensus_pub.publish(conversions.consensus_state(stamp, own))
+        while self._arriving and now - self._arriving[0][0] >= self.receive_delay_ns:
+            _, delivered, state = self._arriving.popleft()
+            self._latest_neighbour[state.agent_id] = (delivered, state)
         fresh = [
             s for j, (t, s) in self._latest_neighbour.items() if now - t <= self.max_age_ns and j in self.config.neighbour_ids
         ]
@@ -354,14 +369,14 @@ class AgentNode(Node):
         self._act(stamp, own, fresh)
 
     def _report_neighbours(self, usable: set[int]) -> None:
-        """Real time: say when neighbours are lost (their newest state older than the max age) or come back, and
-        what the agent does with fewer (docs/robots.md, "When robots fail")."""
-        lost, back = self._usable - usable, usable & self._lost
-        self._usable = usable
+        """Real time: say when neighbours are lost (heard from, but their newest state is older than the max age:
+        silent, or late by a link's delay or a clock offset) or come back, and what the agent does with fewer
+        (docs/robots.md, "When robots fail")."""
+        lost, back = set(self._latest_neighbour) - usable - self._lost, usable & self._lost
         log = self.get_logger()
         if lost:
             self._lost |= lost
-            gone = f"neighbour(s) {sorted(lost)} lost (no state for {self.max_age_ns / 1e9:g} s)"
+            gone = f"neighbour(s) {sorted(lost)} lost (no state newer than {self.max_age_ns / 1e9:g} s)"
             if not usable:
                 log.warning(
                     f"{gone}: no usable neighbour left, cut off from the swarm; without a formation term or a "
@@ -389,6 +404,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--realtime", action="store_true")
     parser.add_argument("--max-age", type=float, default=0.5, help="real time: neighbour data older than this is missing [s]")
     parser.add_argument("--no-sim-time", action="store_true", help="force the use_sim_time parameter off")
+    parser.add_argument(
+        "--receive-delay", type=float, default=0.0, help="real time: use a neighbour's state this long after it arrived [s]"
+    )
     opts = parser.parse_args(args[1:])
     stop = init_without_signal_handlers(argv)
     try:
@@ -399,6 +417,7 @@ def main(argv: list[str] | None = None) -> int:
             opts.realtime,
             opts.max_age,
             False if opts.no_sim_time else None,
+            opts.receive_delay,
         )
     except ScenarioError as exc:
         print(f"agent {opts.agent_id}: error: {exc}", file=sys.stderr)

@@ -270,6 +270,7 @@ def run(
     mission_path: Path | None = None,
     faults: list[Fault] | None = None,
     placement: Callable[[str], list[str]] | None = None,
+    receive_delay_s: float = 0.0,
 ) -> tuple[dict, list[dict]]:
     """Start, watch and stop one run in the claimed ``out``; returns the simulator's final progress record.
 
@@ -291,7 +292,8 @@ def run(
     where = placement or (lambda name: [])
     mode = ["--realtime"] if realtime else []
     # ROS convention: under a simulator's /clock the nodes run with use_sim_time (lockstep; the agents only read stamps).
-    agent_options = mode + (["--ros-args", "-p", "use_sim_time:=true"] if sim_time and not realtime else [])
+    agent_options = mode + (["--receive-delay", repr(receive_delay_s)] if receive_delay_s else [])
+    agent_options += ["--ros-args", "-p", "use_sim_time:=true"] if sim_time and not realtime else []
     final: dict = {}
     lost: list[dict] = []
     faults = faults or []
@@ -541,6 +543,13 @@ def launch(argv: list[str] | None = None, placement: Callable[[str], list[str]] 
         help="inject a fault: kill:AGENT@T, stop:AGENT@T+D (SIGSTOP for D s), restart:AGENT@T (docs/robots.md)",
     )
     parser.add_argument(
+        "--delay",
+        type=float,
+        default=0.0,
+        metavar="S",
+        help="real time: each agent uses a neighbour's state S seconds after it arrived (a link's delay; docs/robots.md)",
+    )
+    parser.add_argument(
         "--mission",
         metavar="FILE",
         help="the agents read this mission file, as robots do; it must be the scenario's mission (names may differ)",
@@ -559,6 +568,8 @@ def launch(argv: list[str] | None = None, placement: Callable[[str], list[str]] 
                     "the simulator and the recorder describe the scenario's mission, so the agents must fly the same"
                 )
         faults = [parse_fault(text, scenario.n_agents, scenario.world.duration_s) for text in opts.fault]
+        if opts.delay and not (opts.realtime and 0.0 < opts.delay <= 10.0):
+            raise ScenarioError(f"--delay {opts.delay:g}: a delay of 0..10 s, in real time only (--realtime)")
     except (ScenarioError, FaultError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return exit_codes.BAD_INPUT, None
@@ -586,6 +597,7 @@ def launch(argv: list[str] | None = None, placement: Callable[[str], list[str]] 
             mission_path,
             faults,
             placement,
+            opts.delay,
         )
     except KeyboardInterrupt:
         print(f"\ninterrupted: every process stopped; {bag_note(bag)}", file=sys.stderr)
@@ -602,6 +614,7 @@ def launch(argv: list[str] | None = None, placement: Callable[[str], list[str]] 
     try:
         restarted = [{"id": f.agent, "time_s": f.at_s} for f in faults if f.kind == "restart"]
         fault_record = {"faults": [f.as_dict() for f in faults], "agents_lost": lost, "agents_rejoined": restarted}
+        fault_record |= {"receive_delay_s": opts.delay} if opts.delay else {}
         summary = write_results(
             scenario, out, final, figures=not opts.no_figures, faults=fault_record if opts.realtime or faults else None
         )
