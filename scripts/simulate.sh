@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Batch simulator: runs a scenario in one process with the same core as the
-# ROS agents. Usage: scripts/simulate.sh [SCENARIO] [--out DIR]
+# ROS agents. Usage: scripts/simulate.sh [SCENARIO] [--out DIR] [--record-every K] [--no-figures]
 # Defaults: scenarios/default.yaml, runs/<scenario file name>/batch.
 set -euo pipefail
 source "$(dirname "$0")/caller_paths.sh"

@@ -13,7 +13,7 @@ def run_filter(kind: str, beta: float, inputs: ArrayLike, x0: ArrayLike, period:
     x, out = np.array(x0, float), []
     for u in np.asarray(inputs, float):
         out.append(x)
-        x = consensus.filter_step_all(kind, x, u, ADJ, beta, period)
+        x = consensus.filter_step_all(kind, x, u, graph.SwarmGraph.from_adjacency(ADJ), beta, period)
     return np.array(out)
 
 
@@ -34,7 +34,7 @@ def test_olfati_saber_filter_has_no_unit_dc_gain() -> None:
 def test_matrix_form_equals_the_per_agent_update(kind: str) -> None:
     rng = np.random.default_rng(2)
     x, u = rng.normal(size=(7, 2)), rng.normal(size=(7, 2))
-    batch = consensus.filter_step_all(kind, x, u, ADJ, 1.2, 0.01)
+    batch = consensus.filter_step_all(kind, x, u, graph.SwarmGraph.from_adjacency(ADJ), 1.2, 0.01)
     for i, n in enumerate(NEIGHBOURS):
         assert_allclose(consensus.filter_step(kind, x[i], u[i], x[n], u[n], 1.2, 0.01), batch[i], atol=1e-12)
 

@@ -13,8 +13,8 @@ ADJ = graph.adjacency(7, graph.THESIS_FIG_1_4_EDGES)
 def test_batched_formation_terms_equal_per_agent_sums() -> None:
     rng = np.random.default_rng(1)
     r, rf, v = rng.normal(size=(7, 2)), rng.normal(size=(7, 2)), rng.normal(size=(7, 2))
-    e_all = control.formation_errors_all(r, rf, ADJ)
-    dv_all = control.velocity_disagreements_all(v, ADJ)
+    e_all = control.formation_errors_all(r, rf, graph.SwarmGraph.from_adjacency(ADJ))
+    dv_all = control.velocity_disagreements_all(v, graph.SwarmGraph.from_adjacency(ADJ))
     for i, n in enumerate(graph.neighbour_lists(ADJ)):
         assert_allclose(control.formation_error(r[i], r[n], rf[i], rf[n]), e_all[i], atol=1e-12)
         assert_allclose(control.velocity_disagreement(v[i], v[n]), dv_all[i], atol=1e-12)

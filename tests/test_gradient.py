@@ -81,7 +81,7 @@ def test_batched_estimates_equal_the_per_agent_ones(method: str) -> None:
     pts = HEXAGON + rng.normal(scale=0.3, size=HEXAGON.shape)
     pts[2] = pts[1]  # agent 3 coincides with agent 2: degenerate for weighted/average
     psi = rng.normal(size=7)
-    g, status = estimate_all(method, "average", pts, psi, ADJ)
+    g, status = estimate_all(method, "average", pts, psi, graph.SwarmGraph.from_adjacency(ADJ))
     for i, n in enumerate(NEIGHBOURS):
         gi, si = estimate_with_fallback(method, "average", pts[i], pts[n], psi[i], psi[n])
         assert_allclose(g[i], gi, rtol=1e-12, atol=1e-12)
@@ -101,7 +101,7 @@ def test_chapter_2_experiment_error_of_each_estimator() -> None:
         err, ang = [], []
         for c in path:
             pts = c + HEXAGON
-            est, _ = estimate_all(method, "none", pts, CH2_FIELD.value(pts), ADJ)
+            est, _ = estimate_all(method, "none", pts, CH2_FIELD.value(pts), graph.SwarmGraph.from_adjacency(ADJ))
             true = CH2_FIELD.gradient(pts)
             err.append(np.linalg.norm(est - true, axis=1))
             norms = np.linalg.norm(est, axis=1) * np.linalg.norm(true, axis=1)

@@ -29,15 +29,21 @@ from field_server.trajectories import Trajectories, tilts
 from field_server.truth import TruthSimulator
 from swarm_agent.core import consensus, control, gradient
 from swarm_agent.core.errors import RankDeficientNeighbourhoodError
+from swarm_agent.core.graph import SwarmGraph
 from swarm_agent.core.models import ControlStep, Sensing
 from swarm_agent.core.scenario import FIELD_DIMENSION, Scenario
 
 
 @dataclass(frozen=True)
 class BatchResult:
-    """Trajectories of a run; arrays indexed [step, agent, axis]."""
+    """Trajectories of a run; arrays indexed [recorded step, agent, axis].
 
-    time: np.ndarray  # (K+1,) [s]
+    Every ``record_every``-th step is recorded (all of them by default) and the final state always: the
+    states have one row per recorded step plus the final one; the per-step series (gradients, commands, ...)
+    one row per recorded step before the end.
+    """
+
+    time: np.ndarray  # (R+1,) [s]
     positions: np.ndarray  # (K+1, N, p) true positions [m] (p = 3 for quadrotors, else 2)
     velocities: np.ndarray  # (K+1, N, p) true velocities [m/s]
     headings: np.ndarray  # (K+1, N) unicycle heading [rad], zeros otherwise
@@ -69,8 +75,11 @@ class BatchResult:
 GRADIENT_SOURCES = ("distributed", "true", "centralised")
 
 
-def run_batch(scenario: Scenario, gradient_source: str = "distributed") -> BatchResult:
+def run_batch(scenario: Scenario, gradient_source: str = "distributed", record_every: int = 1) -> BatchResult:
     """Simulate ``scenario`` from t = 0 to its duration; deterministic for its seed.
+
+    ``record_every`` K keeps steps 0, K, 2K, ... and the final state (memory O(steps / K x N)); the run
+    itself is the same for every K.
 
     ``gradient_source`` swaps the agents' estimate for a baseline the ROS
     agents cannot run: "true" (the field's gradient at each agent's true
@@ -83,7 +92,7 @@ def run_batch(scenario: Scenario, gradient_source: str = "distributed") -> Batch
     started = time.perf_counter()
     n, steps, period = s.n_agents, s.steps, s.mission.control_period_s
     c, est, flt = s.mission.controller, s.mission.estimator, s.mission.filters
-    adjacency = s.mission.adjacency()
+    graph = SwarmGraph.from_adjacency(s.mission.adjacency())
     offsets = np.array(s.mission.offsets)
     truth = TruthSimulator(s)
     dim = truth.dimension
@@ -92,34 +101,40 @@ def run_batch(scenario: Scenario, gradient_source: str = "distributed") -> Batch
     model = s.mission.model
     control_state = model.initial_control_state(n, c, period)
 
-    times = np.arange(steps + 1) * period
-    out_pos, out_vel, out_head = np.zeros((steps + 1, n, dim)), np.zeros((steps + 1, n, dim)), np.zeros((steps + 1, n))
-    out_tilt = np.zeros((steps + 1, n))
-    out_grad, out_status = np.zeros((steps, n, 2)), np.zeros((steps, n), dtype=int)
-    out_cmd, out_psi = np.zeros((steps, n, model.command_size)), np.zeros((steps, n))
-    out_est_psi = np.zeros((steps, n))
+    if record_every < 1:
+        raise ValueError(f"record_every {record_every}: record at least every step (1) or every K-th (K > 1)")
+    recorded = np.arange(0, steps, record_every)  # the steps whose states and series are kept
+    rows = len(recorded)
+    times = np.append(recorded, steps) * period
+    out_pos, out_vel, out_head = np.zeros((rows + 1, n, dim)), np.zeros((rows + 1, n, dim)), np.zeros((rows + 1, n))
+    out_tilt = np.zeros((rows + 1, n))
+    out_grad, out_status = np.zeros((rows, n, 2)), np.zeros((rows, n), dtype=np.int8)
+    out_cmd, out_psi = np.zeros((rows, n, model.command_size)), np.zeros((rows, n))
+    out_est_psi = np.zeros((rows, n))
 
     for k in range(steps):
-        t = times[k]
+        t = k * period
+        row = k // record_every if k % record_every == 0 else None
         meas = truth.measure()
-        out_pos[k], out_vel[k], out_head[k], out_tilt[k] = (
-            truth.positions,
-            truth.velocities,
-            truth.headings,
-            tilts(truth.attitudes),
-        )
-        out_psi[k] = truth.true_concentrations()
+        if row is not None:
+            out_pos[row], out_vel[row], out_head[row], out_tilt[row] = (
+                truth.positions,
+                truth.velocities,
+                truth.headings,
+                tilts(truth.attitudes),
+            )
+            out_psi[row] = truth.true_concentrations()
         meas_pos, meas_psi, meas_vel = meas.positions, meas.concentrations, meas.velocities
 
         if flt.enabled:
             if k == 0 and flt.initial_state == "first_measurement":
                 filt_pos, filt_psi = meas_pos.copy(), meas_psi.copy()
             est_pos, est_psi = filt_pos, filt_psi
-            filt_pos = consensus.filter_step_all(flt.kind, filt_pos, meas_pos, adjacency, flt.beta_position, period)
-            filt_psi = consensus.filter_step_all(flt.kind, filt_psi, meas_psi, adjacency, flt.beta_concentration, period)
+            filt_pos = consensus.filter_step_all(flt.kind, filt_pos, meas_pos, graph, flt.beta_position, period)
+            filt_psi = consensus.filter_step_all(flt.kind, filt_psi, meas_psi, graph, flt.beta_concentration, period)
         else:
             est_pos, est_psi = meas_pos, meas_psi
-        g, status = gradient.estimate_all(est.method, est.fallback, est_pos[:, :FIELD_DIMENSION], est_psi, adjacency)
+        g, status = gradient.estimate_all(est.method, est.fallback, est_pos[:, :FIELD_DIMENSION], est_psi, graph)
         if gradient_source == "true":
             g = truth.field.gradient(truth.positions[:, :FIELD_DIMENSION], t)
         elif gradient_source == "centralised":
@@ -137,7 +152,7 @@ def run_batch(scenario: Scenario, gradient_source: str = "distributed") -> Batch
             sensing = Sensing(meas_pos, meas_vel, meas.headings, meas.attitudes, nearby)
             step = ControlStep(
                 sensing=sensing,
-                neighbourhood=SwarmNeighbourhood(meas_pos, meas_vel, offsets, adjacency),
+                neighbourhood=SwarmNeighbourhood(meas_pos, meas_vel, offsets, graph),
                 gradient=g,
                 gradient_used=g_used,
                 concentration_estimate=est_psi,
@@ -149,10 +164,11 @@ def run_batch(scenario: Scenario, gradient_source: str = "distributed") -> Batch
             )
             cmd, control_state = model.control(step, control_state)
         truth.advance(cmd)
-        out_grad[k], out_status[k], out_cmd[k], out_est_psi[k] = g, status, cmd, est_psi
+        if row is not None:
+            out_grad[row], out_status[row], out_cmd[row], out_est_psi[row] = g, status, cmd, est_psi
 
-    out_pos[steps], out_vel[steps], out_head[steps] = truth.positions, truth.velocities, truth.headings
-    out_tilt[steps] = tilts(truth.attitudes)
+    out_pos[rows], out_vel[rows], out_head[rows] = truth.positions, truth.velocities, truth.headings
+    out_tilt[rows] = tilts(truth.attitudes)
     return BatchResult(
         times,
         out_pos,
@@ -169,16 +185,16 @@ def run_batch(scenario: Scenario, gradient_source: str = "distributed") -> Batch
 
 
 class SwarmNeighbourhood:
-    """The graph terms of all agents at once, from the Laplacian (eq. (4.3))."""
+    """The graph terms of all agents at once, from the sparse Laplacian (eq. (4.3))."""
 
-    def __init__(self, positions: np.ndarray, velocities: np.ndarray, offsets: np.ndarray, adjacency: np.ndarray):
-        self._positions, self._velocities, self._offsets, self._adjacency = positions, velocities, offsets, adjacency
+    def __init__(self, positions: np.ndarray, velocities: np.ndarray, offsets: np.ndarray, graph: SwarmGraph):
+        self._positions, self._velocities, self._offsets, self._graph = positions, velocities, offsets, graph
 
     def formation_error(self) -> np.ndarray:
-        return control.formation_errors_all(self._positions, self._offsets, self._adjacency)
+        return control.formation_errors_all(self._positions, self._offsets, self._graph)
 
     def velocity_disagreement(self) -> np.ndarray:
-        return control.velocity_disagreements_all(self._velocities, self._adjacency)
+        return control.velocity_disagreements_all(self._velocities, self._graph)
 
     def degrees(self) -> np.ndarray:
-        return np.maximum(self._adjacency.sum(axis=1), 1)[:, None].astype(float)
+        return np.maximum(self._graph.degrees, 1)[:, None].astype(float)

@@ -13,11 +13,27 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.axes import Axes  # noqa: E402
+from matplotlib.collections import LineCollection  # noqa: E402
 
 from field_server.fields import ScalarField  # noqa: E402
 from field_server.metrics import source_track  # noqa: E402
 from field_server.trajectories import Trajectories  # noqa: E402
 from swarm_agent.core.scenario import Scenario  # noqa: E402
+
+# Above this many agents the per-agent lines are one collection without a legend (1000 agents: 30 s -> 2 s).
+MAX_LABELLED_AGENTS = 20
+
+
+def _agent_lines(ax: Axes, x: np.ndarray, y: np.ndarray, width: float) -> None:
+    """One line per agent from (K, N) arrays: labelled lines for a small swarm, one collection for a large one."""
+    n = x.shape[1]
+    if n <= MAX_LABELLED_AGENTS:
+        for i in range(n):
+            ax.plot(x[:, i], y[:, i], lw=width, label=f"agent {i + 1}")
+        return
+    ax.add_collection(LineCollection(list(np.stack([x.T, y.T], axis=-1)), linewidths=0.4 * width, colors="C0", alpha=0.5))
+    ax.autoscale_view()
 
 
 def plot_figures(scenario: Scenario, traj: Trajectories, trajectories_png: Path, states_png: Path) -> None:
@@ -43,8 +59,7 @@ def plot_run(scenario: Scenario, time: np.ndarray, positions: np.ndarray, veloci
         psi = field.value(np.stack([gx, gy], axis=-1), time[-1])
         cs = ax_xy.contour(gx, gy, psi, levels=12, cmap="viridis", linewidths=0.8)
         ax_xy.clabel(cs, fontsize=7)
-    for i in range(scenario.n_agents):
-        ax_xy.plot(positions[:, i, 0], positions[:, i, 1], lw=1, label=f"agent {i + 1}")
+    _agent_lines(ax_xy, positions[:, :, 0], positions[:, :, 1], 1.0)
     ax_xy.plot(positions[-1, :, 0], positions[-1, :, 1], "ko", ms=3)
     if field.has_source:
         ax_xy.plot(sources[:, 0], sources[:, 1], "r--", lw=1)
@@ -75,11 +90,11 @@ def plot_states(scenario: Scenario, time: np.ndarray, positions: np.ndarray, vel
     speed = np.linalg.norm(velocities, axis=-1)
     series = ((positions[:, :, 0], "x position [m]"), (velocities[:, :, 1], "y velocity [m/s]"), (speed, "speed [m/s]"))
     for ax, (values, label) in zip(axes, series, strict=True):
-        for i in range(scenario.n_agents):
-            ax.plot(time, values[:, i], lw=0.8, label=f"agent {i + 1}")
+        _agent_lines(ax, np.repeat(time[:, None], values.shape[1], axis=1), values, 0.8)
         ax.set_ylabel(label)
         ax.grid(alpha=0.3)
-    axes[0].legend(fontsize=7, ncol=scenario.n_agents, loc="best")
+    if scenario.n_agents <= MAX_LABELLED_AGENTS:
+        axes[0].legend(fontsize=7, ncol=scenario.n_agents, loc="best")
     axes[0].set_title(f"{scenario.name}: agent states")
     axes[-1].set_xlabel("t [s]")
     fig.tight_layout()

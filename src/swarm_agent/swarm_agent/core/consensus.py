@@ -17,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
-from swarm_agent.core.graph import degree_matrix, laplacian
+from swarm_agent.core.graph import SwarmGraph, degree_matrix, laplacian
 
 KINDS = ("modified", "olfati_saber")
 
@@ -68,13 +68,18 @@ def filter_matrices(kind: str, adjacency: np.ndarray, beta: float) -> tuple[np.n
     return -a, np.eye(n) + deg - lap
 
 
-def filter_step_all(kind: str, x: np.ndarray, u: np.ndarray, adjacency: np.ndarray, beta: float, period: float) -> np.ndarray:
-    """Matrix form of ``filter_step`` for all agents: x[k+1] = x + T (F x + G u).
+def filter_step_all(kind: str, x: np.ndarray, u: np.ndarray, graph: SwarmGraph, beta: float, period: float) -> np.ndarray:
+    """Matrix form of ``filter_step`` for all agents: x[k+1] = x + T (F x + G u) (``filter_matrices``).
 
-    ``x`` and ``u`` are (N,) or (N, p) (one row per agent).
+    With A = I + Delta + L: modified F x + G u = beta A (u - x) (eq. (3.5)); Olfati-Saber & Shamma
+    (I + Delta)(u - x) - L (x + u) (eq. (3.3)); L sparse. ``x`` and ``u`` are (N,) or (N, p).
     """
-    f, g = filter_matrices(kind, adjacency, beta)
-    return x + period * (f @ x + g @ u)
+    one_plus_degree = (1.0 + graph.degrees).reshape((-1,) + (1,) * (np.ndim(x) - 1))
+    if kind == "modified":
+        rate = beta * (one_plus_degree * (u - x) + graph.laplacian @ (u - x))
+    else:
+        rate = one_plus_degree * (u - x) - graph.laplacian @ (x + u)
+    return x + period * rate
 
 
 def modified_filter_bandwidth(adjacency: np.ndarray, beta: float) -> float:

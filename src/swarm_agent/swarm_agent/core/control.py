@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
-from swarm_agent.core.graph import laplacian
+from swarm_agent.core.graph import SwarmGraph
 
 # Counter-clockwise rotation by 90 degrees, the matrix T of eq. (7.2).
 ROTATE_CCW = np.array([[0.0, -1.0], [1.0, 0.0]])
@@ -34,14 +34,14 @@ def velocity_disagreement(v_i: ArrayLike, v_nb: ArrayLike) -> np.ndarray:
     return (np.asarray(v_i, float) - np.asarray(v_nb, float)).sum(axis=0)
 
 
-def formation_errors_all(positions: np.ndarray, offsets: np.ndarray, adjacency: np.ndarray) -> np.ndarray:
+def formation_errors_all(positions: np.ndarray, offsets: np.ndarray, graph: SwarmGraph) -> np.ndarray:
     """Batched ``formation_error``: e = L (r_F - r), one row per agent (eq. (4.3))."""
-    return laplacian(adjacency) @ (offsets - positions)
+    return np.asarray(graph.laplacian @ (offsets - positions))
 
 
-def velocity_disagreements_all(velocities: np.ndarray, adjacency: np.ndarray) -> np.ndarray:
+def velocity_disagreements_all(velocities: np.ndarray, graph: SwarmGraph) -> np.ndarray:
     """Batched ``velocity_disagreement``: L v."""
-    return laplacian(adjacency) @ velocities
+    return np.asarray(graph.laplacian @ velocities)
 
 
 def normalised(g: np.ndarray) -> np.ndarray:

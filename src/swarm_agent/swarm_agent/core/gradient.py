@@ -21,6 +21,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from swarm_agent.core.errors import RankDeficientNeighbourhoodError
+from swarm_agent.core.graph import SwarmGraph
 
 METHODS = ("unweighted", "weighted", "average")
 FALLBACKS = ("average", "zero", "none")
@@ -138,40 +139,52 @@ def estimate_with_fallback(
 
 
 def estimate_all(
-    method: str, fallback: str, positions: np.ndarray, values: np.ndarray, adjacency: np.ndarray
+    method: str, fallback: str, positions: np.ndarray, values: np.ndarray, graph: SwarmGraph
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Batched, vectorised twin of ``estimate_with_fallback`` for all agents.
+    """Batched, vectorised twin of ``estimate_with_fallback`` for all agents in the plane, O(edges).
 
-    ``positions`` (N, p), ``values`` (N,), ``adjacency`` (N, N) 0/1. Row i
-    uses only agent i's and its neighbours' data, exactly as its node does.
-    Returns the (N, p) estimates and the (N,) GradientStatus codes; agents
+    ``positions`` (N, 2), ``values`` (N,). Row i uses only agent i's and its
+    neighbours' data, exactly as its node does; the 2 x 2 normal equations
+    of eqs. (2.3)/(2.7) and their condition are solved in closed form.
+    Returns the (N, 2) estimates and the (N,) GradientStatus codes; agents
     whose neighbourhood is degenerate go through the per-agent fallback.
     """
     n, p = positions.shape
-    z = positions[:, None, :] - positions[None, :, :]  # z_ij = r_i - r_j, (N, N, p)
-    dpsi = values[:, None] - values[None, :]
-    d2 = np.einsum("ijp,ijp->ij", z, z)
-    linked = adjacency > 0
-    degree = linked.sum(axis=1)
-    coincident = (linked & (d2 == 0.0)).any(axis=1)
+    if p != 2:
+        raise ValueError(f"estimate_all works in the plane (positions (N, 2)), got (N, {p})")
+    i, j = graph.rows, graph.cols
+    zx, zy = positions[i, 0] - positions[j, 0], positions[i, 1] - positions[j, 1]  # z_ij = r_i - r_j per link
+    dpsi = values[i] - values[j]
+    d2 = zx * zx + zy * zy
+    degree = graph.degrees
+    coincident = np.bincount(i[d2 == 0.0], minlength=n) > 0
     with np.errstate(divide="ignore", invalid="ignore"):
-        inv_d2 = np.where(linked & (d2 > 0.0), 1.0 / d2, 0.0)
-    g = np.zeros((n, p))
+        inv_d2 = np.where(d2 > 0.0, 1.0 / d2, 0.0)
+
+    def per_agent(per_link: np.ndarray) -> np.ndarray:
+        return np.bincount(i, weights=per_link, minlength=n)
+
+    g = np.zeros((n, 2))
     if method == "average":  # eq. (2.10)
         valid = (degree > 0) & ~coincident
-        g[valid] = np.einsum("ij,ijp->ip", inv_d2 * dpsi, z)[valid] / degree[valid, None]
-    else:  # eqs. (2.3) / (2.7)
-        w = np.where(linked, 1.0, 0.0) if method == "unweighted" else inv_d2
-        m = np.einsum("ij,ijp,ijq->ipq", w, z, z)
-        b = np.einsum("ij,ijp,ij->ip", w, z, dpsi)
-        ev = np.linalg.eigvalsh(m)
-        valid = (degree >= p) & (ev[:, -1] > 0.0) & (ev[:, 0] > ev[:, -1] / MAX_CONDITION)
-        if method == "weighted":
-            valid &= ~coincident
-        if valid.any():
-            g[valid] = np.linalg.solve(m[valid], b[valid][..., None])[..., 0]
+        slope = inv_d2 * dpsi
+        g[:, 0], g[:, 1] = per_agent(slope * zx), per_agent(slope * zy)
+        g[valid] /= degree[valid, None]
+    else:  # eqs. (2.3) / (2.7): M g = b, M = sum_j w z z^T = [[a, c], [c, d]], b = sum_j w z dpsi
+        w = np.ones(len(i)) if method == "unweighted" else inv_d2
+        a, c, d = per_agent(w * zx * zx), per_agent(w * zx * zy), per_agent(w * zy * zy)
+        b0, b1 = per_agent(w * zx * dpsi), per_agent(w * zy * dpsi)
+        det = a * d - c * c
+        ev_max = 0.5 * (a + d) + np.sqrt((0.5 * (a - d)) ** 2 + c * c)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ev_min = np.where(ev_max > 0.0, det / ev_max, 0.0)
+            valid = (degree >= 2) & (ev_max > 0.0) & (ev_min > ev_max / MAX_CONDITION)
+            if method == "weighted":
+                valid &= ~coincident
+            g[:, 0] = np.where(valid, (d * b0 - c * b1) / det, 0.0)
+            g[:, 1] = np.where(valid, (a * b1 - c * b0) / det, 0.0)
     status = np.zeros(n, dtype=int)
-    for i in np.flatnonzero(~valid):
-        nbrs = np.flatnonzero(linked[i])
-        g[i], status[i] = estimate_with_fallback(method, fallback, positions[i], positions[nbrs], values[i], values[nbrs])
+    for k in np.flatnonzero(~valid):
+        nbrs = graph.neighbours(int(k))
+        g[k], status[k] = estimate_with_fallback(method, fallback, positions[k], positions[nbrs], values[k], values[nbrs])
     return g, status

@@ -6,8 +6,10 @@ Agents are numbered 1..N in scenarios and messages; arrays here are 0-based.
 from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
 
 import numpy as np
+from scipy import sparse
 
 # Fig. 1.4: the ring 2-3-4-5-6-7-2 plus spokes from the centre agent 1 to
 # agents 2, 4 and 6. The thesis does not print the edges; this is the
@@ -128,3 +130,43 @@ def assumption_1_violations(a: np.ndarray, formation: np.ndarray, tol: float = 1
                 "in the formation, so its gradient is not determined"
             )
     return problems
+
+
+DENSE_UP_TO = 128
+
+
+@dataclass(frozen=True)
+class SwarmGraph:
+    """The graph in the form the all-agent (batch) operations use: O(edges) work per step, not O(N^2).
+
+    ``rows``/``cols`` hold every directed link (i, j), j in N_i, both directions of each edge, sorted by i and
+    then j; ``laplacian`` is L = Delta - A (Sec. 1.3): a sparse matrix for large swarms, a dense one up to
+    DENSE_UP_TO agents (where a sparse product's overhead costs more than the N^2 work: 7 agents, 10x).
+    """
+
+    n: int
+    rows: np.ndarray  # (E,) int: agent i of each link
+    cols: np.ndarray  # (E,) int: its neighbour j
+    degrees: np.ndarray  # (N,) d_i = |N_i|
+    laplacian: np.ndarray | sparse.csr_array
+
+    @staticmethod
+    def from_adjacency(a: np.ndarray) -> SwarmGraph:
+        rows, cols = np.nonzero(a)  # row-major: sorted by i, then j
+        degrees = np.bincount(rows, minlength=len(a))
+        if len(a) <= DENSE_UP_TO:
+            lap: np.ndarray | sparse.csr_array = laplacian(a)
+        else:
+            lap = sparse.csr_array(sparse.diags_array(degrees.astype(float)) - sparse.csr_array(a))
+        return SwarmGraph(len(a), rows, cols, degrees, lap)
+
+    def neighbours(self, i: int) -> np.ndarray:
+        """N_i as 0-based indices in ascending order."""
+        start = int(self.degrees[:i].sum())
+        return self.cols[start : start + int(self.degrees[i])]
+
+    def sum_per_agent(self, per_link: np.ndarray) -> np.ndarray:
+        """sum over j in N_i of a per-link quantity (E,) or (E, q) -> (N,) or (N, q)."""
+        if per_link.ndim == 1:
+            return np.bincount(self.rows, weights=per_link, minlength=self.n)
+        return np.stack([self.sum_per_agent(per_link[:, c]) for c in range(per_link.shape[1])], axis=1)

@@ -12,11 +12,13 @@ import re
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from swarm_agent.core import consensus
 from swarm_agent.core.errors import ScenarioError
 from swarm_agent.core.gradient import FALLBACKS, METHODS
 from swarm_agent.core.models import REGISTRY, Model
-from swarm_agent.core.scenario import checks
+from swarm_agent.core.scenario import checks, generators
 from swarm_agent.core.scenario.presets import FIELD_PRESETS, GRAPH_PRESETS
 from swarm_agent.core.scenario.reading import (
     REQUIRED,
@@ -33,6 +35,7 @@ from swarm_agent.core.scenario.schema import (
     DEFAULT_NAMESPACE,
     FIELD_DIMENSION,
     LAWS,
+    MAX_AGENTS,
     MAX_DESCRIPTION_CHARS,
     MAX_SEED,
     MIN_SIGMA_M,
@@ -134,22 +137,70 @@ def _read_mode(sec: Section, ctrl: ControllerConfig) -> ModeConfig:
 
 
 def _agent_count(top: Section) -> tuple[int, str]:
-    """How many agents, and the key that says so: agents.initial_positions (scenario) or formation.offsets (mission)."""
+    """How many agents, and the key that says so: agents.initial_positions (scenario), formation.offsets
+    (mission), or formation.offsets.count (a generated formation)."""
     agents = top.data.get("agents")
+    formation = top.data.get("formation")
+    offsets = formation.get("offsets") if isinstance(formation, dict) else None
     if isinstance(agents, dict) and isinstance(agents.get("initial_positions"), list):
         n, counted_by = len(agents["initial_positions"]), "agents.initial_positions"
+    elif isinstance(offsets, dict):
+        count = offsets.get("count")
+        if isinstance(count, bool) or not isinstance(count, int):
+            raise ScenarioError(f"formation.offsets.count: {short(count)} is not a whole number of agents (required)")
+        n, counted_by = count, "formation.offsets.count"
     else:
-        formation = top.data.get("formation")
-        offsets = formation.get("offsets") if isinstance(formation, dict) else None
         n, counted_by = (len(offsets), "formation.offsets") if isinstance(offsets, list) else (0, "formation.offsets")
     if n < FIELD_DIMENSION + 1:
         raise ScenarioError(f"{counted_by}: {n} agent(s); a {FIELD_DIMENSION}-D gradient needs at least {FIELD_DIMENSION + 1}")
+    if n > MAX_AGENTS:
+        raise ScenarioError(f"{counted_by}: {n} agents; at most {MAX_AGENTS} (the checks on load use dense N x N matrices)")
     return n, counted_by
 
 
-def _read_edges(gr: Section, n: int) -> tuple[tuple[int, int], ...]:
-    if gr.has("preset") == gr.has("edges"):
-        raise ScenarioError(f"graph: give exactly one of 'preset' ({', '.join(GRAPH_PRESETS)}) or 'edges'")
+def _read_offsets(fo: Section, n: int, dimension: int, counted_by: str) -> tuple[tuple[float, ...], ...]:
+    """formation.offsets: one point per agent, or ``{generator, count, spacing}`` (generators.FORMATIONS)."""
+    if not isinstance(fo.raw("offsets"), dict):
+        return read_points(fo.items("offsets"), fo.where("offsets"), n, dimension, counted_by)
+    ge = fo.section("offsets")
+    kind = ge.choice("generator", generators.FORMATIONS)
+    count = ge.integer("count", minimum=FIELD_DIMENSION + 1, maximum=MAX_AGENTS)
+    if count != n:
+        raise ScenarioError(f"formation.offsets.count: {count}, but {counted_by} has {n} agents")
+    planar = generators.formation(kind, count, ge.number("spacing", positive=True))
+    ge.finish()
+    points = np.hstack([planar, np.zeros((n, dimension - FIELD_DIMENSION))])
+    return tuple(tuple(float(v) for v in row) for row in points)
+
+
+def _read_generated_edges(gr: Section, offsets: tuple[tuple[float, ...], ...]) -> tuple[tuple[int, int], ...]:
+    """graph: {generator: knn (k) | delaunay | ring | radius (radius)}, on the formation offsets (in the plane)."""
+    kind = gr.choice("generator", generators.GRAPHS)
+    points = np.array(offsets)[:, :FIELD_DIMENSION]
+    n = len(points)
+    if kind == "knn":
+        edges = generators.knn_edges(points, gr.integer("k", minimum=FIELD_DIMENSION, maximum=n - 1))
+    elif kind == "delaunay":
+        try:
+            edges = generators.delaunay_edges(points)
+        except ValueError as exc:  # scipy's QhullError: collinear or coincident offsets
+            raise ScenarioError(f"graph.generator: delaunay needs offsets that span the plane ({exc})") from None
+    elif kind == "ring":
+        edges = generators.ring_edges(n)
+    else:
+        edges = generators.radius_edges(points, gr.number("radius", positive=True))
+    return tuple(edges)
+
+
+def _read_edges(gr: Section, offsets: tuple[tuple[float, ...], ...]) -> tuple[tuple[int, int], ...]:
+    n = len(offsets)
+    if [gr.has("preset"), gr.has("edges"), gr.has("generator")].count(True) != 1:
+        raise ScenarioError(
+            f"graph: give exactly one of 'preset' ({', '.join(GRAPH_PRESETS)}), 'edges' or 'generator' "
+            f"({', '.join(generators.GRAPHS)})"
+        )
+    if gr.has("generator"):
+        return _read_generated_edges(gr, offsets)
     if gr.has("preset"):
         preset = gr.choice("preset", tuple(GRAPH_PRESETS))
         edges = GRAPH_PRESETS[preset]
@@ -240,10 +291,10 @@ def _read_robots(top: Section, n: int, model: Model) -> RobotNames:
 def _read_mission(top: Section, ag: Section, n: int, counted_by: str, source: str) -> Mission:
     model = REGISTRY[ag.choice("model", tuple(REGISTRY))]
     fo = top.section("formation")
-    offsets = read_points(fo.items("offsets"), fo.where("offsets"), n, model.position_dimension, counted_by)
+    offsets = _read_offsets(fo, n, model.position_dimension, counted_by)
     fo.finish()
     gr = top.section("graph")
-    edges = _read_edges(gr, n)
+    edges = _read_edges(gr, offsets)
     gr.finish()
 
     fi = top.section("filters", {"enabled": False})
@@ -292,9 +343,22 @@ def _read_mission(top: Section, ag: Section, n: int, counted_by: str, source: st
     )
 
 
+def _read_start_positions(ag: Section, n: int, dimension: int, seed: int) -> tuple[tuple[float, ...], ...]:
+    """agents.initial_positions: one point per agent, or ``{generator: cluster, center, spread}`` (seeded)."""
+    if not isinstance(ag.raw("initial_positions"), dict):
+        return read_points(ag.items("initial_positions"), ag.where("initial_positions"), n, dimension)
+    ge = ag.section("initial_positions")
+    ge.choice("generator", generators.START_POSITIONS)
+    center = read_vector(ge.raw("center"), ge.where("center"), dimension)
+    planar = generators.cluster(n, center, ge.number("spread", positive=True), seed)
+    ge.finish()
+    points = np.hstack([planar, np.tile(center[FIELD_DIMENSION:], (n, 1))])
+    return tuple(tuple(float(v) for v in row) for row in points)
+
+
 def _read_world(top: Section, ag: Section, mission: Mission) -> World:
     n, model, dim = mission.n_agents, mission.model, mission.model.position_dimension
-    initial_positions = read_points(ag.items("initial_positions"), ag.where("initial_positions"), n, dim)
+    initial_positions = _read_start_positions(ag, n, dim, top.integer("seed", 0, minimum=0, maximum=MAX_SEED))
     initial_velocities = read_points(ag.items("initial_velocities", [[0.0] * dim] * n), ag.where("initial_velocities"), n, dim)
     if ag.has("initial_velocities") and not model.has_velocity_state:
         raise ScenarioError(

@@ -25,6 +25,7 @@ FIELD_DIMENSION = 2  # the field and its gradient live in the horizontal plane
 MAX_MAGNITUDE = 1e9  # any number in a scenario
 MAX_LENGTH_M = 1e6  # any position, offset, centre, displacement or velocity component [m, m/s]
 MIN_SIGMA_M = 1e-3  # a field component's width [m]
+MAX_AGENTS = 2000  # the checks on load (connectivity, Assumption 1, sampled loops) use dense N x N matrices
 MAX_STEPS = 1_000_000  # control steps of one run
 MAX_AGENT_STEPS = 20_000_000  # agents x steps of one run (1000 agents for 200 s at 100 Hz): bounds memory and bag
 MAX_NAME_CHARS = 128
