@@ -59,7 +59,7 @@ def logs_without_tracebacks(run_dir: Path) -> dict[str, str]:
 )
 def test_a_foreign_publisher_stops_a_lockstep_run_and_is_named(tmp_path: Path, topic: str, kind: str) -> None:
     scenario = shortened("default", tmp_path, 300.0)
-    proc, domain = start_run(scenario, tmp_path / "run")
+    proc, domain = start_run(scenario, tmp_path / "run", "--agents-per-process", "1")  # a log per agent
     try:
         sent = intrude(domain, topic, kind, 6)
         _, err = proc.communicate(timeout=60)

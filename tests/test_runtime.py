@@ -156,18 +156,21 @@ def test_agents_subscribe_only_to_their_own_and_their_neighbours_topics_and_ctrl
 
 
 def agent_pid(agent_id: int, scenario: Path) -> int:
+    """The process running agent ``agent_id`` (agent_node SCENARIO ID [ID ...] [options])."""
     out = subprocess.run(["ps", "-ww", "-eo", "pid,args"], capture_output=True, text=True).stdout
     for line in out.splitlines():
         words = line.split()
         if "swarm_agent.agent_node" in words and str(scenario) in words:
-            if words[words.index(str(scenario)) + 1] == str(agent_id):  # agent_node SCENARIO ID [options]
+            after = words[words.index(str(scenario)) + 1 :]
+            ids = after[: next((k for k, w in enumerate(after) if not w.isdigit()), len(after))]
+            if str(agent_id) in ids:
                 return int(words[0])
     raise AssertionError(f"agent {agent_id} is not running")
 
 
 def test_an_agent_that_dies_stops_the_run_and_is_named(tmp_path: Path) -> None:
     scenario = shortened("default", tmp_path, 300.0)
-    proc, _ = start_run(scenario, tmp_path / "run")
+    proc, _ = start_run(scenario, tmp_path / "run", "--agents-per-process", "1")
     os.kill(agent_pid(3, scenario), signal.SIGKILL)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 1
@@ -178,7 +181,7 @@ def test_an_agent_that_dies_stops_the_run_and_is_named(tmp_path: Path) -> None:
 
 def test_an_agent_that_stops_answering_times_out_by_name(tmp_path: Path) -> None:
     scenario = shortened("default", tmp_path, 300.0)
-    proc, _ = start_run(scenario, tmp_path / "run", "--step-timeout", "2")
+    proc, _ = start_run(scenario, tmp_path / "run", "--step-timeout", "2")  # agent 5's whole process stops
     os.kill(agent_pid(5, scenario), signal.SIGSTOP)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 1
@@ -335,7 +338,7 @@ def test_an_agent_refuses_sim_time_in_real_time_and_a_bad_parameter(tmp_path: Pa
     for extra, message in [
         (["--realtime", "--ros-args", "-p", "use_sim_time:=true"], "parameter use_sim_time: true in real time"),
         (["--ros-args", "-p", "max_age_s:=-1.0"], "parameter max_age_s: -1.0 must be positive"),
-        (["--ros-args", "-p", "agent_id:=4"], "parameter agent_id: 4 differs from the command line's ID 3"),
+        (["--ros-args", "-p", "agent_id:=4"], "parameter agent_id: 4 differs from the command line's 3"),
     ]:
         proc = subprocess.run(
             [sys.executable, "-m", "swarm_agent.agent_node", str(SCENARIOS / "default.yaml"), "3", *extra],

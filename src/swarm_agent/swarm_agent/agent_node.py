@@ -397,9 +397,11 @@ class AgentNode(Node):
 
 def main(argv: list[str] | None = None) -> int:
     args = rclpy.utilities.remove_ros_args(argv if argv is not None else sys.argv)
-    parser = argparse.ArgumentParser(prog="agent_node", description="One swarm-seek agent.")
+    parser = argparse.ArgumentParser(prog="agent_node", description="One swarm-seek agent (or several, one node each).")
     parser.add_argument("mission_file", help="a mission file, or a scenario file (its mission is used)")
-    parser.add_argument("agent_id", type=int)
+    parser.add_argument(
+        "agent_ids", type=int, nargs="+", metavar="ID", help="the agent's id; several ids run one node each in this process"
+    )
     parser.add_argument("--no-recorder", action="store_true", help="do not wait for a recorder's subscriptions")
     parser.add_argument("--realtime", action="store_true")
     parser.add_argument("--max-age", type=float, default=0.5, help="real time: neighbour data older than this is missing [s]")
@@ -408,23 +410,37 @@ def main(argv: list[str] | None = None) -> int:
         "--receive-delay", type=float, default=0.0, help="real time: use a neighbour's state this long after it arrived [s]"
     )
     opts = parser.parse_args(args[1:])
-    stop = init_without_signal_handlers(argv)
-    try:
-        node = AgentNode(
-            opts.mission_file,
-            opts.agent_id,
-            not opts.no_recorder,
-            opts.realtime,
-            opts.max_age,
-            False if opts.no_sim_time else None,
-            opts.receive_delay,
-        )
-    except ScenarioError as exc:
-        print(f"agent {opts.agent_id}: error: {exc}", file=sys.stderr)
-        rclpy.try_shutdown()
+    if len(set(opts.agent_ids)) != len(opts.agent_ids):
+        print(f"agent_node: error: agent ids {opts.agent_ids}: each id once", file=sys.stderr)
         return exit_codes.BAD_INPUT
-    spin_until(node, stop, done=lambda: node.exit_code is not None)
-    return node.exit_code or 0
+    stop = init_without_signal_handlers(argv)
+    nodes: list[AgentNode] = []
+    for agent_id in opts.agent_ids:  # one node per agent, as in ROS composition: own name, namespace and topics
+        try:
+            nodes.append(
+                AgentNode(
+                    opts.mission_file,
+                    agent_id,
+                    not opts.no_recorder,
+                    opts.realtime,
+                    opts.max_age,
+                    False if opts.no_sim_time else None,
+                    opts.receive_delay,
+                )
+            )
+        except ScenarioError as exc:
+            print(f"agent {agent_id}: error: {exc}", file=sys.stderr)
+            for node in nodes:
+                node.destroy_node()
+            rclpy.try_shutdown()
+            return exit_codes.BAD_INPUT
+
+    def first_exit_code() -> int | None:
+        return next((n.exit_code for n in nodes if n.exit_code is not None), None)
+
+    group: list[Node] = [*nodes]
+    spin_until(group, stop, done=lambda: first_exit_code() is not None)
+    return first_exit_code() or 0
 
 
 if __name__ == "__main__":

@@ -48,14 +48,15 @@ DRAIN_LIMIT_S = 6.0
 
 
 def spin_until(
-    node: Node,
+    node: Node | list[Node],
     stop: StopFlag,
     done: Callable[[], bool] = lambda: False,
     activity: Callable[[], int] | None = None,
     drain_quiet_s: float = 0.5,
     drained: Callable[[], bool] = lambda: False,
 ) -> None:
-    """Spin ``node`` on an EventsExecutor until ``done()`` or a stop signal, then clean up.
+    """Spin ``node`` (or several nodes of one process) on an EventsExecutor until ``done()`` or a stop
+    signal, then clean up.
 
     EventsExecutor gives ~2.7x the message throughput of the default
     executor; its spin() never fires timers in rclpy 7.1.6, so spin_once in
@@ -66,8 +67,10 @@ def spin_until(
     recorder stopped right after the run ends still writes its last messages,
     even behind a peer flooding one of its topics.
     """
+    nodes = node if isinstance(node, list) else [node]
     executor = rclpy.experimental.EventsExecutor()
-    executor.add_node(node)
+    for each in nodes:
+        executor.add_node(each)
     try:
         while not stop.stopped and not done() and rclpy.ok():
             executor.spin_once(timeout_sec=0.05)
@@ -80,5 +83,6 @@ def spin_until(
                     last, quiet_since = activity(), time.monotonic()
     finally:
         executor.shutdown()
-        node.destroy_node()
+        for each in nodes:
+            each.destroy_node()
         rclpy.try_shutdown()

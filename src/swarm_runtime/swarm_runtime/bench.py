@@ -1,20 +1,26 @@
-"""Benchmark of the ROS runtime and the run summary: ``scripts/bench.sh [--out bench.json] [--only PART]``.
+"""Benchmark of the ROS runtime, the batch simulator and the run summary:
+``scripts/bench.sh [--out bench.json] [--only PART] [--quick]``.
 
-Measures, through scripts/run_swarm.sh (recorder included, as in every run):
-- lockstep control steps per second with 7 agents (the default scenario)
-  and with 20 agents (a 4 x 5 grid formation, grid graph), each with the
-  agents following /clock (use_sim_time, the default) and without
-  (--no-sim-time);
-- in real time, 7 agents at 100 Hz and 20 at 50 Hz: the measurement-to-command
+- ``lockstep``: through scripts/run_swarm.sh (recorder included, as in every
+  run), control steps per second, start-up (launch to step 0), resident
+  memory of all processes together and CPU seconds per step, for 7 agents
+  (the default scenario; also without /clock, --no-sim-time), 20 (a 4 x 5
+  grid) and 50 and 100 (scenarios/swarm_100.yaml's triangular lattice and
+  6-nearest graph); per process kind, CPU (% of one core) and resident
+  memory;
+- ``realtime``: 7 agents at 100 Hz and 20 at 50 Hz: the measurement-to-command
   latency (p50, p99) the simulator sees and the fraction of measurements no
   command answered (missed steps);
-- per process kind, CPU (% of one core, averaged over the run) and the
-  largest resident memory (of this benchmark's own runs only);
-- ``summary``: wall time and peak resident memory of the run summary
-  (field_server.metrics.summarise) of a 1000-agent, 20-s run at 0.01 s
-  (2001 steps of a 25 x 40 grid swarm drifting with noise), in a process of
-  its own.
-Prints a table and writes the figures as JSON.
+- ``batch``: scripts/simulate.sh's job (run, summary, outputs; no figures)
+  of 200 s at 0.01 s with double integrators, filters and noise, for 7
+  (default), 100 and 1000 agents (swarm_100/swarm_1000): wall time and peak
+  resident memory, in a process of its own;
+- ``summary``: the run summary (field_server.metrics.summarise) alone of a
+  1000-agent, 20-s run at 0.01 s.
+
+``--quick`` runs a subset in about a minute (7 agents lockstep, the 7- and
+100-agent batch runs, shorter) for the test suite, which checks the file's
+shape, not its speed. Prints a table and writes the figures as JSON.
 """
 
 from __future__ import annotations
@@ -25,6 +31,7 @@ import os
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 from pathlib import Path
 
@@ -110,8 +117,19 @@ def summary_benchmark(rows: int = 25, cols: int = 40, duration_s: float = 20.0) 
     return json.loads(proc.stdout)
 
 
+def large_scenario(n: int) -> dict:
+    """scenarios/swarm_100.yaml (triangular lattice, 6-nearest graph) with ``n`` agents."""
+    data = yaml.safe_load((ROOT / "scenarios" / "swarm_100.yaml").read_text())
+    data["formation"]["offsets"]["count"] = n
+    return dict(data, name=f"bench_lattice_{n}")
+
+
 def measured_run(scenario: dict, workdir: Path, *args: str) -> dict:
-    """Run a scenario through run_swarm.sh while sampling its processes' CPU and memory."""
+    """Run a scenario through run_swarm.sh while sampling its processes' CPU and memory.
+
+    Returns the simulator's final progress record (with the launcher's startup_s), per process kind CPU and
+    memory, all processes' resident memory together (the sum of each one's largest) and their CPU seconds
+    from step 0 (the first progress line) to the end."""
     path = workdir / f"{scenario['name']}.yaml"
     path.write_text(yaml.safe_dump(scenario))
     out = workdir / scenario["name"]
@@ -121,7 +139,18 @@ def measured_run(scenario: dict, workdir: Path, *args: str) -> dict:
         stderr=subprocess.PIPE,
         text=True,
     )
+    stepping = threading.Event()  # set at the first progress line: the run has passed step 0
+
+    def read_progress() -> None:
+        assert proc.stdout is not None
+        for line in proc.stdout:
+            if line.lstrip().startswith("t ="):
+                stepping.set()
+
+    reader = threading.Thread(target=read_progress, daemon=True)
+    reader.start()
     first: dict[int, tuple[float, float]] = {}  # pid -> (wall, cpu) at first sight
+    at_step_0: dict[int, float] = {}  # pid -> cpu when the run was first seen stepping
     last: dict[int, tuple[float, float, int]] = {}  # pid -> (wall, cpu, max rss)
     kinds: dict[int, str] = {}
     while proc.poll() is None:
@@ -132,9 +161,12 @@ def measured_run(scenario: dict, workdir: Path, *args: str) -> dict:
             now = time.monotonic()
             kinds[pid] = kind
             first.setdefault(pid, (now, sample[0]))
+            if stepping.is_set():
+                at_step_0.setdefault(pid, sample[0])
             rss = max(sample[1], last.get(pid, (0, 0, 0))[2])
             last[pid] = (now, sample[0], rss)
         time.sleep(0.25)
+    reader.join(timeout=5)
     _, stderr = proc.communicate()
     if proc.returncode != 0:
         raise RuntimeError(f"{scenario['name']}: run_swarm.sh failed: {stderr.strip()}")
@@ -154,19 +186,70 @@ def measured_run(scenario: dict, workdir: Path, *args: str) -> dict:
         }
         for k, v in per_kind.items()
     }
-    return {"final": final, "resources": resources}
+    cpu_s = sum(last[pid][1] - at_step_0.get(pid, first[pid][1]) for pid in kinds)
+    return {
+        "final": final,
+        "resources": resources,
+        "rss_mb_total": round(sum(last[pid][2] for pid in kinds) / 2**20, 1),
+        "cpu_s": cpu_s,
+    }
+
+
+def lockstep_figures(run: dict, steps: int) -> dict:
+    f = run["final"]
+    return {
+        "steps_per_s": f.get("steps_per_s"),
+        "startup_s": f.get("startup_s"),
+        "rss_mb_total": run["rss_mb_total"],
+        "cpu_s_per_step": round(run["cpu_s"] / steps, 4) if steps else None,
+        "resources": run["resources"],
+    }
+
+
+BATCH_CODE = """
+import json, resource, sys, time
+started = time.perf_counter()
+from field_server.batch_cli import main
+code = main(sys.argv[1:])
+print(json.dumps({"code": code, "wall_s": time.perf_counter() - started,
+                  "rss_mb_peak": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}))
+"""
+
+
+def batch_benchmark(label: str, scenario: dict, workdir: Path, record_every: int) -> dict:
+    """simulate.sh's job (load, run, summary, outputs; no figures) in a fresh process: wall time, peak memory."""
+    path = workdir / f"batch_{label}.yaml"
+    path.write_text(yaml.safe_dump(scenario))
+    argv = [str(path), "--out", str(workdir / f"batch_{label}"), "--no-figures", "--record-every", str(record_every)]
+    proc = subprocess.run([sys.executable, "-c", BATCH_CODE, *argv], capture_output=True, text=True)
+    lines = proc.stdout.strip().splitlines()
+    if proc.returncode != 0 or not lines or json.loads(lines[-1])["code"] != 0:
+        raise RuntimeError(f"batch benchmark {label} failed: {proc.stderr.strip()[-500:]}")
+    figures = json.loads(lines[-1])
+    steps = round(scenario["duration_s"] / scenario["control_period_s"])
+    return {
+        "wall_s": round(figures["wall_s"], 1),
+        "rss_mb_peak": round(figures["rss_mb_peak"], 1),
+        "steps": steps,
+        "record_every": record_every,
+    }
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="bench.sh", description=__doc__.splitlines()[0])
     parser.add_argument("--out", default="bench.json")
-    parser.add_argument("--seconds", type=float, default=20.0, help="simulated seconds of each lockstep run")
-    parser.add_argument("--only", choices=("runtime", "summary"), help="run one part (default: both)")
+    parser.add_argument("--seconds", type=float, default=20.0, help="simulated seconds of each 7/20-agent lockstep run")
+    parser.add_argument("--only", choices=("runtime", "batch", "summary"), help="run one part (default: all)")
+    parser.add_argument("--quick", action="store_true", help="a subset in about a minute (the test suite's check)")
     opts = parser.parse_args(argv)
-    results: dict = {"machine": {"cpus": os.cpu_count()}}
-    if opts.only in (None, "runtime"):
-        results.update(runtime_benchmark(opts.seconds))
-    if opts.only in (None, "summary"):
+    results: dict = {"machine": {"cpus": os.cpu_count()}, "quick": opts.quick}
+    with tempfile.TemporaryDirectory() as tmp:
+        work = Path(tmp)
+        if opts.only in (None, "runtime"):
+            results.update(runtime_benchmark(5.0 if opts.quick else opts.seconds, work, opts.quick))
+        if opts.only in (None, "batch"):
+            results["batch"] = batch_benchmarks(work, opts.quick)
+    if opts.only in (None, "summary") and not opts.quick:
         figures = summary_benchmark()
         results["summary"] = {"1000_agents_20s": figures}
         print(
@@ -180,35 +263,61 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
-def runtime_benchmark(seconds: float) -> dict:
-    """Lockstep steps/s (7 and 20 agents, with and without /clock) and real-time latency at 100 Hz."""
+def batch_benchmarks(work: Path, quick: bool) -> dict:
+    """200 s at 0.01 s (20 s with --quick) of 7, 100 and 1000 agents (7 and 100 with --quick)."""
+    default = yaml.safe_load((ROOT / "scenarios" / "default.yaml").read_text())
+    swarm_1000 = yaml.safe_load((ROOT / "scenarios" / "swarm_1000.yaml").read_text())
+    duration = 20.0 if quick else 200.0
+    cases = [("7_agents", default, 1), ("100_agents", large_scenario(100), 1)] + (
+        [] if quick else [("1000_agents", swarm_1000, 10)]
+    )
+    out = {}
+    for label, scenario, record_every in cases:
+        figures = batch_benchmark(label, dict(scenario, duration_s=duration, control_period_s=0.01), work, record_every)
+        out[label] = figures
+        print(f"batch {label}: {figures['wall_s']:.1f} s, peak {figures['rss_mb_peak']:.0f} MB", flush=True)
+    return out
+
+
+def runtime_benchmark(seconds: float, work: Path, quick: bool) -> dict:
+    """Lockstep (7, 20, 50, 100 agents; 7 also without /clock) and real-time latency at 100 and 50 Hz."""
     default = yaml.safe_load((ROOT / "scenarios" / "default.yaml").read_text())
     results: dict = {"lockstep": {}, "realtime": {}}
-    with tempfile.TemporaryDirectory() as tmp:
-        work = Path(tmp)
-        for label, scenario in (("7_agents", default), ("20_agents", grid_scenario())):
-            for clock, args in (("", ()), ("_no_sim_time", ("--no-sim-time",))):
-                name = f"{label}{clock}"
-                run = measured_run(dict(scenario, duration_s=seconds, name=f"bench_{name}"), work, *args)
-                results["lockstep"][name] = {"steps_per_s": run["final"].get("steps_per_s"), "resources": run["resources"]}
-                print(f"lockstep {name}: {run['final'].get('steps_per_s', 0):.1f} steps/s", flush=True)
-        for label, base, period in (("7_agents_100hz", default, 0.01), ("20_agents_50hz", grid_scenario(), 0.02)):
-            rt = dict(base, duration_s=10.0, control_period_s=period, name=f"bench_realtime_{label}")
-            run = measured_run(rt, work, "--realtime")
-            f = run["final"]
-            results["realtime"][label] = {
-                "latency_p50_ms": f.get("latency_p50_ms"),
-                "latency_p99_ms": f.get("latency_p99_ms"),
-                "latency_samples": f.get("latency_samples"),
-                "missed_fraction": f.get("missed_fraction"),
-                "realtime_factor": f.get("realtime_factor"),
-                "resources": run["resources"],
-            }
-            print(
-                f"real time {label}: latency p50 {f.get('latency_p50_ms', 0):.2f} ms, p99 {f.get('latency_p99_ms', 0):.2f} ms, "
-                f"missed {100 * (f.get('missed_fraction') or 0):.2f} % of the steps",
-                flush=True,
-            )
+    cases: list[tuple[str, dict, float, tuple[str, ...]]] = [("7_agents", default, seconds, ())]
+    if not quick:
+        cases += [
+            ("7_agents_no_sim_time", default, seconds, ("--no-sim-time",)),
+            ("20_agents", grid_scenario(), seconds, ()),
+            ("50_agents", large_scenario(50), 10.0, ()),
+            ("100_agents", large_scenario(100), 5.0, ()),
+        ]
+    for name, scenario, duration, args in cases:
+        run = measured_run(dict(scenario, duration_s=duration, name=f"bench_{name}"), work, *args)
+        figures = lockstep_figures(run, round(duration / scenario["control_period_s"]))
+        results["lockstep"][name] = figures
+        print(
+            f"lockstep {name}: {figures['steps_per_s'] or 0:.1f} steps/s, start-up {figures['startup_s']} s, "
+            f"{figures['rss_mb_total']:.0f} MB, {figures['cpu_s_per_step']} CPU s/step",
+            flush=True,
+        )
+    realtime = [] if quick else [("7_agents_100hz", default, 0.01), ("20_agents_50hz", grid_scenario(), 0.02)]
+    for label, base, period in realtime:
+        rt = dict(base, duration_s=10.0, control_period_s=period, name=f"bench_realtime_{label}")
+        run = measured_run(rt, work, "--realtime")
+        f = run["final"]
+        results["realtime"][label] = {
+            "latency_p50_ms": f.get("latency_p50_ms"),
+            "latency_p99_ms": f.get("latency_p99_ms"),
+            "latency_samples": f.get("latency_samples"),
+            "missed_fraction": f.get("missed_fraction"),
+            "realtime_factor": f.get("realtime_factor"),
+            "resources": run["resources"],
+        }
+        print(
+            f"real time {label}: latency p50 {f.get('latency_p50_ms', 0):.2f} ms, p99 {f.get('latency_p99_ms', 0):.2f} ms, "
+            f"missed {100 * (f.get('missed_fraction') or 0):.2f} % of the steps",
+            flush=True,
+        )
     return results
 
 

@@ -20,6 +20,7 @@ import argparse
 import ctypes
 import fcntl
 import json
+import math
 import os
 import selectors
 import signal
@@ -271,12 +272,14 @@ def run(
     faults: list[Fault] | None = None,
     placement: Callable[[str], list[str]] | None = None,
     receive_delay_s: float = 0.0,
+    agents_per_process: int = 1,
 ) -> tuple[dict, list[dict]]:
     """Start, watch and stop one run in the claimed ``out``; returns the simulator's final progress record.
 
     The agents read ``mission_path`` if given (a mission file, as on robots), else the scenario file.
     Also returns the agents lost in real time: [{"id", "time_s", "why"}] (a lost agent ends a lockstep run).
     ``placement`` gives each process's command prefix by name (multihost: ``ip netns exec HOST``)."""
+    launched = time.monotonic()
     logs = out / "logs"
     lock = DomainLock(domain)
     env = dict(os.environ, ROS_DOMAIN_ID=str(lock.domain), PYTHONUNBUFFERED="1")
@@ -311,11 +314,21 @@ def run(
         )
         _wait_for_line(recorder, "ready", interrupted)
 
-        def start_agent(i: int, log_name: str) -> Child:
-            argv = [py, "-m", "swarm_agent.agent_node", str(mission_path or scenario_path), str(i), *agent_options]
-            return procs.start(f"agent_{i}", where(f"agent_{i}") + argv, env, logs / log_name)
+        def start_agents(ids: list[int], log_name: str | None = None) -> Child:
+            """One process for the agents ``ids`` (one node each): 'agent_3' alone, 'agents_1-4' as a group;
+            its log is the name's unless given."""
+            name = f"agent_{ids[0]}" if len(ids) == 1 else f"agents_{ids[0]}-{ids[-1]}"
+            argv = [py, "-m", "swarm_agent.agent_node", str(mission_path or scenario_path), *map(str, ids), *agent_options]
+            return procs.start(name, where(name) + argv, env, logs / (log_name or f"{name}.log"))
 
-        agents = {i: start_agent(i, f"agent_{i}.log") for i in range(1, scenario.n_agents + 1)}
+        def start_agent(i: int, log_name: str) -> Child:
+            return start_agents([i], log_name)
+
+        ids = list(range(1, scenario.n_agents + 1))
+        agents: dict[int, Child] = {}
+        for k in range(0, len(ids), agents_per_process):
+            group = ids[k : k + agents_per_process]
+            agents |= dict.fromkeys(group, start_agents(group))
         sim = procs.start(
             "field_server",
             where("field_server")
@@ -325,9 +338,9 @@ def run(
             stdout_pipe=True,
         )
         watched = RunFaults(faults, agents, start_agent, lost, survive=realtime) if realtime or faults else None
-        final = _watch(sim, procs, interrupted, watched)
+        final = _watch(sim, procs, interrupted, watched, launched)
         (logs / "progress.json").write_text(json.dumps(final, indent=2) + "\n")  # the simulator's final report
-        running = [c for c in agents.values() if c.process.poll() is None]
+        running = [c for c in {id(c): c for c in agents.values()}.values() if c.process.poll() is None]
         killed = procs.stop(running + [recorder])
         try:
             code = sim.process.wait(timeout=STOP_GRACE_S)
@@ -393,11 +406,19 @@ class RunFaults:
             print(f"\nfault: {action.what} agent_{action.agent} at t = {t:.1f} s ({action.fault.label()})", flush=True)
 
     def note(self, child: Child, t: float, why: str) -> None:
-        """An agent process exited: note it as lost (real time) once."""
+        """An agent process exited: note its agents as lost (real time) once."""
         self.dead.append(child)
-        agent = int(child.name.split("_")[1])
-        self.lost.append({"id": agent, "time_s": round(t, 3), "why": why})
-        print(f"\nagent_{agent} lost at t = {t:.1f} s ({why}); the swarm goes on without it", flush=True)
+        for agent in [i for i, c in self.agents.items() if c is child]:
+            self.lost.append({"id": agent, "time_s": round(t, 3), "why": why})
+            print(f"\nagent_{agent} lost at t = {t:.1f} s ({why}); the swarm goes on without it", flush=True)
+
+
+def default_agents_per_process(n_agents: int, one_each: bool) -> int:
+    """Lockstep: the agents split evenly over the CPU cores, one process per core (measured on 2 cores, 7 agents:
+    60-75 steps/s one per process, 116-131 four per process, 95 all seven in one; 20 agents: 23, 39 with four,
+    53 with ten, 33 with twenty; docs/design.md). ``one_each`` (real time, as each robot runs its own, or a
+    run with faults, which act on one agent's process): one per process."""
+    return 1 if one_each else math.ceil(n_agents / (os.cpu_count() or 1))
 
 
 def config_file(name: str) -> Path:
@@ -431,8 +452,13 @@ def _wait_for_line(child: Child, expected: str, interrupted: list[int]) -> None:
     raise RunError(f"{child.name} did not start (no '{expected}' within {READY_TIMEOUT_S:.0f} s); see {child.log_path}")
 
 
-def _watch(sim: Child, procs: ProcessSet, interrupted: list[int], faults: RunFaults | None = None) -> dict:
+def _watch(
+    sim: Child, procs: ProcessSet, interrupted: list[int], faults: RunFaults | None = None, launched: float | None = None
+) -> dict:
     """Show progress until the simulator reports its final step; fail fast if any process dies.
+
+    The final record gains ``startup_s``: from ``launched`` (monotonic) to step 0, from the first progress
+    line's arrival less the run time it reports.
 
     With ``faults`` (real time, or --fault) the faults are injected on time and,
     in real time, an agent that dies is noted as lost and the run goes on.
@@ -443,6 +469,7 @@ def _watch(sim: Child, procs: ProcessSet, interrupted: list[int], faults: RunFau
     sel.register(sim.stdout, selectors.EVENT_READ)
     last: dict = {}
     seen_at = time.monotonic()  # when the last progress line came: run time is extrapolated from it
+    startup: dict = {}
     try:
         while True:
             if interrupted:
@@ -451,16 +478,18 @@ def _watch(sim: Child, procs: ProcessSet, interrupted: list[int], faults: RunFau
                 line = sim.stdout.readline()
                 if line.startswith("{"):
                     last, seen_at = json.loads(line), time.monotonic()
+                    if not startup and launched is not None:
+                        startup["startup_s"] = round(seen_at - launched - float(last.get("wall_time_s") or 0.0), 2)
                     progress.show(last)
                     if last.get("final"):
-                        return last
+                        return last | startup
             run_time = last.get("t", 0.0) + (time.monotonic() - seen_at if last else 0.0)
             if faults is not None and last:
                 faults.inject(run_time)
             dead = procs.first_dead(faults.dead if faults else None)
             if dead is None:
                 continue
-            if faults is not None and faults.survive and dead.name.startswith("agent_") and dead is not sim:
+            if faults is not None and faults.survive and dead.name.startswith("agent") and dead is not sim:
                 faults.note(dead, run_time, _exit_reason(dead.process.returncode))
                 continue
             if dead is sim:
@@ -468,7 +497,7 @@ def _watch(sim: Child, procs: ProcessSet, interrupted: list[int], faults: RunFau
                     if line.startswith("{"):
                         last = json.loads(line)
                 if sim.process.returncode == 0 and last.get("final"):
-                    return last
+                    return last | startup
                 reason = _last_error(sim.log_path) or _exit_reason(sim.process.returncode)
                 raise RunError(f"the simulator failed: {reason}")
             error = _last_error(dead.log_path)
@@ -543,6 +572,13 @@ def launch(argv: list[str] | None = None, placement: Callable[[str], list[str]] 
         help="inject a fault: kill:AGENT@T, stop:AGENT@T+D (SIGSTOP for D s), restart:AGENT@T (docs/robots.md)",
     )
     parser.add_argument(
+        "--agents-per-process",
+        type=int,
+        metavar="K",
+        help="run K agents (one node each) per process (default: lockstep, the agents split over the CPU cores "
+        "(fastest measured); real time, 1, as on robots, so faults act per agent)",
+    )
+    parser.add_argument(
         "--delay",
         type=float,
         default=0.0,
@@ -568,6 +604,11 @@ def launch(argv: list[str] | None = None, placement: Callable[[str], list[str]] 
                     "the simulator and the recorder describe the scenario's mission, so the agents must fly the same"
                 )
         faults = [parse_fault(text, scenario.n_agents, scenario.world.duration_s) for text in opts.fault]
+        per_process = opts.agents_per_process or default_agents_per_process(scenario.n_agents, opts.realtime or bool(faults))
+        if not 1 <= per_process <= scenario.n_agents:
+            raise ScenarioError(f"--agents-per-process {per_process}: between 1 and the {scenario.n_agents} agents")
+        if per_process > 1 and faults:
+            raise ScenarioError(f"--fault acts on one agent's process: use --agents-per-process 1 (not {per_process})")
         if opts.delay and not (opts.realtime and 0.0 < opts.delay <= 10.0):
             raise ScenarioError(f"--delay {opts.delay:g}: a delay of 0..10 s, in real time only (--realtime)")
     except (ScenarioError, FaultError) as exc:
@@ -598,6 +639,7 @@ def launch(argv: list[str] | None = None, placement: Callable[[str], list[str]] 
             faults,
             placement,
             opts.delay,
+            per_process,
         )
     except KeyboardInterrupt:
         print(f"\ninterrupted: every process stopped; {bag_note(bag)}", file=sys.stderr)

@@ -79,9 +79,9 @@ class Network:
 
     def placement(self, name: str) -> list[str]:
         """The command prefix that runs process ``name`` on its host."""
-        if name.startswith("agent_"):
+        if name.startswith("agent"):  # agent_3, or a group agents_5-8 (placed by its first agent)
             agent_hosts = self.hosts[1:] or self.hosts
-            host = agent_hosts[(int(name.split("_")[1]) - 1) % len(agent_hosts)]
+            host = agent_hosts[(int(name.split("_")[1].split("-")[0]) - 1) % len(agent_hosts)]
         else:
             host = self.hosts[0]
         return ["ip", "netns", "exec", host]
