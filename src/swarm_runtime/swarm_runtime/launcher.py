@@ -2,8 +2,9 @@
 
 Validates the scenario first (a bad one: one error line, exit 2, nothing
 started). Then, on a ROS domain of its own and localhost-only discovery, it
-starts the recorder (and waits for its ``ready``), one process per agent and
-the simulator; shows a progress line; when the simulator finishes it stops
+starts the recorder (and waits for its ``ready``), the agents (one node each;
+in lockstep by default split over one process per CPU core, in real time one
+process each, ``--agents-per-process K``) and the simulator; shows a progress line; when the simulator finishes it stops
 the agents and the recorder (SIGINT: the bag is finalised) and writes
 DIR/run.mcap, DIR/metadata.yaml, DIR/summary.json, DIR/trajectories.png and
 DIR/states.png from the bag, and prints the summary.
@@ -552,7 +553,7 @@ def main(argv: list[str] | None = None) -> int:
 
 def launch(argv: list[str] | None = None, placement: Callable[[str], list[str]] | None = None) -> tuple[int, Path | None]:
     """The launcher's command line: (exit code, the output directory once claimed)."""
-    parser = argparse.ArgumentParser(prog="run_swarm.sh", description="Run a swarm: simulator, one process per agent, recorder.")
+    parser = argparse.ArgumentParser(prog="run_swarm.sh", description="Run a swarm: simulator, agents (one node each), recorder.")
     parser.add_argument("scenario", help="scenario YAML file")
     parser.add_argument("--out", help="output directory (default runs/<scenario>/<date-time>)")
     parser.add_argument("--realtime", action="store_true", help="integrate against the wall clock instead of lockstep")
