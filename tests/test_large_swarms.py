@@ -3,6 +3,9 @@
 
 from __future__ import annotations
 
+import json
+import subprocess
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -11,8 +14,9 @@ import yaml
 from numpy.testing import assert_allclose
 from scipy.spatial.distance import pdist
 
-from conftest import SCENARIOS
+from conftest import ROOT, SCENARIOS
 from field_server.batch import run_batch
+from field_server.trajectories import Trajectories
 from swarm_agent.core import graph
 from swarm_agent.core.errors import ScenarioError
 from swarm_agent.core.scenario import generators, load_scenario, scenario_from_dict
@@ -93,3 +97,22 @@ def test_recording_every_kth_step_keeps_those_rows_of_the_same_run() -> None:
         tenth.positions[-1], every.positions[-1]
     )
     assert np.array_equal(tenth.gradients, every.gradients[::10]) and np.array_equal(tenth.commands, every.commands[::10])
+
+
+def test_simulate_runs_the_1000_agent_scenario(tmp_path: Path) -> None:
+    """scripts/simulate.sh on scenarios/swarm_1000.yaml, shortened to 2 s (200 steps), every 10th step kept."""
+    data = yaml.safe_load((SCENARIOS / "swarm_1000.yaml").read_text())
+    scenario = tmp_path / "swarm_1000.yaml"
+    scenario.write_text(yaml.safe_dump(dict(data, duration_s=2.0)))
+    out = tmp_path / "batch"
+    proc = subprocess.run(
+        [str(ROOT / "scripts" / "simulate.sh"), str(scenario), "--out", str(out), "--record-every", "10"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert proc.returncode == 0, proc.stderr
+    traj = Trajectories.load(out / "trajectories.npz")
+    assert traj.positions.shape == (21, 1000, 2) and traj.time[-1] == pytest.approx(2.0)
+    assert json.loads((out / "summary.json").read_text())["steps"] == 200
+    assert (out / "trajectories.png").exists()

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 import yaml
 from swarm_runtime.bag_reader import ground_truth
+from swarm_runtime.bench import grid_scenario
 
 from conftest import ROOT, SCENARIOS, check_bag, run_swarm, shortened, stray_node_processes
 from field_server.batch import run_batch
@@ -63,3 +64,16 @@ def test_bench_quick_writes_the_figures_the_issue_names(tmp_path: Path) -> None:
     for n in (7, 100):
         batch = bench["batch"][f"{n}_agents"]
         assert batch["wall_s"] > 0 and batch["rss_mb_peak"] > 0 and batch["steps"] == 2000, batch
+    assert out.with_suffix(".png").stat().st_size > 10_000
+
+
+def test_a_20_agent_lockstep_run_equals_the_batch_run(tmp_path: Path) -> None:
+    """The benchmark's 4 x 5 grid swarm (two agent processes of ten)."""
+    scenario = tmp_path / "grid.yaml"
+    scenario.write_text(yaml.safe_dump(dict(grid_scenario(), duration_s=2.0)))
+    proc = run_swarm(scenario, tmp_path / "run", "--no-figures")
+    assert proc.returncode == 0, proc.stderr
+    sc = load_scenario(scenario)
+    ros = ground_truth(tmp_path / "run" / "run.mcap", sc.mission)
+    assert ros.positions.shape == (41, 20, 2)
+    assert np.max(np.abs(ros.positions - run_batch(sc).positions)) < 1e-9

@@ -170,3 +170,35 @@ def plot_sweep(rows: list[dict], keys: list[str], metric: str, path: Path) -> No
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
+
+
+def plot_bench(results: dict, path: Path) -> None:
+    """bench.png of scripts/bench.sh: lockstep steps/s and CPU per agent-step, batch wall time per agent-step,
+    against the number of agents (the ``<N>_agents`` entries of bench.json)."""
+
+    def series(part: str, key: str) -> tuple[list[int], list[float]]:
+        rows = sorted(
+            (int(name.split("_")[0]), entry[key])
+            for name, entry in results.get(part, {}).items()
+            if name.endswith("_agents") and entry.get(key) is not None
+        )
+        return [n for n, _ in rows], [v for _, v in rows]
+
+    fig, (ax_rate, ax_cost) = plt.subplots(1, 2, figsize=(12, 4.5))
+    n, rate = series("lockstep", "steps_per_s")
+    ax_rate.loglog(n, rate, "o-", label="lockstep through ROS")
+    ax_rate.set(xlabel="agents", ylabel="control steps per second", title="throughput")
+    n, cpu = series("lockstep", "cpu_s_per_step")
+    ax_cost.loglog(n, [1e3 * c / k for c, k in zip(cpu, n, strict=True)], "o-", label="lockstep: CPU of all processes")
+    batch_n, wall = series("batch", "wall_s")
+    batch_steps = [results["batch"][f"{k}_agents"]["steps"] for k in batch_n]
+    ax_cost.loglog(
+        batch_n, [1e3 * w / (s * k) for w, s, k in zip(wall, batch_steps, batch_n, strict=True)], "s-", label="batch: wall"
+    )
+    ax_cost.set(xlabel="agents", ylabel="ms per agent-step", title="cost per agent")
+    for ax in (ax_rate, ax_cost):
+        ax.grid(alpha=0.3, which="both")
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

@@ -17,6 +17,10 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
 CHECK_PERIOD_S = 1.0
+# A publisher's endpoint can be discovered before its node's name: the graph then says
+# _NODE_NAME_UNKNOWN_. Its report waits for the name this many checks at most.
+UNNAMED_CHECKS = 3
+UNKNOWN_NODE = "_NODE_NAME_UNKNOWN_"
 
 
 def publisher_names(node: Node, topic: str) -> list[str]:
@@ -29,6 +33,7 @@ class PublisherWatch:
 
     def __init__(self, node: Node, topics: Iterable[str], on_intrusion: Callable[[str], None]):
         self.node, self.topics, self.on_intrusion = node, list(topics), on_intrusion
+        self._unnamed: dict[str, tuple[int, str]] = {}  # topic -> (checks without a node name, the line so far)
         self._timer = node.create_timer(CHECK_PERIOD_S, self.check, clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     def intrusions(self) -> list[str]:
@@ -36,8 +41,18 @@ class PublisherWatch:
         found = []
         for topic in self.topics:
             names = publisher_names(self.node, topic)
-            if len(names) > 1:
-                found.append(f"{topic} has {len(names)} publishers ({', '.join(names)}); the topic contract allows one")
+            if len(names) <= 1:
+                if topic in self._unnamed:  # gone before its name came: report it as it was seen
+                    found.append(self._unnamed.pop(topic)[1])
+                continue
+            line = f"{topic} has {len(names)} publishers ({', '.join(names)}); the topic contract allows one"
+            if any(UNKNOWN_NODE in name for name in names):
+                checks = self._unnamed.get(topic, (0, line))[0] + 1
+                if checks < UNNAMED_CHECKS:
+                    self._unnamed[topic] = (checks, line)
+                    continue  # name it once discovery has caught up
+            self._unnamed.pop(topic, None)
+            found.append(line)
         return found
 
     def check(self) -> None:

@@ -18,7 +18,8 @@
 - ``summary``: the run summary (field_server.metrics.summarise) alone of a
   1000-agent, 20-s run at 0.01 s.
 
-``--quick`` runs a subset in about a minute (7 agents lockstep, the 7- and
+Beside bench.json, bench.png: lockstep steps/s and the cost per agent-step
+against the number of agents. ``--quick`` runs a subset in about a minute (7 agents lockstep, the 7- and
 100-agent batch runs, shorter) for the test suite, which checks the file's
 shape, not its speed. Prints a table and writes the figures as JSON.
 """
@@ -258,8 +259,12 @@ def main(argv: list[str] | None = None) -> int:
             flush=True,
         )
     Path(opts.out).write_text(json.dumps(results, indent=2) + "\n")
+    from field_server.plotting import plot_bench
+
+    figure = Path(opts.out).with_suffix(".png")
+    plot_bench(results, figure)
     print(json.dumps(results, indent=2))
-    print(f"wrote {opts.out}")
+    print(f"wrote {opts.out} and {figure}")
     return 0
 
 
