@@ -373,26 +373,32 @@ class AgentNode(Node):
         silent, or late by a link's delay or a clock offset) or come back, and what the agent does with fewer
         (docs/robots.md, "When robots fail")."""
         lost, back = set(self._latest_neighbour) - usable - self._lost, usable & self._lost
-        log = self.get_logger()
+        if not lost and not back:
+            return
+        self._lost = (self._lost | lost) - back
+        events = []
         if lost:
-            self._lost |= lost
-            gone = f"neighbour(s) {sorted(lost)} lost (no state newer than {self.max_age_ns / 1e9:g} s)"
-            if not usable:
-                log.warning(
-                    f"{gone}: no usable neighbour left, cut off from the swarm; without a formation term or a "
-                    "gradient estimate the agent comes to rest and holds until a neighbour is back"
-                )
-            elif len(usable) < FIELD_DIMENSION:
-                log.warning(
-                    f"{gone}: {len(usable)} usable neighbour(s) {sorted(usable)}, fewer than the {FIELD_DIMENSION} the "
-                    f"gradient estimate needs; gradient by the fallback {self.config.estimator.fallback!r} "
-                    "(estimator.fallback), formation with the ones left"
-                )
-            else:
-                log.warning(f"{gone}: going on with {sorted(usable)}")
+            events.append(f"neighbour(s) {sorted(lost)} lost (no state newer than {self.max_age_ns / 1e9:g} s)")
         if back:
-            self._lost -= back
-            log.info(f"neighbour(s) {sorted(back)} back: acting with {sorted(usable)}")
+            events.append(f"neighbour(s) {sorted(back)} back")
+        if not usable:
+            what = (
+                "no usable neighbour left, cut off from the swarm; without a formation term or a gradient estimate "
+                "the agent comes to rest and holds until a neighbour is back"
+            )
+        elif len(usable) < FIELD_DIMENSION:
+            what = (
+                f"{len(usable)} usable neighbour(s) {sorted(usable)}, fewer than the {FIELD_DIMENSION} the gradient "
+                f"estimate needs; gradient by the fallback {self.config.estimator.fallback!r} (estimator.fallback), "
+                "formation with the ones left"
+            )
+        else:
+            what = f"acting with {sorted(usable)}"
+        line = f"{', '.join(events)}: {what}"
+        if lost or len(usable) < FIELD_DIMENSION:  # (rclpy wants one severity per call site)
+            self.get_logger().warning(line)
+        else:
+            self.get_logger().info(line)
 
 
 def main(argv: list[str] | None = None) -> int:
