@@ -320,7 +320,7 @@ def test_a_minimal_driver_replaces_the_simulator_without_touching_the_agents(tmp
     assert all(a.returncode == 0 for a in [*agents, starter]), errors
     assert "non-finite concentration: holding the last valid one" in errors[1]
     assert all("ready: neighbours" in e and "real time" in e for e in errors), errors  # the parameters took
-    assert all("mission start from /mission_start" in e for e in errors), errors  # one t = 0 for the swarm
+    assert all("mission time from /mission_start" in e for e in errors), errors  # one t = 0 for the swarm
     result = json.loads(driver.stdout)
     start, end = np.array(result["start"]), np.array(result["end"])
     offsets = np.array(data["formation"]["offsets"], dtype=float)

@@ -223,9 +223,9 @@ class AgentNode(Node):
     def on_mission_start(self, msg: Time) -> None:
         start = conversions.ns_from_stamp(msg)
         if self._t0 is not None and not self._t0_shared:
-            self.get_logger().info(f"mission time from {topics.MISSION_START} now (shifted by {(self._t0 - start) / 1e9:+.3f} s)")
+            self.get_logger().info(f"mission time from {topics.MISSION_START} (shifted by {(self._t0 - start) / 1e9:+.3f} s)")
         elif self._t0 != start:
-            self.get_logger().info(f"mission start from {topics.MISSION_START}")
+            self.get_logger().info(f"mission time from {topics.MISSION_START}")
         self._t0, self._t0_shared = start, True
 
     def _start_step(self, stamp: int) -> None:
