@@ -127,7 +127,6 @@ class AgentNode(Node):
                 f"parameter receive_delay_s: {receive_delay_s} must be 0..10 s, and is for real time only (it models a link)"
             )
         check_run_mode(mission, realtime)
-        self.mission = mission
         self.config = config
         self.controller = AgentController(self.config)
         self.model = self.config.model

@@ -160,10 +160,7 @@ def estimate_all(
     coincident = np.bincount(i[d2 == 0.0], minlength=n) > 0
     with np.errstate(divide="ignore", invalid="ignore"):
         inv_d2 = np.where(d2 > 0.0, 1.0 / d2, 0.0)
-
-    def per_agent(per_link: np.ndarray) -> np.ndarray:
-        return np.bincount(i, weights=per_link, minlength=n)
-
+    per_agent = graph.sum_per_agent
     g = np.zeros((n, 2))
     if method == "average":  # eq. (2.10)
         valid = (degree > 0) & ~coincident

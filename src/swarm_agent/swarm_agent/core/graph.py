@@ -162,8 +162,8 @@ class SwarmGraph:
 
     def neighbours(self, i: int) -> np.ndarray:
         """N_i as 0-based indices in ascending order."""
-        start = int(self.degrees[:i].sum())
-        return self.cols[start : start + int(self.degrees[i])]
+        start, end = np.searchsorted(self.rows, [i, i + 1])  # rows are sorted
+        return self.cols[start:end]
 
     def sum_per_agent(self, per_link: np.ndarray) -> np.ndarray:
         """sum over j in N_i of a per-link quantity (E,) or (E, q) -> (N,) or (N, q)."""
