@@ -26,6 +26,13 @@ from swarm_agent.core.scenario import load_scenario
 pytestmark = pytest.mark.ros
 
 
+# A quadrotor's odometry carries its attitude as a quaternion and its velocity in the body frame: their round
+# trip through the message is exact to 1 ulp only, and the hover model's start-up transient amplifies that
+# (measured: 2e-20 m after one step, 1e-11 m after 20, 9e-9 m at most, then it settles); the other models'
+# messages carry the numbers unchanged.
+QUADROTOR_TOLERANCE_M = 1e-7
+
+
 @pytest.mark.parametrize(
     "name, duration",
     [
@@ -48,7 +55,8 @@ def test_lockstep_run_equals_the_batch_run(tmp_path: Path, name: str, duration: 
     batch = run_batch(sc)
     ros = ground_truth(tmp_path / "run" / "run.mcap", sc.mission)
     assert ros.positions.shape == batch.positions.shape
-    assert np.max(np.abs(ros.positions - batch.positions)) < 1e-9
+    tolerance = QUADROTOR_TOLERANCE_M if sc.mission.model.name == "quadrotor" else 1e-9
+    assert np.max(np.abs(ros.positions - batch.positions)) < tolerance
     if sc.mission.filters.enabled:  # the agents' filter states, as shared on their consensus topics
         shared = consensus_series(tmp_path / "run" / "run.mcap", sc.mission)
         assert np.array_equal(shared.steps, np.arange(sc.steps))

@@ -12,6 +12,7 @@
   <exec_depend>swarm_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
+  <!-- contourpy (truth_view: the level curve) is a dependency of matplotlib, installed with it -->
 
   <test_depend>python3-pytest</test_depend>
 

@@ -3,7 +3,9 @@
 Per control step it publishes, for every agent, the measured odometry and
 concentration (and for unicycles the proximity sensor's nearby agents),
 the ground truth on ``ground_truth/odom`` (for recording and analysis only),
-and ``/clock``; it integrates each agent's command. All numbers come from
+what a viewer draws of the truth (``/tf``, the swarm's PoseArray, markers and
+the field grid: field_server.truth_view) and ``/clock``; it integrates each
+agent's command. All numbers come from
 field_server.truth.TruthSimulator, the same object the batch simulator uses.
 
 Lockstep (default): step k+1 is published only when every agent's command
@@ -35,12 +37,15 @@ import numpy as np
 import rclpy
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import PoseArray
-from nav_msgs.msg import Odometry
+from nav_msgs.msg import OccupancyGrid, Odometry
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
+from tf2_msgs.msg import TFMessage
+from visualization_msgs.msg import MarkerArray
 
 from field_server.truth import TruthSimulator
-from swarm_agent import conversions, exit_codes, model_messages, topics
+from field_server.truth_view import TruthView
+from swarm_agent import conversions, exit_codes, model_messages, topics, viz_messages
 from swarm_agent.core.errors import ScenarioError
 from swarm_agent.core.models import ModelRangeError
 from swarm_agent.core.scenario import load_scenario
@@ -70,6 +75,7 @@ class SimulatorNode(Node):
         s = self.scenario
         check_run_mode(s.mission, realtime)
         self.truth = TruthSimulator(s)
+        self.view = TruthView(s)
         self.n, self.model = s.n_agents, s.mission.model
         self.period_ns = topics.period_ns(s.mission.control_period_s)
         self.realtime = realtime
@@ -83,6 +89,10 @@ class SimulatorNode(Node):
         self.clock_pub = self.create_publisher(Clock, topics.CLOCK, topics.CLOCK_QOS)
         self.start_pub = self.create_publisher(Time, topics.MISSION_START, topics.MISSION_START_QOS) if realtime else None
         self.odom_pubs, self.conc_pubs, self.truth_pubs, self.nearby_pubs = [], [], [], []
+        self.tf_pub = self.create_publisher(TFMessage, topics.TF, topics.RELIABLE)
+        self.poses_pub = self.create_publisher(PoseArray, topics.TRUTH_POSES, topics.RELIABLE)
+        self.markers_pub = self.create_publisher(MarkerArray, topics.TRUTH_MARKERS, topics.RELIABLE)
+        self.field_pub = self.create_publisher(OccupancyGrid, topics.TRUTH_FIELD, topics.GRID_QOS)
         self.messages = model_messages.for_mission(s.mission)
         cmd_name, cmd_type = self.messages.command_topic, self.messages.command_type
         self._commands: dict[int, np.ndarray] = {}
@@ -107,7 +117,7 @@ class SimulatorNode(Node):
             self.create_subscription(cmd_type, name(cmd_name), partial(self.on_command, i), control)
         # Who must be listening before step 0: the agent (measurements) and the recorder (everything).
         self._expected = [(p, 1 + extra) for p in self.odom_pubs + self.conc_pubs + self.nearby_pubs]
-        self._expected += [(p, extra) for p in self.truth_pubs]
+        self._expected += [(p, extra) for p in [*self.truth_pubs, self.tf_pub, self.poses_pub, self.markers_pub]]
         self._started_wall = time.monotonic()
         self._run_wall = 0.0
         self._last_step_wall = self._last_progress = 0.0
@@ -162,10 +172,20 @@ class SimulatorNode(Node):
                 self.conc_pubs[i].publish(conversions.concentration(stamp, frames[i], m.concentrations[i], self._variances[i]))
                 if nearby is not None:
                     self.nearby_pubs[i].publish(conversions.pose_array(stamp, frames[i], nearby[i]))
-        for i in range(self.n):
-            self.truth_pubs[i].publish(
-                self._odometry(stamp, i, truth.positions[i], truth.velocities[i], truth.headings[i], truth.attitudes[i])
-            )
+        odometries = [
+            self._odometry(stamp, i, truth.positions[i], truth.velocities[i], truth.headings[i], truth.attitudes[i])
+            for i in range(self.n)
+        ]
+        for pub, odom in zip(self.truth_pubs, odometries, strict=True):
+            pub.publish(odom)
+        self.tf_pub.publish(viz_messages.tf_message(odometries))
+        self.poses_pub.publish(viz_messages.swarm_pose_array(stamp, odometries))
+        markers = self.view.markers(truth.step, stamp, truth.time, truth.positions)
+        if markers is not None:
+            self.markers_pub.publish(markers)
+        grid = self.view.field_grid(truth.step, stamp, truth.time)
+        if grid is not None:
+            self.field_pub.publish(grid)
 
     def _odometry(
         self, stamp: int, i: int, position: np.ndarray, velocity: np.ndarray, heading: float, attitude: np.ndarray

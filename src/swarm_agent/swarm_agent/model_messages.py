@@ -14,8 +14,10 @@ from typing import Any, ClassVar
 import numpy as np
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import AccelStamped, PoseArray, Twist, TwistStamped, WrenchStamped
-from nav_msgs.msg import Odometry
+from nav_msgs.msg import OccupancyGrid, Odometry
 from rosgraph_msgs.msg import Clock
+from tf2_msgs.msg import TFMessage
+from visualization_msgs.msg import MarkerArray
 
 from swarm_agent import conversions, topics
 from swarm_agent.conversions import Vector
@@ -207,4 +209,6 @@ def run_topics(mission: Mission, clock: bool = True) -> dict[str, type]:
         run[topics.topic(mission, i, topics.GROUND_TRUTH_ODOM)] = Odometry
         if model.senses_nearby_agents:
             run[topics.topic(mission, i, topics.NEARBY_AGENTS)] = PoseArray
+    run |= {topics.TF: TFMessage, topics.TRUTH_POSES: PoseArray, topics.TRUTH_MARKERS: MarkerArray}
+    run[topics.TRUTH_FIELD] = OccupancyGrid
     return run

@@ -51,6 +51,10 @@ MISSION_START_QOS = QoSProfile(
     history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL
 )
 
+# /tf is RELIABLE (tf2's own convention: reliable, volatile, 100 deep); the field grid is latched, as maps
+# are, so a viewer that joins later still gets the newest.
+GRID_QOS = MISSION_START_QOS
+
 ODOM = "odom"  # nav_msgs/Odometry: measured pose + velocity (driver -> agent)
 CONCENTRATION = "concentration"  # swarm_msgs/Concentration: field reading (driver -> agent)
 NEARBY_AGENTS = "nearby_agents"  # geometry_msgs/PoseArray: proximity sensor, unicycles (driver -> agent)
@@ -61,7 +65,16 @@ CMD_WRENCH = "cmd_wrench"  # geometry_msgs/WrenchStamped: quadrotors, body frame
 COMMANDS = (CMD_ACCEL, CMD_VEL, CMD_WRENCH)
 GROUND_TRUTH_ODOM = "ground_truth/odom"  # nav_msgs/Odometry: true state, simulator only, never read by agents
 CLOCK = "/clock"
+# What a viewer draws (swarm_agent.viz_messages; docs/topics.md): the simulator publishes them from the truth.
+TF = "/tf"  # tf2_msgs/TFMessage: world -> <namespace>/base_link of every agent, every step
+TRUTH_POSES = "/ground_truth/poses"  # geometry_msgs/PoseArray: the swarm, every step
+TRUTH_MARKERS = "/ground_truth/markers"  # visualization_msgs/MarkerArray: source, level curve, obstacles, trails
+TRUTH_FIELD = "/ground_truth/field"  # nav_msgs/OccupancyGrid: the true field scaled to 0..100 (transient local)
 MISSION_START = "/mission_start"  # builtin_interfaces/Time: mission t = 0 (real time; whoever starts -> agents)
+
+
+# The latched (transient-local) topics and their QoS: the recorder subscribes and the replay publishes them so.
+LATCHED = {MISSION_START: MISSION_START_QOS, TRUTH_FIELD: GRID_QOS}
 
 
 def namespace(mission: Mission, agent_id: int) -> str:

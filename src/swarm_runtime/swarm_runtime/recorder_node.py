@@ -32,6 +32,7 @@ import rclpy
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, LivelinessPolicy, QoSProfile, ReliabilityPolicy
 
+from field_server.truth_view import MARKER_PERIOD_S, publications
 from swarm_agent import exit_codes, model_messages, topics
 from swarm_agent.core.errors import ScenarioError
 from swarm_agent.core.scenario import load_scenario
@@ -58,8 +59,6 @@ RECORD_QOS = QoSProfile(
 RECORD_ANY_QOS = QoSProfile(
     history=HistoryPolicy.KEEP_LAST, depth=1000, reliability=ReliabilityPolicy.BEST_EFFORT, durability=DurabilityPolicy.VOLATILE
 )
-# Transient-local topics are recorded with their own QoS, so the recorder gets their sample whenever it matched.
-LATCHED = {topics.MISSION_START: topics.MISSION_START_QOS}
 BEST_EFFORT_IN_REAL_TIME = (topics.ODOM, topics.CONCENTRATION, topics.NEARBY_AGENTS, topics.CONSENSUS, *topics.COMMANDS)
 
 
@@ -100,7 +99,7 @@ class RecorderNode(Node):
         self._type_names = {t: full_type_name(c) for t, c in topic_types.items()}
         for topic, msg_type in topic_types.items():
             # partial, not a lambda with a default: rclpy counts parameters to decide on message info.
-            qos = RECORD_ANY_QOS if topic in (any_qos or set()) else LATCHED.get(topic, RECORD_QOS)
+            qos = RECORD_ANY_QOS if topic in (any_qos or set()) else topics.LATCHED.get(topic, RECORD_QOS)
             self.create_subscription(msg_type, topic, partial(self.on_message, topic), qos, raw=True)
 
     def run_end_recorded(self) -> bool:
@@ -149,10 +148,12 @@ def main(argv: list[str] | None = None) -> int:
     bag = BagWriter(Path(opts.bag))
     metadata = {"scenario_file": str(opts.scenario_file), "scenario_yaml": Path(opts.scenario_file).read_text()}
     bag.add_metadata(SCENARIO_METADATA, metadata | ({"faults": " ".join(opts.fault)} if opts.fault else {}))
-    # The run's end: the simulator's last ground truth of every agent (steps + 1 of each).
+    # The run's end: the simulator's last ground truth of every agent and its last view of it.
     end = {
         topics.topic(scenario.mission, i, topics.GROUND_TRUTH_ODOM): scenario.steps + 1 for i in range(1, scenario.n_agents + 1)
     }
+    end |= {topics.TF: scenario.steps + 1, topics.TRUTH_POSES: scenario.steps + 1}
+    end[topics.TRUTH_MARKERS] = publications(MARKER_PERIOD_S, scenario.mission.control_period_s, scenario.steps)
     run_topics = model_messages.run_topics(scenario.mission, clock=not opts.realtime)
     any_qos = {t for t in run_topics if t.rsplit("/", 1)[-1] in BEST_EFFORT_IN_REAL_TIME} if opts.realtime else set()
     node = RecorderNode(run_topics, bag, stop_on_intrusion=not opts.realtime, end=end, any_qos=any_qos)

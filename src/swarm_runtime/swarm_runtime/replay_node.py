@@ -5,6 +5,8 @@ gaps divided by ``--rate``), including the recorded /clock (a lockstep run
 records it, so nodes with use_sim_time follow the replay). ``--clock``
 publishes /clock from the log times for bags without one.
 ``--wait-for-subscribers`` holds the start until every topic has one.
+Topics go out reliable, the latched ones (``topics.LATCHED``: the mission
+start, the field grid) transient local, as they were published.
 """
 
 from __future__ import annotations
@@ -60,7 +62,7 @@ def main(argv: list[str] | None = None) -> int:
     publishers = {}
     for topic, type_name, _, _ in messages:
         if topic not in publishers:
-            publishers[topic] = node.create_publisher(message_class(type_name), topic, REPLAY_QOS)
+            publishers[topic] = node.create_publisher(message_class(type_name), topic, topics.LATCHED.get(topic, REPLAY_QOS))
     clock_pub = node.create_publisher(Clock, topics.CLOCK, topics.CLOCK_QOS) if opts.clock else None
     try:
         if opts.wait_for_subscribers:

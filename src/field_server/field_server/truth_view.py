@@ -1,0 +1,105 @@
+"""What the simulator shows a viewer of the truth: markers and the field as a grid, at modest rates.
+
+Per simulated step the simulator also publishes /tf and the swarm's
+PoseArray (swarm_agent.viz_messages, from the truth odometry). Every
+MARKER_PERIOD_S of simulated time it publishes a MarkerArray: the source
+(where the field is largest, moving with it), the psi_ref level curve of the
+true field while a level-curve phase is active, the obstacles with their
+radii and each agent's trail; every FIELD_PERIOD_S the field itself as an
+OccupancyGrid (latched). The rates are per simulated time, so a lockstep run
+publishes the same messages at the same steps every time.
+"""
+
+from __future__ import annotations
+
+import contourpy
+import numpy as np
+from nav_msgs.msg import OccupancyGrid
+from visualization_msgs.msg import MarkerArray
+
+from field_server.fields import ScalarField
+from swarm_agent import viz_messages as viz
+from swarm_agent.core.scenario import Scenario
+
+MARKER_PERIOD_S = 0.5
+FIELD_PERIOD_S = 1.0
+TRAIL_SAMPLES = 120  # a minute of trail at MARKER_PERIOD_S
+GRID_CELLS = 150  # along the longer side of the field's extent
+MARGIN_M = 15.0  # around the agents' start, the source's track and the obstacles
+SOURCE_DIAMETER_M = 2.0
+OBSTACLE_HEIGHT_M = 1.0
+TRAIL_WIDTH_M = 0.15
+LEVEL_WIDTH_M = 0.3
+SOURCE_RGBA = (0.9, 0.1, 0.1, 1.0)
+LEVEL_RGBA = (0.1, 0.7, 0.2, 1.0)
+OBSTACLE_RGBA = (0.5, 0.5, 0.5, 0.6)
+# Agent i's trail takes colour (i - 1) mod 10 (matplotlib's tab10, as the PNG figures).
+TAB10 = (
+    (0.12, 0.47, 0.71), (1.0, 0.5, 0.05), (0.17, 0.63, 0.17), (0.84, 0.15, 0.16), (0.58, 0.4, 0.74),
+    (0.55, 0.34, 0.29), (0.89, 0.47, 0.76), (0.5, 0.5, 0.5), (0.74, 0.74, 0.13), (0.09, 0.75, 0.81),
+)  # fmt: skip
+
+
+def every(period_s: float, control_period_s: float) -> int:
+    """The number of control steps between two publications of a view published every ``period_s``."""
+    return max(1, round(period_s / control_period_s))
+
+
+def publications(period_s: float, control_period_s: float, steps: int) -> int:
+    """How many of steps 0..steps publish a view published every ``period_s``."""
+    return steps // every(period_s, control_period_s) + 1
+
+
+class TruthView:
+    def __init__(self, scenario: Scenario):
+        self.scenario = scenario
+        self.field = ScalarField(scenario.world.field)
+        period = scenario.mission.control_period_s
+        self.marker_every = every(MARKER_PERIOD_S, period)
+        self.field_every = every(FIELD_PERIOD_S, period)
+        self._trails: list[np.ndarray] = []  # per marker publication, the positions (N, p)
+        times = np.linspace(0.0, scenario.world.duration_s, 21)
+        points = [np.asarray(scenario.world.initial_positions, dtype=float)[:, :2]]
+        if self.field.has_source:
+            points.append(np.array([self.field.source_position(t) for t in times]))
+        points += [np.array([o.center]) for o in scenario.mission.obstacles]
+        everything = np.vstack(points)
+        self.origin = everything.min(axis=0) - MARGIN_M
+        extent = everything.max(axis=0) + MARGIN_M - self.origin
+        self.resolution = float(extent.max() / GRID_CELLS)
+        cols, rows = np.maximum(1, np.ceil(extent / self.resolution).astype(int))
+        # Cell centres.
+        self._x = self.origin[0] + (np.arange(cols) + 0.5) * self.resolution
+        self._y = self.origin[1] + (np.arange(rows) + 0.5) * self.resolution
+
+    def _grid_values(self, t: float) -> np.ndarray:
+        gx, gy = np.meshgrid(self._x, self._y)
+        return self.field.value(np.stack([gx, gy], axis=-1), t)
+
+    def field_grid(self, step: int, stamp_ns: int, t: float) -> OccupancyGrid | None:
+        """The field as a grid at this step, if it is one that publishes it (and the field has a source)."""
+        if step % self.field_every or not self.field.has_source:
+            return None
+        return viz.occupancy_grid(stamp_ns, self.origin, self.resolution, self._grid_values(t))
+
+    def markers(self, step: int, stamp_ns: int, t: float, positions: np.ndarray) -> MarkerArray | None:
+        """The markers at this step (true ``positions`` (N, p)), if it is one that publishes them."""
+        if step % self.marker_every:
+            return None
+        self._trails = [*self._trails[-(TRAIL_SAMPLES - 1) :], np.array(positions, dtype=float)]
+        out = []
+        if self.field.has_source:
+            source = self.field.source_position(t)
+            out.append(viz.sphere(stamp_ns, "source", 0, source, SOURCE_DIAMETER_M, viz.colour(*SOURCE_RGBA)))
+        psi_ref = self.scenario.mission.mode.phase_at(t).psi_ref
+        if psi_ref is not None and self.field.has_source:
+            lines = contourpy.contour_generator(self._x, self._y, self._grid_values(t)).lines(psi_ref)
+            level = viz.colour(*LEVEL_RGBA)
+            out += [viz.line_strip(stamp_ns, "level_curve", k, line, LEVEL_WIDTH_M, level) for k, line in enumerate(lines)]  # type: ignore[arg-type]
+        grey = viz.colour(*OBSTACLE_RGBA)
+        for k, o in enumerate(self.scenario.mission.obstacles):
+            out.append(viz.cylinder(stamp_ns, "obstacles", k, o.center, o.radius, OBSTACLE_HEIGHT_M, grey))
+        trail = np.array(self._trails)  # (K, N, p)
+        for i in range(trail.shape[1] if len(trail) > 1 else 0):  # a line needs two points
+            out.append(viz.line_strip(stamp_ns, "trails", i + 1, trail[:, i], TRAIL_WIDTH_M, viz.colour(*TAB10[i % 10], 0.8)))
+        return viz.marker_array(stamp_ns, out)

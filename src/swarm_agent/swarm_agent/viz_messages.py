@@ -1,0 +1,118 @@
+"""Messages a ROS viewer draws (Foxglove's 3D panel, RViz): /tf, the swarm as a PoseArray, markers, a grid.
+
+Built from the odometry the run already has (the simulator's truth, or on
+robots the agents' own measured odometry), so every model's orientation
+convention (model_messages) carries over unchanged. docs/topics.md lists
+the topics and their rates.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+from geometry_msgs.msg import Point, PoseArray, TransformStamped
+from nav_msgs.msg import OccupancyGrid, Odometry
+from std_msgs.msg import ColorRGBA
+from tf2_msgs.msg import TFMessage
+from visualization_msgs.msg import Marker, MarkerArray
+
+from swarm_agent import conversions
+from swarm_agent.conversions import Vector
+from swarm_agent.topics import WORLD_FRAME
+
+
+def tf_message(odometries: Sequence[Odometry]) -> TFMessage:
+    """One transform per odometry: its frame (world) -> its child frame (the body), at its stamp and pose."""
+    m = TFMessage()
+    for odom in odometries:
+        t = TransformStamped()
+        t.header = odom.header
+        t.child_frame_id = odom.child_frame_id
+        p = odom.pose.pose.position
+        t.transform.translation.x, t.transform.translation.y, t.transform.translation.z = p.x, p.y, p.z
+        t.transform.rotation = odom.pose.pose.orientation
+        m.transforms.append(t)
+    return m
+
+
+def swarm_pose_array(stamp_ns: int, odometries: Sequence[Odometry]) -> PoseArray:
+    """The swarm in the world frame, one pose per agent in ID order."""
+    m = PoseArray()
+    m.header.stamp, m.header.frame_id = conversions.stamp_from_ns(stamp_ns), WORLD_FRAME
+    m.poses = [odom.pose.pose for odom in odometries]
+    return m
+
+
+def colour(r: float, g: float, b: float, a: float = 1.0) -> ColorRGBA:
+    return ColorRGBA(r=float(r), g=float(g), b=float(b), a=float(a))
+
+
+def _marker(stamp_ns: int, namespace: str, marker_id: int, kind: int, rgba: ColorRGBA) -> Marker:
+    m = Marker()
+    m.header.stamp, m.header.frame_id = conversions.stamp_from_ns(stamp_ns), WORLD_FRAME
+    m.ns, m.id, m.type, m.action = namespace, marker_id, kind, Marker.ADD
+    m.pose.orientation.w = 1.0
+    m.color = rgba
+    return m
+
+
+def _point(xy: Vector) -> Point:
+    return Point(x=float(xy[0]), y=float(xy[1]), z=float(xy[2]) if len(xy) > 2 else 0.0)
+
+
+def delete_all(stamp_ns: int) -> Marker:
+    """Clears the viewer's markers: each MarkerArray here starts with it and then holds the whole picture."""
+    m = _marker(stamp_ns, "", 0, Marker.SPHERE, colour(0, 0, 0, 0))
+    m.action = Marker.DELETEALL
+    return m
+
+
+def sphere(stamp_ns: int, namespace: str, marker_id: int, centre: Vector, diameter: float, rgba: ColorRGBA) -> Marker:
+    m = _marker(stamp_ns, namespace, marker_id, Marker.SPHERE, rgba)
+    m.pose.position = _point(centre)
+    m.scale.x = m.scale.y = m.scale.z = float(diameter)
+    return m
+
+
+def cylinder(
+    stamp_ns: int, namespace: str, marker_id: int, centre: Sequence[float], radius: float, height: float, rgba: ColorRGBA
+) -> Marker:
+    """An upright cylinder standing on the ground plane (an obstacle of the map)."""
+    m = _marker(stamp_ns, namespace, marker_id, Marker.CYLINDER, rgba)
+    m.pose.position = Point(x=float(centre[0]), y=float(centre[1]), z=height / 2.0)
+    m.scale.x = m.scale.y = 2.0 * float(radius)
+    m.scale.z = float(height)
+    return m
+
+
+def line_strip(
+    stamp_ns: int, namespace: str, marker_id: int, points: Vector | np.ndarray, width: float, rgba: ColorRGBA
+) -> Marker:
+    """A polyline through ``points`` (K, 2 or 3)."""
+    m = _marker(stamp_ns, namespace, marker_id, Marker.LINE_STRIP, rgba)
+    m.scale.x = float(width)
+    m.points = [_point(p) for p in np.asarray(points, dtype=float)]
+    return m
+
+
+def marker_array(stamp_ns: int, markers: Sequence[Marker]) -> MarkerArray:
+    """The whole picture: a DELETEALL, then ``markers``."""
+    return MarkerArray(markers=[delete_all(stamp_ns), *markers])
+
+
+def occupancy_grid(stamp_ns: int, origin: Sequence[float], resolution: float, values: np.ndarray) -> OccupancyGrid:
+    """A scalar grid (rows along y, columns along x, cell (0, 0) at ``origin``) as an OccupancyGrid, its
+    range mapped linearly onto 0..100 (what map and costmap colour schemes draw)."""
+    values = np.asarray(values, dtype=float)
+    lo, hi = float(values.min()), float(values.max())
+    scaled = np.zeros(values.shape) if hi <= lo else (values - lo) / (hi - lo)
+    m = OccupancyGrid()
+    m.header.stamp, m.header.frame_id = conversions.stamp_from_ns(stamp_ns), WORLD_FRAME
+    m.info.map_load_time = m.header.stamp
+    m.info.resolution = float(resolution)
+    m.info.height, m.info.width = values.shape
+    m.info.origin.position.x, m.info.origin.position.y = float(origin[0]), float(origin[1])
+    m.info.origin.orientation.w = 1.0
+    m.data = np.rint(100.0 * scaled).astype(np.int8).ravel().tolist()
+    return m

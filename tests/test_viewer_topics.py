@@ -1,0 +1,112 @@
+"""What a ROS viewer draws: /tf, the swarm's PoseArray, the truth's markers and the field grid, in every bag."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+import pytest
+from swarm_runtime.bag_reader import read_messages
+
+from conftest import check_bag, run_swarm, shortened
+from field_server.fields import ScalarField
+from field_server.truth_view import MARKER_PERIOD_S, TruthView, publications
+from swarm_agent import conversions, topics
+from swarm_agent.core.scenario import Scenario, load_scenario
+
+
+def by_namespace(markers: list) -> dict[str, list]:
+    out: dict[str, list] = {}
+    for m in markers:
+        out.setdefault(m.ns, []).append(m)
+    return out
+
+
+def test_the_markers_show_the_source_the_level_curve_and_the_obstacles(scenario_named: Callable[[str], Scenario]) -> None:
+    level = scenario_named("level_curve")
+    view = TruthView(level)
+    field = ScalarField(level.world.field)
+    positions = np.array(level.world.initial_positions, dtype=float)
+    psi_ref = level.mission.mode.phases[-1].psi_ref
+    assert psi_ref is not None
+    t = level.mission.mode.phases[-1].start_s  # the level-curve phase is on
+    step = round(t / level.mission.control_period_s)
+    assert view.markers(step + 1, 0, t, positions) is None  # not a marker step
+    first = view.markers(step, 0, t, positions)
+    assert first is not None and first.markers[0].action == first.markers[0].DELETEALL
+    shown = by_namespace(first.markers[1:])
+    source = shown["source"][0].pose.position
+    assert np.allclose([source.x, source.y], field.source_position(t))
+    curve = np.array([[p.x, p.y] for m in shown["level_curve"] for p in m.points])
+    assert len(curve) > 20 and np.max(np.abs(field.value(curve, t) - psi_ref)) < 0.02 * psi_ref
+    assert "trails" not in shown  # one sample is no line yet
+    later = view.markers(step + view.marker_every, 0, t, positions + 1.0)
+    assert later is not None
+    trails = by_namespace(later.markers)["trails"]
+    assert [m.id for m in trails] == list(range(1, level.n_agents + 1))
+    assert np.allclose([[p.x, p.y] for p in trails[0].points], [positions[0], positions[0] + 1.0])
+
+    obstacles = scenario_named("thesis/ch6_case4_obstacles")
+    shown_obstacles = TruthView(obstacles).markers(0, 0, 0.0, np.zeros((obstacles.n_agents, 2)))
+    assert shown_obstacles is not None
+    cylinders = by_namespace(shown_obstacles.markers)["obstacles"]
+    assert [(c.pose.position.x, c.pose.position.y, c.scale.x / 2) for c in cylinders] == [
+        (*o.center, o.radius) for o in obstacles.mission.obstacles
+    ]
+    assert publications(MARKER_PERIOD_S, 0.05, 400) == 41 and publications(MARKER_PERIOD_S, 0.01, 400) == 9
+
+
+def test_the_field_grid_covers_the_run_and_peaks_at_the_source(scenario_named: Callable[[str], Scenario]) -> None:
+    sc = scenario_named("default")
+    view = TruthView(sc)
+    grid = view.field_grid(0, 0, 0.0)
+    assert grid is not None and view.field_grid(1, 0, 0.0) is None
+    data = np.array(grid.data).reshape(grid.info.height, grid.info.width)
+    assert data.min() == 0 and data.max() == 100
+    corner = np.array([grid.info.origin.position.x, grid.info.origin.position.y])
+    rows, cols = np.nonzero(data == 100)  # the field is broad: the top percent is a patch around the source
+    peak = corner + (np.array([cols.mean(), rows.mean()]) + 0.5) * grid.info.resolution
+    assert np.linalg.norm(peak - ScalarField(sc.world.field).source_position(0.0)) < 3 * grid.info.resolution
+    start = np.array(sc.world.initial_positions)
+    size = grid.info.resolution * np.array([grid.info.width, grid.info.height])
+    assert np.all(start > corner) and np.all(start < corner + size)
+
+
+@pytest.mark.ros
+def test_a_bag_holds_tf_poses_and_markers_equal_to_the_truth(tmp_path: Path) -> None:
+    scenario = shortened("default", tmp_path, 3.0)
+    out = tmp_path / "run"
+    proc = run_swarm(scenario, out, "--no-figures")
+    assert proc.returncode == 0, proc.stderr
+    bag = out / "run.mcap"
+    report = check_bag(bag)
+    for name in (topics.TF, topics.TRUTH_POSES, topics.TRUTH_MARKERS, topics.TRUTH_FIELD):
+        assert name in report
+    sc = load_scenario(scenario)
+    frames = {f"agent_{i}/base_link": i - 1 for i in range(1, sc.n_agents + 1)}
+    truth: dict[int, np.ndarray] = {}
+    viewer: dict[str, list] = {}
+    for topic, _, msg in read_messages(bag):
+        if topic.endswith("/" + topics.GROUND_TRUTH_ODOM):
+            stamp = conversions.ns_from_stamp(msg.header.stamp)
+            p = msg.pose.pose.position
+            truth.setdefault(stamp, np.zeros((sc.n_agents, 2)))[frames[msg.child_frame_id]] = (p.x, p.y)
+        elif topic in (topics.TF, topics.TRUTH_POSES, topics.TRUTH_MARKERS, topics.TRUTH_FIELD):
+            viewer.setdefault(topic, []).append(msg)
+    assert len(truth) == sc.steps + 1
+    assert len(viewer[topics.TF]) == len(viewer[topics.TRUTH_POSES]) == sc.steps + 1
+    for tf in viewer[topics.TF]:
+        stamp = conversions.ns_from_stamp(tf.transforms[0].header.stamp)
+        shown = np.array([[t.transform.translation.x, t.transform.translation.y] for t in tf.transforms])
+        assert [t.child_frame_id for t in tf.transforms] == list(frames) and np.array_equal(shown, truth[stamp])
+    for poses in viewer[topics.TRUTH_POSES]:
+        stamp = conversions.ns_from_stamp(poses.header.stamp)
+        assert np.array_equal([[p.position.x, p.position.y] for p in poses.poses], truth[stamp])
+    markers = viewer[topics.TRUTH_MARKERS]
+    assert len(markers) == publications(MARKER_PERIOD_S, sc.mission.control_period_s, sc.steps)
+    last = markers[-1]
+    stamp = conversions.ns_from_stamp(last.markers[0].header.stamp)
+    trails = by_namespace(last.markers)["trails"]
+    assert np.array_equal([[m.points[-1].x, m.points[-1].y] for m in trails], truth[stamp])
+    assert len(viewer[topics.TRUTH_FIELD]) == round(sc.world.duration_s) + 1
