@@ -87,7 +87,7 @@ build_interfaces() { # NAME SOURCE_DIR PYTHON_CHECK
   mark_done "$name" "$hash"
 }
 build_interfaces tf2_msgs wheel_gaps/tf2_msgs 'from tf2_msgs.msg import TFMessage'
-build_interfaces swarm_msgs src/swarm_msgs 'from swarm_msgs.msg import Concentration, ConsensusState'
+build_interfaces swarm_msgs src/swarm_msgs 'from swarm_msgs.msg import Concentration, ConsensusState, SwarmMetrics'
 
 # 5. The project's Python packages (editable, so the working tree is what runs).
 pkg_hash=$(inputs_hash src/swarm_agent/setup.py src/field_server/setup.py src/swarm_runtime/setup.py)

@@ -2,18 +2,23 @@
 
 from __future__ import annotations
 
+import json
 from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 import pytest
+from rclpy.serialization import serialize_message
+from rosgraph_msgs.msg import Clock
 from swarm_runtime.bag_reader import read_messages
+from swarm_runtime.live_view import LIVE_TOPICS, clock_ns
 
-from conftest import check_bag, run_swarm, shortened
+from conftest import ROOT, check_bag, run_swarm, shortened
 from field_server.fields import ScalarField
-from field_server.truth_view import MARKER_PERIOD_S, TruthView, publications
+from field_server.truth_view import MARKER_PERIOD_S, METRICS_PERIOD_S, TruthView, publications
 from swarm_agent import conversions, topics
 from swarm_agent.core.scenario import Scenario, load_scenario
+from swarm_msgs.msg import SwarmMetrics
 
 
 def by_namespace(markers: list) -> dict[str, list]:
@@ -92,7 +97,7 @@ def test_a_bag_holds_tf_poses_and_markers_equal_to_the_truth(tmp_path: Path) -> 
             stamp = conversions.ns_from_stamp(msg.header.stamp)
             p = msg.pose.pose.position
             truth.setdefault(stamp, np.zeros((sc.n_agents, 2)))[frames[msg.child_frame_id]] = (p.x, p.y)
-        elif topic in (topics.TF, topics.TRUTH_POSES, topics.TRUTH_MARKERS, topics.TRUTH_FIELD):
+        elif topic in (topics.TF, topics.TRUTH_POSES, topics.TRUTH_MARKERS, topics.TRUTH_METRICS, topics.TRUTH_FIELD):
             viewer.setdefault(topic, []).append(msg)
     assert len(truth) == sc.steps + 1
     assert len(viewer[topics.TF]) == len(viewer[topics.TRUTH_POSES]) == sc.steps + 1
@@ -110,3 +115,35 @@ def test_a_bag_holds_tf_poses_and_markers_equal_to_the_truth(tmp_path: Path) -> 
     trails = by_namespace(last.markers)["trails"]
     assert np.array_equal([[m.points[-1].x, m.points[-1].y] for m in trails], truth[stamp])
     assert len(viewer[topics.TRUTH_FIELD]) == round(sc.world.duration_s) + 1
+    metrics = viewer[topics.TRUTH_METRICS]
+    assert len(metrics) == publications(METRICS_PERIOD_S, sc.mission.control_period_s, sc.steps)
+    source = ScalarField(sc.world.field).source_position(0.0)  # a static field
+    offsets = np.array(sc.mission.offsets)
+    for m in metrics:
+        positions = truth[conversions.ns_from_stamp(m.header.stamp)]
+        assert m.distance_to_source == pytest.approx(np.linalg.norm(positions.mean(axis=0) - source), abs=1e-12)
+        shape = (positions - positions.mean(axis=0)) - (offsets - offsets.mean(axis=0))
+        assert m.formation_error == pytest.approx(np.sqrt(np.mean(np.sum(shape**2, axis=1))), abs=1e-12)
+        assert np.isnan(m.level_error)  # no level-curve phase in this mission
+
+
+def test_the_foxglove_layout_shows_what_the_live_view_serves() -> None:
+    layout = json.loads((ROOT / "docs" / "foxglove" / "swarm-layout.json").read_text())
+    panels = layout["configById"]
+    assert set(panels["3D!swarm"]["topics"]) <= set(LIVE_TOPICS)
+    plotted = [p["value"] for panel in panels.values() for p in panel.get("paths", [])]
+    assert len(plotted) == 3
+    for path in plotted:
+        topic, field = path.split(".", 1)
+        assert topic == topics.TRUTH_METRICS and field in SwarmMetrics.get_fields_and_field_types()
+
+    def leaves(node: object) -> list[str]:
+        return [node] if isinstance(node, str) else [*leaves(node["first"]), *leaves(node["second"])]  # type: ignore[index]
+
+    assert sorted(leaves(layout["layout"])) == sorted(panels)
+
+
+def test_the_live_view_reads_the_clock_from_its_bytes() -> None:
+    for ns in (0, 1, 12_345_678_901, 2**31 * 1_000_000_000 - 1):
+        message = Clock(clock=conversions.stamp_from_ns(ns))
+        assert clock_ns(serialize_message(message)) == ns

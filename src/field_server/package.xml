@@ -8,11 +8,19 @@
   <license>Apache-2.0</license>
 
   <exec_depend>rclpy</exec_depend>
+  <exec_depend>builtin_interfaces</exec_depend>
+  <exec_depend>geometry_msgs</exec_depend>
+  <exec_depend>nav_msgs</exec_depend>
+  <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>tf2_msgs</exec_depend>
+  <exec_depend>visualization_msgs</exec_depend>
   <exec_depend>swarm_agent</exec_depend>
   <exec_depend>swarm_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-scipy</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <!-- contourpy (truth_view: the level curve) comes with matplotlib -->
   <exec_depend>python3-matplotlib</exec_depend>
-  <!-- contourpy (truth_view: the level curve) is a dependency of matplotlib, installed with it -->
 
   <test_depend>python3-pytest</test_depend>
 

@@ -9,6 +9,7 @@ find_package(geometry_msgs REQUIRED)
 rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/Concentration.msg"
   "msg/ConsensusState.msg"
+  "msg/SwarmMetrics.msg"
   DEPENDENCIES std_msgs geometry_msgs
 )
 

@@ -51,6 +51,23 @@ LAST_WINDOW_S = 10.0
 WITHIN_M = 2.0
 
 
+def formation_errors(positions: np.ndarray, offsets: np.ndarray) -> np.ndarray:
+    """Per agent ||(r_i - centroid) - (r_Fi - mean r_F)|| of positions (..., N, p); shape (..., N)."""
+    centroid = positions.mean(axis=-2, keepdims=True)
+    return np.linalg.norm((positions - centroid) - (offsets - offsets.mean(axis=0)), axis=-1)
+
+
+def swarm_metrics(scenario: Scenario, field: ScalarField, t: float, positions: np.ndarray) -> tuple[float, float, float]:
+    """(distance to source, formation RMS error, level error) of the true positions (N, p) at time t; NaN
+    where one does not apply (no source; no level-curve phase on). What the simulator publishes for plots."""
+    centroid = positions.mean(axis=0)[:2]
+    distance = float(np.linalg.norm(centroid - field.source_position(t))) if field.has_source else np.nan
+    formation = float(np.sqrt(np.mean(formation_errors(positions, np.array(scenario.mission.offsets)) ** 2)))
+    psi_ref = scenario.mission.mode.phase_at(t).psi_ref
+    level = abs(float(field.value(centroid, t)) - psi_ref) if psi_ref is not None else np.nan
+    return distance, formation, level
+
+
 def source_track(field: ScalarField, time: np.ndarray) -> np.ndarray:
     """Source position at every time (K+1, 2)."""
     return np.array([field.source_position(t) for t in time])
@@ -96,9 +113,7 @@ def summarise(
     dist = np.linalg.norm(planar - sources, axis=-1)
     within = np.flatnonzero(dist <= WITHIN_M)
     last = time >= time[-1] - LAST_WINDOW_S
-    offsets = np.array(scenario.mission.offsets)
-    shape_err = (positions - centroid[:, None]) - (offsets - offsets.mean(axis=0))
-    formation_rms = float(np.sqrt(np.mean(np.sum(shape_err[last] ** 2, axis=-1))))
+    formation_rms = float(np.sqrt(np.mean(formation_errors(positions[last], np.array(scenario.mission.offsets)) ** 2)))
     speed = float(np.linalg.norm(velocities[last], axis=-1).mean())
     levels = level_errors(scenario, field, time, planar)
     after_start = positions[1:]

@@ -1,11 +1,13 @@
-"""Figures of a run (the project's only matplotlib importer).
+"""Figures and animations of a run (the project's only matplotlib importer).
 
 Takes arrays, returns nothing but files: trajectories over the field's
-contours and the distance to the source (or the level error) against time.
+contours and the distance to the source (or the level error) against time;
+an animation of the run (GIF, or MP4 with ffmpeg).
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 
 import matplotlib
@@ -13,6 +15,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib import animation  # noqa: E402
 from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.collections import LineCollection  # noqa: E402
 
@@ -202,3 +205,86 @@ def plot_bench(results: dict, path: Path) -> None:
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
+
+
+ANIMATION_FORMATS = ("gif", "mp4")
+
+
+class AnimationError(Exception):
+    """An animation this machine cannot write (MP4 without ffmpeg)."""
+
+
+def animation_frames(n_samples: int, fps: int, length_s: float) -> np.ndarray:
+    """Indices of the samples shown: fps x length_s frames spread evenly over the run (every sample if fewer)."""
+    wanted = max(2, round(fps * length_s))
+    return np.arange(n_samples) if n_samples <= wanted else np.unique(np.linspace(0, n_samples - 1, wanted).round().astype(int))
+
+
+def animate_run(
+    scenario: Scenario,
+    traj: Trajectories,
+    path: Path,
+    fps: int = 15,
+    length_s: float = 15.0,
+    progress: Callable[[int, int], None] | None = None,
+) -> int:
+    """Write an animation of the run seen from above: the field's contours (moving with it), the source, the
+    obstacles, each agent's trail and the formation (the communication graph's links). GIF with Pillow, MP4
+    with ffmpeg (by ``path``'s suffix). ``progress(frame, frames)`` after each frame. Returns the frames."""
+    kind = path.suffix.lstrip(".")
+    if kind not in ANIMATION_FORMATS:
+        raise AnimationError(f"{path.name}: an animation is .gif or .mp4")
+    if kind == "mp4" and not animation.FFMpegWriter.isAvailable():
+        raise AnimationError("an MP4 needs ffmpeg (apt-get install ffmpeg); a GIF needs nothing more (--format gif)")
+    field = ScalarField(scenario.world.field)
+    time, positions = traj.time, traj.positions[..., :2]
+    frames = animation_frames(len(time), fps, length_s)
+    sources = source_track(field, time[frames]) if field.has_source else None
+    points = positions.reshape(-1, 2) if sources is None else np.vstack([positions.reshape(-1, 2), sources])
+    centre, half = (points.min(axis=0) + points.max(axis=0)) / 2, (points.max(axis=0) - points.min(axis=0)).max() / 2 + 10
+    lo, hi = centre - half, centre + half  # a square view
+    gx, gy = np.meshgrid(np.linspace(lo[0], hi[0], 120), np.linspace(lo[1], hi[1], 120))
+    moving = field.has_source and (np.any(field.velocity) or field.spread_rate)
+    fig, ax = plt.subplots(figsize=(7, 7))
+    ax.set(xlim=(lo[0], hi[0]), ylim=(lo[1], hi[1]), aspect="equal", xlabel="x [m]", ylabel="y [m]")
+    for o in scenario.mission.obstacles:
+        ax.add_patch(plt.Circle(o.center, o.radius, color="grey", alpha=0.6))
+    contours: list = []
+
+    def draw_contours(t: float) -> None:
+        for c in contours:
+            c.remove()
+        contours.clear()
+        if field.has_source:
+            contours.append(
+                ax.contour(gx, gy, field.value(np.stack([gx, gy], axis=-1), t), levels=12, cmap="viridis", linewidths=0.6)
+            )
+
+    draw_contours(time[frames[0]])
+    edges = np.array(scenario.mission.edges, dtype=int).reshape(-1, 2) - 1
+    links = LineCollection([], colors="k", linewidths=0.5, alpha=0.5)
+    trails = LineCollection([], linewidths=0.8, colors=[f"C{i % 10}" for i in range(scenario.n_agents)])
+    ax.add_collection(links)
+    ax.add_collection(trails)
+    (dots,) = ax.plot([], [], "ko", ms=3)
+    (source,) = ax.plot([], [], "r*", ms=14)
+    title = ax.set_title("")
+
+    def draw(k: int) -> list:
+        i = frames[k]
+        if moving:
+            draw_contours(time[i])
+        now = positions[i]
+        trails.set_segments(list(positions[: i + 1].transpose(1, 0, 2)))
+        links.set_segments(list(np.stack([now[edges[:, 0]], now[edges[:, 1]]], axis=1)))
+        dots.set_data(now[:, 0], now[:, 1])
+        if sources is not None:
+            source.set_data([sources[k, 0]], [sources[k, 1]])
+        title.set_text(f"{scenario.name}   t = {time[i]:6.1f} s")
+        return [trails, links, dots, source, title]
+
+    movie = animation.FuncAnimation(fig, draw, frames=len(frames), blit=False)
+    writer = animation.PillowWriter(fps=fps) if kind == "gif" else animation.FFMpegWriter(fps=fps)
+    movie.save(path, writer=writer, dpi=90, progress_callback=progress)
+    plt.close(fig)
+    return len(frames)

@@ -3,8 +3,8 @@
 Per control step it publishes, for every agent, the measured odometry and
 concentration (and for unicycles the proximity sensor's nearby agents),
 the ground truth on ``ground_truth/odom`` (for recording and analysis only),
-what a viewer draws of the truth (``/tf``, the swarm's PoseArray, markers and
-the field grid: field_server.truth_view) and ``/clock``; it integrates each
+what a viewer draws of the truth (``/tf``, the swarm's PoseArray, markers,
+metrics and the field grid: field_server.truth_view) and ``/clock``; it integrates each
 agent's command. All numbers come from
 field_server.truth.TruthSimulator, the same object the batch simulator uses.
 
@@ -52,7 +52,7 @@ from swarm_agent.core.scenario import load_scenario
 from swarm_agent.core.scenario.checks import check_run_mode
 from swarm_agent.publisher_watch import PublisherWatch
 from swarm_agent.spinning import init_without_signal_handlers, spin_until
-from swarm_msgs.msg import Concentration
+from swarm_msgs.msg import Concentration, SwarmMetrics
 
 # After the last step the node keeps spinning this long before it exits: a reliable writer's samples
 # go with its node, and exiting right after the last publish once cost the recorder the run's final
@@ -92,6 +92,7 @@ class SimulatorNode(Node):
         self.tf_pub = self.create_publisher(TFMessage, topics.TF, topics.RELIABLE)
         self.poses_pub = self.create_publisher(PoseArray, topics.TRUTH_POSES, topics.RELIABLE)
         self.markers_pub = self.create_publisher(MarkerArray, topics.TRUTH_MARKERS, topics.RELIABLE)
+        self.metrics_pub = self.create_publisher(SwarmMetrics, topics.TRUTH_METRICS, topics.RELIABLE)
         self.field_pub = self.create_publisher(OccupancyGrid, topics.TRUTH_FIELD, topics.GRID_QOS)
         self.messages = model_messages.for_mission(s.mission)
         cmd_name, cmd_type = self.messages.command_topic, self.messages.command_type
@@ -117,7 +118,9 @@ class SimulatorNode(Node):
             self.create_subscription(cmd_type, name(cmd_name), partial(self.on_command, i), control)
         # Who must be listening before step 0: the agent (measurements) and the recorder (everything).
         self._expected = [(p, 1 + extra) for p in self.odom_pubs + self.conc_pubs + self.nearby_pubs]
-        self._expected += [(p, extra) for p in [*self.truth_pubs, self.tf_pub, self.poses_pub, self.markers_pub]]
+        self._expected += [
+            (p, extra) for p in [*self.truth_pubs, self.tf_pub, self.poses_pub, self.markers_pub, self.metrics_pub]
+        ]
         self._started_wall = time.monotonic()
         self._run_wall = 0.0
         self._last_step_wall = self._last_progress = 0.0
@@ -183,6 +186,9 @@ class SimulatorNode(Node):
         markers = self.view.markers(truth.step, stamp, truth.time, truth.positions)
         if markers is not None:
             self.markers_pub.publish(markers)
+        metrics = self.view.metrics(truth.step, stamp, truth.time, truth.positions)
+        if metrics is not None:
+            self.metrics_pub.publish(metrics)
         grid = self.view.field_grid(truth.step, stamp, truth.time)
         if grid is not None:
             self.field_pub.publish(grid)

@@ -5,8 +5,9 @@ PoseArray (swarm_agent.viz_messages, from the truth odometry). Every
 MARKER_PERIOD_S of simulated time it publishes a MarkerArray: the source
 (where the field is largest, moving with it), the psi_ref level curve of the
 true field while a level-curve phase is active, the obstacles with their
-radii and each agent's trail; every FIELD_PERIOD_S the field itself as an
-OccupancyGrid (latched). The rates are per simulated time, so a lockstep run
+radii and each agent's trail; every METRICS_PERIOD_S the swarm's distance
+to the source, formation error and level error (swarm_msgs/SwarmMetrics, for
+plots); every FIELD_PERIOD_S the field itself as an OccupancyGrid (latched). The rates are per simulated time, so a lockstep run
 publishes the same messages at the same steps every time.
 """
 
@@ -18,10 +19,15 @@ from nav_msgs.msg import OccupancyGrid
 from visualization_msgs.msg import MarkerArray
 
 from field_server.fields import ScalarField
+from field_server.metrics import swarm_metrics
+from swarm_agent import conversions
 from swarm_agent import viz_messages as viz
 from swarm_agent.core.scenario import Scenario
+from swarm_agent.topics import WORLD_FRAME
+from swarm_msgs.msg import SwarmMetrics
 
 MARKER_PERIOD_S = 0.5
+METRICS_PERIOD_S = 0.1
 FIELD_PERIOD_S = 1.0
 TRAIL_SAMPLES = 120  # a minute of trail at MARKER_PERIOD_S
 GRID_CELLS = 150  # along the longer side of the field's extent
@@ -57,6 +63,7 @@ class TruthView:
         period = scenario.mission.control_period_s
         self.marker_every = every(MARKER_PERIOD_S, period)
         self.field_every = every(FIELD_PERIOD_S, period)
+        self.metrics_every = every(METRICS_PERIOD_S, period)
         self._trails: list[np.ndarray] = []  # per marker publication, the positions (N, p)
         times = np.linspace(0.0, scenario.world.duration_s, 21)
         points = [np.asarray(scenario.world.initial_positions, dtype=float)[:, :2]]
@@ -81,6 +88,15 @@ class TruthView:
         if step % self.field_every or not self.field.has_source:
             return None
         return viz.occupancy_grid(stamp_ns, self.origin, self.resolution, self._grid_values(t))
+
+    def metrics(self, step: int, stamp_ns: int, t: float, positions: np.ndarray) -> SwarmMetrics | None:
+        """The swarm's metrics at this step (field_server.metrics.swarm_metrics), if it is one that publishes them."""
+        if step % self.metrics_every:
+            return None
+        m = SwarmMetrics()
+        m.header.stamp, m.header.frame_id = conversions.stamp_from_ns(stamp_ns), WORLD_FRAME
+        m.distance_to_source, m.formation_error, m.level_error = swarm_metrics(self.scenario, self.field, t, positions)
+        return m
 
     def markers(self, step: int, stamp_ns: int, t: float, positions: np.ndarray) -> MarkerArray | None:
         """The markers at this step (true ``positions`` (N, p)), if it is one that publishes them."""

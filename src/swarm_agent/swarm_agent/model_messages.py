@@ -25,7 +25,7 @@ from swarm_agent.core import quadrotor
 from swarm_agent.core.models import Model
 from swarm_agent.core.scenario import Mission
 from swarm_agent.topics import CMD_ACCEL, CMD_VEL, CMD_WRENCH, WORLD_FRAME
-from swarm_msgs.msg import Concentration, ConsensusState
+from swarm_msgs.msg import Concentration, ConsensusState, SwarmMetrics
 
 
 @dataclass(frozen=True)
@@ -210,5 +210,5 @@ def run_topics(mission: Mission, clock: bool = True) -> dict[str, type]:
         if model.senses_nearby_agents:
             run[topics.topic(mission, i, topics.NEARBY_AGENTS)] = PoseArray
     run |= {topics.TF: TFMessage, topics.TRUTH_POSES: PoseArray, topics.TRUTH_MARKERS: MarkerArray}
-    run[topics.TRUTH_FIELD] = OccupancyGrid
+    run |= {topics.TRUTH_METRICS: SwarmMetrics, topics.TRUTH_FIELD: OccupancyGrid}
     return run

@@ -4,7 +4,8 @@
 - ``lockstep``: through scripts/run_swarm.sh (recorder included, as in every
   run), control steps per second, start-up (launch to step 0), resident
   memory of all processes together and CPU seconds per step, for 7 agents
-  (the default scenario; also without /clock, --no-sim-time), 20 (a 4 x 5
+  (the default scenario; also without /clock, --no-sim-time, and with
+  --live and a Foxglove-protocol client subscribed to all of it), 20 (a 4 x 5
   grid) and 50 and 100 (scenarios/swarm_100.yaml's triangular lattice and
   6-nearest graph); per process kind, CPU (% of one core) and resident
   memory;
@@ -37,9 +38,18 @@ import time
 from pathlib import Path
 
 import yaml
+from websockets.exceptions import ConnectionClosed
+
+from swarm_runtime.live_client import FoxgloveClient
 
 ROOT = Path(__file__).resolve().parents[3]
-KINDS = {"swarm_agent.agent_node": "agent", "field_server.simulator_node": "simulator", "swarm_runtime.recorder_node": "recorder"}
+KINDS = {
+    "swarm_agent.agent_node": "agent",
+    "field_server.simulator_node": "simulator",
+    "swarm_runtime.recorder_node": "recorder",
+    "swarm_runtime.live_view": "live_view",
+}
+LIVE_PORT = 18765  # the live-view case's port (not Foxglove's default, which a user's own view may hold)
 CLOCK_TICKS = os.sysconf("SC_CLK_TCK")
 PAGE = os.sysconf("SC_PAGE_SIZE")
 
@@ -126,7 +136,8 @@ def large_scenario(n: int) -> dict:
 
 
 def measured_run(scenario: dict, workdir: Path, *args: str) -> dict:
-    """Run a scenario through run_swarm.sh while sampling its processes' CPU and memory.
+    """Run a scenario through run_swarm.sh while sampling its processes' CPU and memory; a run with ``--live``
+    has a Foxglove-protocol client subscribed to every topic of the live view throughout.
 
     Returns the simulator's final progress record (with the launcher's startup_s), per process kind CPU and
     memory, all processes' resident memory together (the sum of each one's largest) and their CPU seconds
@@ -142,11 +153,22 @@ def measured_run(scenario: dict, workdir: Path, *args: str) -> dict:
     )
     stepping = threading.Event()  # set at the first progress line: the run has passed step 0
 
+    def watch_live(url: str) -> None:
+        client = FoxgloveClient(url)
+        client.subscribe(sorted(client.channels))
+        while proc.poll() is None:
+            try:
+                client.receive_for(1.0)
+            except ConnectionClosed:
+                break
+
     def read_progress() -> None:
         assert proc.stdout is not None
         for line in proc.stdout:
             if line.lstrip().startswith("t ="):
                 stepping.set()
+            if line.startswith("live view: "):
+                threading.Thread(target=watch_live, args=(line.split()[2],), daemon=True).start()
 
     reader = threading.Thread(target=read_progress, daemon=True)
     reader.start()
@@ -292,6 +314,7 @@ def runtime_benchmark(seconds: float, work: Path, quick: bool) -> dict:
     if not quick:
         cases += [
             ("7_agents_no_sim_time", default, seconds, ("--no-sim-time",)),
+            ("7_agents_live", default, seconds, ("--live", "--live-port", str(LIVE_PORT))),
             ("20_agents", grid_scenario(), seconds, ()),
             ("50_agents", large_scenario(50), 10.0, ()),
             ("100_agents", large_scenario(100), 5.0, ()),

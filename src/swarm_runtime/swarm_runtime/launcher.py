@@ -4,7 +4,10 @@ Validates the scenario first (a bad one: one error line, exit 2, nothing
 started). Then, on a ROS domain of its own and localhost-only discovery, it
 starts the recorder (and waits for its ``ready``), the agents (one node each;
 in lockstep by default split over one process per CPU core, in real time one
-process each, ``--agents-per-process K``) and the simulator; shows a progress line; when the simulator finishes it stops
+process each, ``--agents-per-process K``) and the simulator, with ``--live``
+also a live view (swarm_runtime.live_view: the run served to Foxglove; its
+port is checked before anything starts, and it is not watched, so it cannot
+end the run); shows a progress line; when the simulator finishes it stops
 the agents and the recorder (SIGINT: the bag is finalised) and writes
 DIR/run.mcap, DIR/metadata.yaml, DIR/summary.json, DIR/trajectories.png and
 DIR/states.png from the bag, and prints the summary.
@@ -38,7 +41,9 @@ from swarm_agent import exit_codes
 from swarm_agent.core.errors import ScenarioError
 from swarm_agent.core.scenario import Scenario, load_mission, load_scenario
 from swarm_agent.core.scenario.checks import check_run_mode, mission_differences
+from swarm_runtime import live_address
 from swarm_runtime.faults import Action, Fault, FaultError, parse_fault, schedule
+from swarm_runtime.live_address import LiveAddress
 
 DOMAIN_IDS = range(10, 101)  # ROS_DOMAIN_IDs the launcher picks from (0..101 are safe with default ports)
 READY_TIMEOUT_S = 60.0
@@ -274,12 +279,14 @@ def run(
     placement: Callable[[str], list[str]] | None = None,
     receive_delay_s: float = 0.0,
     agents_per_process: int = 1,
+    live: LiveAddress | None = None,
 ) -> tuple[dict, list[dict]]:
     """Start, watch and stop one run in the claimed ``out``; returns the simulator's final progress record.
 
     The agents read ``mission_path`` if given (a mission file, as on robots), else the scenario file.
     Also returns the agents lost in real time: [{"id", "time_s", "why"}] (a lost agent ends a lockstep run).
-    ``placement`` gives each process's command prefix by name (multihost: ``ip netns exec HOST``)."""
+    ``placement`` gives each process's command prefix by name (multihost: ``ip netns exec HOST``).
+    With ``live`` a live view serves the run to Foxglove; it is not watched: if it fails the run goes on."""
     launched = time.monotonic()
     logs = out / "logs"
     lock = DomainLock(domain)
@@ -293,6 +300,7 @@ def run(
         env["FASTRTPS_DEFAULT_PROFILES_FILE"] = str(discovery_profile())
     py = sys.executable
     procs = ProcessSet()
+    viewers = ProcessSet()  # the live view: stopped with the rest, but its death does not end the run
     where = placement or (lambda name: [])
     mode = ["--realtime"] if realtime else []
     # ROS convention: under a simulator's /clock the nodes run with use_sim_time (lockstep; the agents only read stamps).
@@ -314,6 +322,16 @@ def run(
             stdout_pipe=True,
         )
         _wait_for_line(recorder, "ready", interrupted)
+        if live is not None:
+            view = viewers.start(
+                "live_view",
+                [py, "-m", "swarm_runtime.live_view", str(scenario_path), "--host", live.host, "--port", str(live.port), *mode],
+                env,
+                logs / "live_view.log",
+                stdout_pipe=True,
+            )
+            _wait_for_line(view, "ready", interrupted)
+            print(f"live view: {live.url} ({live_address.HINT})", flush=True)
 
         def start_agents(ids: list[int], log_name: str | None = None) -> Child:
             """One process for the agents ``ids`` (one node each): 'agent_3' alone, 'agents_1-4' as a group;
@@ -362,6 +380,7 @@ def run(
         raise RunError(f"cannot write {exc.filename or out}: {exc.strerror}") from None
     finally:
         procs.stop_all()
+        viewers.stop_all()
         lock.release()
     return final, lost
 
@@ -591,6 +610,20 @@ def launch(argv: list[str] | None = None, placement: Callable[[str], list[str]] 
         metavar="FILE",
         help="the agents read this mission file, as robots do; it must be the scenario's mission (names may differ)",
     )
+    parser.add_argument("--live", action="store_true", help="serve the run to Foxglove while it goes (docs/foxglove.md)")
+    parser.add_argument(
+        "--live-port",
+        type=int,
+        default=live_address.DEFAULT_PORT,
+        metavar="PORT",
+        help="the live view's port (default %(default)s)",
+    )
+    parser.add_argument(
+        "--live-host",
+        default=live_address.DEFAULT_HOST,
+        metavar="ADDRESS",
+        help="the address the live view serves on (default %(default)s, this machine only; 0.0.0.0 serves every network)",
+    )
     opts = parser.parse_args(argv)
     path = Path(opts.scenario).resolve()
     mission_path = Path(opts.mission).resolve() if opts.mission else None
@@ -612,6 +645,9 @@ def launch(argv: list[str] | None = None, placement: Callable[[str], list[str]] 
             raise ScenarioError(f"--fault acts on one agent's process: use --agents-per-process 1 (not {per_process})")
         if opts.delay and not (opts.realtime and 0.0 < opts.delay <= 10.0):
             raise ScenarioError(f"--delay {opts.delay:g}: a delay of 0..10 s, in real time only (--realtime)")
+        live = LiveAddress(opts.live_host, opts.live_port) if opts.live else None
+        if live is not None and (problem := live.problem()):
+            raise ScenarioError(problem)
     except (ScenarioError, FaultError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return exit_codes.BAD_INPUT, None
@@ -641,6 +677,7 @@ def launch(argv: list[str] | None = None, placement: Callable[[str], list[str]] 
             placement,
             opts.delay,
             per_process,
+            live,
         )
     except KeyboardInterrupt:
         print(f"\ninterrupted: every process stopped; {bag_note(bag)}", file=sys.stderr)

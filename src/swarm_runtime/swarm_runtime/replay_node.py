@@ -5,6 +5,8 @@ gaps divided by ``--rate``), including the recorded /clock (a lockstep run
 records it, so nodes with use_sim_time follow the replay). ``--clock``
 publishes /clock from the log times for bags without one.
 ``--wait-for-subscribers`` holds the start until every topic has one.
+``--live`` serves the replay to Foxglove (swarm_runtime.live_view, a child
+process the replay stops with itself).
 Topics go out reliable, the latched ones (``topics.LATCHED``: the mission
 start, the field grid) transient local, as they were published.
 """
@@ -13,8 +15,11 @@ from __future__ import annotations
 
 import argparse
 import math
+import signal
+import subprocess
 import sys
 import time
+from pathlib import Path
 
 import rclpy
 from rclpy.node import Node
@@ -22,7 +27,9 @@ from rosgraph_msgs.msg import Clock
 
 from swarm_agent import conversions, exit_codes, topics
 from swarm_agent.spinning import init_without_signal_handlers
+from swarm_runtime import live_address
 from swarm_runtime.bag_reader import UNFINISHED, BagError, bag_file, bag_status, message_class, read_raw
+from swarm_runtime.live_address import LiveAddress
 
 REPLAY_QOS = topics.RELIABLE
 SUBSCRIBER_WAIT_S = 30.0
@@ -37,6 +44,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--loop", action="store_true", help="start again at the end")
     parser.add_argument("--clock", action="store_true", help="publish /clock from the log times")
     parser.add_argument("--wait-for-subscribers", action="store_true", help="start once every topic has a subscriber")
+    parser.add_argument("--live", action="store_true", help="serve the replay to Foxglove (docs/foxglove.md)")
+    parser.add_argument("--live-port", type=int, default=live_address.DEFAULT_PORT, metavar="PORT")
+    parser.add_argument("--live-host", default=live_address.DEFAULT_HOST, metavar="ADDRESS", help="0.0.0.0 serves every network")
     opts = parser.parse_args(args[1:])
     bag = bag_file(opts.bag)
     if not (math.isfinite(opts.rate) and opts.rate > 0):
@@ -57,6 +67,16 @@ def main(argv: list[str] | None = None) -> int:
     if not messages:
         print(f"replay: error: {bag} holds no messages on {opts.topics or 'any topic'}", file=sys.stderr)
         return exit_codes.BAD_INPUT
+    live = LiveAddress(opts.live_host, opts.live_port) if opts.live else None
+    if live is not None and (problem := live.problem()):
+        print(f"replay: error: {problem}", file=sys.stderr)
+        return exit_codes.BAD_INPUT
+    view = None
+    if live is not None:
+        simulated = opts.clock or any(m[0] == topics.CLOCK for m in messages)
+        view = start_live_view(bag, live, simulated)
+        if view is None:
+            return exit_codes.FAILED
     stop = init_without_signal_handlers(argv)
     node = Node("replay", start_parameter_services=False, enable_rosout=False)
     publishers = {}
@@ -89,7 +109,25 @@ def main(argv: list[str] | None = None) -> int:
     finally:
         node.destroy_node()
         rclpy.try_shutdown()
+        if view is not None:
+            view.send_signal(signal.SIGINT)
+            view.wait(timeout=10)
     return exit_codes.OK
+
+
+def start_live_view(bag: Path, live: LiveAddress, simulated: bool) -> subprocess.Popen | None:
+    """The live view of the replay, once it serves (None, with the reason printed, if it does not start)."""
+    argv = [sys.executable, "-m", "swarm_runtime.live_view", str(bag), "--host", live.host, "--port", str(live.port)]
+    view = subprocess.Popen(
+        [*argv, *([] if simulated else ["--realtime"])], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
+    assert view.stdout is not None and view.stderr is not None
+    if view.stdout.readline().strip() != "ready":
+        view.wait(timeout=10)
+        print(f"replay: error: the live view did not start: {view.stderr.read().strip()}", file=sys.stderr)
+        return None
+    print(f"live view: {live.url} ({live_address.HINT})", flush=True)
+    return view
 
 
 if __name__ == "__main__":
