@@ -21,7 +21,9 @@ from swarm_agent.core.scenario import Scenario, load_scenario
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIOS = ROOT / "scenarios"
 RUN_SWARM = str(ROOT / "scripts" / "run_swarm.sh")
-NODE_PROCESSES = re.compile(r"swarm_agent\.agent_node|field_server\.simulator_node|swarm_runtime\.recorder_node")
+NODE_PROCESSES = re.compile(
+    r"swarm_agent\.(agent_node|viz_node)|field_server\.simulator_node|swarm_runtime\.(recorder_node|live_view)"
+)
 PR_SET_CHILD_SUBREAPER = 36
 
 # Orphans of the processes the tests start (a launcher's children whose launcher died) are

@@ -8,10 +8,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 from rclpy.serialization import serialize_message
 from rosgraph_msgs.msg import Clock
 from swarm_runtime.bag_reader import read_messages
-from swarm_runtime.live_view import LIVE_TOPICS, clock_ns
+from swarm_runtime.live_view import LIVE_TOPICS
+from swarm_runtime.ros2msg import clock_time_ns
 
 from conftest import ROOT, check_bag, run_swarm, shortened
 from field_server.fields import ScalarField
@@ -92,14 +94,20 @@ def test_a_bag_holds_tf_poses_and_markers_equal_to_the_truth(tmp_path: Path) -> 
     frames = {f"agent_{i}/base_link": i - 1 for i in range(1, sc.n_agents + 1)}
     truth: dict[int, np.ndarray] = {}
     viewer: dict[str, list] = {}
-    for topic, _, msg in read_messages(bag):
+    period_ns = topics.period_ns(sc.mission.control_period_s)
+    for topic, log_time, msg in read_messages(bag):
+        if topic == topics.CLOCK:  # lockstep records on the simulated clock (ros2 bag record --use-sim-time)
+            assert log_time == conversions.ns_from_stamp(msg.clock)
         if topic.endswith("/" + topics.GROUND_TRUTH_ODOM):
             stamp = conversions.ns_from_stamp(msg.header.stamp)
+            assert log_time in (stamp, stamp - period_ns)  # its step's /clock, or the one before if it came first
             p = msg.pose.pose.position
             truth.setdefault(stamp, np.zeros((sc.n_agents, 2)))[frames[msg.child_frame_id]] = (p.x, p.y)
         elif topic in (topics.TF, topics.TRUTH_POSES, topics.TRUTH_MARKERS, topics.TRUTH_METRICS, topics.TRUTH_FIELD):
             viewer.setdefault(topic, []).append(msg)
     assert len(truth) == sc.steps + 1
+    info = yaml.safe_load((out / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    assert info["starting_time"]["nanoseconds_since_epoch"] == 0 and info["duration"]["nanoseconds"] == sc.steps * period_ns
     assert len(viewer[topics.TF]) == len(viewer[topics.TRUTH_POSES]) == sc.steps + 1
     for tf in viewer[topics.TF]:
         stamp = conversions.ns_from_stamp(tf.transforms[0].header.stamp)
@@ -143,7 +151,7 @@ def test_the_foxglove_layout_shows_what_the_live_view_serves() -> None:
     assert sorted(leaves(layout["layout"])) == sorted(panels)
 
 
-def test_the_live_view_reads_the_clock_from_its_bytes() -> None:
+def test_the_clock_is_read_from_its_bytes() -> None:
     for ns in (0, 1, 12_345_678_901, 2**31 * 1_000_000_000 - 1):
         message = Clock(clock=conversions.stamp_from_ns(ns))
-        assert clock_ns(serialize_message(message)) == ns
+        assert clock_time_ns(serialize_message(message)) == ns

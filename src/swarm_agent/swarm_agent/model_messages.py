@@ -211,4 +211,5 @@ def run_topics(mission: Mission, clock: bool = True) -> dict[str, type]:
             run[topics.topic(mission, i, topics.NEARBY_AGENTS)] = PoseArray
     run |= {topics.TF: TFMessage, topics.TRUTH_POSES: PoseArray, topics.TRUTH_MARKERS: MarkerArray}
     run |= {topics.TRUTH_METRICS: SwarmMetrics, topics.TRUTH_FIELD: OccupancyGrid}
+    run |= {topics.SWARM_POSES: PoseArray, topics.SWARM_MARKERS: MarkerArray}  # swarm_agent.viz_node
     return run

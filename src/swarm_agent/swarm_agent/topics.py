@@ -69,6 +69,8 @@ CLOCK = "/clock"
 TF = "/tf"  # tf2_msgs/TFMessage: world -> <namespace>/base_link of every agent, every step
 TRUTH_POSES = "/ground_truth/poses"  # geometry_msgs/PoseArray: the swarm, every step
 TRUTH_MARKERS = "/ground_truth/markers"  # visualization_msgs/MarkerArray: source, level curve, obstacles, trails
+SWARM_POSES = "/swarm/poses"  # geometry_msgs/PoseArray: the agents' measured positions (swarm_agent.viz_node)
+SWARM_MARKERS = "/swarm/markers"  # visualization_msgs/MarkerArray: links, formation targets, gradient arrows, trails
 TRUTH_METRICS = "/ground_truth/metrics"  # swarm_msgs/SwarmMetrics: distance to source, formation and level error
 TRUTH_FIELD = "/ground_truth/field"  # nav_msgs/OccupancyGrid: the true field scaled to 0..100 (transient local)
 MISSION_START = "/mission_start"  # builtin_interfaces/Time: mission t = 0 (real time; whoever starts -> agents)

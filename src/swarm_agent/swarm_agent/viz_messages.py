@@ -11,7 +11,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
-from geometry_msgs.msg import Point, PoseArray, TransformStamped
+from geometry_msgs.msg import Point, Pose, PoseArray, TransformStamped
 from nav_msgs.msg import OccupancyGrid, Odometry
 from std_msgs.msg import ColorRGBA
 from tf2_msgs.msg import TFMessage
@@ -41,6 +41,18 @@ def swarm_pose_array(stamp_ns: int, odometries: Sequence[Odometry]) -> PoseArray
     m = PoseArray()
     m.header.stamp, m.header.frame_id = conversions.stamp_from_ns(stamp_ns), WORLD_FRAME
     m.poses = [odom.pose.pose for odom in odometries]
+    return m
+
+
+def positions_pose_array(stamp_ns: int, positions: np.ndarray) -> PoseArray:
+    """Positions (N, 2 or 3) in the world frame as a PoseArray (identity orientations)."""
+    m = PoseArray()
+    m.header.stamp, m.header.frame_id = conversions.stamp_from_ns(stamp_ns), WORLD_FRAME
+    for p in np.asarray(positions, dtype=float):
+        pose = Pose()
+        pose.position = _point(p)
+        pose.orientation.w = 1.0
+        m.poses.append(pose)
     return m
 
 
@@ -93,6 +105,30 @@ def line_strip(
     m = _marker(stamp_ns, namespace, marker_id, Marker.LINE_STRIP, rgba)
     m.scale.x = float(width)
     m.points = [_point(p) for p in np.asarray(points, dtype=float)]
+    return m
+
+
+def arrow(stamp_ns: int, namespace: str, marker_id: int, start: Vector, end: Vector, width: float, rgba: ColorRGBA) -> Marker:
+    """An arrow from ``start`` to ``end`` (scale: shaft diameter, head diameter, head length)."""
+    m = _marker(stamp_ns, namespace, marker_id, Marker.ARROW, rgba)
+    m.points = [_point(start), _point(end)]
+    m.scale.x, m.scale.y, m.scale.z = float(width), 2.0 * float(width), 3.0 * float(width)
+    return m
+
+
+def line_list(stamp_ns: int, namespace: str, marker_id: int, segments: np.ndarray, width: float, rgba: ColorRGBA) -> Marker:
+    """Separate segments (K, 2, 2 or 3): the communication graph's links."""
+    m = _marker(stamp_ns, namespace, marker_id, Marker.LINE_LIST, rgba)
+    m.scale.x = float(width)
+    m.points = [_point(p) for p in np.asarray(segments, dtype=float).reshape(-1, np.shape(segments)[-1])]
+    return m
+
+
+def spheres(stamp_ns: int, namespace: str, marker_id: int, centres: np.ndarray, diameter: float, rgba: ColorRGBA) -> Marker:
+    """Many equal spheres in one marker (SPHERE_LIST)."""
+    m = _marker(stamp_ns, namespace, marker_id, Marker.SPHERE_LIST, rgba)
+    m.scale.x = m.scale.y = m.scale.z = float(diameter)
+    m.points = [_point(p) for p in np.asarray(centres, dtype=float)]
     return m
 
 

@@ -2,8 +2,8 @@
 
 Profile ``ros2``; one schema per type (``ros2msg`` text with dependencies);
 channels with ``cdr`` encoding and ``offered_qos_profiles`` /
-``topic_type_hash`` metadata; log time = receive time, publish time = send
-time; zstd chunks with message indexes; at close a ``rosbag2`` metadata
+``topic_type_hash`` metadata; log and publish times as the caller gives
+them (recorder_node says which clock); zstd chunks with message indexes; at close a ``rosbag2`` metadata
 record (BagMetadata version 9) and a ``metadata.yaml`` beside the file, so the
 directory is also a bag directory for ``ros2 bag play``. The MCAP channel
 metadata holds ``offered_qos_profiles`` as a string of YAML; BagMetadata

@@ -48,6 +48,7 @@ KINDS = {
     "field_server.simulator_node": "simulator",
     "swarm_runtime.recorder_node": "recorder",
     "swarm_runtime.live_view": "live_view",
+    "swarm_agent.viz_node": "swarm_viz",
 }
 LIVE_PORT = 18765  # the live-view case's port (not Foxglove's default, which a user's own view may hold)
 CLOCK_TICKS = os.sysconf("SC_CLK_TCK")

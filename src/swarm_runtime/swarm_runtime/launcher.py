@@ -4,7 +4,8 @@ Validates the scenario first (a bad one: one error line, exit 2, nothing
 started). Then, on a ROS domain of its own and localhost-only discovery, it
 starts the recorder (and waits for its ``ready``), the agents (one node each;
 in lockstep by default split over one process per CPU core, in real time one
-process each, ``--agents-per-process K``) and the simulator, with ``--live``
+process each, ``--agents-per-process K``) and the simulator, with
+``--agent-view`` the agents' view for viewers (swarm_agent.viz_node), with ``--live``
 also a live view (swarm_runtime.live_view: the run served to Foxglove; its
 port is checked before anything starts, and it is not watched, so it cannot
 end the run); shows a progress line; when the simulator finishes it stops
@@ -280,13 +281,15 @@ def run(
     receive_delay_s: float = 0.0,
     agents_per_process: int = 1,
     live: LiveAddress | None = None,
+    agent_view: bool = False,
 ) -> tuple[dict, list[dict]]:
     """Start, watch and stop one run in the claimed ``out``; returns the simulator's final progress record.
 
     The agents read ``mission_path`` if given (a mission file, as on robots), else the scenario file.
     Also returns the agents lost in real time: [{"id", "time_s", "why"}] (a lost agent ends a lockstep run).
     ``placement`` gives each process's command prefix by name (multihost: ``ip netns exec HOST``).
-    With ``live`` a live view serves the run to Foxglove; it is not watched: if it fails the run goes on."""
+    With ``live`` a live view serves the run to Foxglove, with ``agent_view`` the agents' view runs beside them;
+    neither is watched: if one fails the run goes on."""
     launched = time.monotonic()
     logs = out / "logs"
     lock = DomainLock(domain)
@@ -300,7 +303,7 @@ def run(
         env["FASTRTPS_DEFAULT_PROFILES_FILE"] = str(discovery_profile())
     py = sys.executable
     procs = ProcessSet()
-    viewers = ProcessSet()  # the live view: stopped with the rest, but its death does not end the run
+    viewers = ProcessSet()  # the agents' view and the live view: stopped with the rest; their death does not end the run
     where = placement or (lambda name: [])
     mode = ["--realtime"] if realtime else []
     # ROS convention: under a simulator's /clock the nodes run with use_sim_time (lockstep; the agents only read stamps).
@@ -322,6 +325,14 @@ def run(
             stdout_pipe=True,
         )
         _wait_for_line(recorder, "ready", interrupted)
+        if agent_view:  # the agents' own view (swarm_agent.viz_node), as beside robots; unwatched, like the live view
+            viz_options = ["--ros-args", "-p", "use_sim_time:=true"] if sim_time and not realtime else []
+            viewers.start(
+                "swarm_viz",
+                where("swarm_viz") + [py, "-m", "swarm_agent.viz_node", str(mission_path or scenario_path), *viz_options],
+                env,
+                logs / "swarm_viz.log",
+            )
         if live is not None:
             view = viewers.start(
                 "live_view",
@@ -610,6 +621,11 @@ def launch(argv: list[str] | None = None, placement: Callable[[str], list[str]] 
         metavar="FILE",
         help="the agents read this mission file, as robots do; it must be the scenario's mission (names may differ)",
     )
+    parser.add_argument(
+        "--agent-view",
+        action="store_true",
+        help="also run the agents' view (swarm_viz: formation targets, gradient arrows; about 10%% fewer steps/s)",
+    )
     parser.add_argument("--live", action="store_true", help="serve the run to Foxglove while it goes (docs/foxglove.md)")
     parser.add_argument(
         "--live-port",
@@ -678,6 +694,7 @@ def launch(argv: list[str] | None = None, placement: Callable[[str], list[str]] 
             opts.delay,
             per_process,
             live,
+            opts.agent_view,
         )
     except KeyboardInterrupt:
         print(f"\ninterrupted: every process stopped; {bag_note(bag)}", file=sys.stderr)

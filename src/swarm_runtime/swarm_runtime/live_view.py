@@ -19,7 +19,6 @@ stdout once serving.
 from __future__ import annotations
 
 import argparse
-import struct
 import sys
 import time
 from functools import partial
@@ -35,21 +34,21 @@ from swarm_agent.core.scenario import load_scenario
 from swarm_agent.spinning import init_without_signal_handlers, spin_until
 from swarm_runtime.bag_reader import BagError, bag_file, bag_scenario
 from swarm_runtime.live_address import DEFAULT_HOST, DEFAULT_PORT, LiveAddress
-from swarm_runtime.ros2msg import full_type_name, schema_text
+from swarm_runtime.ros2msg import clock_time_ns, full_type_name, schema_text
 
 BACKLOG = 256  # messages queued per client before the oldest are dropped
-LIVE_TOPICS = (topics.TF, topics.TRUTH_POSES, topics.TRUTH_MARKERS, topics.TRUTH_METRICS, topics.TRUTH_FIELD)
+LIVE_TOPICS = (
+    topics.TF,
+    topics.TRUTH_POSES,
+    topics.TRUTH_MARKERS,
+    topics.TRUTH_METRICS,
+    topics.TRUTH_FIELD,
+    topics.SWARM_POSES,
+    topics.SWARM_MARKERS,
+)
 VIEW_QOS = QoSProfile(
     history=HistoryPolicy.KEEP_LAST, depth=10, reliability=ReliabilityPolicy.BEST_EFFORT, durability=DurabilityPolicy.VOLATILE
 )
-
-
-def clock_ns(data: bytes) -> int:
-    """The time of a serialized rosgraph_msgs/Clock: after the 4-byte CDR encapsulation header, int32 sec and
-    uint32 nanosec, in the byte order the header names (read here without building a message)."""
-    order = "<" if data[1] & 1 else ">"
-    sec, nanosec = struct.unpack_from(order + "iI", data, 4)
-    return sec * 1_000_000_000 + nanosec
 
 
 class LiveView(Node):
@@ -67,7 +66,7 @@ class LiveView(Node):
 
     def on_message(self, topic: str, data: bytes) -> None:
         if topic == topics.CLOCK:
-            self.sim_time_ns = clock_ns(data)
+            self.sim_time_ns = clock_time_ns(data)
         log_time = time.time_ns() if self.realtime else self.sim_time_ns
         self.channels[topic].log(data, log_time=log_time)
 

@@ -1,8 +1,10 @@
 """The recorder node: every topic of a run into one MCAP bag (rosbag2 layout).
 
 Subscribes, raw (no deserialisation), to the run's topics (computed from the
-scenario, so it is listening before the first step), stamps each message
-with its receive time (log and publish time), and writes it through BagWriter. SIGINT/SIGTERM
+scenario, so it is listening before the first step) and writes each message
+through BagWriter with its receive time: as log time on the simulated clock
+in lockstep (the newest /clock, as ``ros2 bag record --use-sim-time`` does),
+on the wall clock in real time; as publish time on the wall clock. SIGINT/SIGTERM
 finalise the bag. Prints ``ready`` on stdout once subscribed.
 
 A stop (SIGINT/SIGTERM) finalises the bag once the run's last step is in
@@ -40,7 +42,7 @@ from swarm_agent.publisher_watch import PublisherWatch
 from swarm_agent.spinning import init_without_signal_handlers, spin_until
 from swarm_runtime.bag_reader import SCENARIO_METADATA
 from swarm_runtime.bag_writer import BagWriter, QosDescription
-from swarm_runtime.ros2msg import full_type_name
+from swarm_runtime.ros2msg import clock_time_ns, full_type_name
 
 
 def report(line: str) -> None:
@@ -95,6 +97,8 @@ class RecorderNode(Node):
         self._end = dict(end or {})
         self.stop_on_intrusion = stop_on_intrusion
         self.exit_code: int | None = None
+        # Lockstep: the newest /clock (0 before the first, the simulation's start); None in real time.
+        self.sim_time_ns: int | None = 0 if topics.CLOCK in topic_types else None
         self.watch = PublisherWatch(self, topic_types, self.on_intrusion)
         self._type_names = {t: full_type_name(c) for t, c in topic_types.items()}
         for topic, msg_type in topic_types.items():
@@ -114,16 +118,19 @@ class RecorderNode(Node):
             self.exit_code = exit_codes.INTRUSION
 
     def on_message(self, topic: str, data: bytes) -> None:
-        # rosbag2 takes publish_time from the message info's source timestamp;
-        # rclpy 7.1.6's EventsExecutor fails on callbacks that take the info,
-        # so publish time = receive time here (as rosbag2 did before Iron).
+        # Log time: the receive time on the recorder's clock, simulated under /clock (lockstep), as
+        # `ros2 bag record --use-sim-time` records. rosbag2 takes publish_time from the message info's source
+        # timestamp; rclpy 7.1.6's EventsExecutor fails on callbacks that take the info, so publish time =
+        # the wall-clock receive time here.
         if self.exit_code is not None:
             return
         received = time.time_ns()
+        if topic == topics.CLOCK:
+            self.sim_time_ns = clock_time_ns(data)
         try:
             if not self.bag.has_topic(topic):
                 self.bag.add_topic(topic, self._type_names[topic], offered_qos(self, topic))
-            self.bag.write(topic, data, received, received)
+            self.bag.write(topic, data, received if self.sim_time_ns is None else self.sim_time_ns, received)
         except OSError as exc:
             report(f"recorder: error: cannot write {self.bag.path}: {exc.strerror}")
             self.exit_code = exit_codes.WRITE_FAILED

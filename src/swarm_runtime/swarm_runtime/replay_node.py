@@ -2,7 +2,9 @@
 
 Republishes the recorded CDR payloads with their original timing (log-time
 gaps divided by ``--rate``), including the recorded /clock (a lockstep run
-records it, so nodes with use_sim_time follow the replay). ``--clock``
+records it, so nodes with use_sim_time follow the replay). A lockstep bag's
+log times are simulated time, so it replays at the simulated pace (a 60-s
+run takes 60 s at rate 1), as ``ros2 bag play`` plays a sim-time recording. ``--clock``
 publishes /clock from the log times for bags without one.
 ``--wait-for-subscribers`` holds the start until every topic has one.
 ``--live`` serves the replay to Foxglove (swarm_runtime.live_view, a child

@@ -3,7 +3,9 @@
 The text of a type is its .msg file followed, for every type it depends on
 (sorted, each once), by a line of 80 '=', a line ``MSG: pkg/Type`` and that
 type's .msg file, which is what rosbag2's MCAP storage writes. The RIHS01
-type hash is read from the .json rosidl installs beside each .msg.
+type hash is read from the .json rosidl installs beside each .msg. And the
+one field read from serialized bytes: a /clock message's time
+(``clock_time_ns``), which the recorder and the live view need per step.
 """
 
 from __future__ import annotations
@@ -11,6 +13,7 @@ from __future__ import annotations
 import json
 import os
 import re
+import struct
 import sys
 from functools import cache
 from pathlib import Path
@@ -94,3 +97,11 @@ def full_type_name(msg_class: type) -> str:
     """'geometry_msgs/msg/Point' for the Point class."""
     module = msg_class.__module__.split(".")
     return f"{module[0]}/msg/{msg_class.__name__}"
+
+
+def clock_time_ns(data: bytes) -> int:
+    """The time of a serialized rosgraph_msgs/Clock: after the 4-byte CDR encapsulation header, int32 sec and
+    uint32 nanosec, in the byte order the header names (read without building a message)."""
+    order = "<" if data[1] & 1 else ">"
+    sec, nanosec = struct.unpack_from(order + "iI", data, 4)
+    return sec * 1_000_000_000 + nanosec

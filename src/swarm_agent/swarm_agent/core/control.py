@@ -39,6 +39,13 @@ def formation_errors_all(positions: np.ndarray, offsets: np.ndarray, graph: Swar
     return np.asarray(graph.laplacian @ (offsets - positions))
 
 
+def formation_targets_all(positions: np.ndarray, offsets: np.ndarray, graph: SwarmGraph) -> np.ndarray:
+    """Where each agent's formation term (eq. (4.3)) vanishes with its neighbours held where they are:
+    r_i + e_i / d_i, i.e. the mean over neighbours j of r_j + (r_Fi - r_Fj). What a viewer shows as the
+    agent's formation target."""
+    return positions + formation_errors_all(positions, offsets, graph) / graph.degrees[:, None]
+
+
 def velocity_disagreements_all(velocities: np.ndarray, graph: SwarmGraph) -> np.ndarray:
     """Batched ``velocity_disagreement``: L v."""
     return np.asarray(graph.laplacian @ velocities)
