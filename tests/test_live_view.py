@@ -7,6 +7,7 @@ import re
 import signal
 import socket
 import subprocess
+import time
 from pathlib import Path
 
 import numpy as np
@@ -28,6 +29,15 @@ def free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         return int(s.getsockname()[1])
+
+
+def receive_poses(client: FoxgloveClient, wanted: int, limit_s: float = 60.0) -> list:
+    """What the client receives until ``wanted`` swarm poses came (the run may still be starting), at most limit_s."""
+    received: list = []
+    deadline = time.monotonic() + limit_s
+    while sum(r.topic == topics.TRUTH_POSES for r in received) < wanted and time.monotonic() < deadline:
+        received += client.receive_for(1.0)
+    return received
 
 
 def truth_positions(bag: Path) -> dict[int, np.ndarray]:
@@ -61,7 +71,8 @@ def test_a_client_sees_the_run_live_and_it_equals_the_truth(tmp_path: Path) -> N
     assert client.channels[topics.TRUTH_POSES]["schemaEncoding"] == "ros2msg"
     assert client.channels[topics.TF]["schemaName"] == "tf2_msgs/msg/TFMessage"
     client.subscribe([topics.TRUTH_POSES, topics.TF, topics.TRUTH_MARKERS])
-    received = client.receive_for(3.0)
+    received = receive_poses(client, 60)
+    received += client.receive_for(0.5)
     client.close()
     _, stderr = proc.communicate(timeout=240)
     assert proc.returncode == 0, stderr
@@ -136,7 +147,7 @@ def test_a_replayed_bag_is_served_live(tmp_path: Path) -> None:
         assert line.startswith(f"live view: ws://127.0.0.1:{port}"), line + (replay.stderr.read() if replay.stderr else "")
         client = FoxgloveClient(f"ws://127.0.0.1:{port}")
         client.subscribe([topics.TRUTH_POSES])
-        received = client.receive_for(3.0)
+        received = receive_poses(client, 30)
         client.close()
     finally:
         replay.send_signal(signal.SIGINT)
