@@ -125,8 +125,10 @@ class RecorderNode(Node):
         if self.exit_code is not None:
             return
         received = time.time_ns()
-        if topic == topics.CLOCK:
-            self.sim_time_ns = clock_time_ns(data)
+        if topic == topics.CLOCK and self.sim_time_ns is not None:
+            # Never backwards: a foreign /clock (an intrusion, reported) must not make the bag's log times
+            # go back, which readers refuse.
+            self.sim_time_ns = max(self.sim_time_ns, clock_time_ns(data))
         try:
             if not self.bag.has_topic(topic):
                 self.bag.add_topic(topic, self._type_names[topic], offered_qos(self, topic))
