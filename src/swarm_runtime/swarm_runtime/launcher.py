@@ -336,13 +336,13 @@ def run(
         if live is not None:
             view = viewers.start(
                 "live_view",
-                [py, "-m", "swarm_runtime.live_view", str(scenario_path), "--host", live.host, "--port", str(live.port), *mode],
+                live.view_command(str(scenario_path), realtime),
                 env,
                 logs / "live_view.log",
                 stdout_pipe=True,
             )
             _wait_for_line(view, "ready", interrupted)
-            print(f"live view: {live.url} ({live_address.HINT})", flush=True)
+            print(live.announcement, flush=True)
 
         def start_agents(ids: list[int], log_name: str | None = None) -> Child:
             """One process for the agents ``ids`` (one node each): 'agent_3' alone, 'agents_1-4' as a group;
@@ -626,20 +626,7 @@ def launch(argv: list[str] | None = None, placement: Callable[[str], list[str]] 
         action="store_true",
         help="also run the agents' view (swarm_viz: formation targets, gradient arrows; about 10%% fewer steps/s)",
     )
-    parser.add_argument("--live", action="store_true", help="serve the run to Foxglove while it goes (docs/foxglove.md)")
-    parser.add_argument(
-        "--live-port",
-        type=int,
-        default=live_address.DEFAULT_PORT,
-        metavar="PORT",
-        help="the live view's port (default %(default)s)",
-    )
-    parser.add_argument(
-        "--live-host",
-        default=live_address.DEFAULT_HOST,
-        metavar="ADDRESS",
-        help="the address the live view serves on (default %(default)s, this machine only; 0.0.0.0 serves every network)",
-    )
+    live_address.add_arguments(parser, "the run")
     opts = parser.parse_args(argv)
     path = Path(opts.scenario).resolve()
     mission_path = Path(opts.mission).resolve() if opts.mission else None
@@ -661,7 +648,7 @@ def launch(argv: list[str] | None = None, placement: Callable[[str], list[str]] 
             raise ScenarioError(f"--fault acts on one agent's process: use --agents-per-process 1 (not {per_process})")
         if opts.delay and not (opts.realtime and 0.0 < opts.delay <= 10.0):
             raise ScenarioError(f"--delay {opts.delay:g}: a delay of 0..10 s, in real time only (--realtime)")
-        live = LiveAddress(opts.live_host, opts.live_port) if opts.live else None
+        live = live_address.from_arguments(opts)
         if live is not None and (problem := live.problem()):
             raise ScenarioError(problem)
     except (ScenarioError, FaultError) as exc:

@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import argparse
 import errno
 import socket
+import sys
 from dataclasses import dataclass
 
 DEFAULT_HOST = "127.0.0.1"  # this machine only; another address must be asked for (--live-host)
@@ -21,6 +23,16 @@ class LiveAddress:
     def url(self) -> str:
         return f"ws://{self.host}:{self.port}"
 
+    @property
+    def announcement(self) -> str:
+        """The line that tells the user where to connect."""
+        return f"live view: {self.url} ({HINT})"
+
+    def view_command(self, source: str, realtime: bool) -> list[str]:
+        """The live view's command line for a run's scenario file or a replayed bag (swarm_runtime.live_view)."""
+        argv = [sys.executable, "-m", "swarm_runtime.live_view", source, "--host", self.host, "--port", str(self.port)]
+        return argv + (["--realtime"] if realtime else [])
+
     def problem(self) -> str | None:
         """Why a live view cannot serve here (the port in use, not an address of this machine), or None."""
         if not 1 <= self.port <= 65535:
@@ -35,3 +47,22 @@ class LiveAddress:
         finally:
             probe.close()
         return None
+
+
+def add_arguments(parser: argparse.ArgumentParser, what: str) -> None:
+    """--live, --live-port, --live-host (run_swarm.sh and replay.sh); ``what`` is served: 'the run', 'the replay'."""
+    parser.add_argument("--live", action="store_true", help=f"serve {what} to Foxglove while it goes (docs/foxglove.md)")
+    parser.add_argument(
+        "--live-port", type=int, default=DEFAULT_PORT, metavar="PORT", help="the live view's port (default %(default)s)"
+    )
+    parser.add_argument(
+        "--live-host",
+        default=DEFAULT_HOST,
+        metavar="ADDRESS",
+        help="the address the live view serves on (default %(default)s, this machine only; 0.0.0.0 serves every network)",
+    )
+
+
+def from_arguments(opts: argparse.Namespace) -> LiveAddress | None:
+    """The address asked for with --live (None without it)."""
+    return LiveAddress(opts.live_host, opts.live_port) if opts.live else None

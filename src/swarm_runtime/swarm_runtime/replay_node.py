@@ -46,9 +46,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--loop", action="store_true", help="start again at the end")
     parser.add_argument("--clock", action="store_true", help="publish /clock from the log times")
     parser.add_argument("--wait-for-subscribers", action="store_true", help="start once every topic has a subscriber")
-    parser.add_argument("--live", action="store_true", help="serve the replay to Foxglove (docs/foxglove.md)")
-    parser.add_argument("--live-port", type=int, default=live_address.DEFAULT_PORT, metavar="PORT")
-    parser.add_argument("--live-host", default=live_address.DEFAULT_HOST, metavar="ADDRESS", help="0.0.0.0 serves every network")
+    live_address.add_arguments(parser, "the replay")
     opts = parser.parse_args(args[1:])
     bag = bag_file(opts.bag)
     if not (math.isfinite(opts.rate) and opts.rate > 0):
@@ -69,7 +67,7 @@ def main(argv: list[str] | None = None) -> int:
     if not messages:
         print(f"replay: error: {bag} holds no messages on {opts.topics or 'any topic'}", file=sys.stderr)
         return exit_codes.BAD_INPUT
-    live = LiveAddress(opts.live_host, opts.live_port) if opts.live else None
+    live = live_address.from_arguments(opts)
     if live is not None and (problem := live.problem()):
         print(f"replay: error: {problem}", file=sys.stderr)
         return exit_codes.BAD_INPUT
@@ -128,7 +126,7 @@ def start_live_view(bag: Path, live: LiveAddress, simulated: bool) -> subprocess
         view.wait(timeout=10)
         print(f"replay: error: the live view did not start: {view.stderr.read().strip()}", file=sys.stderr)
         return None
-    print(f"live view: {live.url} ({live_address.HINT})", flush=True)
+    print(live.announcement, flush=True)
     return view
 
 
