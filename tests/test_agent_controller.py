@@ -29,10 +29,22 @@ def run_distributed(scenario: Scenario) -> np.ndarray:
     return np.array(positions)
 
 
-@pytest.mark.parametrize("name", ["default", "single_integrator", "unicycle", "level_curve", "combined", "thesis/ch5_quadrotor"])
+@pytest.mark.parametrize(
+    "name",
+    [
+        "default",
+        "single_integrator",
+        "unicycle",
+        "level_curve",
+        "combined",
+        "thesis/ch5_quadrotor",
+        "beyond/spatial_noise_adaptive",
+    ],
+)
 def test_per_agent_controllers_equal_the_batch_run(scenario_named: Callable[[str], Scenario], name: str) -> None:
     sc = scenario_named(name)
-    sc = sc.replaced(duration_s=min(sc.world.duration_s, 200 * sc.mission.control_period_s if name != "combined" else 200.0))
+    long = {"combined": 200.0, "beyond/spatial_noise_adaptive": 150.0}  # the whole run: widening, travel, narrowing
+    sc = sc.replaced(duration_s=min(sc.world.duration_s, long.get(name, 200 * sc.mission.control_period_s)))
     batch = run_batch(sc).positions
     distributed = run_distributed(sc)
     assert distributed.shape == batch.shape

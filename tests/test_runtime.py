@@ -42,6 +42,7 @@ QUADROTOR_TOLERANCE_M = 1e-7
         ("level_curve", 10.0),
         ("thesis/ch5_quadrotor", 2.0),
         ("thesis/ch3_sensor_network", 1.0),
+        ("beyond/spatial_noise_adaptive", 30.0),
     ],
 )
 def test_lockstep_run_equals_the_batch_run(tmp_path: Path, name: str, duration: float) -> None:
@@ -61,6 +62,9 @@ def test_lockstep_run_equals_the_batch_run(tmp_path: Path, name: str, duration: 
         shared = consensus_series(tmp_path / "run" / "run.mcap", sc.mission)
         assert np.array_equal(shared.steps, np.arange(sc.steps))
         assert np.max(np.abs(shared.concentration_state - batch.concentration_estimates)) < 1e-9
+        assert np.max(np.abs(shared.formation_scale - batch.formation_scales)) < 1e-9
+    if sc.mission.formation_scale.enabled:  # the run must have widened for the comparison to mean something
+        assert batch.formation_scales.max() > 2.0
     summary = json.loads((tmp_path / "run" / "summary.json").read_text())
     assert summary["steps"] == sc.steps and summary["scenario"] == sc.name
     assert (tmp_path / "run" / "trajectories.png").exists()

@@ -82,6 +82,41 @@ BAD = {
         lambda d: d.update(robots={"unstamped_commands": True}),
         r"robots\.unstamped_commands: double_integrator agents are not commanded in velocity",
     ),
+    "noise_too_fine": (
+        lambda d: d["field"].update(spatial_noise={"amplitude": 0.2, "correlation_length": 0.5, "extent": [[0, 0], [100, 100]]}),
+        r"field\.spatial_noise: 40000 bumps of 0\.5 m over the extent; at most 5000: make correlation_length longer",
+    ),
+    "noise_extent_inside_out": (
+        lambda d: d["field"].update(spatial_noise={"amplitude": 0.2, "correlation_length": 3, "extent": [[10, 0], [0, 10]]}),
+        r"field\.spatial_noise\.extent: .*max > min",
+    ),
+    "noise_unknown_key": (
+        lambda d: d["field"].update(
+            spatial_noise={"amplitude": 0.2, "correlation_length": 3, "extent": [[0, 0], [9, 9]], "sd": 1}
+        ),
+        r"field\.spatial_noise\.sd: unknown key",
+    ),
+    "plume_without_wind": (
+        lambda d: d.update(
+            field={"plume": {"source": [0, 0], "wind": [0, 0], "diffusivity": 1, "source_width": 2, "length": 20, "peak": 1}}
+        ),
+        r"field\.plume\.wind: \[0\.0, 0\.0\]: a plume needs wind",
+    ),
+    "plume_too_many_puffs": (
+        lambda d: d.update(
+            field={"plume": {"source": [0, 0], "wind": [1, 0], "diffusivity": 1, "source_width": 0.01, "length": 100, "peak": 1}}
+        ),
+        r"field\.plume: 20001 puffs .*make source_width larger or length shorter",
+    ),
+    "scale_below_one": (lambda d: d.update(formation_scale={"max_scale": 0.5}), r"formation_scale\.max_scale: 0\.5"),
+    "scale_on_level_curves": (
+        lambda d: (d.update(formation_scale={}, mode={"kind": "level_curve", "psi_ref": 1.0}), d["controller"].update(k_psi=1.0)),
+        r"formation_scale: the adaptive scale takes a stall for a maximum, so it needs mode\.kind source_seeking",
+    ),
+    "scale_agreement_unstable": (
+        lambda d: d.update(formation_scale={"agreement_gain": 50.0}),
+        r"formation_scale\.agreement_gain: 50\.0 1/s makes the scale's agreement step unstable .* use less than",
+    ),
 }
 
 

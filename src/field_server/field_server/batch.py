@@ -27,8 +27,9 @@ import numpy as np
 
 from field_server.trajectories import Trajectories, tilts
 from field_server.truth import TruthSimulator
-from swarm_agent.core import consensus, control, gradient
+from swarm_agent.core import consensus, control, formation_scale, gradient
 from swarm_agent.core.errors import RankDeficientNeighbourhoodError
+from swarm_agent.core.formation_scale import ScaleState
 from swarm_agent.core.graph import SwarmGraph
 from swarm_agent.core.models import ControlStep, Sensing
 from swarm_agent.core.scenario import FIELD_DIMENSION, Scenario
@@ -53,6 +54,7 @@ class BatchResult:
     commands: np.ndarray  # (K, N, m) commands (m = 2; unicycle: v, w; quadrotor: m = 4 inputs)
     concentrations: np.ndarray  # (K, N) true field value at each agent
     concentration_estimates: np.ndarray  # (K, N) what the gradient used: filter states phi_i[k] (raw without filters)
+    formation_scales: np.ndarray  # (K, N) s_i[k] of the adaptive scale (eq. (B.5)), ones without it
     wall_time_s: float
 
     def trajectories(self) -> Trajectories:
@@ -69,6 +71,7 @@ class BatchResult:
             commands=self.commands,
             concentrations=self.concentrations,
             concentration_estimates=self.concentration_estimates,
+            formation_scales=self.formation_scales,
         )
 
 
@@ -100,6 +103,8 @@ def run_batch(scenario: Scenario, gradient_source: str = "distributed", record_e
     filt_psi = np.array(flt.initial_concentration) if flt.initial_concentration is not None else np.zeros(n)
     model = s.mission.model
     control_state = model.initial_control_state(n, c, period)
+    adaptive = s.mission.formation_scale
+    scale_state = ScaleState.initial(n, dim) if adaptive.enabled else None
 
     if record_every < 1:
         raise ValueError(f"record_every {record_every}: record at least every step (1) or every K-th (K > 1)")
@@ -111,6 +116,7 @@ def run_batch(scenario: Scenario, gradient_source: str = "distributed", record_e
     out_grad, out_status = np.zeros((rows, n, 2)), np.zeros((rows, n), dtype=np.int8)
     out_cmd, out_psi = np.zeros((rows, n, model.command_size)), np.zeros((rows, n))
     out_est_psi = np.zeros((rows, n))
+    out_scale = np.ones((rows, n))
 
     for k in range(steps):
         t = k * period
@@ -145,14 +151,21 @@ def run_batch(scenario: Scenario, gradient_source: str = "distributed", record_e
         g_used = control.normalised(g) if est.normalise else g
 
         phase = s.mission.mode.phase_at(t)
+        scale = None  # the adaptive formation scales of step k (docs/beyond.md), when the mission has them
         if s.mission.mode.velocity is not None:  # prescribed motion (Secs. 2.3, 3.3): estimators run, do not steer
             cmd = np.tile(np.array(s.mission.mode.velocity, dtype=float), (n, 1))
         else:
             nearby = truth.nearby_agents() if model.senses_nearby_agents else []
             sensing = Sensing(meas_pos, meas_vel, meas.headings, meas.attitudes, nearby)
+            if scale_state is not None:  # eqs. (B.1)-(B.5), the scales of step k steer step k
+                scale = scale_state.scale
+                agreement = -(graph.laplacian @ scale)
+                scale_state = formation_scale.scale_step(
+                    scale_state, agreement, meas_vel, est_pos, offsets - offsets.mean(axis=0), k, adaptive, period
+                )
             step = ControlStep(
                 sensing=sensing,
-                neighbourhood=SwarmNeighbourhood(meas_pos, meas_vel, offsets, graph),
+                neighbourhood=SwarmNeighbourhood(meas_pos, meas_vel, offsets, graph, scale),
                 gradient=g,
                 gradient_used=g_used,
                 concentration_estimate=est_psi,
@@ -166,6 +179,8 @@ def run_batch(scenario: Scenario, gradient_source: str = "distributed", record_e
         truth.advance(cmd)
         if row is not None:
             out_grad[row], out_status[row], out_cmd[row], out_est_psi[row] = g, status, cmd, est_psi
+            if scale is not None:
+                out_scale[row] = scale
 
     out_pos[rows], out_vel[rows], out_head[rows] = truth.positions, truth.velocities, truth.headings
     out_tilt[rows] = tilts(truth.attitudes)
@@ -180,6 +195,7 @@ def run_batch(scenario: Scenario, gradient_source: str = "distributed", record_e
         out_cmd,
         out_psi,
         out_est_psi,
+        out_scale,
         time.perf_counter() - started,
     )
 
@@ -187,11 +203,17 @@ def run_batch(scenario: Scenario, gradient_source: str = "distributed", record_e
 class SwarmNeighbourhood:
     """The graph terms of all agents at once, from the sparse Laplacian (eq. (4.3))."""
 
-    def __init__(self, positions: np.ndarray, velocities: np.ndarray, offsets: np.ndarray, graph: SwarmGraph):
+    def __init__(
+        self, positions: np.ndarray, velocities: np.ndarray, offsets: np.ndarray, graph: SwarmGraph, scale: np.ndarray | None
+    ):
         self._positions, self._velocities, self._offsets, self._graph = positions, velocities, offsets, graph
+        self._scale = scale
 
     def formation_error(self) -> np.ndarray:
-        return control.formation_errors_all(self._positions, self._offsets, self._graph)
+        """Eq. (4.3); with the adaptive scales on the offsets, eq. (B.6)."""
+        if self._scale is None:
+            return control.formation_errors_all(self._positions, self._offsets, self._graph)
+        return formation_scale.scaled_formation_errors_all(self._scale, self._positions, self._offsets, self._graph.laplacian)
 
     def velocity_disagreement(self) -> np.ndarray:
         return control.velocity_disagreements_all(self._velocities, self._graph)

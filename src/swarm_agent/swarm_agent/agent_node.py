@@ -267,6 +267,7 @@ class AgentNode(Node):
             msg.velocity.z,
             msg.gradient.x,
             msg.gradient.y,
+            msg.formation_scale,
         )
         if not all(np.isfinite(v) and abs(v) <= PLAUSIBLE_MAGNITUDE for v in values):
             return "non-finite or implausibly large values"

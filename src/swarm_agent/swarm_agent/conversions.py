@@ -147,6 +147,7 @@ def consensus_state(stamp_ns: int, s: SharedState) -> ConsensusState:
         point.z = float(values[2]) if len(values) > 2 else 0.0
     m.gradient.x, m.gradient.y = float(s.gradient[0]), float(s.gradient[1])
     m.gradient_valid = bool(s.gradient_valid)
+    m.formation_scale = float(s.formation_scale)
     return m
 
 
@@ -162,6 +163,7 @@ def shared_state(m: ConsensusState, dimension: int = 2) -> SharedState:
         velocity=np.array([m.velocity.x, m.velocity.y, m.velocity.z][:dimension]),
         gradient=np.array([m.gradient.x, m.gradient.y]),
         gradient_valid=m.gradient_valid,
+        formation_scale=m.formation_scale,
     )
 
 

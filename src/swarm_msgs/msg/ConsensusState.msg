@@ -27,3 +27,7 @@ geometry_msgs/Vector3 velocity
 # and whether its neighbourhood allowed one this step.
 geometry_msgs/Vector3 gradient
 bool gradient_valid
+
+# The adaptive formation scale s_i of docs/beyond.md, eq. (B.5): the factor on the formation offsets
+# this agent uses, agreed with its neighbours by consensus; 1 when the mission has no formation_scale.
+float64 formation_scale

@@ -216,6 +216,7 @@ class ConsensusSeries:
     concentration_input: np.ndarray  # (K, N) u_psi,i[k]
     concentration_state: np.ndarray  # (K, N) phi_i[k], the filter states
     gradient: np.ndarray  # (K, N, 2) the estimate of step k - 1 (ConsensusState.gradient)
+    formation_scale: np.ndarray  # (K, N) s_i[k], the adaptive formation scale (docs/beyond.md)
 
 
 def consensus_series(path: Path, mission: Mission) -> ConsensusSeries:
@@ -231,4 +232,5 @@ def consensus_series(path: Path, mission: Mission) -> ConsensusSeries:
         np.array([[m.concentration_input for m in row] for row in table]).reshape(-1, n_agents),
         np.array([[m.concentration_state for m in row] for row in table]).reshape(-1, n_agents),
         np.array([[[m.gradient.x, m.gradient.y] for m in row] for row in table]).reshape(-1, n_agents, 2),
+        np.array([[m.formation_scale for m in row] for row in table]).reshape(-1, n_agents),
     )

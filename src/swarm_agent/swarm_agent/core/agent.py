@@ -23,8 +23,9 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
-from swarm_agent.core import consensus, control, gradient
+from swarm_agent.core import consensus, control, formation_scale, gradient
 from swarm_agent.core.errors import ScenarioError
+from swarm_agent.core.formation_scale import ScaleState
 from swarm_agent.core.gradient import GradientStatus
 from swarm_agent.core.models import ControlStep, Model, Sensing
 from swarm_agent.core.scenario import (
@@ -32,6 +33,7 @@ from swarm_agent.core.scenario import (
     ControllerConfig,
     EstimatorConfig,
     FilterConfig,
+    FormationScaleConfig,
     Mission,
     ModeConfig,
     Obstacle,
@@ -53,6 +55,8 @@ class AgentConfig:
     mode: ModeConfig
     obstacles: tuple[Obstacle, ...]
     control_period_s: float
+    formation_scale: FormationScaleConfig = FormationScaleConfig()
+    mean_offset: tuple[float, ...] = (0.0, 0.0)  # the mean of all agents' offsets (eq. (B.1))
 
     @classmethod
     def from_mission(cls, mission: Mission, agent_id: int) -> AgentConfig:
@@ -71,6 +75,8 @@ class AgentConfig:
             mode=mission.mode,
             obstacles=mission.obstacles,
             control_period_s=mission.control_period_s,
+            formation_scale=mission.formation_scale,
+            mean_offset=tuple(float(v) for v in np.mean(mission.offsets, axis=0)),
         )
 
 
@@ -87,6 +93,7 @@ class SharedState:
     velocity: np.ndarray  # measured velocity (p,) [m/s]
     gradient: np.ndarray  # the gradient estimate of the previous step (monitoring)
     gradient_valid: bool
+    formation_scale: float = 1.0  # s_i[k] of the adaptive scale (eq. (B.5)); 1 without it
 
 
 @dataclass(frozen=True)
@@ -111,6 +118,7 @@ class AgentController:
         self._last_gradient = np.zeros(2)
         self._last_valid = False
         self._control_state = self.model.initial_control_state(1, config.controller, config.control_period_s)
+        self._scale = ScaleState.initial(1, self.dimension)
 
     def share(self, step: int, position: ArrayLike, velocity: ArrayLike, concentration: float) -> SharedState:
         """Step 1: the own measurements of ``step`` and the current filter states."""
@@ -128,6 +136,7 @@ class AgentController:
             velocity=np.asarray(velocity, dtype=float),
             gradient=self._last_gradient.copy(),
             gradient_valid=self._last_valid,
+            formation_scale=float(self._scale.scale[0]),
         )
 
     def act(
@@ -195,9 +204,22 @@ class AgentController:
             attitudes=np.asarray(attitude if n_attitude else np.zeros(0), dtype=float).reshape(1, n_attitude),
             nearby_agents=[np.asarray(nearby_agents, dtype=float).reshape(-1, planar)] if self.model.senses_nearby_agents else [],
         )
+        scale = own.formation_scale if cfg.formation_scale.enabled else None
+        if scale is not None:
+            agreement = np.array([sum(n.formation_scale - own.formation_scale for n in neighbours)])
+            self._scale = formation_scale.scale_step(
+                self._scale,
+                agreement,
+                own.velocity[None, :],
+                est_pos[None, :],
+                np.asarray(cfg.offset, float)[None, :] - cfg.mean_offset,
+                own.step,
+                cfg.formation_scale,
+                cfg.control_period_s,
+            )
         step = ControlStep(
             sensing=sensing,
-            neighbourhood=AgentNeighbourhood(own, cfg.offset, nb_pos_in, nb_offsets, nb_velocities),
+            neighbourhood=AgentNeighbourhood(own, cfg.offset, nb_pos_in, nb_offsets, nb_velocities, scale),
             gradient=g[None, :],
             gradient_used=g_used[None, :],
             concentration_estimate=np.array([est_psi], dtype=float),
@@ -215,14 +237,23 @@ class AgentNeighbourhood:
     """The graph terms of one agent from its neighbours' shared states (a stack of one)."""
 
     def __init__(
-        self, own: SharedState, offset: ArrayLike, nb_positions: np.ndarray, nb_offsets: np.ndarray, nb_velocities: np.ndarray
+        self,
+        own: SharedState,
+        offset: ArrayLike,
+        nb_positions: np.ndarray,
+        nb_offsets: np.ndarray,
+        nb_velocities: np.ndarray,
+        scale: float | None = None,
     ):
-        self._own, self._offset = own, offset
+        self._own, self._offset, self._scale = own, offset, scale
         self._nb_positions, self._nb_offsets, self._nb_velocities = nb_positions, nb_offsets, nb_velocities
 
     def formation_error(self) -> np.ndarray:
-        e = control.formation_error(self._own.position_input, self._nb_positions, self._offset, self._nb_offsets)
-        return e[None, :]
+        """Eq. (4.2)'s e_i; with the adaptive scale s_i on the offsets, eq. (B.6)."""
+        own, offset = self._own.position_input, np.asarray(self._offset, float)
+        if self._scale is None:
+            return control.formation_error(own, self._nb_positions, offset, self._nb_offsets)[None, :]
+        return formation_scale.scaled_formation_error(self._scale, own, self._nb_positions, offset, self._nb_offsets)[None, :]
 
     def velocity_disagreement(self) -> np.ndarray:
         return control.velocity_disagreement(self._own.velocity, self._nb_velocities)[None, :]

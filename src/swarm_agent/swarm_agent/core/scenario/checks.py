@@ -60,7 +60,28 @@ def check_mission(m: Mission) -> None:
             f"command_timeout_s: {m.command_timeout_s} s is shorter than control_period_s ({m.control_period_s} s): "
             "every command would be stale before the next one; use a few control periods"
         )
+    _check_formation_scale(m)
     sampled_data.check_stability(m)
+
+
+def _check_formation_scale(m: Mission) -> None:
+    """The adaptive scale seeks sources (a stall means a maximum) and its agreement step must be stable."""
+    fs = m.formation_scale
+    if not fs.enabled:
+        return
+    if m.mode.kind != "source_seeking":
+        raise ScenarioError(
+            f"formation_scale: the adaptive scale takes a stall for a maximum, so it needs mode.kind source_seeking "
+            f"(this mission is {m.mode.kind}); remove formation_scale or set enabled: false"
+        )
+    lam = float(np.linalg.eigvalsh(graph.laplacian(m.adjacency()))[-1])
+    limit = 2.0 / (lam * m.control_period_s)
+    if fs.agreement_gain >= limit:
+        raise ScenarioError(
+            f"formation_scale.agreement_gain: {fs.agreement_gain} 1/s makes the scale's agreement step unstable at "
+            f"control_period_s = {m.control_period_s} s on this graph (largest Laplacian eigenvalue {lam:.3g}); "
+            f"use less than {limit:.3g}"
+        )
 
 
 def check_world(s: Scenario) -> None:

@@ -19,6 +19,7 @@ from swarm_agent.core.errors import ScenarioError
 from swarm_agent.core.gradient import FALLBACKS, METHODS
 from swarm_agent.core.models import REGISTRY, Model
 from swarm_agent.core.scenario import checks, generators
+from swarm_agent.core.scenario.field_terms import noise_term_count, plume_puff_count
 from swarm_agent.core.scenario.presets import FIELD_PRESETS, GRAPH_PRESETS
 from swarm_agent.core.scenario.reading import (
     REQUIRED,
@@ -37,6 +38,7 @@ from swarm_agent.core.scenario.schema import (
     LAWS,
     MAX_AGENTS,
     MAX_DESCRIPTION_CHARS,
+    MAX_FIELD_TERMS,
     MAX_SEED,
     MIN_SIGMA_M,
     MODE_KINDS,
@@ -45,14 +47,17 @@ from swarm_agent.core.scenario.schema import (
     EstimatorConfig,
     FieldConfig,
     FilterConfig,
+    FormationScaleConfig,
     GaussianComponent,
     Mission,
     ModeConfig,
     NoiseConfig,
     Obstacle,
     Phase,
+    Plume,
     RobotNames,
     Scenario,
+    SpatialNoise,
     UniformSignal,
     World,
 )
@@ -70,14 +75,69 @@ def _read_signal(sec: Section) -> UniformSignal:
     return signal
 
 
+def _read_spatial_noise(sec: Section) -> SpatialNoise:
+    length = sec.number("correlation_length", positive=True)
+    if length < MIN_SIGMA_M:
+        raise ScenarioError(f"{sec.where('correlation_length')}: {length} m; at least {MIN_SIGMA_M} m")
+    extent = sec.items("extent")
+    if len(extent) != 2:
+        raise ScenarioError(f"{sec.where('extent')}: {short(extent)}: give two corners [[x_min, y_min], [x_max, y_max]]")
+    corners = tuple(read_vector(v, f"{sec.where('extent')}[{k}]", FIELD_DIMENSION) for k, v in enumerate(extent))
+    (x0, y0), (x1, y1) = corners
+    if not (x1 > x0 and y1 > y0):
+        raise ScenarioError(
+            f"{sec.where('extent')}: {[list(c) for c in corners]}: give [[x_min, y_min], [x_max, y_max]] with max > min"
+        )
+    terms = noise_term_count(corners, length)  # type: ignore[arg-type]
+    if terms > MAX_FIELD_TERMS:
+        raise ScenarioError(
+            f"{sec.path}: {terms} bumps of {length} m over the extent; at most {MAX_FIELD_TERMS}: "
+            "make correlation_length longer or the extent smaller"
+        )
+    noise = SpatialNoise(
+        amplitude=sec.number("amplitude", minimum=0.0),
+        correlation_length=length,
+        extent=corners,  # type: ignore[arg-type]
+        seed=sec.integer("seed", 0, minimum=0, maximum=MAX_SEED),
+    )
+    sec.finish()
+    return noise
+
+
+def _read_plume(sec: Section) -> Plume:
+    width, length = sec.number("source_width", positive=True), sec.number("length", positive=True)
+    if width < MIN_SIGMA_M:
+        raise ScenarioError(f"{sec.where('source_width')}: {width} m; at least {MIN_SIGMA_M} m")
+    wind = read_vector(sec.raw("wind"), sec.where("wind"))
+    if wind[0] == 0.0 and wind[1] == 0.0:
+        raise ScenarioError(f"{sec.where('wind')}: {list(wind)}: a plume needs wind; for still air use a component")
+    if plume_puff_count(width, length) > MAX_FIELD_TERMS:
+        raise ScenarioError(
+            f"{sec.path}: {plume_puff_count(width, length)} puffs (one per half source_width over length); "
+            f"at most {MAX_FIELD_TERMS}: make source_width larger or length shorter"
+        )
+    plume = Plume(
+        source=read_vector(sec.raw("source"), sec.where("source")),  # type: ignore[arg-type]
+        wind=wind,  # type: ignore[arg-type]
+        diffusivity=sec.number("diffusivity", minimum=0.0),
+        source_width=width,
+        length=length,
+        peak=sec.number("peak", positive=True),
+    )
+    sec.finish()
+    return plume
+
+
 def _read_field(sec: Section) -> FieldConfig:
     if sec.has("preset") and sec.has("components"):
         raise ScenarioError(f"{sec.path}: give one of 'preset' ({', '.join(FIELD_PRESETS)}) or 'components', not both")
     signal = _read_signal(sec.section("uniform_signal")) if sec.has("uniform_signal") else None
-    if not (sec.has("preset") or sec.has("components") or signal):
+    plume = _read_plume(sec.section("plume")) if sec.has("plume") else None
+    if not (sec.has("preset") or sec.has("components") or signal or plume):
         raise ScenarioError(
-            f"{sec.path}: give 'preset' ({', '.join(FIELD_PRESETS)}), 'components' (Gaussians) or 'uniform_signal'"
+            f"{sec.path}: give 'preset' ({', '.join(FIELD_PRESETS)}), 'components' (Gaussians), 'plume' or 'uniform_signal'"
         )
+    spatial_noise = _read_spatial_noise(sec.section("spatial_noise")) if sec.has("spatial_noise") else None
     components: list[GaussianComponent] = []
     if sec.has("preset"):
         for amp, centre, sig in FIELD_PRESETS[sec.choice("preset", tuple(FIELD_PRESETS))]:
@@ -100,7 +160,7 @@ def _read_field(sec: Section) -> FieldConfig:
     velocity = read_vector(sec.raw("source_velocity", [0.0, 0.0]), sec.where("source_velocity"))
     spread = sec.number("spread_rate", 0.0)
     sec.finish()
-    return FieldConfig(tuple(components), velocity, spread, signal)  # type: ignore[arg-type]
+    return FieldConfig(tuple(components), velocity, spread, signal, spatial_noise, plume)  # type: ignore[arg-type]
 
 
 def _read_mode(sec: Section, ctrl: ControllerConfig) -> ModeConfig:
@@ -253,6 +313,23 @@ def _read_controller(top: Section, model: Model) -> ControllerConfig:
 ROS_NAMESPACE = re.compile(r"(/[A-Za-z_][A-Za-z0-9_]*)+")  # absolute, tokens of letters, digits, _; no digit first
 
 
+def _read_formation_scale(sec: Section) -> FormationScaleConfig:
+    d = FormationScaleConfig()
+    scale = FormationScaleConfig(
+        enabled=sec.flag("enabled", True),
+        max_scale=sec.number("max_scale", d.max_scale, minimum=1.0),
+        stall_speed=sec.number("stall_speed", d.stall_speed, positive=True),
+        velocity_window_s=sec.number("velocity_window_s", d.velocity_window_s, positive=True),
+        expand_time_s=sec.number("expand_time_s", d.expand_time_s, positive=True),
+        hold_time_s=sec.number("hold_time_s", d.hold_time_s, minimum=0.0),
+        contract_time_s=sec.number("contract_time_s", d.contract_time_s, positive=True),
+        rearm_distance=sec.number("rearm_distance", d.rearm_distance, minimum=0.0),
+        agreement_gain=sec.number("agreement_gain", d.agreement_gain, minimum=0.0),
+    )
+    sec.finish()
+    return scale
+
+
 def _read_robots(top: Section, n: int, model: Model) -> RobotNames:
     """``robots``: ``namespace`` (a pattern with {id}, or a list of one namespace per agent) and
     ``unstamped_commands`` (plain Twist on cmd_vel, for the models commanded in velocity)."""
@@ -339,6 +416,9 @@ def _read_mission(top: Section, ag: Section, n: int, counted_by: str, source: st
         control_period_s=period,
         command_timeout_s=top.number("command_timeout_s", COMMAND_TIMEOUT_PERIODS * period, positive=True),
         robots=_read_robots(top, n, model),
+        formation_scale=_read_formation_scale(top.section("formation_scale"))
+        if top.has("formation_scale")
+        else FormationScaleConfig(),
         source=source,
     )
 

@@ -25,6 +25,7 @@ FIELD_DIMENSION = 2  # the field and its gradient live in the horizontal plane
 MAX_MAGNITUDE = 1e9  # any number in a scenario
 MAX_LENGTH_M = 1e6  # any position, offset, centre, displacement or velocity component [m, m/s]
 MIN_SIGMA_M = 1e-3  # a field component's width [m]
+MAX_FIELD_TERMS = 5000  # Gaussians a spatial noise or plume may expand to (each is evaluated per agent and step)
 MAX_AGENTS = 2000  # the checks on load (connectivity, Assumption 1, sampled loops) use dense N x N matrices
 MAX_STEPS = 1_000_000  # control steps of one run
 MAX_AGENT_STEPS = 20_000_000  # agents x steps of one run (1000 agents for 200 s at 100 Hz): bounds memory and bag
@@ -58,11 +59,37 @@ class UniformSignal:
 
 
 @dataclass(frozen=True)
+class SpatialNoise:
+    """A seeded random field added to the sources over ``extent``: standard deviation ``amplitude`` and a
+    Gaussian covariance of length ``correlation_length`` (bumps and dips, core.scenario.field_terms)."""
+
+    amplitude: float  # the noise's standard deviation inside the extent [field unit]
+    correlation_length: float  # l: the covariance falls to exp(-1/2) at this distance [m]
+    extent: tuple[tuple[float, float], tuple[float, float]]  # (x_min, y_min), (x_max, y_max) [m]
+    seed: int
+
+
+@dataclass(frozen=True)
+class Plume:
+    """A source in a steady wind as a train of Gaussian puffs (the puff model of dispersion, docs/beyond.md):
+    released at ``source``, carried by ``wind``, spreading by ``diffusivity``, followed ``length`` downwind."""
+
+    source: tuple[float, float]  # [m]
+    wind: tuple[float, float]  # [m/s]
+    diffusivity: float  # [m^2/s]
+    source_width: float  # sigma of the youngest puff [m]
+    length: float  # how far downwind the puffs are followed [m]
+    peak: float  # the plume's highest value [field unit]
+
+
+@dataclass(frozen=True)
 class FieldConfig:
     components: tuple[GaussianComponent, ...]
     source_velocity: tuple[float, float] = (0.0, 0.0)  # every centre moves at this velocity [m/s]
     spread_rate: float = 0.0  # sigmas scale by (1 + spread_rate t): > 0 expands, < 0 contracts [1/s]
     uniform_signal: UniformSignal | None = None  # added everywhere (a static sensor network's signal)
+    spatial_noise: SpatialNoise | None = None  # spatial noise with local maxima (beyond the thesis)
+    plume: Plume | None = None  # a plume (beyond the thesis)
 
 
 @dataclass(frozen=True)
@@ -93,6 +120,21 @@ class EstimatorConfig:
     method: str  # gradient.METHODS
     fallback: str  # gradient.FALLBACKS
     normalise: bool  # use g/||g|| in the control law
+
+
+@dataclass(frozen=True)
+class FormationScaleConfig:
+    """The adaptive formation scale (docs/beyond.md, eqs. (B.1)-(B.6)): expand on a stall, then contract."""
+
+    enabled: bool = False
+    max_scale: float = 4.0  # S: the largest factor on the offsets
+    stall_speed: float = 0.15  # v_s: an averaged speed below this is a stall [m/s]
+    velocity_window_s: float = 4.0  # T_v: time constant of the velocity average [s]
+    expand_time_s: float = 20.0  # P: a stall expands the formation from 1 to S over this time [s]
+    hold_time_s: float = 10.0  # T_h: then it looks this long at the widest before it concludes [s]
+    contract_time_s: float = 10.0  # T_c: time constant of the contraction back to 1 [s]
+    rearm_distance: float = 10.0  # D: an agent checks a new stall only this far from its last check [m]
+    agreement_gain: float = 2.0  # k_s: consensus gain on the scale [1/s]
 
 
 @dataclass(frozen=True)
@@ -186,6 +228,7 @@ class Mission:
     control_period_s: float
     command_timeout_s: float  # real time: a command older than this is stale; the base brakes to a stop
     robots: RobotNames
+    formation_scale: FormationScaleConfig = FormationScaleConfig()
     source: str = dataclasses.field(default="<memory>", compare=False)
 
     @property
