@@ -39,6 +39,7 @@ def run_distributed(scenario: Scenario) -> np.ndarray:
         "combined",
         "thesis/ch5_quadrotor",
         "beyond/spatial_noise_adaptive",
+        "beyond/free_formation",
     ],
 )
 def test_per_agent_controllers_equal_the_batch_run(scenario_named: Callable[[str], Scenario], name: str) -> None:

@@ -12,7 +12,7 @@ import pytest
 from conftest import SCENARIOS
 from field_server.batch import run_batch
 from field_server.fields import ScalarField
-from swarm_agent.core import formation_scale
+from swarm_agent.core import flocking, formation_scale
 from swarm_agent.core.formation_scale import ARMED, CHECKED, EXPANDING, ScaleState
 from swarm_agent.core.graph import SwarmGraph
 from swarm_agent.core.scenario import FieldConfig, FormationScaleConfig, GaussianComponent, load_scenario
@@ -148,3 +148,16 @@ def test_on_the_noisy_field_the_adaptive_swarm_finds_the_source_and_the_fixed_on
         r = run_batch(sc, record_every=50)
         ends[name] = float(np.linalg.norm(r.positions[-1, :, :2].mean(axis=0) - source))
     assert ends["adaptive"] < 2.0 < 10.0 < ends["fixed"], ends
+
+
+def test_springs_hold_neighbours_at_their_rest_length_and_the_free_formation_finds_the_source() -> None:
+    r_nb = np.array([[3.0, 0.0], [0.0, 1.0], [0.0, 2.0]])  # farther than, nearer than, at the rest length 2
+    assert np.allclose(flocking.spring_term(np.zeros(2), r_nb, 2.0), [1.0, 0.0] + np.array([0.0, -1.0]))
+    assert np.array_equal(flocking.spring_term(np.zeros(2), np.zeros((1, 2)), 2.0), np.zeros(2))  # no direction
+    sc = load_scenario(SCENARIOS / "beyond" / "free_formation.yaml")
+    r = run_batch(sc, record_every=10)
+    source = ScalarField(sc.world.field).source_position()
+    assert np.linalg.norm(r.positions[-1, :, :2].mean(axis=0) - source) < 1.0
+    edges = np.array(sc.mission.edges) - 1
+    lengths = np.linalg.norm(r.positions[:, edges[:, 0]] - r.positions[:, edges[:, 1]], axis=-1)
+    assert np.max(np.abs(lengths[len(lengths) // 10 :] - sc.mission.free_spacing)) < 0.4  # after the first 15 s

@@ -43,6 +43,7 @@ QUADROTOR_TOLERANCE_M = 1e-7
         ("thesis/ch5_quadrotor", 2.0),
         ("thesis/ch3_sensor_network", 1.0),
         ("beyond/spatial_noise_adaptive", 30.0),
+        ("beyond/free_formation", 10.0),
     ],
 )
 def test_lockstep_run_equals_the_batch_run(tmp_path: Path, name: str, duration: float) -> None:

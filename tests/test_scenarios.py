@@ -108,6 +108,15 @@ BAD = {
         ),
         r"field\.plume: 20001 puffs .*make source_width larger or length shorter",
     ),
+    "free_spacing_without_free": (
+        lambda d: d["formation"].update(spacing=2.0),
+        r"formation\.spacing: only a free formation \(formation\.shape: free\) has a spacing",
+    ),
+    "free_without_spacing": (lambda d: d["formation"].update(shape="free"), r"formation\.spacing: missing \(required\)"),
+    "free_and_scaled": (
+        lambda d: (d["formation"].update(shape="free", spacing=2.0), d.update(formation_scale={})),
+        r"formation_scale: a free formation has no offsets to scale",
+    ),
     "scale_below_one": (lambda d: d.update(formation_scale={"max_scale": 0.5}), r"formation_scale\.max_scale: 0\.5"),
     "scale_on_level_curves": (
         lambda d: (d.update(formation_scale={}, mode={"kind": "level_curve", "psi_ref": 1.0}), d["controller"].update(k_psi=1.0)),

@@ -27,7 +27,7 @@ import numpy as np
 
 from field_server.trajectories import Trajectories, tilts
 from field_server.truth import TruthSimulator
-from swarm_agent.core import consensus, control, formation_scale, gradient
+from swarm_agent.core import consensus, control, flocking, formation_scale, gradient
 from swarm_agent.core.errors import RankDeficientNeighbourhoodError
 from swarm_agent.core.formation_scale import ScaleState
 from swarm_agent.core.graph import SwarmGraph
@@ -165,7 +165,7 @@ def run_batch(scenario: Scenario, gradient_source: str = "distributed", record_e
                 )
             step = ControlStep(
                 sensing=sensing,
-                neighbourhood=SwarmNeighbourhood(meas_pos, meas_vel, offsets, graph, scale),
+                neighbourhood=SwarmNeighbourhood(meas_pos, meas_vel, offsets, graph, scale, s.mission.free_spacing),
                 gradient=g,
                 gradient_used=g_used,
                 concentration_estimate=est_psi,
@@ -204,13 +204,21 @@ class SwarmNeighbourhood:
     """The graph terms of all agents at once, from the sparse Laplacian (eq. (4.3))."""
 
     def __init__(
-        self, positions: np.ndarray, velocities: np.ndarray, offsets: np.ndarray, graph: SwarmGraph, scale: np.ndarray | None
+        self,
+        positions: np.ndarray,
+        velocities: np.ndarray,
+        offsets: np.ndarray,
+        graph: SwarmGraph,
+        scale: np.ndarray | None,
+        free_spacing: float | None,
     ):
         self._positions, self._velocities, self._offsets, self._graph = positions, velocities, offsets, graph
-        self._scale = scale
+        self._scale, self._free_spacing = scale, free_spacing
 
     def formation_error(self) -> np.ndarray:
-        """Eq. (4.3); with the adaptive scales on the offsets, eq. (B.6)."""
+        """Eq. (4.3); with the adaptive scales on the offsets, eq. (B.6); a free formation's springs, (B.7)."""
+        if self._free_spacing is not None:
+            return flocking.spring_terms_all(self._positions, self._graph, self._free_spacing)
         if self._scale is None:
             return control.formation_errors_all(self._positions, self._offsets, self._graph)
         return formation_scale.scaled_formation_errors_all(self._scale, self._positions, self._offsets, self._graph.laplacian)

@@ -214,7 +214,14 @@ class AnimationError(Exception):
     """An animation this machine cannot write (MP4 without ffmpeg)."""
 
 
-METHOD_COLOURS = {"fixed": "tab:blue", "adaptive": "tab:red", "true_gradient": "tab:green", "centralised": "tab:purple"}
+METHOD_COLOURS = {
+    "fixed": "tab:blue",
+    "adaptive": "tab:red",
+    "true_gradient": "tab:green",
+    "centralised": "tab:purple",
+    "wide": "tab:orange",
+    "free": "tab:cyan",
+}
 
 
 def plot_benchmark_class(kind: str, field: ScalarField, paths: dict[str, np.ndarray], summary: dict, path: Path) -> None:
@@ -227,8 +234,8 @@ def plot_benchmark_class(kind: str, field: ScalarField, paths: dict[str, np.ndar
     gx, gy = np.meshgrid(np.linspace(lo[0], hi[0], 300), np.linspace(lo[1], hi[1], 300))
     ax_xy.contourf(gx, gy, field.value(np.stack([gx, gy], axis=-1)), levels=30, cmap="Greys", alpha=0.7)
     for method, centroid in paths.items():
-        ax_xy.plot(centroid[:, 0], centroid[:, 1], color=METHOD_COLOURS.get(method, "tab:orange"), lw=1.4, label=method)
-        ax_xy.plot(*centroid[-1], "o", color=METHOD_COLOURS.get(method, "tab:orange"), ms=5)
+        ax_xy.plot(centroid[:, 0], centroid[:, 1], color=METHOD_COLOURS[method], lw=1.4, label=method)
+        ax_xy.plot(*centroid[-1], "o", color=METHOD_COLOURS[method], ms=5)
     ax_xy.plot(*top, "y*", ms=16, mec="k", label="global maximum")
     ax_xy.plot(0, 0, "ks", ms=5, label="start")
     ax_xy.set(xlabel="x [m]", ylabel="y [m]", title=f"{kind}: centroid paths on field 0", aspect="equal")
@@ -237,7 +244,7 @@ def plot_benchmark_class(kind: str, field: ScalarField, paths: dict[str, np.ndar
     rates = np.array([summary[m]["success_rate"] for m in methods])
     low = rates - np.array([summary[m]["interval"][0] for m in methods])
     high = np.array([summary[m]["interval"][1] for m in methods]) - rates
-    ax_rate.bar(methods, rates, yerr=[low, high], capsize=4, color=[METHOD_COLOURS.get(m, "tab:orange") for m in methods])
+    ax_rate.bar(methods, rates, yerr=[low, high], capsize=4, color=[METHOD_COLOURS[m] for m in methods])
     count = summary[methods[0]]["count"]
     ax_rate.set(ylim=(0, 1.05), ylabel=f"success rate (of {count} fields, 95 % interval)", title=f"{kind}: centroid within 2 m")
     ax_rate.tick_params(axis="x", labelrotation=20)

@@ -12,7 +12,9 @@ and its fields are the same for every method. The methods:
 - ``adaptive``: the same with the adaptive formation scale (core.formation_scale);
 - ``true_gradient``: the fixed formation steered by the true gradient at each agent (the ideal estimate);
 - ``centralised``: the fixed formation steered by one least-squares gradient from all agents' data;
-- ``wide``: the fixed formation at the adaptive scale's widest (the offsets times max_scale), for reference.
+- ``wide``: the fixed formation at the adaptive scale's widest (the offsets times max_scale), for reference;
+- ``free``: no fixed shape (core.flocking): springs along the graph's edges, of the rest length of the
+  formation's mean edge, with the distributed gradient estimate.
 
 A run succeeds when the formation's centroid ends within 2 m of the field's global maximum. DIR gets
 beyond.json (per class and method: success rate with its 95 % Wilson interval, and the medians of the
@@ -45,7 +47,7 @@ from swarm_agent.core.scenario.schema import Plume, SpatialNoise
 
 BASE = "scenarios/beyond/spatial_noise_adaptive.yaml"
 CLASSES = ("one_source", "spatial_noise", "multi_source", "plume")
-METHODS = ("fixed", "adaptive", "true_gradient", "centralised", "wide")
+METHODS = ("fixed", "adaptive", "true_gradient", "centralised", "wide", "free")
 SUCCESS_RADIUS_M = 2.0
 RECORD_EVERY = 10  # steps between recorded samples (0.5 s at 20 Hz): enough for distances and times
 MAIN_AMPLITUDE, MAIN_SIGMA_M = 3.0, 15.0  # the source of every class but the plume
@@ -90,6 +92,10 @@ def method_scenario(base: Scenario, method: str, field: FieldConfig, duration_s:
     if method == "wide":
         offsets = tuple(tuple(adaptive.max_scale * v for v in o) for o in base.mission.offsets)
         return sc.replaced(offsets=offsets), "distributed"
+    if method == "free":
+        points, edges = np.array(base.mission.offsets), np.array(base.mission.edges) - 1
+        spacing = float(np.linalg.norm(points[edges[:, 0]] - points[edges[:, 1]], axis=-1).mean())
+        return sc.replaced(free_spacing=spacing), "distributed"
     return sc, {"fixed": "distributed", "true_gradient": "true", "centralised": "centralised"}[method]
 
 

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
-from swarm_agent.core import consensus, control, formation_scale, gradient
+from swarm_agent.core import consensus, control, flocking, formation_scale, gradient
 from swarm_agent.core.errors import ScenarioError
 from swarm_agent.core.formation_scale import ScaleState
 from swarm_agent.core.gradient import GradientStatus
@@ -57,6 +57,7 @@ class AgentConfig:
     control_period_s: float
     formation_scale: FormationScaleConfig = FormationScaleConfig()
     mean_offset: tuple[float, ...] = (0.0, 0.0)  # the mean of all agents' offsets (eq. (B.1))
+    free_spacing: float | None = None  # a free formation's spring rest length (eq. (B.7)); None: the offsets
 
     @classmethod
     def from_mission(cls, mission: Mission, agent_id: int) -> AgentConfig:
@@ -77,6 +78,7 @@ class AgentConfig:
             control_period_s=mission.control_period_s,
             formation_scale=mission.formation_scale,
             mean_offset=tuple(float(v) for v in np.mean(mission.offsets, axis=0)),
+            free_spacing=mission.free_spacing,
         )
 
 
@@ -219,7 +221,7 @@ class AgentController:
             )
         step = ControlStep(
             sensing=sensing,
-            neighbourhood=AgentNeighbourhood(own, cfg.offset, nb_pos_in, nb_offsets, nb_velocities, scale),
+            neighbourhood=AgentNeighbourhood(own, cfg.offset, nb_pos_in, nb_offsets, nb_velocities, scale, cfg.free_spacing),
             gradient=g[None, :],
             gradient_used=g_used[None, :],
             concentration_estimate=np.array([est_psi], dtype=float),
@@ -244,13 +246,16 @@ class AgentNeighbourhood:
         nb_offsets: np.ndarray,
         nb_velocities: np.ndarray,
         scale: float | None = None,
+        free_spacing: float | None = None,
     ):
-        self._own, self._offset, self._scale = own, offset, scale
+        self._own, self._offset, self._scale, self._free_spacing = own, offset, scale, free_spacing
         self._nb_positions, self._nb_offsets, self._nb_velocities = nb_positions, nb_offsets, nb_velocities
 
     def formation_error(self) -> np.ndarray:
-        """Eq. (4.2)'s e_i; with the adaptive scale s_i on the offsets, eq. (B.6)."""
+        """Eq. (4.2)'s e_i; with the adaptive scale s_i on the offsets, eq. (B.6); a free formation's springs, (B.7)."""
         own, offset = self._own.position_input, np.asarray(self._offset, float)
+        if self._free_spacing is not None:
+            return flocking.spring_term(own, self._nb_positions, self._free_spacing)[None, :]
         if self._scale is None:
             return control.formation_error(own, self._nb_positions, offset, self._nb_offsets)[None, :]
         return formation_scale.scaled_formation_error(self._scale, own, self._nb_positions, offset, self._nb_offsets)[None, :]

@@ -67,8 +67,17 @@ def check_mission(m: Mission) -> None:
 def _check_formation_scale(m: Mission) -> None:
     """The adaptive scale seeks sources (a stall means a maximum) and its agreement step must be stable."""
     fs = m.formation_scale
+    if m.free_spacing is not None and m.mode.kind != "source_seeking":
+        raise ScenarioError(
+            f"formation.shape: a free formation seeks sources (the level-curve laws need a shape to keep); "
+            f"this mission is {m.mode.kind}: use formation.shape fixed"
+        )
     if not fs.enabled:
         return
+    if m.free_spacing is not None:
+        raise ScenarioError(
+            "formation_scale: a free formation has no offsets to scale; remove formation_scale or use shape fixed"
+        )
     if m.mode.kind != "source_seeking":
         raise ScenarioError(
             f"formation_scale: the adaptive scale takes a stall for a maximum, so it needs mode.kind source_seeking "

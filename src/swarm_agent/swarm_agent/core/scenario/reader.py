@@ -369,6 +369,11 @@ def _read_mission(top: Section, ag: Section, n: int, counted_by: str, source: st
     model = REGISTRY[ag.choice("model", tuple(REGISTRY))]
     fo = top.section("formation")
     offsets = _read_offsets(fo, n, model.position_dimension, counted_by)
+    free_spacing = None
+    if fo.choice("shape", ("fixed", "free"), "fixed") == "free":
+        free_spacing = fo.number("spacing", positive=True)
+    elif fo.has("spacing"):
+        raise ScenarioError("formation.spacing: only a free formation (formation.shape: free) has a spacing; remove it")
     fo.finish()
     gr = top.section("graph")
     edges = _read_edges(gr, offsets)
@@ -416,6 +421,7 @@ def _read_mission(top: Section, ag: Section, n: int, counted_by: str, source: st
         control_period_s=period,
         command_timeout_s=top.number("command_timeout_s", COMMAND_TIMEOUT_PERIODS * period, positive=True),
         robots=_read_robots(top, n, model),
+        free_spacing=free_spacing,
         formation_scale=_read_formation_scale(top.section("formation_scale"))
         if top.has("formation_scale")
         else FormationScaleConfig(),

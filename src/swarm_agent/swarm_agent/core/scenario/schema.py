@@ -228,6 +228,7 @@ class Mission:
     control_period_s: float
     command_timeout_s: float  # real time: a command older than this is stale; the base brakes to a stop
     robots: RobotNames
+    free_spacing: float | None = None  # formation.shape free: no offsets, springs of this rest length (eq. (B.7)) [m]
     formation_scale: FormationScaleConfig = FormationScaleConfig()
     source: str = dataclasses.field(default="<memory>", compare=False)
 
