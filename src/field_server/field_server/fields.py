@@ -66,6 +66,12 @@ class ScalarField:
         """Whether the field has a maximum to find (a uniform signal alone has none)."""
         return len(self.amplitudes) > 0
 
+    @property
+    def is_static(self) -> bool:
+        """Whether the field is the same at every time (no motion, spreading or time signal)."""
+        moving = bool(np.any(self.velocity)) or self.spread_rate != 0.0
+        return not moving and (self.signal is None or not self.signal.terms)
+
     def signal_value(self, t: float) -> float:
         """The uniform signal's value at time t (0 without one)."""
         if self.signal is None:

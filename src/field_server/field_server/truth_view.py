@@ -78,10 +78,16 @@ class TruthView:
         # Cell centres.
         self._x = self.origin[0] + (np.arange(cols) + 0.5) * self.resolution
         self._y = self.origin[1] + (np.arange(rows) + 0.5) * self.resolution
+        self._grid: tuple[float, np.ndarray] | None = None  # (time, values) of the last grid computed
 
     def _grid_values(self, t: float) -> np.ndarray:
-        gx, gy = np.meshgrid(self._x, self._y)
-        return self.field.value(np.stack([gx, gy], axis=-1), t)
+        """The field on the grid's cell centres at time t: computed once per time, once at all for a
+        static field (a noisy field has thousands of terms)."""
+        key = 0.0 if self.field.is_static else t
+        if self._grid is None or self._grid[0] != key:
+            gx, gy = np.meshgrid(self._x, self._y)
+            self._grid = (key, self.field.value(np.stack([gx, gy], axis=-1), t))
+        return self._grid[1]
 
     def field_grid(self, step: int, stamp_ns: int, t: float) -> OccupancyGrid | None:
         """The field as a grid at this step, if it is one that publishes it (and the field has a source)."""
