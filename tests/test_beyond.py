@@ -12,6 +12,7 @@ import pytest
 from conftest import SCENARIOS
 from field_server.batch import run_batch
 from field_server.fields import ScalarField
+from field_server.metrics import formation_errors, summarise, summary_table
 from swarm_agent.core import flocking, formation_scale
 from swarm_agent.core.formation_scale import ARMED, CHECKED, EXPANDING, ScaleState
 from swarm_agent.core.graph import SwarmGraph
@@ -161,3 +162,15 @@ def test_springs_hold_neighbours_at_their_rest_length_and_the_free_formation_fin
     edges = np.array(sc.mission.edges) - 1
     lengths = np.linalg.norm(r.positions[:, edges[:, 0]] - r.positions[:, edges[:, 1]], axis=-1)
     assert np.max(np.abs(lengths[len(lengths) // 10 :] - sc.mission.free_spacing)) < 0.4  # after the first 15 s
+
+
+def test_the_formation_error_of_a_scaled_formation_is_taken_at_its_scale_and_a_free_one_has_none() -> None:
+    offsets = np.array([[0.0, 0.0], [2.0, 0.0], [0.0, 2.0]])
+    widened = 3.0 * offsets + [5.0, 5.0]
+    assert np.max(formation_errors(widened, offsets, max_scale=4.0)) < 1e-12
+    assert np.max(formation_errors(widened, offsets)) > 1.0  # against the unscaled shape it is off
+    assert np.max(formation_errors(5.0 * offsets, offsets, max_scale=4.0)) > 1.0  # wider than S: off by the rest
+    sc = load_scenario(SCENARIOS / "beyond" / "free_formation.yaml").replaced(duration_s=5.0)
+    r = run_batch(sc)
+    summary = summarise(sc, r.time, r.positions, r.velocities, r.wall_time_s)
+    assert summary["formation_rms_error"] is None and "formation_rms_error" in summary_table(summary)

@@ -48,9 +48,8 @@ def markdown_table(rows: list[dict]) -> list[str]:
     ]
     for r in rows:
         t = f"{r['time_to_within_2m_s']:.1f}" if r["time_to_within_2m_s"] is not None else "never"
-        lines.append(
-            f"| {r['gradient']} | {r['filters']} | {t} | {r['final_distance_to_source']:.2f} | {r['formation_rms_error']:.3f} |"
-        )
+        f = f"{r['formation_rms_error']:.3f}" if r["formation_rms_error"] is not None else "n/a (free formation)"
+        lines.append(f"| {r['gradient']} | {r['filters']} | {t} | {r['final_distance_to_source']:.2f} | {f} |")
     return lines
 
 

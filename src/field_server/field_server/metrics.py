@@ -4,7 +4,9 @@ Both the batch simulator and the ROS runtime write these keys; a key that
 does not apply to a run is None (null in JSON). Definitions:
 - distances to the source and level errors use the horizontal position;
 - formation_rms_error: RMS over agents and the last 10 s of
-  ||(r_i - centroid) - (r_Fi - mean r_F)|| [m] (3-D for quadrotors);
+  ||(r_i - centroid) - (r_Fi - mean r_F)|| [m] (3-D for quadrotors); with the
+  adaptive scale, against the offsets at the best-fitting scale; None for a
+  free formation;
 - level_error_*: |psi(centroid) - psi_ref| over the second half of every
   level-curve phase (after convergence) [field units];
 - min_interagent_distance / min_obstacle_clearance: over t > 0 [m].
@@ -23,7 +25,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from field_server.fields import ScalarField
-from swarm_agent.core.scenario import Obstacle, Scenario
+from swarm_agent.core.scenario import Mission, Obstacle, Scenario
 
 SUMMARY_KEYS = (
     "scenario",
@@ -51,10 +53,28 @@ LAST_WINDOW_S = 10.0
 WITHIN_M = 2.0
 
 
-def formation_errors(positions: np.ndarray, offsets: np.ndarray) -> np.ndarray:
-    """Per agent ||(r_i - centroid) - (r_Fi - mean r_F)|| of positions (..., N, p); shape (..., N)."""
+def formation_errors(positions: np.ndarray, offsets: np.ndarray, max_scale: float = 1.0) -> np.ndarray:
+    """Per agent ||(r_i - centroid) - s (r_Fi - mean r_F)|| of positions (..., N, p); shape (..., N).
+
+    s = 1, or, for a formation with the adaptive scale (docs/beyond.md), the least-squares fit of the scale
+    at each time, within [1, max_scale]: the shape error at the scale the swarm flies."""
     centroid = positions.mean(axis=-2, keepdims=True)
-    return np.linalg.norm((positions - centroid) - (offsets - offsets.mean(axis=0)), axis=-1)
+    shape, centred = positions - centroid, offsets - offsets.mean(axis=0)
+    scale = np.ones(positions.shape[:-2] + (1, 1))
+    if max_scale > 1.0:
+        fitted = np.einsum("...np,np->...", shape, centred) / max(float(np.sum(centred**2)), 1e-300)
+        scale = np.clip(fitted, 1.0, max_scale)[..., None, None]
+    return np.linalg.norm(shape - scale * centred, axis=-1)
+
+
+def formation_rms_error(mission: Mission, positions: np.ndarray) -> float | None:
+    """RMS of ``formation_errors`` over agents (and times) of positions (..., N, p); None for a free formation
+    (it has no shape to keep)."""
+    if mission.free_spacing is not None:
+        return None
+    fs = mission.formation_scale
+    errors = formation_errors(positions, np.array(mission.offsets), fs.max_scale if fs.enabled else 1.0)
+    return float(np.sqrt(np.mean(errors**2)))
 
 
 def swarm_metrics(scenario: Scenario, field: ScalarField, t: float, positions: np.ndarray) -> tuple[float, float, float]:
@@ -62,10 +82,10 @@ def swarm_metrics(scenario: Scenario, field: ScalarField, t: float, positions: n
     where one does not apply (no source; no level-curve phase on). What the simulator publishes for plots."""
     centroid = positions.mean(axis=0)[:2]
     distance = float(np.linalg.norm(centroid - field.source_position(t))) if field.has_source else np.nan
-    formation = float(np.sqrt(np.mean(formation_errors(positions, np.array(scenario.mission.offsets)) ** 2)))
+    formation = formation_rms_error(scenario.mission, positions)
     psi_ref = scenario.mission.mode.phase_at(t).psi_ref
     level = abs(float(field.value(centroid, t)) - psi_ref) if psi_ref is not None else np.nan
-    return distance, formation, level
+    return distance, np.nan if formation is None else formation, level
 
 
 def source_track(field: ScalarField, time: np.ndarray) -> np.ndarray:
@@ -113,7 +133,7 @@ def summarise(
     dist = np.linalg.norm(planar - sources, axis=-1)
     within = np.flatnonzero(dist <= WITHIN_M)
     last = time >= time[-1] - LAST_WINDOW_S
-    formation_rms = float(np.sqrt(np.mean(formation_errors(positions[last], np.array(scenario.mission.offsets)) ** 2)))
+    formation_rms = formation_rms_error(scenario.mission, positions[last])
     speed = float(np.linalg.norm(velocities[last], axis=-1).mean())
     levels = level_errors(scenario, field, time, planar)
     after_start = positions[1:]

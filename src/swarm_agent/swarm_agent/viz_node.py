@@ -84,9 +84,10 @@ class VizNode(Node):
 
     def markers(self, stamp: int, states: list[SharedState], positions: np.ndarray) -> list:
         out = [viz.line_list(stamp, "links", 0, positions[self.edges], 0.1, viz.colour(*LINK_RGBA))]
-        scales = np.array([s.formation_scale for s in states])  # the adaptive scale (docs/beyond.md), 1 without it
-        targets = formation_targets_all(positions, scales[:, None] * self.offsets, self.graph)
-        out.append(viz.spheres(stamp, "targets", 0, targets, 0.6, viz.colour(*TARGET_RGBA)))
+        if self.mission.free_spacing is None:  # a free formation (docs/beyond.md) has no targets
+            scales = np.array([s.formation_scale for s in states])  # the adaptive scale (docs/beyond.md), 1 without it
+            targets = formation_targets_all(positions, scales[:, None] * self.offsets, self.graph)
+            out.append(viz.spheres(stamp, "targets", 0, targets, 0.6, viz.colour(*TARGET_RGBA)))
         for i, (s, p) in enumerate(zip(states, positions, strict=True)):
             if s.gradient_valid and np.any(s.gradient):
                 direction = np.zeros(len(p))

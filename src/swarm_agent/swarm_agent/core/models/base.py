@@ -30,7 +30,8 @@ class Neighbourhood(Protocol):
     """The graph terms of a control step, one row per agent of the stack."""
 
     def formation_error(self) -> np.ndarray:
-        """e_i = sum_j [(r_Fi - r_Fj) - (r_i - r_j)] (eqs. (4.2), (4.28), (6.2)), (N, p)."""
+        """e_i = sum_j [(r_Fi - r_Fj) - (r_i - r_j)] (eqs. (4.2), (4.28), (6.2)), (N, p); with the adaptive
+        scale or a free formation, eq. (B.6) or (B.7) of docs/beyond.md."""
         ...
 
     def velocity_disagreement(self) -> np.ndarray:
