@@ -34,7 +34,8 @@ import rclpy
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, LivelinessPolicy, QoSProfile, ReliabilityPolicy
 
-from field_server.truth_view import MARKER_PERIOD_S, METRICS_PERIOD_S, publications
+from field_server.fields import ScalarField
+from field_server.truth_view import FIELD_PERIOD_S, MARKER_PERIOD_S, METRICS_PERIOD_S, publications
 from swarm_agent import exit_codes, model_messages, topics
 from swarm_agent.core.errors import ScenarioError
 from swarm_agent.core.scenario import load_scenario
@@ -162,7 +163,10 @@ def main(argv: list[str] | None = None) -> int:
         topics.topic(scenario.mission, i, topics.GROUND_TRUTH_ODOM): scenario.steps + 1 for i in range(1, scenario.n_agents + 1)
     }
     end |= {topics.TF: scenario.steps + 1, topics.TRUTH_POSES: scenario.steps + 1}
-    for topic, period_s in ((topics.TRUTH_MARKERS, MARKER_PERIOD_S), (topics.TRUTH_METRICS, METRICS_PERIOD_S)):
+    periodic = [(topics.TRUTH_MARKERS, MARKER_PERIOD_S), (topics.TRUTH_METRICS, METRICS_PERIOD_S)]
+    if ScalarField(scenario.world.field).has_source:  # the field's grid, last published at the last step too
+        periodic.append((topics.TRUTH_FIELD, FIELD_PERIOD_S))
+    for topic, period_s in periodic:
         end[topic] = publications(period_s, scenario.mission.control_period_s, scenario.steps)
     run_topics = model_messages.run_topics(scenario.mission, clock=not opts.realtime)
     any_qos = {t for t in run_topics if t.rsplit("/", 1)[-1] in BEST_EFFORT_IN_REAL_TIME} if opts.realtime else set()
