@@ -16,7 +16,7 @@ from field_server.metrics import formation_errors, summarise, summary_table
 from swarm_agent.core import flocking, formation_scale
 from swarm_agent.core.formation_scale import ARMED, CHECKED, EXPANDING, ScaleState
 from swarm_agent.core.graph import SwarmGraph
-from swarm_agent.core.scenario import FieldConfig, FormationScaleConfig, GaussianComponent, load_scenario
+from swarm_agent.core.scenario import FieldConfig, FormationScaleConfig, GaussianComponent, UniformSignal, load_scenario
 from swarm_agent.core.scenario.schema import Plume, SpatialNoise
 
 ADAPTIVE = SCENARIOS / "beyond" / "spatial_noise_adaptive.yaml"
@@ -42,6 +42,12 @@ def test_spatial_noise_has_its_standard_deviation_and_correlation_and_is_fixed_b
     assert 0.45 < correlation < 0.7  # exp(-1/2) = 0.61 at one correlation length (the grid's jitter blurs it)
     assert np.array_equal(ScalarField(FieldConfig((), spatial_noise=noise())).value(points), values)
     assert not np.allclose(ScalarField(FieldConfig((), spatial_noise=noise(seed=2))).value(points), values)
+
+
+def test_a_noise_of_amplitude_zero_on_a_uniform_signal_has_no_source() -> None:
+    field = ScalarField(FieldConfig((), uniform_signal=UniformSignal(5.0, ()), spatial_noise=noise(amplitude=0.0)))
+    assert not field.has_source and np.all(np.isnan(field.source_position()))
+    assert np.allclose(field.value(np.zeros((3, 2))), 5.0)
 
 
 def test_gradient_and_hessian_of_a_noisy_field_and_a_plume_are_its_derivatives() -> None:

@@ -63,8 +63,8 @@ class ScalarField:
 
     @property
     def has_source(self) -> bool:
-        """Whether the field has a maximum to find (a uniform signal alone has none)."""
-        return len(self.amplitudes) > 0
+        """Whether the field has a maximum to find (a uniform signal alone has none, nor a noise of amplitude 0)."""
+        return bool(np.any(self.amplitudes > 0))
 
     @property
     def is_static(self) -> bool:
