@@ -2,12 +2,12 @@
 # on their command line are relative to the caller's directory.
 caller=$(pwd)
 absolute() { if [[ "$1" == /* ]]; then echo "$1"; else echo "$caller/$1"; fi; }
-# launcher_args ARG...: sets the array "args" to the ARGs with the paths of --out and --mission made absolute.
+# launcher_args ARG...: sets the array "args" to the ARGs with the paths of --out, --mission and --base made absolute.
 launcher_args() {
   args=()
   while [[ $# -gt 0 ]]; do
     case "$1" in
-      --out | --mission) args+=("$1" "$(absolute "${2:?$1 needs a path}")"); shift 2 ;;
+      --out | --mission | --base) args+=("$1" "$(absolute "${2:?$1 needs a path}")"); shift 2 ;;
       *) args+=("$1"); shift ;;
     esac
   done

@@ -7,11 +7,5 @@ set -euo pipefail
 source "$(dirname "$0")/caller_paths.sh"
 cd "$(dirname "$0")/.."
 scripts/setup.sh
-args=()
-while [[ $# -gt 0 ]]; do
-  case "$1" in
-    --out | --base) args+=("$1" "$(absolute "${2:?$1 needs a path}")"); shift 2 ;;
-    *) args+=("$1"); shift ;;
-  esac
-done
+launcher_args "$@"
 exec .venv/bin/python -m field_server.seek_benchmark "${args[@]}"

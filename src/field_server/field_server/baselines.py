@@ -53,20 +53,22 @@ def markdown_table(rows: list[dict]) -> list[str]:
     return lines
 
 
+def load_source_seeking_scenario(path: str, why: str) -> Scenario:
+    """A scenario file that seeks sources, or a ScenarioError saying ``why`` it must."""
+    scenario = load_scenario(path)
+    if scenario.mission.mode.kind != "source_seeking":
+        raise ScenarioError(f"{path}: mode.kind is {scenario.mission.mode.kind!r}; {why}")
+    return scenario
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="compare_baselines.sh", description=__doc__.splitlines()[0])
     parser.add_argument("scenario")
     opts = parser.parse_args(argv)
     try:
-        scenario = load_scenario(opts.scenario)
+        scenario = load_source_seeking_scenario(opts.scenario, "the baselines compare source seeking")
     except ScenarioError as exc:
         print(f"error: {exc}", file=sys.stderr)
-        return 2
-    if scenario.mission.mode.kind != "source_seeking":
-        print(
-            f"error: {opts.scenario}: mode.kind is {scenario.mission.mode.kind!r}; the baselines compare source seeking",
-            file=sys.stderr,
-        )
         return 2
     print("\n".join(markdown_table(compare(scenario))))
     return 0

@@ -38,6 +38,7 @@ from pathlib import Path
 import numpy as np
 from scipy.stats import binomtest
 
+from field_server.baselines import load_source_seeking_scenario
 from field_server.batch import run_batch
 from field_server.fields import ScalarField
 from field_server.plotting import plot_benchmark_class
@@ -189,12 +190,9 @@ def main(argv: list[str] | None = None) -> int:
         print("error: --count and --jobs must be at least 1, --duration within (0, 3600] s, --seed not negative", file=sys.stderr)
         return 2
     try:
-        base = load_scenario(opts.base)
+        base = load_source_seeking_scenario(opts.base, "the benchmark seeks sources")
     except ScenarioError as exc:
         print(f"error: {exc}", file=sys.stderr)
-        return 2
-    if base.mission.mode.kind != "source_seeking":
-        print(f"error: {opts.base}: mode.kind is {base.mission.mode.kind!r}; the benchmark seeks sources", file=sys.stderr)
         return 2
     steps = opts.duration / base.mission.control_period_s
     if abs(steps - round(steps)) > 1e-9:

@@ -121,6 +121,7 @@ class AgentController:
         self._last_valid = False
         self._control_state = self.model.initial_control_state(1, config.controller, config.control_period_s)
         self._scale = ScaleState.initial(1, self.dimension)
+        self._centred_offset = (np.asarray(config.offset, float) - config.mean_offset)[None, :]  # r_Fi - rbar_F (B.1)
 
     def share(self, step: int, position: ArrayLike, velocity: ArrayLike, concentration: float) -> SharedState:
         """Step 1: the own measurements of ``step`` and the current filter states."""
@@ -214,7 +215,7 @@ class AgentController:
                 agreement,
                 own.velocity[None, :],
                 est_pos[None, :],
-                np.asarray(cfg.offset, float)[None, :] - cfg.mean_offset,
+                self._centred_offset,
                 own.step,
                 cfg.formation_scale,
                 cfg.control_period_s,
