@@ -159,8 +159,9 @@ def test_on_the_noisy_field_the_adaptive_swarm_finds_the_source_and_the_fixed_on
 
 def test_springs_hold_neighbours_at_their_rest_length_and_the_free_formation_finds_the_source() -> None:
     r_nb = np.array([[3.0, 0.0], [0.0, 1.0], [0.0, 2.0]])  # farther than, nearer than, at the rest length 2
-    assert np.allclose(flocking.spring_term(np.zeros(2), r_nb, 2.0), [1.0, 0.0] + np.array([0.0, -1.0]))
-    assert np.array_equal(flocking.spring_term(np.zeros(2), np.zeros((1, 2)), 2.0), np.zeros(2))  # no direction
+    star = SwarmGraph.star(3)
+    assert np.allclose(flocking.spring_term(np.vstack([np.zeros(2), r_nb]), star, 2.0)[0], [1.0, -1.0])
+    assert np.array_equal(flocking.spring_term(np.zeros((2, 2)), SwarmGraph.star(1), 2.0), np.zeros((1, 2)))  # no direction
     sc = load_scenario(SCENARIOS / "beyond" / "free_formation.yaml")
     r = run_batch(sc, record_every=10)
     source = ScalarField(sc.world.field).source_position()

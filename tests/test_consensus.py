@@ -13,7 +13,7 @@ def run_filter(kind: str, beta: float, inputs: ArrayLike, x0: ArrayLike, period:
     x, out = np.array(x0, float), []
     for u in np.asarray(inputs, float):
         out.append(x)
-        x = consensus.filter_step_all(kind, x, u, graph.SwarmGraph.from_adjacency(ADJ), beta, period)
+        x = consensus.filter_step(kind, x, u, graph.SwarmGraph.from_adjacency(ADJ), beta, period)
     return np.array(out)
 
 
@@ -31,12 +31,19 @@ def test_olfati_saber_filter_has_no_unit_dc_gain() -> None:
 
 
 @pytest.mark.parametrize("kind", ["modified", "olfati_saber"])
-def test_matrix_form_equals_the_per_agent_update(kind: str) -> None:
+def test_the_step_on_the_swarm_equals_the_equation_and_each_agents_star(kind: str) -> None:
     rng = np.random.default_rng(2)
     x, u = rng.normal(size=(7, 2)), rng.normal(size=(7, 2))
-    batch = consensus.filter_step_all(kind, x, u, graph.SwarmGraph.from_adjacency(ADJ), 1.2, 0.01)
+    whole = consensus.filter_step(kind, x, u, graph.SwarmGraph.from_adjacency(ADJ), 1.2, 0.01)
+    beta = 1.2 if kind == "modified" else 1.0
+    sign = 1.0 if kind == "modified" else -1.0
     for i, n in enumerate(NEIGHBOURS):
-        assert_allclose(consensus.filter_step(kind, x[i], u[i], x[n], u[n], 1.2, 0.01), batch[i], atol=1e-12)
+        # eq. (3.4) / (3.3) written out for agent i
+        rate = beta * (sign * (u[i] - u[n]).sum(axis=0) - (x[i] - x[n]).sum(axis=0) + (1 + len(n)) * (u[i] - x[i]))
+        assert_allclose(whole[i], x[i] + 0.01 * rate, atol=1e-12)
+        star = graph.SwarmGraph.star(len(n))
+        rows = [i, *n]
+        assert_allclose(consensus.filter_step(kind, x[rows], u[rows], star, 1.2, 0.01)[0], whole[i], atol=1e-12)
 
 
 def test_euler_limit_matches_the_bandwidth() -> None:

@@ -10,14 +10,17 @@ from swarm_agent.core.scenario.presets import FIELD_PRESETS
 ADJ = graph.adjacency(7, graph.THESIS_FIG_1_4_EDGES)
 
 
-def test_batched_formation_terms_equal_per_agent_sums() -> None:
+def test_formation_terms_on_the_swarm_equal_the_sums_and_each_agents_star() -> None:
     rng = np.random.default_rng(1)
     r, rf, v = rng.normal(size=(7, 2)), rng.normal(size=(7, 2)), rng.normal(size=(7, 2))
-    e_all = control.formation_errors_all(r, rf, graph.SwarmGraph.from_adjacency(ADJ))
-    dv_all = control.velocity_disagreements_all(v, graph.SwarmGraph.from_adjacency(ADJ))
+    e_all = control.formation_error(r, rf, graph.SwarmGraph.from_adjacency(ADJ))
+    dv_all = control.velocity_disagreement(v, graph.SwarmGraph.from_adjacency(ADJ))
     for i, n in enumerate(graph.neighbour_lists(ADJ)):
-        assert_allclose(control.formation_error(r[i], r[n], rf[i], rf[n]), e_all[i], atol=1e-12)
-        assert_allclose(control.velocity_disagreement(v[i], v[n]), dv_all[i], atol=1e-12)
+        assert_allclose(((rf[i] - rf[n]) - (r[i] - r[n])).sum(axis=0), e_all[i], atol=1e-12)  # eq. (4.2)
+        assert_allclose((v[i] - v[n]).sum(axis=0), dv_all[i], atol=1e-12)
+        star, rows = graph.SwarmGraph.star(len(n)), [i, *n]
+        assert_allclose(control.formation_error(r[rows], rf[rows], star)[0], e_all[i], atol=1e-12)
+        assert_allclose(control.velocity_disagreement(v[rows], star)[0], dv_all[i], atol=1e-12)
 
 
 def test_double_integrator_law_settles_at_gradient_over_gamma() -> None:

@@ -9,7 +9,6 @@ from swarm_agent.core import graph
 from swarm_agent.core.errors import RankDeficientNeighbourhoodError
 from swarm_agent.core.gradient import (
     GradientStatus,
-    estimate_all,
     estimate_with_fallback,
     gradient_average,
     gradient_unweighted,
@@ -65,27 +64,33 @@ def test_rank_deficient_neighbourhoods_raise_and_fall_back_explicitly() -> None:
         gradient_unweighted(np.zeros(2), line, 0.0, np.array([1.0, 2.0]))
     with pytest.raises(RankDeficientNeighbourhoodError, match="1 neighbour"):
         gradient_weighted(np.zeros(2), line[:1], 0.0, np.array([1.0]))
-    g, status = estimate_with_fallback("unweighted", "average", np.zeros(2), line, 0.0, np.array([1.0, 2.0]))
-    assert status == GradientStatus.FALLBACK_AVERAGE and np.all(np.isfinite(g))
-    g, status = estimate_with_fallback("unweighted", "zero", np.zeros(2), line, 0.0, np.array([1.0, 2.0]))
-    assert status == GradientStatus.FALLBACK_ZERO and np.all(g == 0)
-    g, status = estimate_with_fallback("weighted", "average", np.zeros(2), np.zeros((2, 2)), 0.0, np.zeros(2))
-    assert status == GradientStatus.FALLBACK_ZERO and np.all(g == 0)
+    star, on_line, values = graph.SwarmGraph.star(2), np.vstack([np.zeros(2), line]), np.array([0.0, 1.0, 2.0])
+    g, status = estimate_with_fallback("unweighted", "average", on_line, values, star)
+    assert status[0] == GradientStatus.FALLBACK_AVERAGE and np.all(np.isfinite(g))
+    g, status = estimate_with_fallback("unweighted", "zero", on_line, values, star)
+    assert status[0] == GradientStatus.FALLBACK_ZERO and np.all(g == 0)
+    g, status = estimate_with_fallback("weighted", "average", np.zeros((3, 2)), np.zeros(3), star)
+    assert status[0] == GradientStatus.FALLBACK_ZERO and np.all(g == 0)
     with pytest.raises(RankDeficientNeighbourhoodError):
-        estimate_with_fallback("unweighted", "none", np.zeros(2), line, 0.0, np.array([1.0, 2.0]))
+        estimate_with_fallback("unweighted", "none", on_line, values, star)
 
 
 @pytest.mark.parametrize("method", ["unweighted", "weighted", "average"])
-def test_batched_estimates_equal_the_per_agent_ones(method: str) -> None:
+def test_estimates_on_the_swarm_equal_the_equations_and_each_agents_star(method: str) -> None:
     rng = np.random.default_rng(5)
     pts = HEXAGON + rng.normal(scale=0.3, size=HEXAGON.shape)
     pts[2] = pts[1]  # agent 3 coincides with agent 2: degenerate for weighted/average
     psi = rng.normal(size=7)
-    g, status = estimate_all(method, "average", pts, psi, graph.SwarmGraph.from_adjacency(ADJ))
+    equation = {"unweighted": gradient_unweighted, "weighted": gradient_weighted, "average": gradient_average}[method]
+    g, status = estimate_with_fallback(method, "average", pts, psi, graph.SwarmGraph.from_adjacency(ADJ))
     for i, n in enumerate(NEIGHBOURS):
-        gi, si = estimate_with_fallback(method, "average", pts[i], pts[n], psi[i], psi[n])
-        assert_allclose(g[i], gi, rtol=1e-12, atol=1e-12)
-        assert status[i] == si
+        rows = [i, *n]
+        gi, si = estimate_with_fallback(method, "average", pts[rows], psi[rows], graph.SwarmGraph.star(len(n)))
+        assert_allclose(g[i], gi[0], rtol=1e-12, atol=1e-12)
+        assert status[i] == si[0]
+        if status[i] == GradientStatus.OK:
+            assert_allclose(g[i], equation(pts[i], pts[n], psi[i], psi[n]), rtol=1e-9, atol=1e-12)
+    assert (status != GradientStatus.OK).any()  # the coincident pair took the fallback
 
 
 def test_chapter_2_experiment_error_of_each_estimator() -> None:
@@ -101,7 +106,7 @@ def test_chapter_2_experiment_error_of_each_estimator() -> None:
         err, ang = [], []
         for c in path:
             pts = c + HEXAGON
-            est, _ = estimate_all(method, "none", pts, CH2_FIELD.value(pts), graph.SwarmGraph.from_adjacency(ADJ))
+            est, _ = estimate_with_fallback(method, "none", pts, CH2_FIELD.value(pts), graph.SwarmGraph.from_adjacency(ADJ))
             true = CH2_FIELD.gradient(pts)
             err.append(np.linalg.norm(est - true, axis=1))
             norms = np.linalg.norm(est, axis=1) * np.linalg.norm(true, axis=1)

@@ -12,7 +12,7 @@ from swarm_runtime.bag_reader import read_messages
 
 from conftest import run_swarm, shortened
 from swarm_agent import conversions, topics
-from swarm_agent.core.control import formation_targets_all, normalised
+from swarm_agent.core.control import formation_targets, normalised
 from swarm_agent.core.graph import SwarmGraph
 from swarm_agent.core.scenario import Scenario, load_scenario
 from swarm_agent.viz_node import GRADIENT_ARROW_M
@@ -23,10 +23,10 @@ def test_a_formation_target_is_where_the_neighbours_place_the_agent(scenario_nam
     offsets = np.array(sc.mission.offsets, dtype=float)
     graph = SwarmGraph.from_adjacency(sc.mission.adjacency())
     in_formation = offsets + [10.0, -4.0]
-    assert np.allclose(formation_targets_all(in_formation, offsets, graph), in_formation)
+    assert np.allclose(formation_targets(in_formation, offsets, graph), in_formation)
     moved = in_formation.copy()
     moved[0] += [3.0, 1.0]  # agent 1 off its place: its neighbours still say where it belongs
-    targets = formation_targets_all(moved, offsets, graph)
+    targets = formation_targets(moved, offsets, graph)
     assert np.allclose(targets[0], in_formation[0])
 
 
@@ -57,7 +57,7 @@ def test_the_bag_holds_the_agents_view_built_from_their_shared_states(tmp_path: 
         for m in markers[stamp].markers[1:]:
             by_ns.setdefault(m.ns, []).append(m)
         targets = np.array([[q.x, q.y] for q in by_ns["targets"][0].points])
-        assert np.allclose(targets, formation_targets_all(positions, offsets, graph), atol=1e-12)
+        assert np.allclose(targets, formation_targets(positions, offsets, graph), atol=1e-12)
         for arrow in by_ns.get("gradients", []):
             i = arrow.id - 1
             gradient = shared[i][tuple(positions[i])]

@@ -1,18 +1,16 @@
 """The batch simulator: a whole scenario in one process, vectorised over agents.
 
-It runs exactly the core functions the ROS agents and simulator node run,
-in the same order per control step k (t = k T):
+It runs exactly what the ROS agents and simulator node run, per control
+step k (t = k T):
 
 1. apply disturbances due at t; measure: position, velocity and
    concentration plus white noise (drawn in this order from one seeded
-   generator, so a seed fixes the run);
-2. the gradient comes from the consensus-filter states of step k (or the raw
-   measurements when filters are off); the filters then step to k + 1 with
-   the inputs of step k (an agent only has its neighbours' data of step k);
-3. the control law of the active phase, with formation and damping terms
-   from the measured positions and velocities (quadrotors: the LQR loop and
-   the formation controller K_FT of eq. (5.2)/(7.17) with its state);
-4. the dynamics advance one period under a zero-order hold.
+   generator, so a seed fixes the run) (field_server.truth);
+2. the one step of core.step, on the whole swarm (every row owned): the
+   gradient from the consensus-filter states of step k, the filters to
+   k + 1, the adaptive scale and the command of the active control law;
+   an agent node runs the same step on its star;
+3. the dynamics advance one period under a zero-order hold.
 
 It is the reference the distributed ROS run must reproduce.
 """
@@ -27,12 +25,11 @@ import numpy as np
 
 from field_server.trajectories import Trajectories, tilts
 from field_server.truth import TruthSimulator
-from swarm_agent.core import consensus, control, flocking, formation_scale, gradient
+from swarm_agent.core import gradient
 from swarm_agent.core.errors import RankDeficientNeighbourhoodError
-from swarm_agent.core.formation_scale import ScaleState
 from swarm_agent.core.graph import SwarmGraph
-from swarm_agent.core.models import ControlStep, Sensing
 from swarm_agent.core.scenario import FIELD_DIMENSION, Scenario
+from swarm_agent.core.step import GradientOverride, OwnReadings, OwnState, StackInputs, advance
 
 
 @dataclass(frozen=True)
@@ -91,20 +88,18 @@ def run_batch(scenario: Scenario, gradient_source: str = "distributed", record_e
     """
     if gradient_source not in GRADIENT_SOURCES:
         raise ValueError(f"gradient_source {gradient_source!r}: choose one of {', '.join(GRADIENT_SOURCES)}")
-    s = scenario
+    s, m = scenario, scenario.mission
     started = time.perf_counter()
-    n, steps, period = s.n_agents, s.steps, s.mission.control_period_s
-    c, est, flt = s.mission.controller, s.mission.estimator, s.mission.filters
-    graph = SwarmGraph.from_adjacency(s.mission.adjacency())
-    offsets = np.array(s.mission.offsets)
+    n, steps, period, flt = s.n_agents, s.steps, m.control_period_s, m.filters
+    graph = SwarmGraph.from_adjacency(m.adjacency())
+    offsets = np.array(m.offsets, dtype=float)
+    centred_offsets = offsets - offsets.mean(axis=0)
     truth = TruthSimulator(s)
     dim = truth.dimension
     filt_pos = np.zeros((n, dim))
-    filt_psi = np.array(flt.initial_concentration) if flt.initial_concentration is not None else np.zeros(n)
-    model = s.mission.model
-    control_state = model.initial_control_state(n, c, period)
-    adaptive = s.mission.formation_scale
-    scale_state = ScaleState.initial(n, dim) if adaptive.enabled else None
+    filt_psi = np.array(flt.initial_concentration, dtype=float) if flt.initial_concentration is not None else np.zeros(n)
+    model = m.model
+    state = OwnState.initial(m, n)
 
     if record_every < 1:
         raise ValueError(f"record_every {record_every}: record at least every step (1) or every K-th (K > 1)")
@@ -130,57 +125,18 @@ def run_batch(scenario: Scenario, gradient_source: str = "distributed", record_e
                 tilts(truth.attitudes),
             )
             out_psi[row] = truth.true_concentrations()
-        meas_pos, meas_psi, meas_vel = meas.positions, meas.concentrations, meas.velocities
-
-        if flt.enabled:
-            if k == 0 and flt.initial_state == "first_measurement":
-                filt_pos, filt_psi = meas_pos.copy(), meas_psi.copy()
-            est_pos, est_psi = filt_pos, filt_psi
-            filt_pos = consensus.filter_step_all(flt.kind, filt_pos, meas_pos, graph, flt.beta_position, period)
-            filt_psi = consensus.filter_step_all(flt.kind, filt_psi, meas_psi, graph, flt.beta_concentration, period)
-        else:
-            est_pos, est_psi = meas_pos, meas_psi
-        g, status = gradient.estimate_all(est.method, est.fallback, est_pos[:, :FIELD_DIMENSION], est_psi, graph)
-        if gradient_source == "true":
-            g = truth.field.gradient(truth.positions[:, :FIELD_DIMENSION], t)
-        elif gradient_source == "centralised":
-            try:
-                g = np.tile(gradient.centralised_gradient(est_pos[:, :FIELD_DIMENSION], est_psi), (n, 1))
-            except RankDeficientNeighbourhoodError:  # e.g. filter states still all at zero: no gradient yet
-                g = np.zeros((n, FIELD_DIMENSION))
-        g_used = control.normalised(g) if est.normalise else g
-
-        phase = s.mission.mode.phase_at(t)
-        scale = None  # the adaptive formation scales of step k (docs/beyond.md), when the mission has them
-        if s.mission.mode.velocity is not None:  # prescribed motion (Secs. 2.3, 3.3): estimators run, do not steer
-            cmd = np.tile(np.array(s.mission.mode.velocity, dtype=float), (n, 1))
-        else:
-            nearby = truth.nearby_agents() if model.senses_nearby_agents else []
-            sensing = Sensing(meas_pos, meas_vel, meas.headings, meas.attitudes, nearby)
-            if scale_state is not None:  # eqs. (B.1)-(B.5), the scales of step k steer step k
-                scale = scale_state.scale
-                agreement = -(graph.laplacian @ scale)
-                scale_state = formation_scale.scale_step(
-                    scale_state, agreement, meas_vel, est_pos, offsets - offsets.mean(axis=0), k, adaptive, period
-                )
-            step = ControlStep(
-                sensing=sensing,
-                neighbourhood=SwarmNeighbourhood(meas_pos, meas_vel, offsets, graph, scale, s.mission.free_spacing),
-                gradient=g,
-                gradient_used=g_used,
-                concentration_estimate=est_psi,
-                phase=phase,
-                controller=c,
-                clockwise=s.mission.mode.clockwise,
-                obstacles=s.mission.obstacles,
-                period=period,
-            )
-            cmd, control_state = model.control(step, control_state)
-        truth.advance(cmd)
+        if k == 0 and flt.enabled and flt.initial_state == "first_measurement":
+            filt_pos, filt_psi = meas.positions.copy(), meas.concentrations.copy()
+        scales = state.scale.scale if state.scale is not None else np.ones(n)
+        stack = StackInputs(meas.positions, filt_pos, meas.concentrations, filt_psi, meas.velocities, scales, offsets)
+        nearby = truth.nearby_agents() if model.senses_nearby_agents else []
+        readings = OwnReadings(meas.headings, meas.attitudes, nearby)
+        out = advance(m, graph, stack, readings, state, t, k, centred_offsets, _override(gradient_source, truth, t))
+        filt_pos, filt_psi, state = out.position_states, out.concentration_states, out.state
+        truth.advance(out.commands)
         if row is not None:
-            out_grad[row], out_status[row], out_cmd[row], out_est_psi[row] = g, status, cmd, est_psi
-            if scale is not None:
-                out_scale[row] = scale
+            out_grad[row], out_status[row], out_cmd[row] = out.gradients, out.status, out.commands
+            out_est_psi[row], out_scale[row] = out.concentration_estimates, scales
 
     out_pos[rows], out_vel[rows], out_head[rows] = truth.positions, truth.velocities, truth.headings
     out_tilt[rows] = tilts(truth.attitudes)
@@ -200,31 +156,18 @@ def run_batch(scenario: Scenario, gradient_source: str = "distributed", record_e
     )
 
 
-class SwarmNeighbourhood:
-    """The graph terms of all agents at once, from the sparse Laplacian (eq. (4.3))."""
+def _override(gradient_source: str, truth: TruthSimulator, t: float) -> GradientOverride | None:
+    """The baselines' gradient in place of the agents' estimates (``run_batch``'s ``gradient_source``)."""
+    if gradient_source == "true":
+        return lambda positions, values: truth.field.gradient(truth.positions[:, :FIELD_DIMENSION], t)
+    if gradient_source == "centralised":
+        return _centralised
+    return None
 
-    def __init__(
-        self,
-        positions: np.ndarray,
-        velocities: np.ndarray,
-        offsets: np.ndarray,
-        graph: SwarmGraph,
-        scale: np.ndarray | None,
-        free_spacing: float | None,
-    ):
-        self._positions, self._velocities, self._offsets, self._graph = positions, velocities, offsets, graph
-        self._scale, self._free_spacing = scale, free_spacing
 
-    def formation_error(self) -> np.ndarray:
-        """Eq. (4.3); with the adaptive scales on the offsets, eq. (B.6); a free formation's springs, (B.7)."""
-        if self._free_spacing is not None:
-            return flocking.spring_terms_all(self._positions, self._graph, self._free_spacing)
-        if self._scale is None:
-            return control.formation_errors_all(self._positions, self._offsets, self._graph)
-        return formation_scale.scaled_formation_errors_all(self._scale, self._positions, self._offsets, self._graph.laplacian)
-
-    def velocity_disagreement(self) -> np.ndarray:
-        return control.velocity_disagreements_all(self._velocities, self._graph)
-
-    def degrees(self) -> np.ndarray:
-        return np.maximum(self._graph.degrees, 1)[:, None].astype(float)
+def _centralised(positions: np.ndarray, values: np.ndarray) -> np.ndarray:
+    """One least-squares gradient from all agents' estimates, given to all (``gradient.centralised_gradient``)."""
+    try:
+        return np.tile(gradient.centralised_gradient(positions, values), (len(positions), 1))
+    except RankDeficientNeighbourhoodError:  # e.g. filter states still all at zero: no gradient yet
+        return np.zeros((len(positions), FIELD_DIMENSION))

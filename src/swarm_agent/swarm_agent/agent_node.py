@@ -389,7 +389,7 @@ class AgentNode(Node):
         elif len(usable) < FIELD_DIMENSION:
             what = (
                 f"{len(usable)} usable neighbour(s) {sorted(usable)}, fewer than the {FIELD_DIMENSION} the gradient "
-                f"estimate needs; gradient by the fallback {self.config.estimator.fallback!r} (estimator.fallback), "
+                f"estimate needs; gradient by the fallback {self.config.mission.estimator.fallback!r} (estimator.fallback), "
                 "formation with the ones left"
             )
         else:

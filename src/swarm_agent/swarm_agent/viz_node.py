@@ -13,7 +13,7 @@ it publishes, once every agent has been heard from:
 - ``/swarm/markers`` (visualization_msgs/MarkerArray): a DELETEALL, then
   ``links`` (the communication graph), ``targets`` (each agent's formation
   target: where its formation term vanishes with its neighbours held,
-  control.formation_targets_all), ``gradients`` (an arrow along each
+  control.formation_targets), ``gradients`` (an arrow along each
   agent's normalised gradient estimate) and ``trails`` (the last
   TRAIL_SAMPLES measured positions, one sample per period).
 """
@@ -33,7 +33,7 @@ from visualization_msgs.msg import MarkerArray
 from swarm_agent import conversions, exit_codes, topics
 from swarm_agent import viz_messages as viz
 from swarm_agent.core.agent import SharedState
-from swarm_agent.core.control import formation_targets_all, normalised
+from swarm_agent.core.control import formation_targets, normalised
 from swarm_agent.core.errors import ScenarioError
 from swarm_agent.core.graph import SwarmGraph
 from swarm_agent.core.scenario import load_mission
@@ -86,7 +86,7 @@ class VizNode(Node):
         out = [viz.line_list(stamp, "links", 0, positions[self.edges], 0.1, viz.colour(*LINK_RGBA))]
         if self.mission.free_spacing is None:  # a free formation (docs/beyond.md) has no targets
             scales = np.array([s.formation_scale for s in states])  # the adaptive scale (docs/beyond.md), 1 without it
-            targets = formation_targets_all(positions, scales[:, None] * self.offsets, self.graph)
+            targets = formation_targets(positions, scales[:, None] * self.offsets, self.graph)
             out.append(viz.spheres(stamp, "targets", 0, targets, 0.6, viz.colour(*TARGET_RGBA)))
         for i, (s, p) in enumerate(zip(states, positions, strict=True)):
             if s.gradient_valid and np.any(s.gradient):

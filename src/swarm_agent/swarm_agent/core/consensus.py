@@ -15,43 +15,28 @@ along axis 0.
 from __future__ import annotations
 
 import numpy as np
-from numpy.typing import ArrayLike
 
 from swarm_agent.core.graph import SwarmGraph, degree_matrix, laplacian
 
 KINDS = ("modified", "olfati_saber")
 
 
-def modified_filter_rate(x_i: ArrayLike, u_i: ArrayLike, x_nb: ArrayLike, u_nb: ArrayLike, beta: float) -> np.ndarray:
-    """Modified consensus filter of thesis eq. (3.4) for agent i.
+def filter_step(kind: str, x: np.ndarray, u: np.ndarray, graph: SwarmGraph, beta: float, period: float) -> np.ndarray:
+    """One Euler step of the owned rows' filters: x_i[k+1] = x_i[k] + T xdot_i, from the stack's x[k], u[k].
 
-    xdot_i = beta [sum_j (u_i - u_j) - sum_j (x_i - x_j) + (1 + d_i)(u_i - x_i)].
-    In vector form xdot = -beta (I + Delta + L)(x - u) (eq. (3.5)): every
-    agent tracks its OWN input with unit DC gain.
+    Modified filter, thesis eq. (3.4): xdot_i = beta [sum_j (u_i - u_j) - sum_j (x_i - x_j) + (1 + d_i)(u_i - x_i)],
+    i.e. beta [(1 + d_i)(u_i - x_i) + (L (u - x))_i], in vector form -beta (I + Delta + L)(x - u) (eq. (3.5)):
+    every agent tracks its OWN input with unit DC gain. Olfati-Saber & Shamma (2005), eq. (3.3):
+    xdot_i = -sum_j (u_i - u_j) - sum_j (x_i - x_j) + (1 + d_i)(u_i - x_i) = (1 + d_i)(u_i - x_i) - (L (x + u))_i.
+    ``x`` and ``u`` are the stack's (n,) or (n, p) states and inputs; returns the owned rows' (owned,) or (owned, p).
     """
-    x_i, u_i = np.asarray(x_i, float), np.asarray(u_i, float)
-    x_nb, u_nb = np.asarray(x_nb, float), np.asarray(u_nb, float)
-    d_i = len(x_nb)
-    return beta * ((u_i - u_nb).sum(axis=0) - (x_i - x_nb).sum(axis=0) + (1 + d_i) * (u_i - x_i))
-
-
-def olfati_saber_rate(x_i: ArrayLike, u_i: ArrayLike, x_nb: ArrayLike, u_nb: ArrayLike) -> np.ndarray:
-    """Low-pass consensus filter of Olfati-Saber & Shamma (2005), thesis eq. (3.3).
-
-    xdot_i = -sum_j (u_i - u_j) - sum_j (x_i - x_j) + (1 + d_i)(u_i - x_i).
-    """
-    x_i, u_i = np.asarray(x_i, float), np.asarray(u_i, float)
-    x_nb, u_nb = np.asarray(x_nb, float), np.asarray(u_nb, float)
-    d_i = len(x_nb)
-    return -(u_i - u_nb).sum(axis=0) - (x_i - x_nb).sum(axis=0) + (1 + d_i) * (u_i - x_i)
-
-
-def filter_step(
-    kind: str, x_i: ArrayLike, u_i: ArrayLike, x_nb: ArrayLike, u_nb: ArrayLike, beta: float, period: float
-) -> np.ndarray:
-    """One Euler step of agent i's filter: x_i[k+1] = x_i[k] + T xdot_i."""
-    rate = modified_filter_rate(x_i, u_i, x_nb, u_nb, beta) if kind == "modified" else olfati_saber_rate(x_i, u_i, x_nb, u_nb)
-    return np.asarray(x_i, float) + period * rate
+    own = graph.owned
+    one_plus_degree = (1.0 + graph.degrees).reshape((-1,) + (1,) * (np.ndim(x) - 1))
+    if kind == "modified":
+        rate = beta * (one_plus_degree * (u[:own] - x[:own]) + graph.laplacian @ (u - x))
+    else:
+        rate = one_plus_degree * (u[:own] - x[:own]) - graph.laplacian @ (x + u)
+    return x[:own] + period * rate
 
 
 def filter_matrices(kind: str, adjacency: np.ndarray, beta: float) -> tuple[np.ndarray, np.ndarray]:
@@ -66,20 +51,6 @@ def filter_matrices(kind: str, adjacency: np.ndarray, beta: float) -> tuple[np.n
     if kind == "modified":
         return -beta * a, beta * a
     return -a, np.eye(n) + deg - lap
-
-
-def filter_step_all(kind: str, x: np.ndarray, u: np.ndarray, graph: SwarmGraph, beta: float, period: float) -> np.ndarray:
-    """Matrix form of ``filter_step`` for all agents: x[k+1] = x + T (F x + G u) (``filter_matrices``).
-
-    With A = I + Delta + L: modified F x + G u = beta A (u - x) (eq. (3.5)); Olfati-Saber & Shamma
-    (I + Delta)(u - x) - L (x + u) (eq. (3.3)); L sparse. ``x`` and ``u`` are (N,) or (N, p).
-    """
-    one_plus_degree = (1.0 + graph.degrees).reshape((-1,) + (1,) * (np.ndim(x) - 1))
-    if kind == "modified":
-        rate = beta * (one_plus_degree * (u - x) + graph.laplacian @ (u - x))
-    else:
-        rate = one_plus_degree * (u - x) - graph.laplacian @ (x + u)
-    return x + period * rate
 
 
 def modified_filter_bandwidth(adjacency: np.ndarray, beta: float) -> float:

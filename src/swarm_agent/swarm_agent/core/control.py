@@ -2,10 +2,9 @@
 
 Every law is written for one agent i and, because it only uses elementwise
 arithmetic on the last axis, works unchanged on stacked (N, p) arrays for
-all agents at once (the batch simulator's use). The graph enters only
-through the formation error e_i and the velocity disagreement, computed
-per agent from the neighbours' data (``formation_error``) or for all agents
-from the Laplacian (``formation_errors_all``).
+all agents at once. The graph enters only through the formation error e_i
+and the velocity disagreement, computed from the Laplacian rows of a stack's
+owned agents (core.graph.SwarmGraph: one agent's star, or the whole swarm).
 
 Positions in metres, velocities in m/s, commands in m/s (single
 integrator, unicycle v), m/s^2 (double integrator) and rad/s (unicycle w).
@@ -22,32 +21,21 @@ from swarm_agent.core.graph import SwarmGraph
 ROTATE_CCW = np.array([[0.0, -1.0], [1.0, 0.0]])
 
 
-def formation_error(r_i: ArrayLike, r_nb: ArrayLike, offset_i: ArrayLike, offset_nb: ArrayLike) -> np.ndarray:
-    """e_i = sum_j [(r_Fi - r_Fj) - (r_i - r_j)], the formation term of eqs. (4.2), (4.28), (6.2)."""
-    r_i, r_nb = np.asarray(r_i, float), np.asarray(r_nb, float)
-    offset_i, offset_nb = np.asarray(offset_i, float), np.asarray(offset_nb, float)
-    return ((offset_i - offset_nb) - (r_i - r_nb)).sum(axis=0)
-
-
-def velocity_disagreement(v_i: ArrayLike, v_nb: ArrayLike) -> np.ndarray:
-    """sum_j (v_i - v_j), the damping term of eqs. (4.28) and (7.2)."""
-    return (np.asarray(v_i, float) - np.asarray(v_nb, float)).sum(axis=0)
-
-
-def formation_errors_all(positions: np.ndarray, offsets: np.ndarray, graph: SwarmGraph) -> np.ndarray:
-    """Batched ``formation_error``: e = L (r_F - r), one row per agent (eq. (4.3))."""
+def formation_error(positions: np.ndarray, offsets: np.ndarray, graph: SwarmGraph) -> np.ndarray:
+    """e_i = sum_j [(r_Fi - r_Fj) - (r_i - r_j)], the formation term of eqs. (4.2), (4.28), (6.2): e = L (r_F - r)
+    (eq. (4.3)), one row per owned agent of the stack (``positions``, ``offsets`` (n, p))."""
     return np.asarray(graph.laplacian @ (offsets - positions))
 
 
-def formation_targets_all(positions: np.ndarray, offsets: np.ndarray, graph: SwarmGraph) -> np.ndarray:
-    """Where each agent's formation term (eq. (4.3)) vanishes with its neighbours held where they are:
+def formation_targets(positions: np.ndarray, offsets: np.ndarray, graph: SwarmGraph) -> np.ndarray:
+    """Where each owned agent's formation term (eq. (4.3)) vanishes with its neighbours held where they are:
     r_i + e_i / d_i, i.e. the mean over neighbours j of r_j + (r_Fi - r_Fj). What a viewer shows as the
     agent's formation target."""
-    return positions + formation_errors_all(positions, offsets, graph) / graph.degrees[:, None]
+    return positions[: graph.owned] + formation_error(positions, offsets, graph) / graph.degrees[:, None]
 
 
-def velocity_disagreements_all(velocities: np.ndarray, graph: SwarmGraph) -> np.ndarray:
-    """Batched ``velocity_disagreement``: L v."""
+def velocity_disagreement(velocities: np.ndarray, graph: SwarmGraph) -> np.ndarray:
+    """sum_j (v_i - v_j), the damping term of eqs. (4.28) and (7.2): L v, one row per owned agent."""
     return np.asarray(graph.laplacian @ velocities)
 
 

@@ -20,16 +20,8 @@ import numpy as np
 from swarm_agent.core.graph import SwarmGraph
 
 
-def spring_term(r_i: np.ndarray, r_nb: np.ndarray, spacing: float) -> np.ndarray:
-    """Eq. (B.7) for one agent from its neighbours' positions (m, p); (p,)."""
-    diff = np.asarray(r_nb, float) - np.asarray(r_i, float)
-    dist = np.linalg.norm(diff, axis=-1, keepdims=True)
-    pull = np.divide(dist - spacing, dist, out=np.zeros_like(dist), where=dist > 0)
-    return (pull * diff).sum(axis=0)
-
-
-def spring_terms_all(positions: np.ndarray, graph: SwarmGraph, spacing: float) -> np.ndarray:
-    """Eq. (B.7) for every agent (rows): per link of the graph, summed per agent."""
+def spring_term(positions: np.ndarray, graph: SwarmGraph, spacing: float) -> np.ndarray:
+    """Eq. (B.7) for every owned agent of the stack (rows): per link of the graph, summed per agent."""
     diff = positions[graph.cols] - positions[graph.rows]
     dist = np.linalg.norm(diff, axis=-1, keepdims=True)
     pull = np.divide(dist - spacing, dist, out=np.zeros_like(dist), where=dist > 0)

@@ -22,8 +22,8 @@ estimate r_i (the consensus filter state, or the raw measurement without filters
 (B.6) formation term      e_i = s_i sum_j (r_Fi - r_Fj) - sum_j (r_i - r_j), eq. (4.2) with scaled offsets
 
 Only s_i is shared (swarm_msgs/ConsensusState.formation_scale); vbar, the check's phase, clock and
-anchor are the agent's own. Every function works on stacks of agents (rows), one for a per-agent
-controller, all N for the batch simulator, which passes the agreement sum as -L s.
+anchor are the agent's own. Every function works on the owned rows of a stack of agents (core.step):
+one agent's star in its node, all N in the batch simulator; the agreement sum is -L s.
 """
 
 from __future__ import annotations
@@ -33,6 +33,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from swarm_agent.core.graph import SwarmGraph
 from swarm_agent.core.scenario.schema import FormationScaleConfig
 
 ARMED, EXPANDING, CHECKED = 0, 1, 2  # the phase of an agent's check (B.3)
@@ -105,15 +106,7 @@ def scale_step(
     return ScaleState(scale, (scale - state.scale) / period, mean_velocity, phase, clock, anchor)
 
 
-def scaled_formation_error(
-    scale_i: float, r_i: np.ndarray, r_nb: np.ndarray, offset_i: np.ndarray, offset_nb: np.ndarray
-) -> np.ndarray:
-    """e_i of eq. (B.6) for one agent: s_i sum_j (r_Fi - r_Fj) - sum_j (r_i - r_j)."""
-    return scale_i * (np.asarray(offset_i, float) - np.asarray(offset_nb, float)).sum(axis=0) - (
-        np.asarray(r_i, float) - np.asarray(r_nb, float)
-    ).sum(axis=0)
-
-
-def scaled_formation_errors_all(scale: np.ndarray, positions: np.ndarray, offsets: np.ndarray, laplacian: object) -> np.ndarray:
-    """Batched eq. (B.6): e = diag(s) L r_F - L r, one row per agent (``laplacian`` dense or sparse)."""
-    return np.asarray(scale[:, None] * (laplacian @ offsets) - laplacian @ positions)  # type: ignore[operator]
+def scaled_formation_error(scale: np.ndarray, positions: np.ndarray, offsets: np.ndarray, graph: SwarmGraph) -> np.ndarray:
+    """Eq. (B.6) for the owned agents of a stack: e = diag(s) L r_F - L r, one row per owned agent (``scale`` (owned,))."""
+    lap = graph.laplacian
+    return np.asarray(scale[:, None] * (lap @ offsets) - lap @ positions)

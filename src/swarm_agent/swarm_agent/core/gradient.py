@@ -1,16 +1,17 @@
 """Distributed gradient estimators (thesis Ch. 2, and Ch. 3 with filtered inputs).
 
 Agent i estimates the field gradient at its position from its own and its
-neighbours' positions and field values only. Per-agent functions take
-``r_i`` (p,), ``r_nb`` (k, p), ``psi_i`` scalar and ``psi_nb`` (k,); the
-batched twins take every agent's data and the adjacency matrix and return
-one estimate per agent. With consensus-filtered inputs (nu_i, phi_i) the
+neighbours' positions and field values only. The equations, for one agent,
+take ``r_i`` (p,), ``r_nb`` (k, p), ``psi_i`` scalar and ``psi_nb`` (k,);
+``estimate_with_fallback`` solves them for the owned agents of a stack (one
+agent's star, or the whole swarm) from its links and returns one estimate
+per owned agent. With consensus-filtered inputs (nu_i, phi_i) the
 same functions are eqs. (3.25) and (3.27).
 
 A neighbourhood that does not determine a gradient (collinear or coincident
 agents, fewer than p neighbours) raises RankDeficientNeighbourhoodError in
-the per-agent functions and is flagged in the batched ones; the fallback is
-the caller's explicit choice (``estimate_with_fallback``).
+the equations and is flagged in ``estimate_with_fallback``, which applies
+the caller's explicit fallback.
 """
 
 from __future__ import annotations
@@ -115,53 +116,49 @@ _ESTIMATORS = {
 }
 
 
-def estimate_with_fallback(
-    method: str, fallback: str, r_i: ArrayLike, r_nb: ArrayLike, psi_i: float, psi_nb: ArrayLike
+def _fallback_row(
+    method: str, fallback: str, r_i: np.ndarray, r_nb: np.ndarray, psi_i: float, psi_nb: np.ndarray
 ) -> tuple[np.ndarray, GradientStatus]:
-    """One agent's gradient by ``method``, applying the explicit ``fallback``.
-
-    ``fallback`` is "average" (eq. (2.10), then zero if that fails too),
-    "zero" (no gradient term this step) or "none" (re-raise). Returns the
-    estimate and how it was obtained.
-    """
+    """One agent whose neighbourhood does not determine ``method``'s gradient: the explicit ``fallback``."""
     try:
         return _ESTIMATORS[method](r_i, r_nb, psi_i, psi_nb), GradientStatus.OK
     except RankDeficientNeighbourhoodError:
         if fallback == "none":
             raise
-    p = np.asarray(r_i).shape[-1]
     if fallback == "average" and method != "average":
         try:
             return gradient_average(r_i, r_nb, psi_i, psi_nb), GradientStatus.FALLBACK_AVERAGE
         except RankDeficientNeighbourhoodError:
             pass
-    return np.zeros(p), GradientStatus.FALLBACK_ZERO
+    return np.zeros(len(r_i)), GradientStatus.FALLBACK_ZERO
 
 
-def estimate_all(
+def estimate_with_fallback(
     method: str, fallback: str, positions: np.ndarray, values: np.ndarray, graph: SwarmGraph
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Batched, vectorised twin of ``estimate_with_fallback`` for all agents in the plane, O(edges).
+    """The owned agents' gradients by ``method`` in the plane, applying the explicit ``fallback``; O(links).
 
-    ``positions`` (N, 2), ``values`` (N,). Row i uses only agent i's and its
-    neighbours' data, exactly as its node does; the 2 x 2 normal equations
-    of eqs. (2.3)/(2.7) and their condition are solved in closed form.
-    Returns the (N, 2) estimates and the (N,) GradientStatus codes; agents
-    whose neighbourhood is degenerate go through the per-agent fallback.
+    ``positions`` (n, 2) and ``values`` (n,) are the stack's (core.graph.SwarmGraph: one agent's star or the
+    whole swarm). Row i uses only agent i's and its neighbours' data; the 2 x 2 normal equations of
+    eqs. (2.3)/(2.7) and their condition are solved in closed form, eq. (2.10) summed per link.
+    ``fallback`` is "average" (eq. (2.10), then zero if that fails too), "zero" (no gradient term this
+    step) or "none" (re-raise RankDeficientNeighbourhoodError). Returns the (owned, 2) estimates and
+    the (owned,) GradientStatus codes.
     """
     n, p = positions.shape
     if p != 2:
-        raise ValueError(f"estimate_all works in the plane (positions (N, 2)), got (N, {p})")
+        raise ValueError(f"estimate_with_fallback works in the plane (positions (n, 2)), got (n, {p})")
+    own = graph.owned
     i, j = graph.rows, graph.cols
     zx, zy = positions[i, 0] - positions[j, 0], positions[i, 1] - positions[j, 1]  # z_ij = r_i - r_j per link
     dpsi = values[i] - values[j]
     d2 = zx * zx + zy * zy
     degree = graph.degrees
-    coincident = np.bincount(i[d2 == 0.0], minlength=n) > 0
+    coincident = np.bincount(i[d2 == 0.0], minlength=own) > 0
     with np.errstate(divide="ignore", invalid="ignore"):
         inv_d2 = np.where(d2 > 0.0, 1.0 / d2, 0.0)
     per_agent = graph.sum_per_agent
-    g = np.zeros((n, 2))
+    g = np.zeros((own, 2))
     if method == "average":  # eq. (2.10)
         valid = (degree > 0) & ~coincident
         slope = inv_d2 * dpsi
@@ -180,8 +177,8 @@ def estimate_all(
                 valid &= ~coincident
             g[:, 0] = np.where(valid, (d * b0 - c * b1) / det, 0.0)
             g[:, 1] = np.where(valid, (a * b1 - c * b0) / det, 0.0)
-    status = np.zeros(n, dtype=int)
+    status = np.zeros(own, dtype=int)
     for k in np.flatnonzero(~valid):
         nbrs = graph.neighbours(int(k))
-        g[k], status[k] = estimate_with_fallback(method, fallback, positions[k], positions[nbrs], values[k], values[nbrs])
+        g[k], status[k] = _fallback_row(method, fallback, positions[k], positions[nbrs], values[k], values[nbrs])
     return g, status

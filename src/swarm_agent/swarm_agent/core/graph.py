@@ -137,36 +137,49 @@ DENSE_UP_TO = 128
 
 @dataclass(frozen=True)
 class SwarmGraph:
-    """The graph in the form the all-agent (batch) operations use: O(edges) work per step, not O(N^2).
+    """The links of a stack of agents, in the form the one step (core.step) uses: O(links) work per step.
 
-    ``rows``/``cols`` hold every directed link (i, j), j in N_i, both directions of each edge, sorted by i and
-    then j; ``laplacian`` is L = Delta - A (Sec. 1.3): a sparse matrix for large swarms, a dense one up to
-    DENSE_UP_TO agents (where a sparse product's overhead costs more than the N^2 work: 7 agents, 10x).
+    A stack has ``n`` rows; the first ``owned`` are the agents a step advances, the others only lend their
+    data. The whole swarm is a stack owning every row (``from_adjacency``); one agent's star is a stack
+    owning row 0, its neighbours after it (``star``). ``rows``/``cols`` hold every link (i, j), j in N_i,
+    of the owned rows i, sorted by i and then j; ``laplacian`` holds the owned rows of L = Delta - A
+    (Sec. 1.3), (owned, n): a sparse matrix for large swarms, dense up to DENSE_UP_TO agents (where a
+    sparse product's overhead costs more than the N^2 work: 7 agents, 10x).
     """
 
-    n: int
-    rows: np.ndarray  # (E,) int: agent i of each link
+    n: int  # rows of the stack
+    owned: int  # the first rows, whose links these are
+    rows: np.ndarray  # (E,) int: owned agent i of each link
     cols: np.ndarray  # (E,) int: its neighbour j
-    degrees: np.ndarray  # (N,) d_i = |N_i|
-    laplacian: np.ndarray | sparse.csr_array
+    degrees: np.ndarray  # (owned,) d_i = |N_i|
+    laplacian: np.ndarray | sparse.csr_array  # (owned, n)
 
     @staticmethod
     def from_adjacency(a: np.ndarray) -> SwarmGraph:
+        """The whole swarm: every row owned, both directions of each edge of adjacency ``a`` (N, N)."""
         rows, cols = np.nonzero(a)  # row-major: sorted by i, then j
         degrees = np.bincount(rows, minlength=len(a))
         if len(a) <= DENSE_UP_TO:
             lap: np.ndarray | sparse.csr_array = laplacian(a)
         else:
             lap = sparse.csr_array(sparse.diags_array(degrees.astype(float)) - sparse.csr_array(a))
-        return SwarmGraph(len(a), rows, cols, degrees, lap)
+        return SwarmGraph(len(a), len(a), rows, cols, degrees, lap)
+
+    @staticmethod
+    def star(n_neighbours: int) -> SwarmGraph:
+        """One agent (row 0, owned) linked to ``n_neighbours`` neighbours (rows 1..): what its node holds."""
+        cols = np.arange(1, n_neighbours + 1)
+        lap = np.full((1, n_neighbours + 1), -1.0)
+        lap[0, 0] = float(n_neighbours)
+        return SwarmGraph(n_neighbours + 1, 1, np.zeros(n_neighbours, dtype=int), cols, np.array([n_neighbours]), lap)
 
     def neighbours(self, i: int) -> np.ndarray:
-        """N_i as 0-based indices in ascending order."""
+        """N_i of owned row i, as row indices in ascending order."""
         start, end = np.searchsorted(self.rows, [i, i + 1])  # rows are sorted
         return self.cols[start:end]
 
     def sum_per_agent(self, per_link: np.ndarray) -> np.ndarray:
-        """sum over j in N_i of a per-link quantity (E,) or (E, q) -> (N,) or (N, q)."""
+        """sum over j in N_i of a per-link quantity (E,) or (E, q) -> (owned,) or (owned, q)."""
         if per_link.ndim == 1:
-            return np.bincount(self.rows, weights=per_link, minlength=self.n)
+            return np.bincount(self.rows, weights=per_link, minlength=self.owned)
         return np.stack([self.sum_per_agent(per_link[:, c]) for c in range(per_link.shape[1])], axis=1)

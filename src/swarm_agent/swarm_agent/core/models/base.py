@@ -2,11 +2,11 @@
 
 A ``Model`` owns one kind of agent: its state layout (position dimension,
 velocity, heading, attitude), its control step after the gradient estimate
-(written once, on stacked agents: the per-agent controller passes a stack of
-one, the batch simulator all N) and its dynamics for the truth. The parts of
-a step every model shares (consensus filters, gradient estimate, the active
-phase) stay in core.agent and field_server.batch; the neighbourhood terms
-come through a ``Neighbourhood``, which each of those two implements once.
+(written once, on the owned agents of a stack: one for an agent node, all N
+for the batch simulator) and its dynamics for the truth. The parts of a step
+every model shares (consensus filters, gradient estimate, adaptive scale, the
+active phase) are core.step's; the neighbourhood terms come through a
+``Neighbourhood`` (core.step.GraphNeighbourhood).
 """
 
 from __future__ import annotations

@@ -1,0 +1,178 @@
+"""The one control step of the swarm, for a stack of agents: filters -> gradient -> scale -> control.
+
+A stack is rows of agents with what they share at step k (swarm_msgs/ConsensusState: measured
+positions and concentrations u[k], filter states x[k], velocities, formation scales) and a graph
+(core.graph.SwarmGraph) whose links are those of the first ``graph.owned`` rows. The step advances
+only the owned rows; the others are read-only inputs. An agent node runs it on its star (itself at
+row 0, owned; the neighbours whose states it holds this step after it); the batch simulator runs it
+on the whole swarm, owning every row. Both therefore compute the same numbers by construction.
+
+Per owned agent i, in this order (thesis Chs. 2-7; docs/design.md, "One step"):
+
+1. the gradient from the filter states of step k, eqs. (3.25)/(3.27) (raw measurements without
+   filters: eqs. (2.3)/(2.7)/(2.10)), with the explicit fallback; normalised if the mission says so
+   (Sec. 4.2);
+2. the filters step to x_i[k+1] from u[k] and x[k] (eqs. (3.22)/(3.23), an agent only has its
+   neighbours' data of step k);
+3. the adaptive formation scale, eqs. (B.1)-(B.5) (docs/beyond.md), when the mission has it: the
+   scales of step k steer step k;
+4. the command of the active control law (the model's: eqs. (4.2), (4.28), (5.2), (6.2), (7.2),
+   (7.17)), from the formation terms on the graph (eq. (4.3), (B.6) or (B.7)).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from swarm_agent.core import consensus, control, flocking, formation_scale, gradient
+from swarm_agent.core.formation_scale import ScaleState
+from swarm_agent.core.graph import SwarmGraph
+from swarm_agent.core.models import ControlStep, Sensing
+from swarm_agent.core.scenario import FIELD_DIMENSION, Mission
+
+
+@dataclass(frozen=True)
+class StackInputs:
+    """What the rows of a stack share at step k (rows are agents; the owned ones first)."""
+
+    position_inputs: np.ndarray  # (n, p) u_r: measured positions [m]
+    position_states: np.ndarray  # (n, p) nu: position filter states [m]
+    concentration_inputs: np.ndarray  # (n,) u_psi: measured concentrations
+    concentration_states: np.ndarray  # (n,) phi: concentration filter states
+    velocities: np.ndarray  # (n, p) measured velocities [m/s]
+    scales: np.ndarray  # (n,) s[k], the adaptive formation scales (ones without it)
+    offsets: np.ndarray  # (n, p) formation offsets r_F
+
+
+@dataclass(frozen=True)
+class OwnReadings:
+    """What only the owned agents' own sensors give: headings, attitudes, the proximity sensor."""
+
+    headings: np.ndarray  # (owned,) [rad] (unicycles; zeros otherwise)
+    attitudes: np.ndarray  # (owned, attitude_size) (quadrotors; (owned, 0) otherwise)
+    nearby_agents: list[np.ndarray]  # per owned agent, offsets r_i - r_j (m, 2) it senses; [] without the sensor
+
+
+@dataclass(frozen=True)
+class OwnState:
+    """The owned agents' own state between steps: the adaptive scale's and the controller's."""
+
+    scale: ScaleState | None  # None without the adaptive scale
+    control: Any  # the model's controller state (Model.initial_control_state)
+
+    @staticmethod
+    def initial(mission: Mission, owned: int) -> OwnState:
+        dimension = mission.model.position_dimension
+        scale = ScaleState.initial(owned, dimension) if mission.formation_scale.enabled else None
+        return OwnState(scale, mission.model.initial_control_state(owned, mission.controller, mission.control_period_s))
+
+
+@dataclass(frozen=True)
+class StepOutput:
+    """The owned agents' results of a step."""
+
+    commands: np.ndarray  # (owned, command_size)
+    gradients: np.ndarray  # (owned, 2) the estimate of this step (before normalisation)
+    status: np.ndarray  # (owned,) gradient.GradientStatus codes
+    concentration_estimates: np.ndarray  # (owned,) what the gradient used: phi_i[k] (raw without filters)
+    position_states: np.ndarray  # (owned, p) nu_i[k+1]
+    concentration_states: np.ndarray  # (owned,) phi_i[k+1]
+    state: OwnState  # after this step
+
+
+# A baseline's gradient in place of the estimate: (position estimates (n, 2), concentration estimates (n,))
+# -> (owned, 2). The batch simulator's true and centralised gradients; agents always estimate.
+GradientOverride = Callable[[np.ndarray, np.ndarray], np.ndarray]
+
+
+class GraphNeighbourhood:
+    """The graph terms of the owned agents of a stack (models.Neighbourhood), from its Laplacian rows."""
+
+    def __init__(self, graph: SwarmGraph, stack: StackInputs, scaled: bool, free_spacing: float | None):
+        self._graph, self._stack, self._scaled, self._free_spacing = graph, stack, scaled, free_spacing
+
+    def formation_error(self) -> np.ndarray:
+        """Eq. (4.3); with the adaptive scales on the offsets, eq. (B.6); a free formation's springs, (B.7)."""
+        g, s = self._graph, self._stack
+        if self._free_spacing is not None:
+            return flocking.spring_term(s.position_inputs, g, self._free_spacing)
+        if self._scaled:
+            return formation_scale.scaled_formation_error(s.scales[: g.owned], s.position_inputs, s.offsets, g)
+        return control.formation_error(s.position_inputs, s.offsets, g)
+
+    def velocity_disagreement(self) -> np.ndarray:
+        return control.velocity_disagreement(self._stack.velocities, self._graph)
+
+    def degrees(self) -> np.ndarray:
+        return np.maximum(self._graph.degrees, 1)[:, None].astype(float)
+
+
+def advance(
+    mission: Mission,
+    graph: SwarmGraph,
+    stack: StackInputs,
+    readings: OwnReadings,
+    state: OwnState,
+    time: float,
+    step: int,
+    centred_offsets: np.ndarray,
+    gradient_override: GradientOverride | None = None,
+) -> StepOutput:
+    """Step k (at mission time ``time`` [s]) for the owned rows of ``stack``; see the module's docstring.
+
+    ``centred_offsets`` (owned, p) are the owned agents' offsets less the swarm's mean offset, r_Fi - rbar_F
+    (eq. (B.1)).
+    """
+    own, flt, est = graph.owned, mission.filters, mission.estimator
+    period, planar = mission.control_period_s, FIELD_DIMENSION
+    if flt.enabled:
+        est_pos, est_psi = stack.position_states, stack.concentration_states
+        next_pos = consensus.filter_step(flt.kind, est_pos, stack.position_inputs, graph, flt.beta_position, period)
+        next_psi = consensus.filter_step(flt.kind, est_psi, stack.concentration_inputs, graph, flt.beta_concentration, period)
+    else:
+        est_pos, est_psi = stack.position_inputs, stack.concentration_inputs
+        next_pos, next_psi = stack.position_states[:own], stack.concentration_states[:own]
+    g, status = gradient.estimate_with_fallback(est.method, est.fallback, est_pos[:, :planar], est_psi, graph)
+    if gradient_override is not None:
+        g = gradient_override(est_pos[:, :planar], est_psi)
+    g_used = control.normalised(g) if est.normalise else g
+
+    def output(commands: np.ndarray, after: OwnState) -> StepOutput:
+        return StepOutput(commands, g, status, est_psi[:own], next_pos, next_psi, after)
+
+    if mission.mode.velocity is not None:  # prescribed motion (Secs. 2.3, 3.3): the estimators run, do not steer
+        return output(np.tile(np.array(mission.mode.velocity, dtype=float), (own, 1)), state)
+    scale_state = state.scale
+    if scale_state is not None:  # eqs. (B.1)-(B.5): the scales of step k steer step k
+        agreement = -(graph.laplacian @ stack.scales)
+        scale_state = formation_scale.scale_step(
+            scale_state,
+            agreement,
+            stack.velocities[:own],
+            est_pos[:own],
+            centred_offsets,
+            step,
+            mission.formation_scale,
+            period,
+        )
+    sensing = Sensing(
+        stack.position_inputs[:own], stack.velocities[:own], readings.headings, readings.attitudes, readings.nearby_agents
+    )
+    control_step = ControlStep(
+        sensing=sensing,
+        neighbourhood=GraphNeighbourhood(graph, stack, state.scale is not None, mission.free_spacing),
+        gradient=g,
+        gradient_used=g_used,
+        concentration_estimate=est_psi[:own],
+        phase=mission.mode.phase_at(time),
+        controller=mission.controller,
+        clockwise=mission.mode.clockwise,
+        obstacles=mission.obstacles,
+        period=period,
+    )
+    commands, control_state = mission.model.control(control_step, state.control)
+    return output(np.asarray(commands, dtype=float), OwnState(scale_state, control_state))
