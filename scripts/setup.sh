@@ -9,6 +9,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$(pwd)
 VENV="$ROOT/.venv"
+# scripts/test.sh runs this once and marks it for the scripts the tests start (one check per suite, not per run).
+if [[ "${SWARM_SEEK_SETUP_DONE:-}" == "$ROOT" && -x "$VENV/bin/python" ]]; then exit 0; fi
 STAMP_DIR="$VENV/.swarm-seek"
 say() { did_work=1; echo "setup: $*"; }
 fail() { echo "setup: FAILED at step '$1'. $2" >&2; exit 1; }

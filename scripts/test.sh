@@ -7,6 +7,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
+export SWARM_SEEK_SETUP_DONE=$PWD # the scripts the tests start need not check the installation again
 selection=()
 if [[ "${1:-}" == "--fast" ]]; then selection=(-m "not ros"); shift; fi
 # Tests that start ROS processes see only this machine, on a domain of their own.

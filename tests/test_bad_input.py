@@ -44,6 +44,7 @@ CASES = {
     "utf16": (yaml.safe_dump(DEFAULT).encode("utf-16"), "UTF-8"),
     "random_bytes": (bytes(range(256)) * 8, "UTF-8"),
     "empty": (b"", "empty"),
+    "nul_byte": (yaml.safe_dump(DEFAULT).encode().replace(b"name: ", b"name: a\0", 1), "#x0000"),
     "a_list": (b"- 1\n- 2\n", "mapping"),
     "broken_yaml": (b"name: x\nagents: [unclosed\n", "not valid YAML"),
     "nested_100k_deep": (nested(100_000), "nested"),

@@ -4,7 +4,6 @@
 from __future__ import annotations
 
 import json
-import subprocess
 from pathlib import Path
 from typing import Any
 
@@ -14,7 +13,8 @@ import yaml
 from numpy.testing import assert_allclose
 from scipy.spatial.distance import pdist
 
-from conftest import ROOT, SCENARIOS
+from conftest import SCENARIOS
+from field_server import batch_cli
 from field_server.batch import run_batch
 from field_server.trajectories import Trajectories
 from swarm_agent.core import graph
@@ -99,20 +99,22 @@ def test_recording_every_kth_step_keeps_those_rows_of_the_same_run() -> None:
     assert np.array_equal(tenth.gradients, every.gradients[::10]) and np.array_equal(tenth.commands, every.commands[::10])
 
 
-def test_simulate_runs_the_1000_agent_scenario(tmp_path: Path) -> None:
-    """scripts/simulate.sh on scenarios/swarm_1000.yaml, shortened to 2 s (200 steps), every 10th step kept."""
+def test_simulate_runs_the_1000_agent_scenario_recording_every_kth_step_by_default(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """simulate.sh's command line (in process) on scenarios/swarm_1000.yaml, shortened to 2 s (200 steps): a
+    large run keeps every K-th step by default, and says so. At the shipped 200 s that is every 10th step."""
+    assert batch_cli.default_record_every(20_000, 1000) == 10 and batch_cli.default_record_every(6000, 7) == 1
+    monkeypatch.setattr(batch_cli, "RECORDED_AGENT_STEPS", 20_000)  # 200 steps x 1000 agents: every 10th
     data = yaml.safe_load((SCENARIOS / "swarm_1000.yaml").read_text())
     scenario = tmp_path / "swarm_1000.yaml"
     scenario.write_text(yaml.safe_dump(dict(data, duration_s=2.0)))
     out = tmp_path / "batch"
-    proc = subprocess.run(
-        [str(ROOT / "scripts" / "simulate.sh"), str(scenario), "--out", str(out), "--record-every", "10"],
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
-    assert proc.returncode == 0, proc.stderr
+    assert batch_cli.main([str(scenario), "--out", str(out)]) == 0
+    assert "recording every 10-th step" in capsys.readouterr().out
     traj = Trajectories.load(out / "trajectories.npz")
     assert traj.positions.shape == (21, 1000, 2) and traj.time[-1] == pytest.approx(2.0)
     assert json.loads((out / "summary.json").read_text())["steps"] == 200
     assert (out / "trajectories.png").exists()
+    assert batch_cli.main([str(scenario), "--out", str(tmp_path / "every"), "--record-every", "1", "--no-figures"]) == 0
+    assert Trajectories.load(tmp_path / "every" / "trajectories.npz").positions.shape == (201, 1000, 2)

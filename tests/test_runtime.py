@@ -406,19 +406,23 @@ def test_a_recorder_killed_hard_leaves_a_bag_readable_up_to_its_last_chunk(tmp_p
 
 
 def test_quick_thesis_reproduction_holds_every_claim(tmp_path: Path) -> None:
-    """scripts/reproduce_thesis.sh --quick: the shortened thesis experiments, through the swarm."""
+    """scripts/reproduce_thesis.sh --quick: the shortened thesis experiments, all in the batch simulator (which
+    the lockstep ROS run equals: tests/test_agent_controller.py, test_lockstep_run_equals_the_batch_run) and one
+    through the swarm."""
     from swarm_runtime.reproduction.experiments import EXPERIMENTS
 
-    proc = subprocess.run(
-        [str(ROOT / "scripts" / "reproduce_thesis.sh"), "--quick", "--out", str(tmp_path)],
-        capture_output=True,
-        text=True,
-        timeout=1800,
-    )
-    assert proc.returncode == 0, proc.stdout[-4000:] + proc.stderr[-2000:]
-    report = (tmp_path / "results.md").read_text()
-    assert report.count("| yes |") == len(EXPERIMENTS) and "| NO |" not in report
-    assert "| beta 1.4 | 13.3 | 12.97 |" in report and (tmp_path / "figures" / "ch3_singular_values.png").exists()
+    script = str(ROOT / "scripts" / "reproduce_thesis.sh")
+    batch = subprocess.run([script, "--quick", "--batch", "--out", str(tmp_path / "batch")], capture_output=True, text=True)
+    assert batch.returncode == 0, batch.stdout[-4000:] + batch.stderr[-2000:]
+    report = (tmp_path / "batch" / "results.md").read_text()
+    assert report.count("| yes |") == len(EXPERIMENTS) and "| NO |" not in report and "batch simulator" in report
+    assert "| beta 1.4 | 13.3 | 12.97 |" in report and (tmp_path / "batch" / "figures" / "ch3_singular_values.png").exists()
     for exp in EXPERIMENTS:
-        assert (tmp_path / "figures" / f"{exp.name}.png").exists()
+        assert (tmp_path / "batch" / "figures" / f"{exp.name}.png").exists()
+    ros = subprocess.run(
+        [script, "--quick", "--only", "ch3_sensor_network", "--out", str(tmp_path / "ros")], capture_output=True, text=True
+    )
+    assert ros.returncode == 0, ros.stdout[-4000:] + ros.stderr[-2000:]
+    report = (tmp_path / "ros" / "results.md").read_text()
+    assert report.count("| yes |") == 1 and "through the ROS swarm" in report
     assert stray_node_processes() == []

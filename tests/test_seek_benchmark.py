@@ -9,12 +9,14 @@ import subprocess
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from conftest import ROOT
 from field_server import seek_benchmark
 from field_server.fields import ScalarField
 
 
+@pytest.mark.ros
 def test_a_small_benchmark_writes_rates_intervals_runs_and_figures(tmp_path: Path) -> None:
     out = tmp_path / "bench"
     proc = subprocess.run(
@@ -54,6 +56,7 @@ def test_every_class_draws_a_field_with_a_global_maximum_away_from_the_start() -
             assert field.value(top) >= field.value(np.zeros(2))
 
 
+@pytest.mark.ros
 def test_bad_options_are_refused_with_exit_2(tmp_path: Path) -> None:
     for args in (["--count", "0"], ["--duration", "20.01"], ["--base", str(ROOT / "scenarios" / "level_curve.yaml")]):
         proc = subprocess.run(

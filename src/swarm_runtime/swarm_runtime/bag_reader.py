@@ -213,7 +213,6 @@ class ConsensusSeries:
     """What the agents shared, from their consensus topics, one row per step (complete steps only)."""
 
     steps: np.ndarray  # (K,) the step numbers k
-    concentration_input: np.ndarray  # (K, N) u_psi,i[k]
     concentration_state: np.ndarray  # (K, N) phi_i[k], the filter states
     gradient: np.ndarray  # (K, N, 2) the estimate of step k - 1 (ConsensusState.gradient)
     formation_scale: np.ndarray  # (K, N) s_i[k], the adaptive formation scale (docs/beyond.md)
@@ -229,7 +228,6 @@ def consensus_series(path: Path, mission: Mission) -> ConsensusSeries:
     table = [[rows[k][i] for i in range(n_agents)] for k in steps]
     return ConsensusSeries(
         np.array(steps, dtype=int),
-        np.array([[m.concentration_input for m in row] for row in table]).reshape(-1, n_agents),
         np.array([[m.concentration_state for m in row] for row in table]).reshape(-1, n_agents),
         np.array([[[m.gradient.x, m.gradient.y] for m in row] for row in table]).reshape(-1, n_agents, 2),
         np.array([[m.formation_scale for m in row] for row in table]).reshape(-1, n_agents),

@@ -1,4 +1,8 @@
-"""Runs every variant of the chosen experiments through run_swarm.sh (lockstep) and judges their claims."""
+"""Runs every variant of the chosen experiments through the swarm (the launcher, lockstep) and judges their claims.
+
+``batch=True`` runs them in the batch simulator instead, which the lockstep ROS run equals (tests check
+both: tests/test_agent_controller.py, tests/test_runtime.py): the same claims in a fraction of the time.
+"""
 
 from __future__ import annotations
 
@@ -13,6 +17,7 @@ import yaml
 
 from field_server.trajectories import Trajectories
 from swarm_agent.core.scenario import Scenario, apply_changes, load_scenario
+from swarm_runtime.bag_reader import ConsensusSeries
 from swarm_runtime.reproduction.claims import Outcome
 from swarm_runtime.reproduction.experiments import EXPERIMENTS, Experiment, RunData, Variant
 
@@ -78,10 +83,51 @@ def _bar(done: int, total: int, label: str) -> str:
     return f"[{'#' * filled}{'.' * (width - filled)}] {done}/{total} {label}"
 
 
-def run_experiments(out: Path, quick: bool, only: list[str] | None = None) -> list[tuple[Experiment, Outcome]]:
-    """Run, measure, draw and judge; figures go to ``out``/figures."""
-    from field_server.plotting import plot_figures
+def _through_ros(path: Path, run_dir: Path, exp: Experiment) -> RunData | str:
+    """One variant through the swarm: its RunData, or why the run failed."""
     from swarm_runtime.bag_reader import consensus_series
+
+    # lockstep; the agents read stamps, so they need no /clock (20 % faster); the figures are drawn here
+    proc = subprocess.run(
+        [sys.executable, "-m", "swarm_runtime.launcher", str(path), "--out", str(run_dir), "--no-sim-time", "--no-figures"],
+        capture_output=True,
+        text=True,
+    )
+    if proc.returncode != 0:
+        return proc.stderr.strip().splitlines()[-1]
+    scenario = load_scenario(path)
+    traj = Trajectories.load(run_dir / "trajectories.npz")  # the launcher's reading of the bag
+    shared = consensus_series(run_dir / "run.mcap", scenario.mission) if exp.measure else None
+    return RunData(scenario, traj, shared)
+
+
+def _in_batch(path: Path, run_dir: Path) -> RunData:
+    """One variant in the batch simulator: the RunData its lockstep ROS run gives, and its summary.json."""
+    from field_server.batch import run_batch
+    from field_server.metrics import summarise
+
+    scenario = load_scenario(path)
+    result = run_batch(scenario)
+    run_dir.mkdir(parents=True)
+    summary = summarise(scenario, result.time, result.positions, result.velocities, result.wall_time_s)
+    (run_dir / "summary.json").write_text(json.dumps(summary))
+    steps = len(result.gradients)
+    shared = ConsensusSeries(  # what the agents share at step k: phi_i[k], the estimate of step k - 1, s_i[k]
+        steps=np.arange(steps),
+        concentration_state=result.concentration_estimates
+        if scenario.mission.filters.enabled
+        else np.full((steps, scenario.n_agents), np.nan),
+        gradient=np.concatenate([np.zeros_like(result.gradients[:1]), result.gradients[:-1]]),
+        formation_scale=result.formation_scales,
+    )
+    return RunData(scenario, result.trajectories(), shared)
+
+
+def run_experiments(
+    out: Path, quick: bool, only: list[str] | None = None, batch: bool = False
+) -> list[tuple[Experiment, Outcome]]:
+    """Run (through the swarm, or in the batch simulator), measure, draw and judge; figures go to ``out``/figures."""
+    from field_server.plotting import plot_figures
 
     chosen = [e for e in EXPERIMENTS if not only or e.name in only]
     plan = [(exp, v) for exp in chosen for v in exp.variants if not quick or v.label in (exp.quick_variants or (v.label,))]
@@ -100,20 +146,11 @@ def run_experiments(out: Path, quick: bool, only: list[str] | None = None) -> li
                 done += 1
                 path = variant_file(exp, variant, quick, work)
                 run_dir = work / f"{exp.name}_{len(data)}"
-                # lockstep; the agents read stamps, so they need no /clock (20 % faster); the figures are drawn here
-                proc = subprocess.run(
-                    [sys.executable, "-m", "swarm_runtime.launcher", str(path), "--out", str(run_dir), "--no-sim-time"]
-                    + ["--no-figures"],
-                    capture_output=True,
-                    text=True,
-                )
-                if proc.returncode != 0:
-                    failure = f"the run {variant.label} failed: {proc.stderr.strip().splitlines()[-1]}".replace("run  ", "run ")
+                run = _in_batch(path, run_dir) if batch else _through_ros(path, run_dir, exp)
+                if isinstance(run, str):
+                    failure = f"the run {variant.label} failed: {run}".replace("run  ", "run ")
                     break
-                scenario = load_scenario(path)
-                traj = Trajectories.load(run_dir / "trajectories.npz")  # the launcher's reading of the bag
-                shared = consensus_series(run_dir / "run.mcap", scenario.mission) if exp.measure else None
-                run = RunData(scenario, traj, shared)
+                scenario, traj = run.scenario, run.trajectories
                 data[variant.label] = run
                 summary = json.loads((run_dir / "summary.json").read_text())
                 measurements[variant.label] = summary | extras(scenario, traj) | (exp.measure(run) if exp.measure else {})

@@ -67,16 +67,25 @@ _StrictLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _S
 
 def parse_yaml(text: str) -> Any:
     """YAML text to data with the scenario rules; raises ScenarioError (without the file name)."""
-    loader = _StrictLoader(text)
+    try:
+        loader = _StrictLoader(text)  # the reader checks the characters here (a NUL byte, say)
+    except yaml.YAMLError as exc:
+        raise ScenarioError(f"not valid YAML: {_problem(exc)}") from None
     try:
         return loader.get_single_data()
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         at = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
-        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
-        raise ScenarioError(f"not valid YAML{at}: {problem}") from None
+        raise ScenarioError(f"not valid YAML{at}: {_problem(exc)}") from None
     finally:
         loader.dispose()
+
+
+def _problem(exc: yaml.YAMLError) -> str:
+    """What yaml says is wrong, in one line; a reader error names the character and where it is."""
+    if isinstance(exc, yaml.reader.ReaderError):
+        return f"character #x{exc.character:04x} at character {exc.position + 1} is not allowed in YAML; remove it"
+    return getattr(exc, "problem", None) or str(exc).splitlines()[0]
 
 
 def read_scenario_data(path: Path) -> Any:
