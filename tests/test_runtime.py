@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from swarm_runtime.bag_reader import bag_topics, consensus_series, ground_truth
+from swarm_runtime.bag_reader import ground_truth
 from swarm_runtime.bag_writer import CHUNK_SIZE
 
 from conftest import ROOT, RUN_SWARM, SCENARIOS, check_bag, run_swarm, shortened, start_run, stray_node_processes
@@ -26,71 +26,13 @@ from swarm_agent.core.scenario import load_scenario
 pytestmark = pytest.mark.ros
 
 
-# A quadrotor's odometry carries its attitude as a quaternion and its velocity in the body frame: their round
-# trip through the message is exact to 1 ulp only, and the hover model's start-up transient amplifies that
-# (measured: 2e-20 m after one step, 1e-11 m after 20, 9e-9 m at most, then it settles); the other models'
-# messages carry the numbers unchanged.
-QUADROTOR_TOLERANCE_M = 1e-7
-
-
-@pytest.mark.parametrize(
-    "name, duration",
-    [
-        ("default", 15.0),
-        ("single_integrator", 10.0),
-        ("unicycle", 4.0),
-        ("level_curve", 10.0),
-        ("thesis/ch5_quadrotor", 2.0),
-        ("thesis/ch3_sensor_network", 1.0),
-        ("beyond/spatial_noise_adaptive", 30.0),
-        ("beyond/free_formation", 10.0),
-    ],
-)
-def test_lockstep_run_equals_the_batch_run(tmp_path: Path, name: str, duration: float) -> None:
-    # Disturbance steps (thesis Sec. 7.5.1) on the level-curve run, to cover them too.
-    extra = {"disturbances": [{"time_s": 5.0, "agents": [1, 3, 4], "displacement": [3.0, -2.0]}]} if name == "level_curve" else {}
-    scenario = shortened(name, tmp_path, duration, **extra)
-    proc = run_swarm(scenario, tmp_path / "run")
-    assert proc.returncode == 0, proc.stderr
-    check_bag(tmp_path / "run" / "run.mcap")
-    sc = load_scenario(scenario)
-    batch = run_batch(sc)
-    ros = ground_truth(tmp_path / "run" / "run.mcap", sc.mission)
-    assert ros.positions.shape == batch.positions.shape
-    tolerance = QUADROTOR_TOLERANCE_M if sc.mission.model.name == "quadrotor" else 1e-9
-    assert np.max(np.abs(ros.positions - batch.positions)) < tolerance
-    if sc.mission.filters.enabled:  # the agents' filter states, as shared on their consensus topics
-        shared = consensus_series(tmp_path / "run" / "run.mcap", sc.mission)
-        assert np.array_equal(shared.steps, np.arange(sc.steps))
-        assert np.max(np.abs(shared.concentration_state - batch.concentration_estimates)) < 1e-9
-        assert np.max(np.abs(shared.formation_scale - batch.formation_scales)) < 1e-9
-    if sc.mission.formation_scale.enabled:  # the run must have widened for the comparison to mean something
-        assert batch.formation_scales.max() > 2.0
-    summary = json.loads((tmp_path / "run" / "summary.json").read_text())
-    assert summary["steps"] == sc.steps and summary["scenario"] == sc.name
-    assert (tmp_path / "run" / "trajectories.png").exists()
-
-
-def test_agents_run_from_a_mission_only_file_and_the_run_equals_the_batch_run(tmp_path: Path) -> None:
-    """What a robot carries: the mission alone (no field, start positions, noise or duration); its robots have
-    names of their own (robots.namespace), which every node follows."""
+def test_a_mission_that_is_not_the_scenarios_is_refused_before_anything_starts(tmp_path: Path) -> None:
     scenario = shortened("default", tmp_path, 5.0)
     data = yaml.safe_load(scenario.read_text())
-    data["robots"] = {"namespace": "/lab/robot_{id}"}
-    scenario.write_text(yaml.safe_dump(data))
     mission = {k: v for k, v in data.items() if k not in ("field", "noise", "disturbances", "duration_s", "seed")}
     mission["agents"] = {"model": data["agents"]["model"]}
-    mission_file = tmp_path / "mission.yaml"
-    mission_file.write_text(yaml.safe_dump(mission))
-    proc = run_swarm(scenario, tmp_path / "run", "--mission", str(mission_file), "--no-figures")
-    assert proc.returncode == 0, proc.stderr
-    sc = load_scenario(scenario)
-    assert "/lab/robot_3/consensus" in bag_topics(tmp_path / "run" / "run.mcap")
-    ros = ground_truth(tmp_path / "run" / "run.mcap", sc.mission)
-    assert ros.positions.shape == (sc.steps + 1, 7, 2)
-    assert np.max(np.abs(ros.positions - run_batch(sc).positions)) < 1e-9
-    # A mission that is not the scenario's is refused before anything starts.
     mission["controller"]["k_t"] = 3.0
+    mission_file = tmp_path / "mission.yaml"
     mission_file.write_text(yaml.safe_dump(mission))
     refused = run_swarm(scenario, tmp_path / "refused", "--mission", str(mission_file))
     assert refused.returncode == 2 and "differs from the one of" in refused.stderr and "controller" in refused.stderr

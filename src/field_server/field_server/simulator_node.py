@@ -38,6 +38,7 @@ import rclpy
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import PoseArray
 from nav_msgs.msg import OccupancyGrid, Odometry
+from rclpy.context import Context
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from tf2_msgs.msg import TFMessage
@@ -69,8 +70,9 @@ class SimulatorNode(Node):
         realtime: bool = False,
         step_timeout_s: float = 10.0,
         handshake_timeout_s: float = 60.0,
+        context: Context | None = None,
     ):
-        super().__init__("field_server", start_parameter_services=False, enable_rosout=False)
+        super().__init__("field_server", start_parameter_services=False, enable_rosout=False, context=context)
         self.scenario = load_scenario(scenario_file)
         s = self.scenario
         check_run_mode(s.mission, realtime)

@@ -35,6 +35,7 @@ from builtin_interfaces.msg import Time
 from geometry_msgs.msg import PoseArray
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
+from rclpy.context import Context
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
@@ -92,6 +93,7 @@ class AgentNode(Node):
         max_age_s: float = 0.5,
         sim_time: bool | None = None,
         receive_delay_s: float = 0.0,
+        context: Context | None = None,
     ):
         mission = load_mission(mission_file)  # before the node: the mission names its namespace (robots.namespace)
         config = AgentConfig.from_mission(mission, agent_id)
@@ -103,6 +105,7 @@ class AgentNode(Node):
             # use_sim_time is a ROS parameter (default false, as in ROS; the launcher sets it in lockstep, where
             # the agent still only reads stamps); --no-sim-time (sim_time=False) forces it off.
             parameter_overrides=[Parameter("use_sim_time", value=False)] if sim_time is False else None,
+            context=context,
         )
         # ROS parameters: the command line's values are the defaults; --ros-args -p NAME:=V and
         # --ros-args --params-file FILE override them (docs/robots.md). The mission file and the id name the

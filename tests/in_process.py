@@ -1,0 +1,132 @@
+"""An in-process swarm for message-level tests: the simulator node and the agent nodes of a scenario on one
+executor in the test process, on a ROS domain of their own (the launcher's lock), no process start-up.
+
+The nodes are the real ones (field_server.simulator_node.SimulatorNode, swarm_agent.agent_node.AgentNode);
+the simulator is observed (the true positions of every step) and a listener takes the recorder's place on the
+agents' consensus and command topics (the agents wait for it, as for a recorder).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from functools import partial
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import rclpy
+import rclpy.experimental
+from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
+from swarm_runtime.launcher import DomainLock
+
+from field_server.simulator_node import SimulatorNode
+from swarm_agent import model_messages, topics
+from swarm_agent.agent_node import AgentNode
+from swarm_agent.core.scenario import Mission
+from swarm_msgs.msg import ConsensusState
+
+
+class ObservedSimulator(SimulatorNode):
+    """The simulator node, keeping the true positions of every step it publishes."""
+
+    def __init__(self, *args: Any, **kwargs: Any):
+        self.true_positions: list[np.ndarray] = []
+        super().__init__(*args, **kwargs)
+
+    def publish_step(self) -> None:
+        super().publish_step()
+        self.true_positions.append(self.truth.positions.copy())  # after the step's disturbances, as the batch run's
+
+
+class SharedStateListener(Node):
+    """Listens on every agent's consensus and command topics, as a recorder does (the agents wait for it)."""
+
+    def __init__(self, mission: Mission, context: rclpy.context.Context):
+        super().__init__("listener", start_parameter_services=False, enable_rosout=False, context=context)
+        self.states: dict[int, dict[int, ConsensusState]] = {}  # step -> agent id -> its shared state
+        messages = model_messages.for_mission(mission)
+        for i in range(1, mission.n_agents + 1):
+            self.create_subscription(
+                ConsensusState, topics.topic(mission, i, topics.CONSENSUS), partial(self._on_state, i), topics.RELIABLE
+            )
+            name = topics.topic(mission, i, messages.command_topic)
+            self.create_subscription(messages.command_type, name, lambda _msg: None, topics.RELIABLE)
+
+    def _on_state(self, agent_id: int, msg: ConsensusState) -> None:
+        self.states.setdefault(msg.step, {})[agent_id] = msg
+
+    def series(self, field: str) -> np.ndarray:
+        """(steps, N) of one ConsensusState field, every step from 0, agents in id order."""
+        steps = sorted(self.states)
+        assert steps == list(range(len(steps))), "a step's shared states are missing"
+        return np.array([[getattr(self.states[k][i], field) for i in sorted(self.states[k])] for k in steps])
+
+
+class InProcessSwarm:
+    """A scenario's simulator and agents as nodes of one context; ``extra`` nodes (a peer, a listener) join them."""
+
+    def __init__(self, context: rclpy.context.Context, scenario: Path, mission: Path | None, agent_options: dict):
+        self.context = context
+        self.simulator = ObservedSimulator(str(scenario), expect_recorder=False, context=context)
+        self.listener = SharedStateListener(self.simulator.scenario.mission, context)
+        n = self.simulator.scenario.n_agents
+        source = str(mission or scenario)
+        self.agents = [AgentNode(source, i, context=context, **agent_options) for i in range(1, n + 1)]
+        self.executor = rclpy.experimental.EventsExecutor(context=context)
+        for node in [self.simulator, self.listener, *self.agents]:
+            self.executor.add_node(node)
+        self._extra: list[Node] = []
+
+    def add(self, node: Node) -> None:
+        self._extra.append(node)
+        self.executor.add_node(node)
+
+    def spin_until(self, done: Callable[[], bool], timeout_s: float) -> None:
+        limit = time.monotonic() + timeout_s
+        while not done():
+            if time.monotonic() > limit:
+                raise AssertionError(
+                    f"the in-process swarm did not finish within {timeout_s:g} s (t = {self.simulator.truth.time})"
+                )
+            self.executor.spin_once(timeout_sec=0.05)
+
+    def run(self, timeout_s: float = 120.0) -> int:
+        """Spin until the simulator or an agent ends the run; the first exit code (0: the run completed)."""
+        self.spin_until(lambda: self.exit_code() is not None, timeout_s)
+        code = self.exit_code()
+        assert code is not None
+        return code
+
+    def exit_code(self) -> int | None:
+        codes = [self.simulator.exit_code, *(agent.exit_code for agent in self.agents)]
+        return next((code for code in codes if code is not None), None)
+
+    @property
+    def positions(self) -> np.ndarray:
+        """(steps + 1, N, p): the true positions of every step, as the batch run's."""
+        return np.array(self.simulator.true_positions)
+
+    def close(self) -> None:
+        self.executor.shutdown()
+        for node in [self.simulator, self.listener, *self.agents, *self._extra]:
+            node.destroy_node()
+
+
+@contextmanager
+def in_process_swarm(scenario: Path, mission: Path | None = None, **agent_options: Any) -> Iterator[InProcessSwarm]:
+    """The swarm of ``scenario`` (agents reading ``mission`` if given) on a domain of its own; cleaned up after."""
+    lock = DomainLock(None)
+    context = rclpy.context.Context()
+    rclpy.init(context=context, domain_id=lock.domain, signal_handler_options=SignalHandlerOptions.NO)
+    swarm = None
+    try:
+        swarm = InProcessSwarm(context, scenario, mission, agent_options)
+        yield swarm
+    finally:
+        if swarm is not None:
+            swarm.close()
+        rclpy.try_shutdown(context=context)
+        lock.release()
