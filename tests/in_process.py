@@ -19,6 +19,7 @@ import numpy as np
 import rclpy
 import rclpy.experimental
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 from rclpy.signals import SignalHandlerOptions
 from swarm_runtime.launcher import DomainLock
 
@@ -68,13 +69,14 @@ class SharedStateListener(Node):
 class InProcessSwarm:
     """A scenario's simulator and agents as nodes of one context; ``extra`` nodes (a peer, a listener) join them."""
 
-    def __init__(self, context: rclpy.context.Context, scenario: Path, mission: Path | None, agent_options: dict):
+    def __init__(self, context: rclpy.context.Context, scenario: Path, mission: Path | None, agent_parameters: dict):
         self.context = context
         self.simulator = ObservedSimulator(str(scenario), expect_recorder=False, context=context)
         self.listener = SharedStateListener(self.simulator.scenario.mission, context)
         n = self.simulator.scenario.n_agents
         source = str(mission or scenario)
-        self.agents = [AgentNode(source, i, context=context, **agent_options) for i in range(1, n + 1)]
+        overrides = [Parameter(name, value=value) for name, value in agent_parameters.items()]
+        self.agents = [AgentNode(source, i, overrides, context=context) for i in range(1, n + 1)]
         self.executor = rclpy.experimental.EventsExecutor(context=context)
         for node in [self.simulator, self.listener, *self.agents]:
             self.executor.add_node(node)
@@ -116,14 +118,15 @@ class InProcessSwarm:
 
 
 @contextmanager
-def in_process_swarm(scenario: Path, mission: Path | None = None, **agent_options: Any) -> Iterator[InProcessSwarm]:
-    """The swarm of ``scenario`` (agents reading ``mission`` if given) on a domain of its own; cleaned up after."""
+def in_process_swarm(scenario: Path, mission: Path | None = None, **agent_parameters: Any) -> Iterator[InProcessSwarm]:
+    """The swarm of ``scenario`` (agents reading ``mission`` if given, with these ROS parameters) on a domain of its
+    own; cleaned up after."""
     lock = DomainLock(None)
     context = rclpy.context.Context()
     rclpy.init(context=context, domain_id=lock.domain, signal_handler_options=SignalHandlerOptions.NO)
     swarm = None
     try:
-        swarm = InProcessSwarm(context, scenario, mission, agent_options)
+        swarm = InProcessSwarm(context, scenario, mission, agent_parameters)
         yield swarm
     finally:
         if swarm is not None:

@@ -3,15 +3,15 @@
 It subscribes only to its own measurement topics (odom, concentration, and
 for unicycles nearby_agents) and to its neighbours' consensus topics; it
 publishes its consensus state and its command. Everything it computes comes
-from swarm_agent.core.agent.AgentController; this module only converts
-messages and keeps the step bookkeeping.
+from swarm_agent.core.agent.AgentController (the one step of core.step on
+its star); when it shares and acts is its schedule's (swarm_agent.schedules:
+lockstep or real time); this module only converts messages.
 
-Lockstep: step k starts when its own odom and concentration stamped t_k
-arrive; it shares its state, waits for every neighbour's state of step k,
-then publishes its command stamped t_k. Real time, event-driven: the agent
-acts as soon as its own measurement is in (no timer), with the newest
-neighbour states; measurements and neighbour states older than
-``max_age_s`` are left out.
+Configuration: the mission file and the agent's id (the command line: they
+name the node), and the ROS parameters below, declared once; the command
+line's flags (--realtime, --max-age, ...) set those parameters, as
+``--ros-args -p`` and ``--params-file`` do (docs/robots.md); a flag wins over
+the same parameter given both ways.
 
 Peers are screened: a neighbour's state counts only if it comes on that
 neighbour's own topic with its own id, finite, of plausible size and with a
@@ -25,7 +25,8 @@ from __future__ import annotations
 
 import argparse
 import sys
-from collections import Counter, deque
+from collections import Counter
+from dataclasses import dataclass
 from functools import partial
 from typing import Any, Generic, TypeVar
 
@@ -43,10 +44,11 @@ from swarm_agent import conversions, exit_codes, model_messages, topics
 from swarm_agent.core.agent import AgentConfig, AgentController, SharedState
 from swarm_agent.core.errors import ScenarioError
 from swarm_agent.core.gradient import GradientStatus
-from swarm_agent.core.scenario import FIELD_DIMENSION, load_mission
+from swarm_agent.core.scenario import load_mission
 from swarm_agent.core.scenario.checks import check_run_mode
 from swarm_agent.model_messages import OdometryReading
 from swarm_agent.publisher_watch import PublisherWatch
+from swarm_agent.schedules import LockstepSchedule, RealtimeSchedule, Schedule
 from swarm_agent.spinning import init_without_signal_handlers, spin_until
 from swarm_msgs.msg import Concentration, ConsensusState
 
@@ -54,7 +56,28 @@ T = TypeVar("T")
 
 HANDSHAKE_PERIOD_S = 0.02
 PLAUSIBLE_MAGNITUDE = 1e9  # a shared state component beyond this is not a measurement of this world
-LOCKSTEP_STAMP_WINDOW = 2  # lockstep: a neighbour's state is for the step being acted on (or the next)
+
+
+@dataclass(frozen=True)
+class AgentOptions:
+    """The node's ROS parameters (each declared once, with this default), validated together."""
+
+    realtime: bool = False  # act on the wall clock (else lockstep with the simulator)
+    max_age_s: float = 0.5  # real time: neighbour data and measurements older than this are missing [s]
+    receive_delay_s: float = 0.0  # real time: use a neighbour's state this long after it arrived (models a link) [s]
+    expect_recorder: bool = True  # wait for a recorder's subscriptions before the first step
+
+    def problems(self, sim_time: bool) -> str | None:
+        """What is wrong with these values (naming the parameter and the fix), or None."""
+        if self.realtime and sim_time:
+            return "parameter use_sim_time: true in real time; real time follows the system clock (set it false)"
+        if not self.max_age_s > 0:
+            return f"parameter max_age_s: {self.max_age_s} must be positive [s]"
+        if not 0.0 <= self.receive_delay_s <= 10.0 or (self.receive_delay_s and not self.realtime):
+            return (
+                f"parameter receive_delay_s: {self.receive_delay_s} must be 0..10 s, and is for real time only (it models a link)"
+            )
+        return None
 
 
 class HoldLastValid(Generic[T]):
@@ -80,20 +103,12 @@ class AgentNode(Node):
 
     Everything else (neighbours, offsets, model, gains, mode, filters) comes
     from the mission: a mission file (what a robot carries) or a scenario
-    file (its mission; the simulator reads the same file). Command line:
-    ``agent_node MISSION_OR_SCENARIO ID [--realtime] [--no-recorder] [--max-age S] [--no-sim-time]``.
+    file (its mission; the simulator reads the same file); how it runs from
+    its parameters (AgentOptions; ``overrides`` as the command line's flags give them).
     """
 
     def __init__(
-        self,
-        mission_file: str,
-        agent_id: int,
-        expect_recorder: bool = True,
-        realtime: bool = False,
-        max_age_s: float = 0.5,
-        sim_time: bool | None = None,
-        receive_delay_s: float = 0.0,
-        context: Context | None = None,
+        self, mission_file: str, agent_id: int, overrides: list[Parameter] | None = None, context: Context | None = None
     ):
         mission = load_mission(mission_file)  # before the node: the mission names its namespace (robots.namespace)
         config = AgentConfig.from_mission(mission, agent_id)
@@ -102,81 +117,73 @@ class AgentNode(Node):
             namespace=topics.namespace(mission, agent_id),
             start_parameter_services=False,
             enable_rosout=False,
-            # use_sim_time is a ROS parameter (default false, as in ROS; the launcher sets it in lockstep, where
-            # the agent still only reads stamps); --no-sim-time (sim_time=False) forces it off.
-            parameter_overrides=[Parameter("use_sim_time", value=False)] if sim_time is False else None,
+            parameter_overrides=overrides,
             context=context,
         )
-        # ROS parameters: the command line's values are the defaults; --ros-args -p NAME:=V and
-        # --ros-args --params-file FILE override them (docs/robots.md). The mission file and the id name the
-        # node and its namespace, so they come from the command line only.
+        # The mission file and the id name the node and its namespace, so they come from the command line only.
         for name, given in (("mission_file", mission_file), ("agent_id", agent_id)):
             if self.declare_parameter(name, given).value != given:
                 raise ScenarioError(
                     f"parameter {name}: {self.get_parameter(name).value} differs from the command line's {given}, "
                     "which names the node and its namespace; give it on the command line only"
                 )
-        realtime = bool(self.declare_parameter("realtime", realtime).value)
-        max_age_s = float(self.declare_parameter("max_age_s", max_age_s).value)
-        receive_delay_s = float(self.declare_parameter("receive_delay_s", receive_delay_s).value)
-        expect_recorder = bool(self.declare_parameter("expect_recorder", expect_recorder).value)
+        defaults = AgentOptions()
+        options = AgentOptions(
+            realtime=bool(self.declare_parameter("realtime", defaults.realtime).value),
+            max_age_s=float(self.declare_parameter("max_age_s", defaults.max_age_s).value),
+            receive_delay_s=float(self.declare_parameter("receive_delay_s", defaults.receive_delay_s).value),
+            expect_recorder=bool(self.declare_parameter("expect_recorder", defaults.expect_recorder).value),
+        )
         sim_time = bool(self.get_parameter("use_sim_time").value)
-        if realtime and sim_time:
-            raise ScenarioError("parameter use_sim_time: true in real time; real time follows the system clock (set it false)")
-        if not max_age_s > 0:
-            raise ScenarioError(f"parameter max_age_s: {max_age_s} must be positive [s]")
-        if not 0.0 <= receive_delay_s <= 10.0 or (receive_delay_s and not realtime):
-            raise ScenarioError(
-                f"parameter receive_delay_s: {receive_delay_s} must be 0..10 s, and is for real time only (it models a link)"
-            )
-        check_run_mode(mission, realtime)
-        self.config = config
-        self.controller = AgentController(self.config)
-        self.model = self.config.model
-        self.period_ns = topics.period_ns(self.config.control_period_s)
+        problem = options.problems(sim_time)
+        if problem is not None:
+            raise ScenarioError(problem)
+        check_run_mode(mission, options.realtime)
+        self.config, self.options = config, options
+        self.controller = AgentController(config)
+        self.model = config.model
+        period_ns = topics.period_ns(config.control_period_s)
         self.frame = topics.base_frame(mission, agent_id)
-        self.realtime, self.max_age_ns = realtime, int(max_age_s * 1e9)
-        extra = 1 if expect_recorder else 0
-        self._expected_consensus_subs = len(self.config.neighbour_ids) + extra
+        extra = 1 if options.expect_recorder else 0
+        self._expected_consensus_subs = len(config.neighbour_ids) + extra
         self._expected_cmd_subs = 1 + extra
+        self.schedule: Schedule
+        if options.realtime:
+            self.schedule = realtime = RealtimeSchedule(
+                period_ns,
+                config.neighbour_ids,
+                self.model.senses_nearby_agents,
+                self._share,
+                self._act,
+                max_age_ns=int(options.max_age_s * 1e9),
+                receive_delay_ns=int(options.receive_delay_s * 1e9),
+                fallback=mission.estimator.fallback,
+                now=lambda: self.get_clock().now().nanoseconds,
+                logger=self.get_logger(),
+            )
+            self.create_subscription(Time, topics.MISSION_START, self.on_mission_start(realtime), topics.MISSION_START_QOS)
+        else:
+            self.schedule = LockstepSchedule(
+                period_ns, config.neighbour_ids, self.model.senses_nearby_agents, self._share, self._act
+            )
 
-        control = topics.control_subscription_qos(self.realtime)
+        control = topics.control_subscription_qos(options.realtime)
         self.consensus_pub = self.create_publisher(ConsensusState, topics.CONSENSUS, topics.RELIABLE)
         self.messages = model_messages.for_mission(mission)
         self.cmd_pub = self.create_publisher(self.messages.command_type, self.messages.command_topic, topics.RELIABLE)
-        for j in self.config.neighbour_ids:
+        for j in config.neighbour_ids:
             self.create_subscription(
                 ConsensusState, topics.topic(mission, j, topics.CONSENSUS), partial(self.on_neighbour_state, j), control
             )
         self.exit_code: int | None = None
         self._ignored: Counter[str] = Counter()  # reason -> neighbour states ignored
-        self._last_acted = -self.period_ns  # stamp of the last step acted on
-        self.stale_measurements = 0  # real time: own measurements dropped as older than the max age
         watched = [topics.ODOM, topics.CONCENTRATION] + ([topics.NEARBY_AGENTS] if self.model.senses_nearby_agents else [])
-        watched += [topics.topic(mission, j, topics.CONSENSUS) for j in self.config.neighbour_ids]
+        watched += [topics.topic(mission, j, topics.CONSENSUS) for j in config.neighbour_ids]
         watched += [topics.CLOCK] if sim_time else []
         self.watch = PublisherWatch(self, [self.resolve_topic_name(t) for t in watched], self.on_intrusion)
-        # Step bookkeeping, keyed by stamp [ns].
-        self._odom: dict[int, OdometryReading] = {}
-        self._concentration: dict[int, float] = {}
-        self._nearby: dict[int, np.ndarray] = {}
-        self._own: dict[int, SharedState] = {}
-        self._neighbours: dict[int, dict[int, SharedState]] = {}
-        self._latest_neighbour: dict[int, tuple[int, SharedState]] = {}
-        # receive_delay_s (real time): a neighbour's state is used only this long after it arrived, the delay of a
-        # link where the kernel cannot make one (no netem here); held meanwhile as (arrival, stamp, state).
-        self.receive_delay_ns = int(receive_delay_s * 1e9)
-        self._arriving: deque[tuple[int, int, SharedState]] = deque()
-        self._lost: set[int] = set()  # real time: neighbours lost and not back yet
         self._warned_fallback = False
         self._odom_hold: HoldLastValid[OdometryReading] = HoldLastValid("odometry", self.get_logger())
         self._concentration_hold: HoldLastValid[float] = HoldLastValid("concentration", self.get_logger())
-        # Mission start [ns]: 0 in lockstep; in real time the swarm's /mission_start, or until one comes (robots
-        # started without it) this agent's first measurement.
-        self._t0: int | None = None
-        self._t0_shared = False
-        if realtime:
-            self.create_subscription(Time, topics.MISSION_START, self.on_mission_start, topics.MISSION_START_QOS)
         # A steady clock: under use_sim_time a ROS-time timer would wait for /clock forever.
         self._handshake = self.create_timer(
             HANDSHAKE_PERIOD_S, self.complete_handshake, clock=Clock(clock_type=ClockType.STEADY_TIME)
@@ -193,60 +200,35 @@ class AgentNode(Node):
         if self.cmd_pub.get_subscription_count() < self._expected_cmd_subs:
             return
         self._handshake.cancel()
-        sensors = topics.measurement_qos(self.realtime)
+        sensors = topics.measurement_qos(self.options.realtime)
         self.create_subscription(Odometry, topics.ODOM, self.on_odom, sensors)
         self.create_subscription(Concentration, topics.CONCENTRATION, self.on_concentration, sensors)
         if self.model.senses_nearby_agents:
             self.create_subscription(PoseArray, topics.NEARBY_AGENTS, self.on_nearby, sensors)
-        mode = "real time" if self.realtime else "lockstep"
+        mode = "real time" if self.options.realtime else "lockstep"
         self.get_logger().info(f"ready: neighbours {list(self.config.neighbour_ids)}, {mode}")
 
-    # -- measurements ------------------------------------------------------
+    # -- messages in ---------------------------------------------------------------
     def on_odom(self, msg: Any) -> None:
         reading = self.messages.odometry_reading(msg)
         held = self._odom_hold.hold(reading, reading.finite())
         if held is not None:
-            stamp = conversions.ns_from_stamp(msg.header.stamp)
-            self._odom[stamp] = held
-            self._start_step(stamp)
+            self.schedule.odometry(conversions.ns_from_stamp(msg.header.stamp), held)
 
     def on_concentration(self, msg: Concentration) -> None:
         held = self._concentration_hold.hold(msg.value, bool(np.isfinite(msg.value)))
         if held is not None:
-            stamp = conversions.ns_from_stamp(msg.header.stamp)
-            self._concentration[stamp] = held
-            self._start_step(stamp)
+            self.schedule.concentration(conversions.ns_from_stamp(msg.header.stamp), held)
 
     def on_nearby(self, msg: Any) -> None:
-        stamp = conversions.ns_from_stamp(msg.header.stamp)
-        self._nearby[stamp] = conversions.nearby_offsets(msg)
-        self._start_step(stamp)
+        self.schedule.nearby(conversions.ns_from_stamp(msg.header.stamp), conversions.nearby_offsets(msg))
 
-    def on_mission_start(self, msg: Time) -> None:
-        start = conversions.ns_from_stamp(msg)
-        if self._t0 is not None and not self._t0_shared:
-            self.get_logger().info(f"mission time from {topics.MISSION_START} (shifted by {(self._t0 - start) / 1e9:+.3f} s)")
-        elif self._t0 != start:
-            self.get_logger().info(f"mission time from {topics.MISSION_START}")
-        self._t0, self._t0_shared = start, True
-
-    def _start_step(self, stamp: int) -> None:
-        """Share the own state of a step once all its measurements are in (lockstep; real time: _realtime_step)."""
-        if self.realtime:
-            self._realtime_step()
-            return
-        if stamp not in self._odom or stamp not in self._concentration:
-            return
-        if self.model.senses_nearby_agents and stamp not in self._nearby:
-            return
-        odom = self._odom[stamp]
-        own = self.controller.share(stamp // self.period_ns, odom.position, odom.velocity, self._concentration[stamp])
-        self._own[stamp] = own
-        self.consensus_pub.publish(conversions.consensus_state(stamp, own))
-        self._try_act(stamp)
+    @staticmethod
+    def on_mission_start(schedule: RealtimeSchedule) -> Any:
+        return lambda msg: schedule.mission_start(conversions.ns_from_stamp(msg))
 
     def on_intrusion(self, line: str) -> None:
-        if self.realtime:
+        if not self.schedule.stops_on_intrusion:
             self.get_logger().warning(f"intrusion: {line}", throttle_duration_sec=10.0)
         elif self.exit_code is None:
             self.get_logger().error(f"intrusion: {line}; stopping this lockstep run")
@@ -274,12 +256,7 @@ class AgentNode(Node):
         )
         if not all(np.isfinite(v) and abs(v) <= PLAUSIBLE_MAGNITUDE for v in values):
             return "non-finite or implausibly large values"
-        if self.realtime:
-            if stamp - self.get_clock().now().nanoseconds > self.max_age_ns:
-                return "a stamp in the future"
-        elif stamp % self.period_ns or not 0 < stamp - self._last_acted <= LOCKSTEP_STAMP_WINDOW * self.period_ns:
-            return "a stamp that is no step being acted on"
-        return None
+        return self.schedule.stamp_problem(stamp)
 
     def on_neighbour_state(self, sender: int, msg: ConsensusState) -> None:
         stamp = conversions.ns_from_stamp(msg.header.stamp)
@@ -290,118 +267,22 @@ class AgentNode(Node):
                 f"ignored {self._ignored[reason]} neighbour state(s) so far: {reason}", throttle_duration_sec=2.0
             )
             return
-        state = conversions.shared_state(msg, self.controller.dimension)
-        if self.receive_delay_ns:
-            self._arriving.append((self.get_clock().now().nanoseconds, stamp, state))
-            return
-        self._latest_neighbour[sender] = (stamp, state)
-        if not self.realtime:
-            self._neighbours.setdefault(stamp, {})[sender] = state
-            self._try_act(stamp)
+        self.schedule.neighbour_state(stamp, conversions.shared_state(msg, self.controller.dimension))
 
-    # -- acting ---------------------------------------------------------------
-    def _try_act(self, stamp: int) -> None:
-        own, states = self._own.get(stamp), self._neighbours.get(stamp, {})
-        if own is None or len(states) < len(self.config.neighbour_ids):
-            return
-        neighbours = [states[j] for j in self.config.neighbour_ids]
-        self._act(stamp, own, neighbours)
-        self._last_acted = stamp
-        for book in (self._odom, self._concentration, self._nearby, self._own, self._neighbours):
-            for old in [s for s in book if s <= stamp]:
-                del book[old]
+    # -- messages out (the schedule's callbacks) ---------------------------------------
+    def _share(self, stamp: int, step: int, odom: OdometryReading, concentration: float) -> SharedState:
+        own = self.controller.share(step, odom.position, odom.velocity, concentration)
+        self.consensus_pub.publish(conversions.consensus_state(stamp, own))
+        return own
 
-    def _act(self, stamp: int, own: SharedState, neighbours: list[SharedState]) -> None:
-        odom = self._odom[stamp]
-        nearby = self._nearby.get(stamp, np.zeros((0, 2)))
-        t = (stamp - (self._t0 or 0)) / 1e9
+    def _act(
+        self, stamp: int, t: float, own: SharedState, neighbours: list[SharedState], odom: OdometryReading, nearby: np.ndarray
+    ) -> None:
         out = self.controller.act(t, own, odom.heading, neighbours, nearby, odom.attitude)
         if out.status != GradientStatus.OK and not self._warned_fallback:
             self._warned_fallback = True
             self.get_logger().warning(f"gradient not determined at t = {t:.3f} s; fallback {out.status.name} (reported once)")
         self.cmd_pub.publish(self.messages.command_message(stamp, self.frame, out.command))
-
-    def _realtime_step(self) -> None:
-        """Real time: act once per own measurement, as soon as its odometry and concentration are in.
-
-        The two (and, for models with a proximity sensor, the nearby agents)
-        count as one measurement when their stamps are within half a period;
-        the step is stamped with the odometry's. Measurements older than the
-        max age (queued while the agent was paused, say) are dropped, never
-        acted on; neighbours whose newest state is older than that are left out.
-        """
-        if not self._odom or not self._concentration:
-            return
-        stamp, psi_stamp = max(self._odom), max(self._concentration)
-        window = self.period_ns // 2
-        if abs(stamp - psi_stamp) > window or max(stamp, psi_stamp) <= self._last_acted:
-            return
-        nearby_stamp = max(self._nearby, default=None)
-        if self.model.senses_nearby_agents and (nearby_stamp is None or abs(nearby_stamp - stamp) > window):
-            return
-        self._last_acted = max(stamp, psi_stamp)
-        odom, psi = self._odom[stamp], self._concentration[psi_stamp]
-        nearby = self._nearby[nearby_stamp] if nearby_stamp is not None else np.zeros((0, 2))
-        self._odom, self._concentration, self._nearby = {stamp: odom}, {psi_stamp: psi}, {}
-        if nearby_stamp is not None:
-            self._nearby[stamp] = nearby
-        now = self.get_clock().now().nanoseconds
-        if now - stamp > self.max_age_ns:
-            self.stale_measurements += 1
-            self.get_logger().warning(
-                f"dropped {self.stale_measurements} measurement(s) older than {self.max_age_ns / 1e9:g} s so far",
-                throttle_duration_sec=2.0,
-            )
-            return
-        if self._t0 is None:
-            self._t0 = stamp
-            self.get_logger().warning(
-                f"no {topics.MISSION_START} yet: mission time starts at this agent's first measurement (docs/robots.md)"
-            )
-        step = max(0, (stamp - self._t0) // self.period_ns)  # a clock offset between hosts may put it before t = 0
-        own = self.controller.share(step, odom.position, odom.velocity, psi)
-        self.consensus_pub.publish(conversions.consensus_state(stamp, own))
-        while self._arriving and now - self._arriving[0][0] >= self.receive_delay_ns:
-            _, delivered, state = self._arriving.popleft()
-            self._latest_neighbour[state.agent_id] = (delivered, state)
-        fresh = [
-            s for j, (t, s) in self._latest_neighbour.items() if now - t <= self.max_age_ns and j in self.config.neighbour_ids
-        ]
-        fresh.sort(key=lambda s: s.agent_id)
-        self._report_neighbours({s.agent_id for s in fresh})
-        self._act(stamp, own, fresh)
-
-    def _report_neighbours(self, usable: set[int]) -> None:
-        """Real time: say when neighbours are lost (heard from, but their newest state is older than the max age:
-        silent, or late by a link's delay or a clock offset) or come back, and what the agent does with fewer
-        (docs/robots.md, "When robots fail")."""
-        lost, back = set(self._latest_neighbour) - usable - self._lost, usable & self._lost
-        if not lost and not back:
-            return
-        self._lost = (self._lost | lost) - back
-        events = []
-        if lost:
-            events.append(f"neighbour(s) {sorted(lost)} lost (no state newer than {self.max_age_ns / 1e9:g} s)")
-        if back:
-            events.append(f"neighbour(s) {sorted(back)} back")
-        if not usable:
-            what = (
-                "no usable neighbour left, cut off from the swarm; without a formation term or a gradient estimate "
-                "the agent comes to rest and holds until a neighbour is back"
-            )
-        elif len(usable) < FIELD_DIMENSION:
-            what = (
-                f"{len(usable)} usable neighbour(s) {sorted(usable)}, fewer than the {FIELD_DIMENSION} the gradient "
-                f"estimate needs; gradient by the fallback {self.config.mission.estimator.fallback!r} (estimator.fallback), "
-                "formation with the ones left"
-            )
-        else:
-            what = f"acting with {sorted(usable)}"
-        line = f"{', '.join(events)}: {what}"
-        if lost or len(usable) < FIELD_DIMENSION:  # (rclpy wants one severity per call site)
-            self.get_logger().warning(line)
-        else:
-            self.get_logger().info(line)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -411,32 +292,33 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "agent_ids", type=int, nargs="+", metavar="ID", help="the agent's id; several ids run one node each in this process"
     )
-    parser.add_argument("--no-recorder", action="store_true", help="do not wait for a recorder's subscriptions")
-    parser.add_argument("--realtime", action="store_true")
-    parser.add_argument("--max-age", type=float, default=0.5, help="real time: neighbour data older than this is missing [s]")
-    parser.add_argument("--no-sim-time", action="store_true", help="force the use_sim_time parameter off")
+    parser.add_argument("--no-recorder", action="store_true", help="parameter expect_recorder:=false")
+    parser.add_argument("--realtime", action="store_true", help="parameter realtime:=true")
+    parser.add_argument("--max-age", type=float, help="parameter max_age_s: real time, data older than this is missing [s]")
+    parser.add_argument("--no-sim-time", action="store_true", help="parameter use_sim_time:=false")
     parser.add_argument(
-        "--receive-delay", type=float, default=0.0, help="real time: use a neighbour's state this long after it arrived [s]"
+        "--receive-delay", type=float, help="parameter receive_delay_s: real time, use a neighbour's state this late [s]"
     )
     opts = parser.parse_args(args[1:])
     if len(set(opts.agent_ids)) != len(opts.agent_ids):
         print(f"agent_node: error: agent ids {opts.agent_ids}: each id once", file=sys.stderr)
         return exit_codes.BAD_INPUT
+    overrides = [  # the flags given, as parameters; a flag wins over the same parameter from --ros-args
+        Parameter(name, value=value)
+        for name, value in (
+            ("expect_recorder", False if opts.no_recorder else None),
+            ("realtime", True if opts.realtime else None),
+            ("max_age_s", opts.max_age),
+            ("use_sim_time", False if opts.no_sim_time else None),
+            ("receive_delay_s", opts.receive_delay),
+        )
+        if value is not None
+    ]
     stop = init_without_signal_handlers(argv)
     nodes: list[AgentNode] = []
     for agent_id in opts.agent_ids:  # one node per agent, as in ROS composition: own name, namespace and topics
         try:
-            nodes.append(
-                AgentNode(
-                    opts.mission_file,
-                    agent_id,
-                    not opts.no_recorder,
-                    opts.realtime,
-                    opts.max_age,
-                    False if opts.no_sim_time else None,
-                    opts.receive_delay,
-                )
-            )
+            nodes.append(AgentNode(opts.mission_file, agent_id, overrides))
         except ScenarioError as exc:
             print(f"agent {agent_id}: error: {exc}", file=sys.stderr)
             for node in nodes:
