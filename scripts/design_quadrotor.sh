@@ -3,4 +3,4 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
-exec .venv/bin/python -m swarm_agent.quadrotor_design
+exec .venv/bin/python -m swarm_agent.quadrotor_report

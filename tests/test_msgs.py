@@ -18,7 +18,7 @@ from nav_msgs.msg import Odometry
 from rclpy.serialization import deserialize_message, serialize_message
 
 from swarm_agent import conversions, model_messages
-from swarm_agent.core import quadrotor
+from swarm_agent.core import quadrotor_synthesis
 from swarm_agent.core.models import REGISTRY
 from swarm_msgs.msg import Concentration, ConsensusState
 
@@ -157,7 +157,7 @@ def test_quadrotor_command_is_a_body_wrench_with_the_hover_thrust() -> None:
     u = np.array([0.3, -0.02, 0.05, 0.001])
     msg = messages.command_message(10, "agent_2/base_link", u)
     assert isinstance(msg, WrenchStamped) and msg.header.frame_id == "agent_2/base_link"
-    assert msg.wrench.force.z == quadrotor.MASS * quadrotor.GRAVITY + 0.3
+    assert msg.wrench.force.z == quadrotor_synthesis.MASS * quadrotor_synthesis.GRAVITY + 0.3
     assert np.allclose(messages.command_array(msg), u, atol=1e-15)
 
 

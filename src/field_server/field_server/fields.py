@@ -7,7 +7,7 @@ H_k(t) = R_k diag(1/sigma^2) R_k^T / s(t)^2 with s(t) = 1 + rate t (a field
 expanding, rate > 0, or contracting, rate < 0; Ch. 7). Eq. (1.8) is the
 case of two axis-aligned Gaussians with H = diag(1/(2 sigma^2)) in its
 notation. A plume and a spatial noise (docs/beyond.md) are expanded into
-more Gaussians (core.scenario.field_terms), so they are sums of Gaussians
+more Gaussians (field_server.field_terms), so they are sums of Gaussians
 too; noise amplitudes may be negative. The uniform signal offset + sum A sin(w t + phi) (the Sec. 3.3 test
 signals a static sensor network fuses) adds to the value everywhere and
 leaves gradient and Hessian alone. Value, gradient and Hessian are
@@ -19,7 +19,8 @@ from __future__ import annotations
 import numpy as np
 from scipy.optimize import OptimizeResult, minimize
 
-from swarm_agent.core.scenario import FieldConfig, field_terms
+from field_server import field_terms
+from swarm_agent.core.scenario import FieldConfig
 
 
 class ScalarField:

@@ -5,7 +5,7 @@ own. Per control step: ``measure()`` (applies due disturbances, then draws
 the noise: positions (N, p), concentrations (N,), velocities (N, p), in that
 order, from one generator seeded by the scenario; p = 3 for quadrotors, else
 2), ``nearby_agents()`` (the proximity sensor), then ``advance(commands)``
-under a zero-order hold. Quadrotors (core.quadrotor.hover_model) also carry
+under a zero-order hold. Quadrotors (core.quadrotor_synthesis.hover_model) also carry
 their attitude, measured without noise; the field is read at (x, y).
 """
 

@@ -21,7 +21,7 @@ from visualization_msgs.msg import MarkerArray
 
 from swarm_agent import conversions, topics
 from swarm_agent.conversions import Vector
-from swarm_agent.core import quadrotor
+from swarm_agent.core import quadrotor_synthesis
 from swarm_agent.core.models import Model
 from swarm_agent.core.scenario import Mission
 from swarm_agent.topics import CMD_ACCEL, CMD_VEL, CMD_WRENCH, WORLD_FRAME
@@ -126,9 +126,9 @@ class QuadrotorMessages(ModelMessages):
         w = WrenchStamped()
         w.header.stamp, w.header.frame_id = conversions.stamp_from_ns(stamp_ns), frame
         thrust, roll_force, pitch_force, yaw_torque = (float(c) for c in command)
-        w.wrench.force.z = quadrotor.MASS * quadrotor.GRAVITY + thrust
-        w.wrench.torque.x = quadrotor.ARM_LENGTH * roll_force
-        w.wrench.torque.y = quadrotor.ARM_LENGTH * pitch_force
+        w.wrench.force.z = quadrotor_synthesis.MASS * quadrotor_synthesis.GRAVITY + thrust
+        w.wrench.torque.x = quadrotor_synthesis.ARM_LENGTH * roll_force
+        w.wrench.torque.y = quadrotor_synthesis.ARM_LENGTH * pitch_force
         w.wrench.torque.z = yaw_torque
         return w
 
@@ -136,9 +136,9 @@ class QuadrotorMessages(ModelMessages):
         w = msg.wrench
         return np.array(
             [
-                w.force.z - quadrotor.MASS * quadrotor.GRAVITY,
-                w.torque.x / quadrotor.ARM_LENGTH,
-                w.torque.y / quadrotor.ARM_LENGTH,
+                w.force.z - quadrotor_synthesis.MASS * quadrotor_synthesis.GRAVITY,
+                w.torque.x / quadrotor_synthesis.ARM_LENGTH,
+                w.torque.y / quadrotor_synthesis.ARM_LENGTH,
                 w.torque.z,
             ]
         )

@@ -1,6 +1,6 @@
 """Linearised quadrotors (thesis Ch. 5, Appendix A): LQR inner loop and the H-infinity K_FT (eqs. (5.2), (7.17)).
 
-The design itself (hover model, LQR, synthesis, cache) is core.quadrotor;
+The design itself (hover model, LQR, synthesis, cache) is core.quadrotor_synthesis;
 this module is the agent model built on it.
 """
 
@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from swarm_agent.core import control, dynamics, graph, quadrotor, sampled_data
+from swarm_agent.core import control, dynamics, graph, quadrotor_synthesis, sampled_data
 from swarm_agent.core.models.base import ControlStep, Dynamics, Model, ModelRangeError, TruthState
 
 if TYPE_CHECKING:
@@ -20,14 +20,14 @@ ATTITUDE_LIMIT_RAD = np.pi - 1e-3  # a quadrotor's odometry represents rotations
 
 
 class QuadrotorDynamics(Dynamics):
-    """The hover linearisation (core.quadrotor.hover_model) under a ZOH on the four inputs."""
+    """The hover linearisation (core.quadrotor_synthesis.hover_model) under a ZOH on the four inputs."""
 
     def __init__(self, period: float):
-        m = quadrotor.hover_model()
+        m = quadrotor_synthesis.hover_model()
         self.a_d, self.b_d = dynamics.zero_order_hold(m.a, m.b, period)
 
     def advance(self, state: TruthState, commands: np.ndarray, time_after: float) -> TruthState:
-        x = quadrotor.state_vector(state.positions, state.velocities, state.attitudes)
+        x = quadrotor_synthesis.state_vector(state.positions, state.velocities, state.attitudes)
         x = dynamics.linear_step(self.a_d, self.b_d, x, commands)
         attitudes = x[:, 6:]
         rotation = np.linalg.norm(attitudes[:, 0::2], axis=1)
@@ -44,9 +44,9 @@ class QuadrotorControlState:
     """K_FT's discretisation at the control period, its states v_i (N, 19) and the LQR set point."""
 
     def __init__(self, n: int, controller: ControllerConfig, period: float):
-        self.lti = quadrotor.sampled_controller(quadrotor.thesis_design(), period)
+        self.lti = quadrotor_synthesis.sampled_controller(quadrotor_synthesis.thesis_design(), period)
         self.states = np.zeros((n, self.lti.order))  # v_i(0) = 0
-        self.hold = quadrotor.state_vector(controller.hold_position, np.zeros(3), np.zeros(6))
+        self.hold = quadrotor_synthesis.state_vector(controller.hold_position, np.zeros(3), np.zeros(6))
 
 
 class Quadrotor(Model):
@@ -73,30 +73,32 @@ class Quadrotor(Model):
             e_t = control.lti_level_curve_input(
                 step.gradient, step.concentration_estimate, phase.psi_ref, step.controller.k_psi, phase.k_t, step.clockwise
             )
-        x = quadrotor.state_vector(s.positions, s.velocities, s.attitudes)
-        command, state.states = quadrotor.lti_command(x, state.states, e_f + control.with_altitude(e_t), state.lti, state.hold)
+        x = quadrotor_synthesis.state_vector(s.positions, s.velocities, s.attitudes)
+        command, state.states = quadrotor_synthesis.lti_command(
+            x, state.states, e_f + control.with_altitude(e_t), state.lti, state.hold
+        )
         return command, state
 
     def brake(self, state: TruthState, period: float) -> np.ndarray:
         """The LQR loop alone (Sec. 5.2.1) about the current position: it damps velocity and attitude to hover."""
-        x = quadrotor.state_vector(state.positions, state.velocities, state.attitudes)
-        hold = quadrotor.state_vector(state.positions, np.zeros_like(state.velocities), np.zeros_like(state.attitudes))
-        return -(x - hold) @ quadrotor.thesis_design().k_l.T
+        x = quadrotor_synthesis.state_vector(state.positions, state.velocities, state.attitudes)
+        hold = quadrotor_synthesis.state_vector(state.positions, np.zeros_like(state.velocities), np.zeros_like(state.attitudes))
+        return -(x - hold) @ quadrotor_synthesis.thesis_design().k_l.T
 
     def dynamics(self, period: float) -> Dynamics:
         return QuadrotorDynamics(period)
 
     def set_speed(self, controller: ControllerConfig) -> float:
-        """k_T times K_FT's ramp gain (core.quadrotor.ramp_gain): the speed of source seeking with normalised g."""
-        return controller.k_t * quadrotor.ramp_gain(quadrotor.thesis_design())
+        """k_T times K_FT's ramp gain (core.quadrotor_synthesis.ramp_gain): the speed of source seeking with normalised g."""
+        return controller.k_t * quadrotor_synthesis.ramp_gain(quadrotor_synthesis.thesis_design())
 
     def sampled_loops(
         self, adjacency: np.ndarray, controller: ControllerConfig, phases: tuple[Phase, ...], period: float
     ) -> list[sampled_data.LoopCheck]:
         """Eq. (5.7) sampled, per eigenvalue of the normalised Laplacian."""
-        design = quadrotor.thesis_design()
+        design = quadrotor_synthesis.thesis_design()
         checks = []
         for lam in np.sort(np.linalg.eigvals(graph.normalised_laplacian(adjacency)).real):
-            radius = quadrotor.sampled_mode_radius(design, period, float(lam))
+            radius = quadrotor_synthesis.sampled_mode_radius(design, period, float(lam))
             checks.append(sampled_data.LoopCheck(f"quadrotor formation mode lambda={lam:.3f} (eq. (5.7))", radius))
         return checks

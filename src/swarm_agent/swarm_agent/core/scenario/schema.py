@@ -10,13 +10,16 @@ docs/scenarios.md is the reference for the YAML keys.
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from swarm_agent.core import graph
-from swarm_agent.core.models import Model
+
+if TYPE_CHECKING:  # the schema is a leaf: a mission holds its model, the models read the schema
+    from swarm_agent.core.models import Model
 
 FIELD_DIMENSION = 2  # the field and its gradient live in the horizontal plane
 
@@ -58,10 +61,21 @@ class UniformSignal:
     terms: tuple[tuple[float, float, float], ...]  # (amplitude, frequency [rad/s], phase [rad])
 
 
+def noise_term_count(extent: tuple[tuple[float, float], tuple[float, float]], correlation_length: float) -> int:
+    """How many bumps a spatial noise of this extent and correlation length has."""
+    (x0, y0), (x1, y1) = extent
+    return math.ceil((x1 - x0) / correlation_length) * math.ceil((y1 - y0) / correlation_length)
+
+
+def plume_puff_count(source_width: float, length: float) -> int:
+    """Puffs of a plume: one every half source width along its length, the youngest at the source."""
+    return math.ceil(length / (0.5 * source_width)) + 1
+
+
 @dataclass(frozen=True)
 class SpatialNoise:
     """A seeded random field added to the sources over ``extent``: standard deviation ``amplitude`` and a
-    Gaussian covariance of length ``correlation_length`` (bumps and dips, core.scenario.field_terms)."""
+    Gaussian covariance of length ``correlation_length`` (bumps and dips, field_server.field_terms)."""
 
     amplitude: float  # the noise's standard deviation inside the extent [field unit]
     correlation_length: float  # l: the covariance falls to exp(-1/2) at this distance [m]

@@ -17,11 +17,11 @@ from collections.abc import Iterable
 
 import numpy as np
 
-from swarm_agent.core import graph, quadrotor, sampled_data
+from swarm_agent.core import graph, quadrotor_synthesis, sampled_data
 
 
 def design_report() -> dict:
-    design = quadrotor.thesis_design()
+    design = quadrotor_synthesis.thesis_design()
     plant, k = design.locally_stabilised, design.controller
     lap = graph.normalised_laplacian(graph.adjacency(7, graph.THESIS_FIG_1_4_EDGES))
     lams = np.linalg.eigvals(lap).real
@@ -29,7 +29,7 @@ def design_report() -> dict:
     def worst_mode(eigenvalues: Iterable[complex]) -> float:
         """Largest real part of A_hat over single modes (eq. (5.7)) with these normalised-Laplacian eigenvalues."""
         return max(
-            float(np.max(np.linalg.eigvals(quadrotor.networked_closed_loop(plant, k, np.array([[lam]]))).real))
+            float(np.max(np.linalg.eigvals(quadrotor_synthesis.networked_closed_loop(plant, k, np.array([[lam]]))).real))
             for lam in eigenvalues
         )
 
@@ -40,14 +40,16 @@ def design_report() -> dict:
         "lqr_slowest_pole": float(np.max(np.linalg.eigvals(plant.a).real)),
         "controller_order": k.order,
         "gamma": k.gamma,
-        "a_hat_max_real_part_thesis_graph": float(np.max(np.linalg.eigvals(quadrotor.networked_closed_loop(plant, k, lap)).real)),
+        "a_hat_max_real_part_thesis_graph": float(
+            np.max(np.linalg.eigvals(quadrotor_synthesis.networked_closed_loop(plant, k, lap)).real)
+        ),
         # Undirected graphs: normalised-Laplacian eigenvalues are real, in [0, 2].
         "a_hat_max_real_part_any_undirected_graph": worst_mode(np.linspace(0.0, 2.0, 201)),
         # Directed graphs too: the Perron disc |lambda - 1| <= 1 (Pilz et al. 2009).
         "a_hat_max_real_part_perron_disc": worst_mode(disc),
-        "ramp_gain_m_per_s_per_unit": quadrotor.ramp_gain(design),
+        "ramp_gain_m_per_s_per_unit": quadrotor_synthesis.ramp_gain(design),
         "largest_stable_period_s_thesis_graph": sampled_data.largest_stable_period(
-            lambda t: max(quadrotor.sampled_mode_radius(design, t, lam) for lam in lams), upper=1.0
+            lambda t: max(quadrotor_synthesis.sampled_mode_radius(design, t, lam) for lam in lams), upper=1.0
         ),
     }
 

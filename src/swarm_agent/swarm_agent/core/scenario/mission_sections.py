@@ -1,36 +1,19 @@
-"""Scenario and mission files -> validated dataclasses (schema.py), every error naming its key.
-
-A scenario file holds a mission and a world (schema.py); a mission file is
-the mission sections alone (no ``field``), what a robot's agent reads.
-Both are read strictly: unknown keys are errors. Cross-field checks are
-checks.py's.
-"""
+"""The mission sections of a scenario or mission file (what every agent needs): agents.model, formation, graph,
+filters, estimator, controller, mode, obstacles, robots, formation_scale -> schema.Mission, every error naming its
+key (docs/scenarios.md)."""
 
 from __future__ import annotations
 
 import re
-from pathlib import Path
-from typing import Any
 
 import numpy as np
 
+import swarm_agent.core.scenario.generators as generators
 from swarm_agent.core import consensus
 from swarm_agent.core.errors import ScenarioError
 from swarm_agent.core.gradient import FALLBACKS, METHODS
 from swarm_agent.core.models import REGISTRY, Model
-from swarm_agent.core.scenario import checks, generators
-from swarm_agent.core.scenario.field_terms import noise_term_count, plume_puff_count
-from swarm_agent.core.scenario.presets import FIELD_PRESETS, GRAPH_PRESETS
-from swarm_agent.core.scenario.reading import (
-    REQUIRED,
-    Section,
-    per_agent_values,
-    per_agent_variances,
-    read_number,
-    read_points,
-    read_vector,
-    short,
-)
+from swarm_agent.core.scenario.presets import GRAPH_PRESETS
 from swarm_agent.core.scenario.schema import (
     COMMAND_TIMEOUT_PERIODS,
     DEFAULT_NAMESPACE,
@@ -38,132 +21,28 @@ from swarm_agent.core.scenario.schema import (
     LAWS,
     MAX_AGENTS,
     MAX_DESCRIPTION_CHARS,
-    MAX_FIELD_TERMS,
-    MAX_SEED,
-    MIN_SIGMA_M,
     MODE_KINDS,
     ControllerConfig,
-    Disturbance,
     EstimatorConfig,
-    FieldConfig,
     FilterConfig,
     FormationScaleConfig,
-    GaussianComponent,
     Mission,
     ModeConfig,
-    NoiseConfig,
     Obstacle,
     Phase,
-    Plume,
     RobotNames,
-    Scenario,
-    SpatialNoise,
-    UniformSignal,
-    World,
 )
-from swarm_agent.core.scenario.yaml_file import read_scenario_data
+from swarm_agent.core.scenario.sections import (
+    REQUIRED,
+    Section,
+    per_agent_values,
+    read_points,
+    read_vector,
+    short,
+)
 
 
-def _read_signal(sec: Section) -> UniformSignal:
-    terms = []
-    for k, item in enumerate(sec.items("terms", [])):
-        t = Section(item, f"{sec.path}.terms[{k}]")
-        terms.append((t.number("amplitude"), t.number("frequency", minimum=0.0), t.number("phase", 0.0)))
-        t.finish()
-    signal = UniformSignal(sec.number("offset", 0.0), tuple(terms))
-    sec.finish()
-    return signal
-
-
-def _read_spatial_noise(sec: Section) -> SpatialNoise:
-    length = sec.number("correlation_length", positive=True)
-    if length < MIN_SIGMA_M:
-        raise ScenarioError(f"{sec.where('correlation_length')}: {length} m; at least {MIN_SIGMA_M} m")
-    extent = sec.items("extent")
-    if len(extent) != 2:
-        raise ScenarioError(f"{sec.where('extent')}: {short(extent)}: give two corners [[x_min, y_min], [x_max, y_max]]")
-    corners = tuple(read_vector(v, f"{sec.where('extent')}[{k}]", FIELD_DIMENSION) for k, v in enumerate(extent))
-    (x0, y0), (x1, y1) = corners
-    if not (x1 > x0 and y1 > y0):
-        raise ScenarioError(
-            f"{sec.where('extent')}: {[list(c) for c in corners]}: give [[x_min, y_min], [x_max, y_max]] with max > min"
-        )
-    terms = noise_term_count(corners, length)  # type: ignore[arg-type]
-    if terms > MAX_FIELD_TERMS:
-        raise ScenarioError(
-            f"{sec.path}: {terms} bumps of {length} m over the extent; at most {MAX_FIELD_TERMS}: "
-            "make correlation_length longer or the extent smaller"
-        )
-    noise = SpatialNoise(
-        amplitude=sec.number("amplitude", minimum=0.0),
-        correlation_length=length,
-        extent=corners,  # type: ignore[arg-type]
-        seed=sec.integer("seed", 0, minimum=0, maximum=MAX_SEED),
-    )
-    sec.finish()
-    return noise
-
-
-def _read_plume(sec: Section) -> Plume:
-    width, length = sec.number("source_width", positive=True), sec.number("length", positive=True)
-    if width < MIN_SIGMA_M:
-        raise ScenarioError(f"{sec.where('source_width')}: {width} m; at least {MIN_SIGMA_M} m")
-    wind = read_vector(sec.raw("wind"), sec.where("wind"))
-    if wind[0] == 0.0 and wind[1] == 0.0:
-        raise ScenarioError(f"{sec.where('wind')}: {list(wind)}: a plume needs wind; for still air use a component")
-    if plume_puff_count(width, length) > MAX_FIELD_TERMS:
-        raise ScenarioError(
-            f"{sec.path}: {plume_puff_count(width, length)} puffs (one per half source_width over length); "
-            f"at most {MAX_FIELD_TERMS}: make source_width larger or length shorter"
-        )
-    plume = Plume(
-        source=read_vector(sec.raw("source"), sec.where("source")),  # type: ignore[arg-type]
-        wind=wind,  # type: ignore[arg-type]
-        diffusivity=sec.number("diffusivity", minimum=0.0),
-        source_width=width,
-        length=length,
-        peak=sec.number("peak", positive=True),
-    )
-    sec.finish()
-    return plume
-
-
-def _read_field(sec: Section) -> FieldConfig:
-    if sec.has("preset") and sec.has("components"):
-        raise ScenarioError(f"{sec.path}: give one of 'preset' ({', '.join(FIELD_PRESETS)}) or 'components', not both")
-    signal = _read_signal(sec.section("uniform_signal")) if sec.has("uniform_signal") else None
-    plume = _read_plume(sec.section("plume")) if sec.has("plume") else None
-    if not (sec.has("preset") or sec.has("components") or signal or plume):
-        raise ScenarioError(
-            f"{sec.path}: give 'preset' ({', '.join(FIELD_PRESETS)}), 'components' (Gaussians), 'plume' or 'uniform_signal'"
-        )
-    spatial_noise = _read_spatial_noise(sec.section("spatial_noise")) if sec.has("spatial_noise") else None
-    components: list[GaussianComponent] = []
-    if sec.has("preset"):
-        for amp, centre, sig in FIELD_PRESETS[sec.choice("preset", tuple(FIELD_PRESETS))]:
-            components.append(GaussianComponent(amp, centre, sig))
-    for k, item in enumerate(sec.items("extra_components", []) + (sec.items("components", []) if sec.has("components") else [])):
-        where = f"{sec.path}.components[{k}]" if sec.has("components") else f"{sec.path}.extra_components[{k}]"
-        c = Section(item, where)
-        sigma = read_vector(c.raw("sigma"), c.where("sigma"))
-        if min(sigma) < MIN_SIGMA_M:
-            raise ScenarioError(f"{c.where('sigma')}: {list(sigma)}: each width must be at least {MIN_SIGMA_M} m")
-        components.append(
-            GaussianComponent(
-                amplitude=c.number("amplitude", positive=True),
-                center=read_vector(c.raw("center"), c.where("center")),  # type: ignore[arg-type]
-                sigma=sigma,  # type: ignore[arg-type]
-                rotation_deg=c.number("rotation_deg", 0.0),
-            )
-        )
-        c.finish()
-    velocity = read_vector(sec.raw("source_velocity", [0.0, 0.0]), sec.where("source_velocity"))
-    spread = sec.number("spread_rate", 0.0)
-    sec.finish()
-    return FieldConfig(tuple(components), velocity, spread, signal, spatial_noise, plume)  # type: ignore[arg-type]
-
-
-def _read_mode(sec: Section, ctrl: ControllerConfig) -> ModeConfig:
+def read_mode(sec: Section, ctrl: ControllerConfig) -> ModeConfig:
     kind = sec.choice("kind", MODE_KINDS)
     clockwise = sec.flag("clockwise", False)
     if kind == "combined":
@@ -196,7 +75,7 @@ def _read_mode(sec: Section, ctrl: ControllerConfig) -> ModeConfig:
     return ModeConfig(kind, tuple(phases), clockwise)
 
 
-def _agent_count(top: Section) -> tuple[int, str]:
+def agent_count(top: Section) -> tuple[int, str]:
     """How many agents, and the key that says so: agents.initial_positions (scenario), formation.offsets
     (mission), or formation.offsets.count (a generated formation)."""
     agents = top.data.get("agents")
@@ -218,7 +97,7 @@ def _agent_count(top: Section) -> tuple[int, str]:
     return n, counted_by
 
 
-def _read_offsets(fo: Section, n: int, dimension: int, counted_by: str) -> tuple[tuple[float, ...], ...]:
+def read_offsets(fo: Section, n: int, dimension: int, counted_by: str) -> tuple[tuple[float, ...], ...]:
     """formation.offsets: one point per agent, or ``{generator, count, spacing}`` (generators.FORMATIONS)."""
     if not isinstance(fo.raw("offsets"), dict):
         return read_points(fo.items("offsets"), fo.where("offsets"), n, dimension, counted_by)
@@ -233,7 +112,7 @@ def _read_offsets(fo: Section, n: int, dimension: int, counted_by: str) -> tuple
     return tuple(tuple(float(v) for v in row) for row in points)
 
 
-def _read_generated_edges(gr: Section, offsets: tuple[tuple[float, ...], ...]) -> tuple[tuple[int, int], ...]:
+def read_generated_edges(gr: Section, offsets: tuple[tuple[float, ...], ...]) -> tuple[tuple[int, int], ...]:
     """graph: {generator: knn (k) | delaunay | ring | radius (radius)}, on the formation offsets (in the plane)."""
     kind = gr.choice("generator", generators.GRAPHS)
     points = np.array(offsets)[:, :FIELD_DIMENSION]
@@ -252,7 +131,7 @@ def _read_generated_edges(gr: Section, offsets: tuple[tuple[float, ...], ...]) -
     return tuple(edges)
 
 
-def _read_edges(gr: Section, offsets: tuple[tuple[float, ...], ...]) -> tuple[tuple[int, int], ...]:
+def read_edges(gr: Section, offsets: tuple[tuple[float, ...], ...]) -> tuple[tuple[int, int], ...]:
     n = len(offsets)
     if [gr.has("preset"), gr.has("edges"), gr.has("generator")].count(True) != 1:
         raise ScenarioError(
@@ -260,7 +139,7 @@ def _read_edges(gr: Section, offsets: tuple[tuple[float, ...], ...]) -> tuple[tu
             f"({', '.join(generators.GRAPHS)})"
         )
     if gr.has("generator"):
-        return _read_generated_edges(gr, offsets)
+        return read_generated_edges(gr, offsets)
     if gr.has("preset"):
         preset = gr.choice("preset", tuple(GRAPH_PRESETS))
         edges = GRAPH_PRESETS[preset]
@@ -283,7 +162,7 @@ def _read_edges(gr: Section, offsets: tuple[tuple[float, ...], ...]) -> tuple[tu
     return tuple(edge_list)
 
 
-def _read_controller(top: Section, model: Model) -> ControllerConfig:
+def read_controller(top: Section, model: Model) -> ControllerConfig:
     prescribed = isinstance(top.data.get("mode"), dict) and top.data["mode"].get("kind") == "prescribed"
     co = top.section("controller", {"k_f": 1.0, "k_t": 0.0} if prescribed else REQUIRED)
     for key in model.unused_gains:
@@ -313,7 +192,7 @@ def _read_controller(top: Section, model: Model) -> ControllerConfig:
 ROS_NAMESPACE = re.compile(r"(/[A-Za-z_][A-Za-z0-9_]*)+")  # absolute, tokens of letters, digits, _; no digit first
 
 
-def _read_formation_scale(sec: Section) -> FormationScaleConfig:
+def read_formation_scale(sec: Section) -> FormationScaleConfig:
     d = FormationScaleConfig()
     scale = FormationScaleConfig(
         enabled=sec.flag("enabled", True),
@@ -330,7 +209,7 @@ def _read_formation_scale(sec: Section) -> FormationScaleConfig:
     return scale
 
 
-def _read_robots(top: Section, n: int, model: Model) -> RobotNames:
+def read_robots(top: Section, n: int, model: Model) -> RobotNames:
     """``robots``: ``namespace`` (a pattern with {id}, or a list of one namespace per agent) and
     ``unstamped_commands`` (plain Twist on cmd_vel, for the models commanded in velocity)."""
     ro = top.section("robots", {})
@@ -365,10 +244,10 @@ def _read_robots(top: Section, n: int, model: Model) -> RobotNames:
     return RobotNames(tuple(names), unstamped)
 
 
-def _read_mission(top: Section, ag: Section, n: int, counted_by: str, source: str) -> Mission:
+def read_mission(top: Section, ag: Section, n: int, counted_by: str, source: str) -> Mission:
     model = REGISTRY[ag.choice("model", tuple(REGISTRY))]
     fo = top.section("formation")
-    offsets = _read_offsets(fo, n, model.position_dimension, counted_by)
+    offsets = read_offsets(fo, n, model.position_dimension, counted_by)
     free_spacing = None
     if fo.choice("shape", ("fixed", "free"), "fixed") == "free":
         free_spacing = fo.number("spacing", positive=True)
@@ -376,7 +255,7 @@ def _read_mission(top: Section, ag: Section, n: int, counted_by: str, source: st
         raise ScenarioError("formation.spacing: only a free formation (formation.shape: free) has a spacing; remove it")
     fo.finish()
     gr = top.section("graph")
-    edges = _read_edges(gr, offsets)
+    edges = read_edges(gr, offsets)
     gr.finish()
 
     fi = top.section("filters", {"enabled": False})
@@ -399,8 +278,8 @@ def _read_mission(top: Section, ag: Section, n: int, counted_by: str, source: st
     )
     es.finish()
 
-    controller = _read_controller(top, model)
-    mode = _read_mode(top.section("mode", {"kind": "source_seeking"}), controller)
+    controller = read_controller(top, model)
+    mode = read_mode(top.section("mode", {"kind": "source_seeking"}), controller)
     obstacles = []
     for k, item in enumerate(top.items("obstacles", [])):
         o = Section(item, f"obstacles[{k}]")
@@ -420,123 +299,10 @@ def _read_mission(top: Section, ag: Section, n: int, counted_by: str, source: st
         obstacles=tuple(obstacles),
         control_period_s=period,
         command_timeout_s=top.number("command_timeout_s", COMMAND_TIMEOUT_PERIODS * period, positive=True),
-        robots=_read_robots(top, n, model),
+        robots=read_robots(top, n, model),
         free_spacing=free_spacing,
-        formation_scale=_read_formation_scale(top.section("formation_scale"))
+        formation_scale=read_formation_scale(top.section("formation_scale"))
         if top.has("formation_scale")
         else FormationScaleConfig(),
         source=source,
     )
-
-
-def _read_start_positions(ag: Section, n: int, dimension: int, seed: int) -> tuple[tuple[float, ...], ...]:
-    """agents.initial_positions: one point per agent, or ``{generator: cluster, center, spread}`` (seeded)."""
-    if not isinstance(ag.raw("initial_positions"), dict):
-        return read_points(ag.items("initial_positions"), ag.where("initial_positions"), n, dimension)
-    ge = ag.section("initial_positions")
-    ge.choice("generator", generators.START_POSITIONS)
-    center = read_vector(ge.raw("center"), ge.where("center"), dimension)
-    planar = generators.cluster(n, center, ge.number("spread", positive=True), seed)
-    ge.finish()
-    points = np.hstack([planar, np.tile(center[FIELD_DIMENSION:], (n, 1))])
-    return tuple(tuple(float(v) for v in row) for row in points)
-
-
-def _read_world(top: Section, ag: Section, mission: Mission) -> World:
-    n, model, dim = mission.n_agents, mission.model, mission.model.position_dimension
-    initial_positions = _read_start_positions(ag, n, dim, top.integer("seed", 0, minimum=0, maximum=MAX_SEED))
-    initial_velocities = read_points(ag.items("initial_velocities", [[0.0] * dim] * n), ag.where("initial_velocities"), n, dim)
-    if ag.has("initial_velocities") and not model.has_velocity_state:
-        raise ScenarioError(
-            f"agents.initial_velocities: {model.name} agents are commanded in velocity and start at rest; remove it"
-        )
-    if ag.has("initial_headings_deg") and not model.has_heading:
-        raise ScenarioError(f"agents.initial_headings_deg: {model.name} agents have no heading; remove it")
-    headings = ag.items("initial_headings_deg", [0.0] * n)
-    if len(headings) != n:
-        raise ScenarioError(f"agents.initial_headings_deg: {len(headings)} entries for {n} agents")
-    field_cfg = _read_field(top.section("field"))
-    no = top.section("noise", {})
-    noise = NoiseConfig(
-        per_agent_variances(no, "position_variance", n),
-        per_agent_variances(no, "concentration_variance", n),
-        per_agent_variances(no, "velocity_variance", n),
-    )
-    no.finish()
-    disturbances = []
-    for k, item in enumerate(top.items("disturbances", [])):
-        d = Section(item, f"disturbances[{k}]")
-        ids = d.items("agents")
-        for v in ids:
-            if isinstance(v, bool) or not isinstance(v, int) or not 1 <= v <= n:
-                raise ScenarioError(f"disturbances[{k}].agents: {v!r} is not an agent id (agents are 1..{n})")
-        displacement = read_vector(d.raw("displacement"), d.where("displacement"), dim)
-        disturbances.append(Disturbance(d.number("time_s", minimum=0.0), tuple(ids), displacement))  # type: ignore[arg-type]
-        d.finish()
-    return World(
-        initial_positions=initial_positions,
-        initial_velocities=initial_velocities,
-        initial_headings_deg=tuple(read_number(h, f"agents.initial_headings_deg[{k}]") for k, h in enumerate(headings)),
-        field=field_cfg,
-        noise=noise,
-        disturbances=tuple(disturbances),
-        duration_s=top.number("duration_s", positive=True),
-        seed=top.integer("seed", 0, minimum=0, maximum=MAX_SEED),
-    )
-
-
-def scenario_from_dict(data: Any, source: str = "<memory>") -> Scenario:
-    """Build and validate a Scenario (mission and world) from parsed YAML; raises ScenarioError."""
-    top = Section(data, "")
-    if not is_scenario_data(data):
-        raise ScenarioError(
-            "field: missing (required). A scenario is a mission flown in a world (field, agents.initial_positions, "
-            "duration_s); this looks like a mission file, which is what agent_node reads (docs/scenarios.md)"
-        )
-    n, counted_by = _agent_count(top)
-    ag = top.section("agents")
-    mission = _read_mission(top, ag, n, counted_by, source)
-    world = _read_world(top, ag, mission)
-    ag.finish()
-    top.finish()
-    checks.check_mission(mission)
-    scenario = Scenario(mission, world, source)
-    checks.check_world(scenario)
-    return scenario
-
-
-def mission_from_dict(data: Any, source: str = "<memory>") -> Mission:
-    """Build and validate a mission from parsed YAML: the mission sections only (world keys are unknown here)."""
-    top = Section(data, "")
-    n, counted_by = _agent_count(top)
-    ag = top.section("agents")
-    mission = _read_mission(top, ag, n, counted_by, source)
-    ag.finish()
-    top.finish()
-    checks.check_mission(mission)
-    return mission
-
-
-def is_scenario_data(data: Any) -> bool:
-    """A scenario file has a field; a mission file does not (docs/scenarios.md)."""
-    return isinstance(data, dict) and "field" in data
-
-
-def load_scenario(path: str | Path) -> Scenario:
-    """Read and validate a scenario YAML file; every problem is a ScenarioError."""
-    path = Path(path)
-    data = read_scenario_data(path)
-    try:
-        return scenario_from_dict(data, str(path))
-    except ScenarioError as exc:
-        raise type(exc)(f"{path}: {exc}") from None
-
-
-def load_mission(path: str | Path) -> Mission:
-    """An agent's configuration from a mission file, or from a scenario file (its mission; the world is validated too)."""
-    path = Path(path)
-    data = read_scenario_data(path)
-    try:
-        return scenario_from_dict(data, str(path)).mission if is_scenario_data(data) else mission_from_dict(data, str(path))
-    except ScenarioError as exc:
-        raise type(exc)(f"{path}: {exc}") from None

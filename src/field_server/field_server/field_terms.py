@@ -1,5 +1,6 @@
 """Spatial noise and plumes as Gaussian terms, so the simulator's closed-form field (value, gradient,
-Hessian of a sum of Gaussians) covers them too (docs/beyond.md, "Fields").
+Hessian of a sum of Gaussians) covers them too (docs/beyond.md, "Fields"). The term counts the scenario's
+validation bounds are core.scenario.schema's.
 
 Spatial noise: one bump per cell of a square grid of side l (the correlation length) over the extent,
 each at a uniformly jittered point of its cell, of width b = l / sqrt(2) and amplitude drawn from
@@ -20,13 +21,7 @@ import math
 
 import numpy as np
 
-from swarm_agent.core.scenario.schema import Plume, SpatialNoise
-
-
-def noise_term_count(extent: tuple[tuple[float, float], tuple[float, float]], correlation_length: float) -> int:
-    """How many bumps a spatial noise of this extent and correlation length has."""
-    (x0, y0), (x1, y1) = extent
-    return math.ceil((x1 - x0) / correlation_length) * math.ceil((y1 - y0) / correlation_length)
+from swarm_agent.core.scenario.schema import Plume, SpatialNoise, plume_puff_count
 
 
 def spatial_noise_terms(noise: SpatialNoise) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -40,11 +35,6 @@ def spatial_noise_terms(noise: SpatialNoise) -> tuple[np.ndarray, np.ndarray, np
     centres = corners + rng.uniform(0.0, length, size=corners.shape)
     amplitudes = rng.normal(0.0, noise.amplitude * math.sqrt(2.0 / math.pi), size=len(centres))
     return amplitudes, centres, np.full(len(centres), length / math.sqrt(2.0))
-
-
-def plume_puff_count(source_width: float, length: float) -> int:
-    """Puffs of a plume: one every half source width along its length, the youngest at the source."""
-    return math.ceil(length / (0.5 * source_width)) + 1
 
 
 def plume_terms(plume: Plume) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
