@@ -21,7 +21,7 @@ import rclpy.experimental
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.signals import SignalHandlerOptions
-from swarm_runtime.launcher import DomainLock
+from swarm_runtime.run_resources import DomainLock
 
 from field_server.simulator_node import SimulatorNode
 from swarm_agent import model_messages, topics

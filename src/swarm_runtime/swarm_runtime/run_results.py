@@ -1,0 +1,55 @@
+"""What a finished run leaves: summary.json, trajectories.npz and the figures, all from the bag, and the summary
+the launcher prints."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from swarm_agent.core.scenario import Scenario
+from swarm_runtime.supervisor import RunError
+
+
+def write_results(
+    scenario: Scenario,
+    out: Path,
+    final: dict,
+    figures: bool = True,
+    faults: dict | None = None,
+) -> dict:
+    """summary.json, trajectories.npz (the true states per step) and the figures, from the bag alone.
+
+    ``faults`` (real-time runs and runs with --fault): {"faults": [...], "agents_lost": [...]}, added to
+    the summary with the survivors' figures (field_server.metrics.survivor_summary)."""
+    from field_server.metrics import summarise, survivor_summary
+    from swarm_runtime.bag_reader import ground_truth
+
+    traj = ground_truth(out / "run.mcap", scenario.mission)
+    if len(traj.time) != scenario.steps + 1:
+        raise RunError(f"the bag holds {len(traj.time)} ground-truth steps, expected {scenario.steps + 1}")
+    summary = summarise(scenario, traj.time, traj.positions, traj.velocities, float(final.get("wall_time_s") or 0.0))
+    if faults is not None:
+        lost_at_end = {a["id"] for a in faults["agents_lost"]} - {a["id"] for a in faults["agents_rejoined"]}
+        survivors = [i for i in range(1, scenario.n_agents + 1) if i not in lost_at_end]
+        summary |= faults | survivor_summary(scenario, traj.time, traj.positions, survivors)
+    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    traj.save(out / "trajectories.npz")
+    if figures:
+        from field_server.plotting import plot_figures
+
+        plot_figures(scenario, traj, out / "trajectories.png", out / "states.png")
+    return summary
+
+
+def print_summary(scenario: Scenario, out: Path, summary: dict, final: dict, seconds: float, figures: bool) -> None:
+    from field_server.metrics import summary_table
+
+    print(f"\n{scenario.name}: {scenario.steps} steps in {seconds:.1f} s (start-up included)")
+    print(summary_table(summary))
+    if "latency_p50_ms" in final:
+        print(
+            f"  measurement-to-command latency: p50 {final['latency_p50_ms']:.2f} ms, p99 {final['latency_p99_ms']:.2f} ms "
+            f"({final['latency_samples']} commands)"
+        )
+    written = "" if not figures else ", trajectories.png, states.png"
+    print(f"wrote {out}/run.mcap, metadata.yaml, summary.json, trajectories.npz{written}")
