@@ -41,13 +41,13 @@ def test_level_curve_law_moves_along_the_curve_at_kt_over_gamma() -> None:
 
 def test_avoidance_pushes_away_is_zero_outside_detection_and_keeps_pushing_inside() -> None:
     s, big_s, cap = 1.0, 3.0, 20.0
-    push = control.avoidance_push([[2.0, 0.0]], [2.0], s, big_s, cap)
+    push = control.avoidance_push([[2.0, 0.0]], [2.0], [0], 1, s, big_s, cap)[0]
     assert push[0] > 0 and push[1] == 0  # object at -x: pushed towards +x
-    assert_allclose(control.avoidance_push([[3.5, 0.0]], [3.5], s, big_s, cap), 0.0)
-    assert_allclose(control.avoidance_push([[0.5, 0.0]], [0.5], s, big_s, cap), [cap, 0.0])
+    assert_allclose(control.avoidance_push([[3.5, 0.0]], [3.5], [0], 1, s, big_s, cap)[0], 0.0)
+    assert_allclose(control.avoidance_push([[0.5, 0.0]], [0.5], [0], 1, s, big_s, cap)[0], [cap, 0.0])
     d = 2.0  # eq. (6.3) corrected: 4 (S^2 - s^2)(S^2 - d^2) d / (d^2 - s^2)^3
     assert push[0] == pytest.approx(4 * (9 - 1) * (9 - 4) * d / (4 - 1) ** 3)
-    closer = control.avoidance_push([[1.2, 0.0]], [1.2], s, big_s, 1e9)
+    closer = control.avoidance_push([[1.2, 0.0]], [1.2], [0], 1, s, big_s, 1e9)[0]
     assert closer[0] > push[0]
 
 

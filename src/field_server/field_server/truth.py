@@ -94,11 +94,10 @@ class TruthSimulator:
     def nearby_agents(self) -> list[np.ndarray]:
         """Per agent, offsets r_i - r_j (true) of the other agents within the detection radius."""
         radius = self.scenario.mission.controller.detection_radius
-        out = []
-        for i in range(self.n):
-            offsets = self.positions[i] - np.delete(self.positions, i, axis=0)
-            out.append(offsets[np.linalg.norm(offsets, axis=-1) < radius])
-        return out
+        offsets = self.positions[:, None, :] - self.positions[None, :, :]  # (N, N, p): r_i - r_j
+        seen = np.einsum("ijp,ijp->ij", offsets, offsets) < radius * radius
+        np.fill_diagonal(seen, False)
+        return [offsets[i, seen[i]] for i in range(self.n)]
 
     def state(self) -> TruthState:
         """The true states now (copies)."""

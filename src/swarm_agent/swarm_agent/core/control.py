@@ -114,28 +114,32 @@ def with_altitude(planar: np.ndarray) -> np.ndarray:
     return np.concatenate([planar, np.zeros(planar.shape[:-1] + (1,))], axis=-1)
 
 
-def avoidance_push(offsets: ArrayLike, clearances: ArrayLike, s: float, big_s: float, cap: float) -> np.ndarray:
-    """Repulsion -dV/dr_i from detected objects, thesis eq. (6.3) corrected.
+def avoidance_push(
+    offsets: ArrayLike, clearances: ArrayLike, owners: ArrayLike, n: int, s: float, big_s: float, cap: float
+) -> np.ndarray:
+    """Repulsion -dV/dr_i from detected objects, thesis eq. (6.3) corrected, summed per agent.
 
     V = (min{0, (d^2 - S^2)/(d^2 - s^2)})^2 (the printed denominator
     ``d - s^2`` is an erratum), so for s < d < S
     -dV/dr_i = 4 (S^2 - s^2)(S^2 - d^2) / (d^2 - s^2)^3 (r_i - r_a),
     which points AWAY from the object (the printed ``+ k_a dV/dr`` attracts).
-    ``offsets`` (m, p) are r_i - r_a (to an obstacle's centre), ``clearances``
-    (m,) the distances d to each object's surface. Each object's push is
-    capped at ``cap``; inside the avoidance radius (d <= s), where the
+    ``offsets`` (m, 2) are r_i - r_a (to an obstacle's centre) of every object
+    some agent detects, ``clearances`` (m,) the distances d to each object's
+    surface, ``owners`` (m,) the agent (0..n-1) that detects it. Each object's
+    push is capped at ``cap``; inside the avoidance radius (d <= s), where the
     printed gradient vanishes, the capped push keeps acting so an agent that
-    got inside is always pushed out. Returns the summed (p,) push.
+    got inside is always pushed out. Returns the (n, 2) pushes.
     """
-    offsets = np.atleast_2d(np.asarray(offsets, float))
-    d = np.asarray(clearances, float)
-    centre_dist = np.linalg.norm(offsets, axis=-1)
+    offsets = np.asarray(offsets, float).reshape(-1, 2)
+    d, owners = np.asarray(clearances, float).reshape(-1), np.asarray(owners, dtype=int).reshape(-1)
+    centre_dist = np.sqrt(np.einsum("mp,mp->m", offsets, offsets))
     unit = np.divide(offsets, centre_dist[:, None], out=np.zeros_like(offsets), where=centre_dist[:, None] > 0)
     with np.errstate(divide="ignore", invalid="ignore"):
         magnitude = 4 * (big_s**2 - s**2) * (big_s**2 - d**2) * d / (d**2 - s**2) ** 3
     magnitude = np.where(d <= s, cap, np.minimum(magnitude, cap))
     magnitude = np.where(d >= big_s, 0.0, magnitude)
-    return (magnitude[:, None] * unit).sum(axis=0)
+    push = magnitude[:, None] * unit
+    return np.stack([np.bincount(owners, weights=push[:, c], minlength=n) for c in range(2)], axis=1)
 
 
 def unicycle_direction(

@@ -30,17 +30,15 @@ class UnicycleDynamics(Dynamics):
 
 def obstacle_offsets(
     positions: np.ndarray, obstacles: tuple[Obstacle, ...], detection_radius: float
-) -> list[tuple[np.ndarray, np.ndarray]]:
-    """Per position: offsets r - c to each obstacle centre and clearances to its surface, within S."""
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The obstacles the agents at ``positions`` (N, 2) detect (surface within S): offsets r - c to each one's centre
+    (m, 2), clearances to its surface (m,) and the detecting agent (m,)."""
     centres = np.array([o.center for o in obstacles]).reshape(-1, 2)
     radii = np.array([o.radius for o in obstacles])
-    out = []
-    for r in positions:
-        offsets = r - centres
-        clearance = np.linalg.norm(offsets, axis=-1) - radii
-        near = clearance < detection_radius
-        out.append((offsets[near], clearance[near]))
-    return out
+    offsets = positions[:, None, :] - centres[None, :, :]  # (N, M, 2)
+    clearance = np.sqrt(np.einsum("nmp,nmp->nm", offsets, offsets)) - radii
+    owners, which = np.nonzero(clearance < detection_radius)
+    return offsets[owners, which], clearance[owners, which], owners
 
 
 class Unicycle(Model):
@@ -54,20 +52,14 @@ class Unicycle(Model):
     def control(self, step: ControlStep, state: Any) -> tuple[np.ndarray, Any]:
         """Eq. (6.2) with the pushes of eq. (6.3); ``state`` is the desired heading phi_d (N,) of the last step."""
         c, sensing = step.controller, step.sensing
-        push_a = np.array(
-            [
-                control.avoidance_push(o, np.linalg.norm(o, axis=-1), c.avoidance_radius, c.detection_radius, c.avoidance_cap)
-                for o in sensing.nearby_agents
-            ]
-        ).reshape(-1, 2)
+        n, radii = len(sensing.positions), (c.avoidance_radius, c.detection_radius, c.avoidance_cap)
+        seen = [np.asarray(o, float).reshape(-1, 2) for o in sensing.nearby_agents]
+        nearby = np.concatenate(seen) if seen else np.zeros((0, 2))
+        owners = np.repeat(np.arange(len(seen)), [len(o) for o in seen])
+        push_a = control.avoidance_push(nearby, np.sqrt(np.einsum("mp,mp->m", nearby, nearby)), owners, n, *radii)
         push_o = np.zeros_like(push_a)
         if step.obstacles:
-            push_o = np.array(
-                [
-                    control.avoidance_push(o, d, c.avoidance_radius, c.detection_radius, c.avoidance_cap)
-                    for o, d in obstacle_offsets(sensing.positions, step.obstacles, c.detection_radius)
-                ]
-            )
+            push_o = control.avoidance_push(*obstacle_offsets(sensing.positions, step.obstacles, c.detection_radius), n, *radii)
         e = step.neighbourhood.formation_error()
         direction = control.unicycle_direction(e, step.gradient_used, push_a, push_o, c.k_f, step.phase.k_t, c.k_a, c.k_o)
         if state is None:  # first step: aim where the law points (or keep the heading)
