@@ -69,9 +69,11 @@ class SharedStateListener(Node):
 class InProcessSwarm:
     """A scenario's simulator and agents as nodes of one context; ``extra`` nodes (a peer, a listener) join them."""
 
-    def __init__(self, context: rclpy.context.Context, scenario: Path, mission: Path | None, agent_parameters: dict):
+    def __init__(
+        self, context: rclpy.context.Context, scenario: Path, mission: Path | None, realtime: bool, agent_parameters: dict
+    ):
         self.context = context
-        self.simulator = ObservedSimulator(str(scenario), expect_recorder=False, context=context)
+        self.simulator = ObservedSimulator(str(scenario), expect_recorder=False, realtime=realtime, context=context)
         self.listener = SharedStateListener(self.simulator.scenario.mission, context)
         n = self.simulator.scenario.n_agents
         source = str(mission or scenario)
@@ -118,15 +120,19 @@ class InProcessSwarm:
 
 
 @contextmanager
-def in_process_swarm(scenario: Path, mission: Path | None = None, **agent_parameters: Any) -> Iterator[InProcessSwarm]:
-    """The swarm of ``scenario`` (agents reading ``mission`` if given, with these ROS parameters) on a domain of its
-    own; cleaned up after."""
+def in_process_swarm(
+    scenario: Path, mission: Path | None = None, realtime: bool = False, **agent_parameters: Any
+) -> Iterator[InProcessSwarm]:
+    """The swarm of ``scenario`` (agents reading ``mission`` if given, with these ROS parameters; ``realtime``: the
+    simulator and the agents on the wall clock) on a domain of its own; cleaned up after."""
+    if realtime:
+        agent_parameters = {"realtime": True} | agent_parameters
     lock = DomainLock(None)
     context = rclpy.context.Context()
     rclpy.init(context=context, domain_id=lock.domain, signal_handler_options=SignalHandlerOptions.NO)
     swarm = None
     try:
-        swarm = InProcessSwarm(context, scenario, mission, agent_parameters)
+        swarm = InProcessSwarm(context, scenario, mission, realtime, agent_parameters)
         yield swarm
     finally:
         if swarm is not None:

@@ -101,15 +101,7 @@ def test_a_cut_graph_leaves_the_isolated_agent_holding_and_the_connected_part_go
 
 
 @pytest.mark.ros
-def test_an_injected_receive_delay_ages_the_neighbours_states(tmp_path: Path) -> None:
-    """--delay S holds each neighbour state S seconds in the agents' receive path (no netem here). Beyond the max
-    age (0.5 s) every state is stale on use: each agent reports its neighbours lost and holds. Lockstep refuses."""
-    scenario = shortened("default", tmp_path, 6.0)
-    out = tmp_path / "run"
-    proc = run_swarm(scenario, out, "--realtime", "--delay", "0.6", "--no-figures")
-    assert proc.returncode == 0, proc.stderr
-    assert json.loads((out / "summary.json").read_text())["receive_delay_s"] == 0.6
-    for i in range(1, 8):
-        assert "no usable neighbour left" in (out / "logs" / f"agent_{i}.log").read_text()
-    refused = run_swarm(scenario, tmp_path / "lockstep", "--delay", "0.1")
+def test_a_receive_delay_is_for_real_time_only(tmp_path: Path) -> None:
+    """--delay S (what it does to the agents: tests/test_in_process_swarm.py) is refused in lockstep."""
+    refused = run_swarm(shortened("default", tmp_path, 6.0), tmp_path / "lockstep", "--delay", "0.1")
     assert refused.returncode == 2 and "--delay 0.1: a delay of 0..10 s, in real time only" in refused.stderr

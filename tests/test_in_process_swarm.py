@@ -3,16 +3,22 @@ message for message what a launched run does, without starting processes."""
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
+import intruder
 import numpy as np
 import pytest
+import rclpy
 import yaml
 from in_process import in_process_swarm
 
 from conftest import shortened
 from field_server.batch import run_batch
+from swarm_agent import exit_codes
 from swarm_agent.core.scenario import load_scenario
+from swarm_msgs.msg import ConsensusState
 
 pytestmark = pytest.mark.nodes
 
@@ -75,3 +81,62 @@ def test_agents_run_from_a_mission_only_file_under_their_robots_names_and_equal_
     assert "/lab/robot_3/consensus" in names and "/lab/robot_3/odom" in names
     assert ros.shape == (sc.steps + 1, 7, 2)
     assert np.max(np.abs(ros - run_batch(sc).positions)) < 1e-9
+
+
+@pytest.mark.parametrize(
+    "topic, make",
+    [("/agent_2/consensus", intruder.forged_state), ("/agent_4/odom", intruder.odometry)],
+    ids=["forged_consensus_states", "foreign_odometry"],
+)
+def test_a_foreign_publisher_stops_a_lockstep_run_and_is_named(
+    tmp_path: Path, capfd: pytest.CaptureFixture[str], topic: str, make: Callable[[int], Any]
+) -> None:
+    """A peer on the run's domain publishes on a run topic: the nodes that read it see a second publisher and
+    stop the lockstep run (exit 5) with the topic and the intruder named; forged states are screened meanwhile."""
+    scenario = shortened("default", tmp_path, 300.0)
+    with in_process_swarm(scenario) as swarm:
+        peer = rclpy.create_node("intruder", context=swarm.context)
+        swarm.add(peer)
+        pub = peer.create_publisher(type(make(0)), topic, intruder.QOS)
+        swarm.spin_until(lambda: pub.get_subscription_count() > 0 and swarm.simulator.truth.step > 5, 30.0)
+        for k in range(6):
+            pub.publish(make(k))
+            swarm.spin_until(lambda: True, 1.0)
+        assert swarm.run(timeout_s=30.0) == exit_codes.INTRUSION
+        screened = {agent.config.agent_id: sum(agent._ignored.values()) for agent in swarm.agents}
+    err = capfd.readouterr().err
+    assert "intrusion" in err and topic in err and "/intruder" in err, err[-3000:]
+    assert "Traceback" not in err
+    if "consensus" in topic:  # agent 2's neighbours screened the forged states before the run stopped
+        assert any(screened[j] for j in (1, 3, 7)), screened
+
+
+def test_forged_states_in_real_time_are_ignored_and_reported_and_the_run_goes_on(
+    tmp_path: Path, capfd: pytest.CaptureFixture[str]
+) -> None:
+    scenario = shortened("default", tmp_path, 6.0)
+    with in_process_swarm(scenario, realtime=True) as swarm:
+        peer = rclpy.create_node("intruder", context=swarm.context)
+        swarm.add(peer)
+        pub = peer.create_publisher(ConsensusState, "/agent_2/consensus", intruder.QOS)
+        swarm.spin_until(lambda: swarm.simulator.truth.step > 10, 30.0)
+        for k in range(30):
+            pub.publish(intruder.forged_state(k))
+            swarm.spin_until(lambda: True, 0.01)
+        assert swarm.run(timeout_s=60.0) == 0
+        screened = {agent.config.agent_id: sum(agent._ignored.values()) for agent in swarm.agents}
+    err = capfd.readouterr().err
+    assert all(screened[j] for j in (1, 3, 7)), screened
+    assert "intrusion: /agent_2/consensus has 2 publishers" in err and "Traceback" not in err
+
+
+def test_an_injected_receive_delay_ages_the_neighbours_states(tmp_path: Path, capfd: pytest.CaptureFixture[str]) -> None:
+    """receive_delay_s holds each neighbour state that long in the agents' receive path (no netem here). Beyond
+    the max age (0.5 s) every state is stale on use: each agent reports its neighbours lost and holds."""
+    scenario = shortened("default", tmp_path, 4.0)
+    with in_process_swarm(scenario, realtime=True, receive_delay_s=0.6) as swarm:
+        assert swarm.run(timeout_s=60.0) == 0
+    err = capfd.readouterr().err
+    for i in range(1, 8):
+        assert f"[agent_{i}.agent_{i}]: neighbour(s)" in err and "no usable neighbour left" in err
+    assert err.count("no usable neighbour left") >= 7, err[-3000:]

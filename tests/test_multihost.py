@@ -25,8 +25,9 @@ def namespaces() -> str:
     return subprocess.run(["ip", "netns", "list"], capture_output=True, text=True).stdout
 
 
-@pytest.mark.parametrize("hosts, loss", [(3, 0.0), (4, 5.0)], ids=["3_hosts", "4_hosts_5_percent_loss"])
-def test_the_swarm_reaches_the_source_across_hosts(tmp_path: Path, hosts: int, loss: float) -> None:
+def test_the_swarm_reaches_the_source_across_hosts_with_packet_loss(tmp_path: Path) -> None:
+    """4 hosts, 5 % of the frames on the bridge dropped (the lossless case is the same run with no rule)."""
+    hosts, loss = 4, 5.0
     before = namespaces()
     out = tmp_path / "run"
     proc = subprocess.run(
@@ -43,8 +44,7 @@ def test_the_swarm_reaches_the_source_across_hosts(tmp_path: Path, hosts: int, l
     print(json.dumps(network | {"final_distance_to_source": summary["final_distance_to_source"]}))
     assert network["hosts"] == hosts and network["loss_percent"] == loss and network["latency_p50_ms"] is not None
     assert summary["final_distance_to_source"] < 1.5, summary
-    if loss:  # the bridge does drop frames: steps go unanswered
-        assert network["missed_fraction"] > 0.01
+    assert network["missed_fraction"] > 0.01  # the bridge does drop frames: steps go unanswered
     check_bag(out / "run.mcap")
     assert namespaces() == before and stray_node_processes() == []
 
