@@ -37,40 +37,31 @@ def test_faults_parse_and_schedule_and_bad_ones_are_named() -> None:
 
 
 @pytest.mark.ros
-def test_a_stalled_agent_brakes_and_the_swarm_still_reaches_the_source(tmp_path: Path) -> None:
-    """The issue's case: an agent stopped (SIGSTOP) for 2 s in real time while the formation still forms (large
-    commands). Its body brakes instead of flying on with its last command, and the swarm ends within 1.5 m of
-    the source (undisturbed, the batch run ends 0.65 m from it after 70 s)."""
+def test_the_swarm_goes_on_when_an_agent_stalls_agents_die_and_a_restarted_one_rejoins(tmp_path: Path) -> None:
+    """Real time, the formation started 8 m from the source. Agent 3 is stopped (SIGSTOP) for 2 s while the
+    formation still forms (large commands): its body brakes instead of flying on with its last command. Agents 3
+    and 5 are then killed at t = 5 s and agent 3 restarted at 12 s: the run completes, the losses are reported
+    with their times, and the survivors (all but 5) reach the source in their formation (undisturbed, the batch
+    run ends 0.65 m from it after 70 s)."""
     out = tmp_path / "run"
-    proc = run_swarm(near_source(tmp_path, 8.0, 70.0), out, "--realtime", "--fault", "stop:3@1+2", "--no-figures")
-    assert proc.returncode == 0, proc.stderr
-    summary = json.loads((out / "summary.json").read_text())
-    assert summary["faults"] == [{"kind": "stop", "agent": 3, "at_s": 1.0, "duration_s": 2.0}]
-    assert summary["agents_lost"] == [] and summary["final_distance_to_source"] < 1.5, summary
-    log = (out / "logs" / "field_server.log").read_text()
-    assert "agent 3: no command for" in log and "braking to a stop" in log and "agent 3: commands again" in log
-    check_bag(out / "run.mcap")
-    assert run_metadata(out / "run.mcap")["faults"] == "stop:3@1+2"
-
-
-@pytest.mark.ros
-def test_the_swarm_goes_on_when_agents_die_and_a_restarted_one_rejoins(tmp_path: Path) -> None:
-    """Agents 3 and 5 killed at t = 5 s, agent 3 restarted at 12 s: the run completes, the loss is reported
-    with its time, and the survivors (all but 5) reach the source in their formation."""
-    out = tmp_path / "run"
-    faults = ["--fault", "kill:3@5", "--fault", "kill:5@5", "--fault", "restart:3@12"]
+    labels = ["stop:3@1+2", "kill:3@5", "kill:5@5", "restart:3@12"]
+    faults = [arg for label in labels for arg in ("--fault", label)]
     proc = run_swarm(near_source(tmp_path, 8.0, 70.0), out, "--realtime", *faults, "--no-figures")
     assert proc.returncode == 0, proc.stderr
     assert "agent_5 lost at t = " in proc.stdout and "the swarm goes on" in proc.stdout
     summary = json.loads((out / "summary.json").read_text())
+    assert summary["faults"][0] == {"kind": "stop", "agent": 3, "at_s": 1.0, "duration_s": 2.0}
     lost = {a["id"]: a["time_s"] for a in summary["agents_lost"]}
     assert set(lost) == {3, 5} and all(4.5 < t < 7.0 for t in lost.values()), summary["agents_lost"]
     assert summary["agents_rejoined"] == [{"id": 3, "time_s": 12.0}] and summary["survivors"] == [1, 2, 3, 4, 6, 7]
     assert summary["survivors_final_distance_to_source"] < 1.5, summary
     assert summary["survivors_formation_rms_error"] < 0.5, summary
-    assert "agent 5: no command for" in (out / "logs" / "field_server.log").read_text()
+    log = (out / "logs" / "field_server.log").read_text()
+    assert "agent 3: no command for" in log and "braking to a stop" in log and "agent 3: commands again" in log
+    assert "agent 5: no command for" in log
     assert (out / "logs" / "agent_3.restart1.log").exists()
     check_bag(out / "run.mcap")
+    assert run_metadata(out / "run.mcap")["faults"] == " ".join(labels)
     assert stray_node_processes() == []
 
 
