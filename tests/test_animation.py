@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from conftest import ROOT, run_swarm, shortened
+from conftest import ROOT
 from field_server.plotting import animation_frames
 
 
@@ -22,8 +22,8 @@ def test_the_frames_spread_evenly_over_the_run() -> None:
 
 
 @pytest.mark.ros
-def test_plot_run_animates_a_bag(tmp_path: Path) -> None:
-    assert run_swarm(shortened("unicycle", tmp_path, 3.0), tmp_path / "run", "--no-figures").returncode == 0
+def test_plot_run_animates_a_bag(tmp_path: Path, unicycle_run: tuple[Path, Path]) -> None:
+    shutil.copytree(unicycle_run[1], tmp_path / "run")  # the animation goes beside the bag
 
     def plot(*args: str) -> subprocess.CompletedProcess:
         return subprocess.run(

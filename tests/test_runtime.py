@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 import os
 import re
+import shutil
 import signal
 import subprocess
 import sys
@@ -171,12 +172,12 @@ def test_two_runs_at_once_do_not_see_each_other(tmp_path: Path) -> None:
     assert stray_node_processes() == []
 
 
-def test_replay_while_recording_again_gives_the_same_messages_in_the_same_order(tmp_path: Path) -> None:
+def test_replay_while_recording_again_gives_the_same_messages_in_the_same_order(
+    tmp_path: Path, default_run: tuple[Path, Path]
+) -> None:
     from swarm_runtime.bag_reader import read_raw, scenario_text
 
-    scenario = shortened("default", tmp_path, 3.0)
-    assert run_swarm(scenario, tmp_path / "run").returncode == 0
-    original = tmp_path / "run" / "run.mcap"
+    original = default_run[1] / "run.mcap"
     replayed_scenario = tmp_path / "from_bag.yaml"
     replayed_scenario.write_text(scenario_text(original)[1])
     env = dict(os.environ, ROS_DOMAIN_ID="7", ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
@@ -211,12 +212,13 @@ def test_replay_while_recording_again_gives_the_same_messages_in_the_same_order(
     assert [t for t, _ in second] == [t for t, _ in first]  # the global order too
 
 
-def test_plot_run_makes_the_figures_from_the_bag_alone(tmp_path: Path) -> None:
-    scenario = shortened("unicycle", tmp_path, 2.0)
-    assert run_swarm(scenario, tmp_path / "run").returncode == 0
-    scenario.unlink()  # the bag must be enough
+def test_plot_run_makes_the_figures_from_the_bag_alone(tmp_path: Path, unicycle_run: tuple[Path, Path]) -> None:
+    bag = tmp_path / "bag" / "run.mcap"  # the bag alone, without its scenario file
+    bag.parent.mkdir()
+    shutil.copy(unicycle_run[1] / "run.mcap", bag)
+    shutil.copy(unicycle_run[1] / "metadata.yaml", bag.parent)
     proc = subprocess.run(
-        [str(ROOT / "scripts" / "plot_run.sh"), str(tmp_path / "run" / "run.mcap"), "--out", str(tmp_path / "fig")],
+        [str(ROOT / "scripts" / "plot_run.sh"), str(bag), "--out", str(tmp_path / "fig")],
         capture_output=True,
         text=True,
     )

@@ -10,7 +10,6 @@ import numpy as np
 import pytest
 from swarm_runtime.bag_reader import read_messages
 
-from conftest import run_swarm, shortened
 from swarm_agent import conversions, topics
 from swarm_agent.core.control import formation_targets, normalised
 from swarm_agent.core.graph import SwarmGraph
@@ -31,11 +30,10 @@ def test_a_formation_target_is_where_the_neighbours_place_the_agent(scenario_nam
 
 
 @pytest.mark.ros
-def test_the_bag_holds_the_agents_view_built_from_their_shared_states(tmp_path: Path) -> None:
-    scenario = shortened("default", tmp_path, 5.0)
-    assert run_swarm(scenario, tmp_path / "run", "--no-figures", "--agent-view").returncode == 0
+def test_the_bag_holds_the_agents_view_built_from_their_shared_states(default_run: tuple[Path, Path]) -> None:
+    scenario, run = default_run  # run with --agent-view
     sc = load_scenario(scenario)
-    bag = tmp_path / "run" / "run.mcap"
+    bag = run / "run.mcap"
     shared: dict[int, dict[tuple, np.ndarray | None]] = {i: {} for i in range(sc.n_agents)}  # position -> gradient
     poses, markers = {}, {}
     wanted = {topics.topic(sc.mission, i, topics.CONSENSUS): i - 1 for i in range(1, sc.n_agents + 1)}

@@ -15,7 +15,7 @@ from swarm_runtime.bag_reader import read_messages
 from swarm_runtime.live_view import LIVE_TOPICS
 from swarm_runtime.ros2msg import clock_time_ns
 
-from conftest import ROOT, check_bag, run_swarm, shortened
+from conftest import ROOT, check_bag
 from field_server.fields import ScalarField
 from field_server.truth_view import MARKER_PERIOD_S, METRICS_PERIOD_S, TruthView, publications
 from swarm_agent import conversions, topics
@@ -81,11 +81,8 @@ def test_the_field_grid_covers_the_run_and_peaks_at_the_source(scenario_named: C
 
 
 @pytest.mark.ros
-def test_a_bag_holds_tf_poses_and_markers_equal_to_the_truth(tmp_path: Path) -> None:
-    scenario = shortened("default", tmp_path, 3.0)
-    out = tmp_path / "run"
-    proc = run_swarm(scenario, out, "--no-figures")
-    assert proc.returncode == 0, proc.stderr
+def test_a_bag_holds_tf_poses_and_markers_equal_to_the_truth(default_run: tuple[Path, Path]) -> None:
+    scenario, out = default_run
     bag = out / "run.mcap"
     report = check_bag(bag)
     for name in (topics.TF, topics.TRUTH_POSES, topics.TRUTH_MARKERS, topics.TRUTH_FIELD):
