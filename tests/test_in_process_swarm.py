@@ -13,8 +13,9 @@ import pytest
 import rclpy
 import yaml
 from in_process import in_process_swarm
+from swarm_runtime.bench import grid_scenario
 
-from conftest import shortened
+from conftest import SCENARIOS, shortened
 from field_server.batch import run_batch
 from swarm_agent import exit_codes
 from swarm_agent.core.scenario import load_scenario
@@ -140,3 +141,17 @@ def test_an_injected_receive_delay_ages_the_neighbours_states(tmp_path: Path, ca
     for i in range(1, 8):
         assert f"[agent_{i}.agent_{i}]: neighbour(s)" in err and "no usable neighbour left" in err
     assert err.count("no usable neighbour left") >= 7, err[-3000:]
+
+
+@pytest.mark.parametrize("name", ["grid_20", "swarm_100"])
+def test_a_large_lockstep_run_of_the_nodes_equals_the_batch_run(tmp_path: Path, name: str) -> None:
+    """The benchmark's 4 x 5 grid swarm (2 s) and the shipped 100-agent scenario (1 s): every node, one executor."""
+    data = grid_scenario() if name == "grid_20" else yaml.safe_load((SCENARIOS / "swarm_100.yaml").read_text())
+    scenario = tmp_path / f"{name}.yaml"
+    scenario.write_text(yaml.safe_dump(dict(data, duration_s=2.0 if name == "grid_20" else 1.0)))
+    sc = load_scenario(scenario)
+    with in_process_swarm(scenario) as swarm:
+        assert swarm.run(timeout_s=300.0) == 0
+        ros = swarm.positions
+    assert ros.shape == (sc.steps + 1, sc.n_agents, 2)
+    assert np.max(np.abs(ros - run_batch(sc).positions)) < 1e-9

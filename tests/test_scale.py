@@ -1,5 +1,5 @@
-"""Throughput and scale through ROS: several agents per process, a 100-agent lockstep run equal to the batch
-run, and the benchmark's file (its shape, not its speed)."""
+"""Throughput and scale through ROS: several agents per process and the benchmark's file (its shape, not its
+speed). (20- and 100-agent lockstep runs equal to the batch run: tests/test_in_process_swarm.py.)"""
 
 from __future__ import annotations
 
@@ -9,11 +9,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import yaml
 from swarm_runtime.bag_reader import ground_truth
-from swarm_runtime.bench import grid_scenario
 
-from conftest import ROOT, SCENARIOS, check_bag, run_swarm, shortened, stray_node_processes
+from conftest import ROOT, run_swarm, shortened
 from field_server.batch import run_batch
 from swarm_agent.core.scenario import load_scenario
 
@@ -35,22 +33,6 @@ def test_agents_grouped_in_processes_still_equal_the_batch_run(tmp_path: Path) -
     assert refused.returncode == 2 and "--fault acts on one agent's process" in refused.stderr
 
 
-def test_a_100_agent_lockstep_run_of_the_shipped_scenario_equals_the_batch_run(tmp_path: Path) -> None:
-    data = yaml.safe_load((SCENARIOS / "swarm_100.yaml").read_text())
-    data["duration_s"] = 1.0
-    scenario = tmp_path / "swarm_100.yaml"
-    scenario.write_text(yaml.safe_dump(data))
-    out = tmp_path / "run"
-    proc = run_swarm(scenario, out, "--no-figures", timeout=600)
-    assert proc.returncode == 0, proc.stderr
-    check_bag(out / "run.mcap")
-    sc = load_scenario(scenario)
-    ros = ground_truth(out / "run.mcap", sc.mission)
-    assert ros.positions.shape == (21, 100, 2)
-    assert np.max(np.abs(ros.positions - run_batch(sc).positions)) < 1e-9
-    assert stray_node_processes() == []
-
-
 def test_bench_quick_writes_the_figures_the_issue_names(tmp_path: Path) -> None:
     out = tmp_path / "bench.json"
     proc = subprocess.run(
@@ -65,15 +47,3 @@ def test_bench_quick_writes_the_figures_the_issue_names(tmp_path: Path) -> None:
         batch = bench["batch"][f"{n}_agents"]
         assert batch["wall_s"] > 0 and batch["rss_mb_peak"] > 0 and batch["steps"] == 2000, batch
     assert out.with_suffix(".png").stat().st_size > 10_000
-
-
-def test_a_20_agent_lockstep_run_equals_the_batch_run(tmp_path: Path) -> None:
-    """The benchmark's 4 x 5 grid swarm (two agent processes of ten)."""
-    scenario = tmp_path / "grid.yaml"
-    scenario.write_text(yaml.safe_dump(dict(grid_scenario(), duration_s=2.0)))
-    proc = run_swarm(scenario, tmp_path / "run", "--no-figures")
-    assert proc.returncode == 0, proc.stderr
-    sc = load_scenario(scenario)
-    ros = ground_truth(tmp_path / "run" / "run.mcap", sc.mission)
-    assert ros.positions.shape == (41, 20, 2)
-    assert np.max(np.abs(ros.positions - run_batch(sc).positions)) < 1e-9
