@@ -36,9 +36,9 @@ def run_distributed(scenario: Scenario) -> np.ndarray:
         "single_integrator",
         "unicycle",
         "level_curve",
-        "combined",
+        pytest.param("combined", marks=pytest.mark.long),
         "thesis/ch5_quadrotor",
-        "beyond/spatial_noise_adaptive",
+        pytest.param("beyond/spatial_noise_adaptive", marks=pytest.mark.long),
         "beyond/free_formation",
     ],
 )

@@ -27,6 +27,7 @@ def rows(request: pytest.FixtureRequest) -> dict:
     return {(r["gradient"], r["filters"]): r for r in compare(s.replaced(duration_s=200.0))}
 
 
+@pytest.mark.long
 def test_the_ideal_and_the_centralised_gradient_lead_and_raw_distributed_estimates_trail(rows: dict) -> None:
     true = rows[("true gradient (ideal)", "n/a")]["final_distance_to_source"]
     central = rows[("centralised least squares", "on")]["final_distance_to_source"]

@@ -23,6 +23,7 @@ def summary_of(scenario: Scenario) -> tuple[Any, dict]:
     return r, summarise(scenario, r.time, r.positions, r.velocities, r.wall_time_s)
 
 
+@pytest.mark.long
 def test_default_scenario_with_noise_reaches_the_source_in_formation(scenario_named: Callable[[str], Scenario]) -> None:
     _, s = summary_of(scenario_named("default"))
     print(json.dumps(s, indent=1))
@@ -31,6 +32,7 @@ def test_default_scenario_with_noise_reaches_the_source_in_formation(scenario_na
     assert s["source_position"] == [40.0, 80.0]
 
 
+@pytest.mark.long
 def test_default_scenario_without_noise_ends_within_0_3_m(scenario_named: Callable[[str], Scenario]) -> None:
     sc = scenario_named("default")
     quiet = sc.replaced(
@@ -50,6 +52,7 @@ def test_runs_are_deterministic_for_a_seed(scenario_named: Callable[[str], Scena
     assert not np.array_equal(a.positions, c.positions)
 
 
+@pytest.mark.long
 def test_level_curve_centroid_tracks_psi_ref_at_the_commanded_speed(scenario_named: Callable[[str], Scenario]) -> None:
     sc = scenario_named("level_curve")
     r, s = summary_of(sc)
@@ -64,6 +67,7 @@ def test_level_curve_centroid_tracks_psi_ref_at_the_commanded_speed(scenario_nam
     print(f"centroid level error {s['level_error_mean']:.4f}, agents' {agent_err:.3f}, speed {speed:.3f} m/s")
 
 
+@pytest.mark.long
 def test_combined_mode_switches_from_seeking_to_tracking_both_levels(scenario_named: Callable[[str], Scenario]) -> None:
     sc = scenario_named("combined")
     r, s = summary_of(sc)
@@ -76,6 +80,7 @@ def test_combined_mode_switches_from_seeking_to_tracking_both_levels(scenario_na
     assert s["level_error_max"] < 0.5
 
 
+@pytest.mark.long
 def test_unicycles_reach_the_source_without_entering_the_avoidance_radius(scenario_named: Callable[[str], Scenario]) -> None:
     sc = scenario_named("unicycle")
     _, s = summary_of(sc)

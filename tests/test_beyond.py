@@ -71,6 +71,7 @@ def test_a_plume_peaks_at_its_peak_near_its_source_and_stretches_downwind() -> N
     assert downwind > 0.3 and upwind < 1e-3 * downwind and across < 1e-2 * downwind
 
 
+@pytest.mark.long
 def test_the_global_maximum_of_several_sources_is_the_highest_and_moves_with_the_field() -> None:
     components = tuple(
         GaussianComponent(a, c, (6.0, 6.0)) for a, c in ((1.0, (0.0, 0.0)), (2.5, (40.0, 10.0)), (2.0, (-30.0, 30.0)))
@@ -146,6 +147,7 @@ def test_on_a_field_with_one_maximum_the_scale_returns_to_one_and_neighbours_agr
     assert np.max(np.abs(r.formation_scales[:, edges[:, 0]] - r.formation_scales[:, edges[:, 1]])) < 0.2
 
 
+@pytest.mark.long
 def test_on_the_noisy_field_the_adaptive_swarm_finds_the_source_and_the_fixed_one_stalls() -> None:
     adaptive = load_scenario(ADAPTIVE)
     fixed = adaptive.replaced(formation_scale=FormationScaleConfig())

@@ -99,6 +99,7 @@ def test_recording_every_kth_step_keeps_those_rows_of_the_same_run() -> None:
     assert np.array_equal(tenth.gradients, every.gradients[::10]) and np.array_equal(tenth.commands, every.commands[::10])
 
 
+@pytest.mark.long
 def test_simulate_runs_the_1000_agent_scenario_recording_every_kth_step_by_default(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
 ) -> None:

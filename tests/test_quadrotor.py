@@ -88,6 +88,7 @@ def test_lti_command_for_one_agent_equals_the_stacked_form() -> None:
         assert_allclose(v_i, v_all[i], rtol=1e-12, atol=1e-12)
 
 
+@pytest.mark.long
 def test_batch_quadrotor_swarm_finds_the_source_at_the_speed_set_by_k_t(scenario_named: Callable[[str], Scenario]) -> None:
     """Ch. 5 without noise, started 25 m from the source: travel at k_T x ramp gain, then stop at the source."""
     s = scenario_named("thesis/ch5_quadrotor")
