@@ -1,6 +1,6 @@
 """The baselines the thesis argues against, on one scenario: ``scripts/compare_baselines.sh SCENARIO``.
 
-Runs the batch simulator (which the lockstep ROS run equals, tests/test_runtime.py)
+Runs the batch simulator (which the lockstep ROS run equals, tests/test_in_process_swarm.py)
 with the true gradient (the ideal limit), the centralised least-squares
 gradient (all agents' data at the formation's centre), and each distributed
 estimator, with and without the consensus filters, and reports the time to

@@ -161,7 +161,12 @@ class AgentNode(Node):
                 now=lambda: self.get_clock().now().nanoseconds,
                 logger=self.get_logger(),
             )
-            self.create_subscription(Time, topics.MISSION_START, self.on_mission_start(realtime), topics.MISSION_START_QOS)
+            self.create_subscription(
+                Time,
+                topics.MISSION_START,
+                lambda msg: realtime.mission_start(conversions.ns_from_stamp(msg)),
+                topics.MISSION_START_QOS,
+            )
         else:
             self.schedule = LockstepSchedule(
                 period_ns, config.neighbour_ids, self.model.senses_nearby_agents, self._share, self._act
@@ -222,10 +227,6 @@ class AgentNode(Node):
 
     def on_nearby(self, msg: Any) -> None:
         self.schedule.nearby(conversions.ns_from_stamp(msg.header.stamp), conversions.nearby_offsets(msg))
-
-    @staticmethod
-    def on_mission_start(schedule: RealtimeSchedule) -> Any:
-        return lambda msg: schedule.mission_start(conversions.ns_from_stamp(msg))
 
     def on_intrusion(self, line: str) -> None:
         if not self.schedule.stops_on_intrusion:

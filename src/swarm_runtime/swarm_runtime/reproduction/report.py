@@ -57,7 +57,7 @@ def baseline_comparison() -> list[str]:
         "",
         f"## Baselines on scenarios/default.yaml ({scenario.world.duration_s:g} s; `scripts/compare_baselines.sh`)",
         "",
-        "The batch simulator (equal to the lockstep ROS run, tests/test_runtime.py) with the gradient replaced by the "
+        "The batch simulator (equal to the lockstep ROS run, tests/test_in_process_swarm.py) with the gradient replaced by the "
         "true gradient (the ideal limit) or by one least-squares gradient from all agents' data at the formation's "
         "centre (all-to-all, what the thesis argues against), and each distributed estimator; with the consensus "
         "filters and without them (raw noisy measurements).",

@@ -1,7 +1,7 @@
 """Runs every variant of the chosen experiments through the swarm (the launcher, lockstep) and judges their claims.
 
 ``batch=True`` runs them in the batch simulator instead, which the lockstep ROS run equals (tests check
-both: tests/test_agent_controller.py, tests/test_runtime.py): the same claims in a fraction of the time.
+both: tests/test_agent_controller.py, tests/test_in_process_swarm.py): the same claims in a fraction of the time.
 """
 
 from __future__ import annotations
