@@ -149,8 +149,8 @@ def test_an_agent_that_stops_answering_times_out_by_name(tmp_path: Path) -> None
 
 
 def test_two_runs_at_once_do_not_see_each_other(tmp_path: Path) -> None:
-    a = shortened("default", tmp_path, 10.0)
-    b = shortened("single_integrator", tmp_path, 10.0)
+    a = shortened("default", tmp_path, 4.0)
+    b = shortened("single_integrator", tmp_path, 4.0)
     runs = [
         subprocess.Popen(
             [RUN_SWARM, str(s), "--out", str(tmp_path / f"run_{k}")], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True

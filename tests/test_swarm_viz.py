@@ -45,7 +45,9 @@ def test_the_bag_holds_the_agents_view_built_from_their_shared_states(default_ru
             poses[conversions.ns_from_stamp(msg.header.stamp)] = np.array([[p.position.x, p.position.y] for p in msg.poses])
         else:
             markers[conversions.ns_from_stamp(msg.markers[0].header.stamp)] = msg
-    assert len(poses) >= 8 and set(markers) == set(poses)  # every 0.5 s of the 5 s, once every agent was heard
+    # every 0.5 s of the 5 s, once every agent was heard; the viewer is not watched and the recorder does not wait
+    # for its last message, so the markers of the run's last instant may be missing from the bag
+    assert len(poses) >= 8 and set(markers) <= set(poses) and set(poses) - set(markers) <= {max(poses)}
     offsets = np.array(sc.mission.offsets, dtype=float)
     graph = SwarmGraph.from_adjacency(sc.mission.adjacency())
     for stamp, positions in poses.items():

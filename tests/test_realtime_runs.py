@@ -1,0 +1,141 @@
+"""Real-time swarms as processes, which take as long as the time they simulate: a run with faults (an agent
+stalls, two die, one restarts), a cut graph, and a run across network namespaces ("hosts") with packet loss.
+
+The three are started together when the first of these tests needs them (a module fixture) and each test
+waits for its own: they spend their time waiting for the wall clock, not computing (7 agents at 20 Hz each),
+so together they take about as long as the longest alone. Each run has a ROS domain of its own (the
+launcher's lock; multihost: namespaces of its own). Real processes, real bags.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+from collections.abc import Iterator
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pytest
+from swarm_runtime.bag_reader import run_metadata
+
+from conftest import ROOT, RUN_SWARM, check_bag, near_source, stray_node_processes
+
+pytestmark = pytest.mark.ros
+MULTIHOST = str(ROOT / "scripts" / "multihost.sh")
+FAULTS = ["stop:3@1+2", "kill:3@5", "kill:5@5", "restart:3@12"]
+CAN_MAKE_HOSTS = os.geteuid() == 0 and bool(shutil.which("ip") and shutil.which("nft"))
+
+
+@dataclass
+class Run:
+    proc: subprocess.Popen
+    out: Path
+    timeout_s: float
+
+    def wait(self) -> tuple[int, str, str]:
+        """(exit code, stdout, stderr) once the run has ended."""
+        stdout, stderr = self.proc.communicate(timeout=self.timeout_s)
+        return self.proc.returncode, stdout, stderr
+
+
+def namespaces() -> str:
+    return subprocess.run(["ip", "netns", "list"], capture_output=True, text=True).stdout
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory: pytest.TempPathFactory) -> Iterator[dict[str, Run]]:
+    where = tmp_path_factory.mktemp("realtime")
+    started: dict[str, Run] = {}
+
+    def start(name: str, script: str, duration_s: float, options: list[str]) -> None:
+        """Start a run of the default scenario, its formation 8 m from the source, in a directory of its own."""
+        (where / name).mkdir()
+        scenario, out = near_source(where / name, 8.0, duration_s), where / name / "run"
+        argv = [script, str(scenario), *options, "--out", str(out)]
+        started[name] = Run(subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True), out, 300.0)
+
+    start("faults", RUN_SWARM, 70.0, ["--realtime", *(arg for label in FAULTS for arg in ("--fault", label)), "--no-figures"])
+    start("cut", RUN_SWARM, 40.0, ["--realtime", "--fault", "kill:2@5", "--fault", "kill:4@5"])
+    if CAN_MAKE_HOSTS:
+        before = namespaces()
+        start("multihost", MULTIHOST, 70.0, ["--hosts", "4", "--loss", "5", "--no-figures"])
+    try:
+        yield started
+    finally:
+        for run in started.values():
+            if run.proc.poll() is None:
+                run.proc.terminate()
+                run.proc.communicate(timeout=60)
+    if CAN_MAKE_HOSTS:
+        assert namespaces() == before  # every namespace multihost made is gone
+    assert stray_node_processes() == []
+
+
+def test_the_swarm_goes_on_when_an_agent_stalls_agents_die_and_a_restarted_one_rejoins(runs: dict[str, Run]) -> None:
+    """The formation started 8 m from the source. Agent 3 is stopped (SIGSTOP) for 2 s while the formation
+    still forms (large commands): its body brakes instead of flying on with its last command. Agents 3 and 5
+    are then killed at t = 5 s and agent 3 restarted at 12 s: the run completes, the losses are reported with
+    their times, and the survivors (all but 5) reach the source in their formation (undisturbed, the batch run
+    ends 0.65 m from it after 70 s)."""
+    code, stdout, stderr = runs["faults"].wait()
+    out = runs["faults"].out
+    assert code == 0, stderr
+    assert "agent_5 lost at t = " in stdout and "the swarm goes on" in stdout
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["faults"][0] == {"kind": "stop", "agent": 3, "at_s": 1.0, "duration_s": 2.0}
+    lost = {a["id"]: a["time_s"] for a in summary["agents_lost"]}
+    assert set(lost) == {3, 5} and all(4.5 < t < 7.0 for t in lost.values()), summary["agents_lost"]
+    assert summary["agents_rejoined"] == [{"id": 3, "time_s": 12.0}] and summary["survivors"] == [1, 2, 3, 4, 6, 7]
+    assert summary["survivors_final_distance_to_source"] < 1.5, summary
+    assert summary["survivors_formation_rms_error"] < 0.5, summary
+    log = (out / "logs" / "field_server.log").read_text()
+    assert "agent 3: no command for" in log and "braking to a stop" in log and "agent 3: commands again" in log
+    assert "agent 5: no command for" in log
+    assert (out / "logs" / "agent_3.restart1.log").exists()
+    check_bag(out / "run.mcap")
+    assert run_metadata(out / "run.mcap")["faults"] == " ".join(FAULTS)
+
+
+def test_a_cut_graph_leaves_the_isolated_agent_holding_and_the_connected_part_going_on(runs: dict[str, Run]) -> None:
+    """Agents 2 and 4 killed at t = 5 s (graph of Fig. 1.4: ring 2..7, spokes 1-2, 1-4, 1-6): agent 3 loses
+    both its neighbours and is cut off; agents 1, 5 and 7 keep one neighbour each (6), fewer than the two the
+    gradient needs, so their estimate falls back to eq. (2.10). The isolated agent has neither a formation
+    term nor a gradient (fallback zero): its damping brings it to rest and it holds. The connected part
+    {1, 5, 6, 7} goes on to the source (measured: 6.2 m at the cut, 1.3 m after 40 s)."""
+    code, _, stderr = runs["cut"].wait()
+    out = runs["cut"].out
+    assert code == 0, stderr
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["survivors"] == [1, 3, 5, 6, 7], summary
+    run = np.load(out / "trajectories.npz")
+    t, positions = run["time"], run["positions"]
+    source = np.array([40.0, 80.0])
+    connected = positions[:, [0, 4, 5, 6]].mean(axis=1)
+    at_cut = float(np.linalg.norm(connected[np.searchsorted(t, 5.0)] - source))
+    assert float(np.linalg.norm(connected[-1] - source)) < min(3.0, at_cut - 2.0), (at_cut, connected[-1])
+    isolated = positions[np.searchsorted(t, 12.0) :, 2]
+    assert np.max(np.linalg.norm(isolated - isolated[0], axis=1)) < 0.05  # at rest from a few seconds after the cut
+    log = (out / "logs" / "agent_3.log").read_text()
+    assert "no usable neighbour" in log and "holds" in log, log[-600:]
+    assert "gradient by the fallback" in (out / "logs" / "agent_1.log").read_text()
+    assert (out / "trajectories.png").exists()
+
+
+@pytest.mark.skipif(not CAN_MAKE_HOSTS, reason="needs root, ip, nft")
+def test_the_swarm_reaches_the_source_across_hosts_with_packet_loss(runs: dict[str, Run]) -> None:
+    """scripts/multihost.sh: 4 hosts, 5 % of the frames on the bridge dropped (the lossless case is the same run
+    with no rule)."""
+    code, stdout, stderr = runs["multihost"].wait()
+    out = runs["multihost"].out
+    assert code == 0, stderr
+    assert "multihost: 4 hosts" in stdout
+    summary = json.loads((out / "summary.json").read_text())
+    network = summary["network"]
+    print(json.dumps(network | {"final_distance_to_source": summary["final_distance_to_source"]}))
+    assert network["hosts"] == 4 and network["loss_percent"] == 5.0 and network["latency_p50_ms"] is not None
+    assert summary["final_distance_to_source"] < 1.5, summary
+    assert network["missed_fraction"] > 0.01  # the bridge does drop frames: steps go unanswered
+    assert (out / "run.mcap").stat().st_size > 1_000_000  # (a real-time bag's form: the faults run checks it)
