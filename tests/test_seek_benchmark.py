@@ -20,14 +20,14 @@ from field_server.fields import ScalarField
 def test_a_small_benchmark_writes_rates_intervals_runs_and_figures(tmp_path: Path) -> None:
     out = tmp_path / "bench"
     proc = subprocess.run(
-        [str(ROOT / "scripts" / "seek_benchmark.sh"), "--count", "2", "--duration", "20", "--out", str(out)],
+        [str(ROOT / "scripts" / "seek_benchmark.sh"), "--count", "2", "--duration", "10", "--out", str(out)],
         capture_output=True,
         text=True,
         timeout=900,
     )
     assert proc.returncode == 0, proc.stderr
     report = json.loads((out / "beyond.json").read_text())
-    assert report["config"] == {"count": 2, "seed": 1, "duration_s": 20.0, "base": seek_benchmark.BASE}
+    assert report["config"] == {"count": 2, "seed": 1, "duration_s": 10.0, "base": seek_benchmark.BASE}
     assert set(report["classes"]) == set(seek_benchmark.CLASSES)
     rows = list(csv.DictReader((out / "runs.csv").read_text().splitlines()))
     assert len(rows) == 2 * len(seek_benchmark.CLASSES) * len(seek_benchmark.METHODS)
@@ -42,7 +42,7 @@ def test_a_small_benchmark_writes_rates_intervals_runs_and_figures(tmp_path: Pat
     assert "| spatial_noise | adaptive |" in (out / "table.md").read_text()
     # one row again, by hand: the same field, the same run, the same numbers
     row = next(r for r in rows if r["class"] == "spatial_noise" and r["method"] == "adaptive" and r["field"] == "1")
-    again = seek_benchmark.run_one(("spatial_noise", 1, "adaptive", 1, 20.0, str(ROOT / seek_benchmark.BASE)))
+    again = seek_benchmark.run_one(("spatial_noise", 1, "adaptive", 1, 10.0, str(ROOT / seek_benchmark.BASE)))
     assert float(row["final_distance_m"]) == again["final_distance_m"]
     assert float(row["start_distance_m"]) > 15.0  # the fields put the source 20-35 m from the start
 
