@@ -100,6 +100,7 @@ def run_batch(scenario: Scenario, gradient_source: str = "distributed", record_e
     filt_psi = np.array(flt.initial_concentration, dtype=float) if flt.initial_concentration is not None else np.zeros(n)
     model = m.model
     state = OwnState.initial(m, n)
+    unit_scales = np.ones(n)  # without the adaptive scale
 
     if record_every < 1:
         raise ValueError(f"record_every {record_every}: record at least every step (1) or every K-th (K > 1)")
@@ -127,7 +128,7 @@ def run_batch(scenario: Scenario, gradient_source: str = "distributed", record_e
             out_psi[row] = truth.true_concentrations()
         if k == 0 and flt.enabled and flt.initial_state == "first_measurement":
             filt_pos, filt_psi = meas.positions.copy(), meas.concentrations.copy()
-        scales = state.scale.scale if state.scale is not None else np.ones(n)
+        scales = state.scale.scale if state.scale is not None else unit_scales
         stack = StackInputs(meas.positions, filt_pos, meas.concentrations, filt_psi, meas.velocities, scales, offsets)
         nearby = truth.nearby_agents() if model.senses_nearby_agents else []
         readings = OwnReadings(meas.headings, meas.attitudes, nearby)

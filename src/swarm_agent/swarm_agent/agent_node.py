@@ -141,8 +141,8 @@ class AgentNode(Node):
         check_run_mode(mission, options.realtime)
         self.config, self.options = config, options
         self.controller = AgentController(config)
-        self.model = config.model
-        period_ns = topics.period_ns(config.control_period_s)
+        self.model = mission.model
+        period_ns = topics.period_ns(mission.control_period_s)
         self.frame = topics.base_frame(mission, agent_id)
         extra = 1 if options.expect_recorder else 0
         self._expected_consensus_subs = len(config.neighbour_ids) + extra
@@ -227,6 +227,9 @@ class AgentNode(Node):
 
     def on_nearby(self, msg: Any) -> None:
         self.schedule.nearby(conversions.ns_from_stamp(msg.header.stamp), conversions.nearby_offsets(msg))
+
+    def on_mission_start(self, schedule: RealtimeSchedule, msg: Time) -> None:
+        schedule.mission_start(conversions.ns_from_stamp(msg))
 
     def on_intrusion(self, line: str) -> None:
         if not self.schedule.stops_on_intrusion:

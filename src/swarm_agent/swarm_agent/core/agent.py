@@ -26,7 +26,6 @@ from numpy.typing import ArrayLike
 from swarm_agent.core.errors import ScenarioError
 from swarm_agent.core.gradient import GradientStatus
 from swarm_agent.core.graph import SwarmGraph
-from swarm_agent.core.models import Model
 from swarm_agent.core.scenario import FIELD_DIMENSION, Mission
 from swarm_agent.core.step import OwnReadings, OwnState, StackInputs, advance
 
@@ -55,14 +54,6 @@ class AgentConfig:
             mean_offset=tuple(float(v) for v in np.mean(mission.offsets, axis=0)),
             mission=mission,
         )
-
-    @property
-    def model(self) -> Model:
-        return self.mission.model
-
-    @property
-    def control_period_s(self) -> float:
-        return self.mission.control_period_s
 
 
 @dataclass(frozen=True)
@@ -93,8 +84,8 @@ class AgentController:
 
     def __init__(self, config: AgentConfig):
         self.config, self.mission = config, config.mission
-        self.model = config.model
-        self.dimension = config.model.position_dimension
+        self.model = self.mission.model
+        self.dimension = self.model.position_dimension
         self._offsets = dict(zip(config.neighbour_ids, config.neighbour_offsets, strict=True))
         self._own_offset = np.asarray(config.offset, float)
         self._position_state = np.zeros(self.dimension)
