@@ -124,7 +124,7 @@ def test_codec_fields_default_and_name_errors() -> None:
     wire = c.encode({"pose.pose.position.x": 2.5, "child_frame_id": "agent_3/base_link"})
     msg = deserialize_message(wire, Odometry)
     assert msg.pose.pose.position.x == 2.5 and msg.child_frame_id == "agent_3/base_link"
-    assert msg.pose.pose.orientation.w == 0.0 and msg.header.frame_id == ""
+    assert msg.pose.pose.orientation.w == 1.0 and msg.header.frame_id == ""  # the definition's defaults
     with pytest.raises(KeyError, match="Odometry has no field 'pose.position.x'"):
         c.encode({"pose.position.x": 1.0})
     with pytest.raises(ValueError, match="not little-endian CDR"):

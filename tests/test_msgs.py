@@ -18,6 +18,7 @@ from nav_msgs.msg import Odometry
 from rclpy.serialization import deserialize_message, serialize_message
 
 from swarm_agent import conversions, model_messages
+from swarm_agent.cdr_codec import codec
 from swarm_agent.core import quadrotor_synthesis
 from swarm_agent.core.models import REGISTRY
 from swarm_msgs.msg import Concentration, ConsensusState
@@ -138,27 +139,30 @@ def test_quadrotor_odometry_round_trip_keeps_the_model_state() -> None:
     for _ in range(50):
         position, velocity = rng.normal(size=3) * 20, rng.normal(size=3)
         attitude = rng.uniform(-1.7, 1.7, size=6)  # roll, roll', pitch, pitch', yaw, yaw' (pitch past 90 deg too)
-        msg = conversions.quadrotor_odometry(5, "agent_1/base_link", position, velocity, attitude)
-        msg = deserialize_message(serialize_message(msg), Odometry)
-        q = msg.pose.pose.orientation
+        wire = conversions.ODOMETRY.encode(
+            conversions.quadrotor_odometry_fields(5, "agent_1/base_link", position, velocity, attitude)
+        )
+        q = deserialize_message(wire, Odometry).pose.pose.orientation
         assert abs(q.x**2 + q.y**2 + q.z**2 + q.w**2 - 1) < 1e-12
-        p, v, a = conversions.quadrotor_odometry_arrays(msg)
+        p, v, a = conversions.quadrotor_odometry_arrays(conversions.ODOMETRY.decode(wire))
         assert np.allclose(p, position, atol=1e-12) and np.allclose(v, velocity, atol=1e-12)
         assert np.allclose(a, attitude, atol=1e-12)
-    level = conversions.quadrotor_odometry(0, "b", [0, 0, 0], [1.0, 2.0, 3.0], np.zeros(6))
-    assert (level.twist.twist.linear.x, level.twist.twist.linear.y, level.twist.twist.linear.z) == (1.0, 2.0, 3.0)
-    yawed = conversions.quadrotor_odometry(0, "b", [0, 0, 0], [0, 0, 0], [0, 0, 0, 0, 0.7, 0])
-    assert conversions.yaw_from_quaternion(yawed.pose.pose.orientation) == pytest.approx(0.7)  # a planar heading
+    level = conversions.quadrotor_odometry_fields(0, "b", [0, 0, 0], [1.0, 2.0, 3.0], np.zeros(6))
+    assert [level[f"twist.twist.linear.{a}"] for a in "xyz"] == [1.0, 2.0, 3.0]
+    yawed = conversions.quadrotor_odometry_fields(0, "b", [0, 0, 0], [0, 0, 0], [0, 0, 0, 0, 0.7, 0])
+    q = [yawed[f"pose.pose.orientation.{a}"] for a in "xyzw"]
+    assert conversions.yaw_from_quaternion(*q) == pytest.approx(0.7)  # a planar heading
 
 
 def test_quadrotor_command_is_a_body_wrench_with_the_hover_thrust() -> None:
 
     messages = model_messages.for_model(REGISTRY["quadrotor"])
     u = np.array([0.3, -0.02, 0.05, 0.001])
-    msg = messages.command_message(10, "agent_2/base_link", u)
-    assert isinstance(msg, WrenchStamped) and msg.header.frame_id == "agent_2/base_link"
+    wire = messages.command_message(10, "agent_2/base_link", u)
+    msg = deserialize_message(wire, WrenchStamped)
+    assert msg.header.frame_id == "agent_2/base_link"
     assert msg.wrench.force.z == quadrotor_synthesis.MASS * quadrotor_synthesis.GRAVITY + 0.3
-    assert np.allclose(messages.command_array(msg), u, atol=1e-15)
+    assert np.allclose(messages.command_array(codec(WrenchStamped).decode(wire)), u, atol=1e-15)
 
 
 @pytest.mark.parametrize("name", sorted(REGISTRY))
@@ -167,14 +171,15 @@ def test_every_model_has_messages_whose_command_and_odometry_round_trip(name: st
     model = REGISTRY[name]
     messages = model_messages.for_model(model)
     command = np.linspace(-0.7, 0.9, model.command_size)
-    msg = messages.command_message(1, "agent_1/base_link", command)
-    assert isinstance(msg, messages.command_type)
-    assert np.allclose(messages.command_array(msg), command, atol=1e-15)
+    wire = messages.command_message(1, "agent_1/base_link", command)
+    assert isinstance(deserialize_message(wire, messages.command_type), messages.command_type)
+    assert np.allclose(messages.command_array(codec(messages.command_type).decode(wire)), command, atol=1e-15)
     p = model.position_dimension
     position, velocity = np.linspace(1.0, 2.0, p), np.linspace(-0.3, 0.4, p)
     heading = 0.4 if model.has_heading else 0.0
     attitude = np.linspace(0.01, 0.06, model.attitude_size)
-    reading = messages.odometry_reading(messages.odometry(1, "agent_1/base_link", position, velocity, heading, attitude))
+    fields = messages.odometry_fields(1, "agent_1/base_link", position, velocity, heading, attitude)
+    reading = messages.odometry_reading(conversions.ODOMETRY.decode(conversions.ODOMETRY.encode(fields)))
     assert np.allclose(reading.position, position) and np.allclose(reading.velocity, velocity, atol=1e-12)
     assert reading.heading == pytest.approx(attitude[4] if model.attitude_size else heading)
     assert (reading.attitude is None) == (model.attitude_size == 0)

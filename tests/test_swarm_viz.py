@@ -7,6 +7,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
+from rclpy.serialization import serialize_message
 import pytest
 from swarm_runtime.bag_reader import read_messages
 
@@ -39,7 +40,7 @@ def test_the_bag_holds_the_agents_view_built_from_their_shared_states(default_ru
     wanted = {topics.topic(sc.mission, i, topics.CONSENSUS): i - 1 for i in range(1, sc.n_agents + 1)}
     for topic, _, msg in read_messages(bag, set(wanted) | {topics.SWARM_POSES, topics.SWARM_MARKERS}):
         if topic in wanted:
-            state = conversions.shared_state(msg)
+            state = conversions.shared_state(conversions.CONSENSUS.decode(serialize_message(msg)))
             shared[wanted[topic]][tuple(state.position_input)] = state.gradient if state.gradient_valid else None
         elif topic == topics.SWARM_POSES:
             poses[conversions.ns_from_stamp(msg.header.stamp)] = np.array([[p.position.x, p.position.y] for p in msg.poses])

@@ -47,6 +47,7 @@ from visualization_msgs.msg import MarkerArray
 from field_server.truth import TruthSimulator
 from field_server.truth_view import TruthView
 from swarm_agent import conversions, exit_codes, model_messages, topics, viz_messages
+from swarm_agent.cdr_codec import codec
 from swarm_agent.core.errors import ScenarioError
 from swarm_agent.core.models import ModelRangeError
 from swarm_agent.core.scenario import load_scenario
@@ -60,6 +61,7 @@ from swarm_msgs.msg import Concentration, SwarmMetrics
 # ground truth. (Waiting for the readers' acknowledgements costs Fast DDS's 3 s heartbeat period.)
 LINGER_S = 0.5
 PROGRESS_PERIOD_S = 0.5
+CLOCK = codec(Clock)
 
 
 class SimulatorNode(Node):
@@ -98,6 +100,7 @@ class SimulatorNode(Node):
         self.field_pub = self.create_publisher(OccupancyGrid, topics.TRUTH_FIELD, topics.GRID_QOS)
         self.messages = model_messages.for_mission(s.mission)
         cmd_name, cmd_type = self.messages.command_topic, self.messages.command_type
+        self._command_codec = codec(cmd_type)
         self._commands: dict[int, np.ndarray] = {}
         self._latencies_ns: list[int] = []  # real time: command receipt minus its measurement's stamp
         self._command_size = self.model.command_size
@@ -117,7 +120,7 @@ class SimulatorNode(Node):
             self.truth_pubs.append(self.create_publisher(Odometry, name(topics.GROUND_TRUTH_ODOM), topics.RELIABLE))
             if self.model.senses_nearby_agents:
                 self.nearby_pubs.append(self.create_publisher(PoseArray, name(topics.NEARBY_AGENTS), sensors))
-            self.create_subscription(cmd_type, name(cmd_name), partial(self.on_command, i), control)
+            self.create_subscription(cmd_type, name(cmd_name), partial(self.on_command, i), control, raw=True)
         # Who must be listening before step 0: the agent (measurements) and the recorder (everything).
         self._expected = [(p, 1 + extra) for p in self.odom_pubs + self.conc_pubs + self.nearby_pubs]
         self._expected += [
@@ -161,9 +164,7 @@ class SimulatorNode(Node):
                 self.start_pub.publish(conversions.stamp_from_ns(stamp))  # mission t = 0 for every agent
         else:
             stamp = self.truth.step * self.period_ns
-            clock = Clock()
-            clock.clock = conversions.stamp_from_ns(stamp)
-            self.clock_pub.publish(clock)
+            self.clock_pub.publish(CLOCK.encode({"clock.sec": stamp // 1_000_000_000, "clock.nanosec": stamp % 1_000_000_000}))
         truth = self.truth
         frames = self._frames
         if not truth.done:
@@ -171,9 +172,8 @@ class SimulatorNode(Node):
             self._measured += 1
             nearby = truth.nearby_agents() if self.model.senses_nearby_agents else None
             for i in range(self.n):
-                self.odom_pubs[i].publish(
-                    self._odometry(stamp, i, m.positions[i], m.velocities[i], m.headings[i], m.attitudes[i])
-                )
+                odometry = self._odometry(stamp, i, m.positions[i], m.velocities[i], m.headings[i], m.attitudes[i])
+                self.odom_pubs[i].publish(conversions.ODOMETRY.encode(odometry))
                 self.conc_pubs[i].publish(conversions.concentration(stamp, frames[i], m.concentrations[i], self._variances[i]))
                 if nearby is not None:
                     self.nearby_pubs[i].publish(conversions.pose_array(stamp, frames[i], nearby[i]))
@@ -182,7 +182,7 @@ class SimulatorNode(Node):
             for i in range(self.n)
         ]
         for pub, odom in zip(self.truth_pubs, odometries, strict=True):
-            pub.publish(odom)
+            pub.publish(conversions.ODOMETRY.encode(odom))
         self.tf_pub.publish(viz_messages.tf_message(odometries))
         self.poses_pub.publish(viz_messages.swarm_pose_array(stamp, odometries))
         markers = self.view.markers(truth.step, stamp, truth.time, truth.positions)
@@ -197,10 +197,11 @@ class SimulatorNode(Node):
 
     def _odometry(
         self, stamp: int, i: int, position: np.ndarray, velocity: np.ndarray, heading: float, attitude: np.ndarray
-    ) -> Odometry:
-        return self.messages.odometry(stamp, self._frames[i], position, velocity, heading, attitude)
+    ) -> conversions.Fields:
+        return self.messages.odometry_fields(stamp, self._frames[i], position, velocity, heading, attitude)
 
-    def on_command(self, agent_id: int, msg: Any) -> None:
+    def on_command(self, agent_id: int, data: bytes) -> None:
+        msg = self._command_codec.decode(data)
         command = self.messages.command_array(msg)
         if not np.all(np.isfinite(command)):
             self.get_logger().error(
@@ -210,7 +211,7 @@ class SimulatorNode(Node):
         if self.realtime:
             now = self.get_clock().now().nanoseconds
             # A plain Twist has no stamp: it counts as of its arrival (no latency to measure).
-            stamp = conversions.ns_from_stamp(msg.header.stamp) if self.messages.stamped else now
+            stamp = conversions.header_ns(msg) if self.messages.stamped else now
             newest = self._command_stamps[agent_id - 1]
             if newest is None or stamp > newest:
                 self._latest_commands[agent_id - 1] = command
@@ -219,7 +220,7 @@ class SimulatorNode(Node):
             if self.messages.stamped:
                 self._latencies_ns.append(now - stamp)
             return
-        if conversions.ns_from_stamp(msg.header.stamp) != self.truth.step * self.period_ns:
+        if conversions.header_ns(msg) != self.truth.step * self.period_ns:
             return  # a command for another step (cannot happen in lockstep; ignore)
         self._commands[agent_id] = command
         if len(self._commands) == self.n:

@@ -24,6 +24,7 @@ real time (publisher_watch).
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from collections import Counter
 from dataclasses import dataclass
@@ -178,7 +179,11 @@ class AgentNode(Node):
         self.cmd_pub = self.create_publisher(self.messages.command_type, self.messages.command_topic, topics.RELIABLE)
         for j in config.neighbour_ids:
             self.create_subscription(
-                ConsensusState, topics.topic(mission, j, topics.CONSENSUS), partial(self.on_neighbour_state, j), control
+                ConsensusState,
+                topics.topic(mission, j, topics.CONSENSUS),
+                partial(self.on_neighbour_state, j),
+                control,
+                raw=True,
             )
         self.exit_code: int | None = None
         self._ignored: Counter[str] = Counter()  # reason -> neighbour states ignored
@@ -206,27 +211,31 @@ class AgentNode(Node):
             return
         self._handshake.cancel()
         sensors = topics.measurement_qos(self.options.realtime)
-        self.create_subscription(Odometry, topics.ODOM, self.on_odom, sensors)
-        self.create_subscription(Concentration, topics.CONCENTRATION, self.on_concentration, sensors)
+        self.create_subscription(Odometry, topics.ODOM, self.on_odom, sensors, raw=True)
+        self.create_subscription(Concentration, topics.CONCENTRATION, self.on_concentration, sensors, raw=True)
         if self.model.senses_nearby_agents:
-            self.create_subscription(PoseArray, topics.NEARBY_AGENTS, self.on_nearby, sensors)
+            self.create_subscription(PoseArray, topics.NEARBY_AGENTS, self.on_nearby, sensors, raw=True)
         mode = "real time" if self.options.realtime else "lockstep"
         self.get_logger().info(f"ready: neighbours {list(self.config.neighbour_ids)}, {mode}")
 
-    # -- messages in ---------------------------------------------------------------
-    def on_odom(self, msg: Any) -> None:
-        reading = self.messages.odometry_reading(msg)
+    # -- messages in (raw CDR bytes, decoded by swarm_agent.cdr_codec) ---------------------
+    def on_odom(self, data: bytes) -> None:
+        fields = conversions.ODOMETRY.decode(data)
+        reading = self.messages.odometry_reading(fields)
         held = self._odom_hold.hold(reading, reading.finite())
         if held is not None:
-            self.schedule.odometry(conversions.ns_from_stamp(msg.header.stamp), held)
+            self.schedule.odometry(conversions.header_ns(fields), held)
 
-    def on_concentration(self, msg: Concentration) -> None:
-        held = self._concentration_hold.hold(msg.value, bool(np.isfinite(msg.value)))
+    def on_concentration(self, data: bytes) -> None:
+        fields = conversions.CONCENTRATION.decode(data)
+        value = fields["value"]
+        held = self._concentration_hold.hold(value, math.isfinite(value))
         if held is not None:
-            self.schedule.concentration(conversions.ns_from_stamp(msg.header.stamp), held)
+            self.schedule.concentration(conversions.header_ns(fields), held)
 
-    def on_nearby(self, msg: Any) -> None:
-        self.schedule.nearby(conversions.ns_from_stamp(msg.header.stamp), conversions.nearby_offsets(msg))
+    def on_nearby(self, data: bytes) -> None:
+        fields = conversions.POSE_ARRAY.decode(data)
+        self.schedule.nearby(conversions.header_ns(fields), conversions.nearby_offsets(fields))
 
     def on_mission_start(self, schedule: RealtimeSchedule, msg: Time) -> None:
         schedule.mission_start(conversions.ns_from_stamp(msg))
@@ -238,32 +247,18 @@ class AgentNode(Node):
             self.get_logger().error(f"intrusion: {line}; stopping this lockstep run")
             self.exit_code = exit_codes.INTRUSION
 
-    def _implausible(self, sender: int, msg: ConsensusState, stamp: int) -> str | None:
-        """Why a neighbour's state cannot be used, or None."""
-        if msg.agent_id != sender:
-            return f"agent_id {msg.agent_id} on agent {sender}'s topic"
-        values = (
-            msg.concentration_input,
-            msg.concentration_state,
-            msg.position_input.x,
-            msg.position_input.y,
-            msg.position_input.z,
-            msg.position_state.x,
-            msg.position_state.y,
-            msg.position_state.z,
-            msg.velocity.x,
-            msg.velocity.y,
-            msg.velocity.z,
-            msg.gradient.x,
-            msg.gradient.y,
-            msg.formation_scale,
-        )
-        if not all(np.isfinite(v) and abs(v) <= PLAUSIBLE_MAGNITUDE for v in values):
+    def _implausible(self, sender: int, fields: conversions.Fields, stamp: int) -> str | None:
+        """Why a neighbour's state (its ConsensusState's fields) cannot be used, or None."""
+        if fields["agent_id"] != sender:
+            return f"agent_id {fields['agent_id']} on agent {sender}'s topic"
+        # (a NaN compares false, an infinity is beyond any bound)
+        if not all(abs(fields[name]) <= PLAUSIBLE_MAGNITUDE for name in conversions.CONSENSUS_NUMBERS):
             return "non-finite or implausibly large values"
         return self.schedule.stamp_problem(stamp)
 
-    def on_neighbour_state(self, sender: int, msg: ConsensusState) -> None:
-        stamp = conversions.ns_from_stamp(msg.header.stamp)
+    def on_neighbour_state(self, sender: int, data: bytes) -> None:
+        msg = conversions.CONSENSUS.decode(data)
+        stamp = conversions.header_ns(msg)
         reason = self._implausible(sender, msg, stamp)
         if reason is not None:
             self._ignored[reason] += 1

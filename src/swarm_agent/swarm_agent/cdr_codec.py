@@ -21,6 +21,7 @@ from collections.abc import Mapping, Sequence
 from functools import cache
 from typing import Any
 
+from rclpy.serialization import serialize_message
 from rosidl_parser import definition as idl
 
 ENCAPSULATION = b"\x00\x01\x00\x00"  # CDR, little endian (what rmw_fastrtps writes)
@@ -38,7 +39,6 @@ _FORMATS = {  # IDL basic type -> struct code
     "uint8": "B",
     "boolean": "?",
 }
-_DEFAULTS = {"d": 0.0, "f": 0.0, "?": False}
 _COUNT = struct.Struct("<I")
 
 
@@ -174,32 +174,28 @@ class Codec:
         self.names = tuple(name for name, _ in leaves)
         self.index = {name: k for k, name in enumerate(self.names)}
         self._segments: list[Any] = []
-        defaults: list[Any] = []
         run: list[str] = []
         for name, t in leaves:
             if isinstance(t, idl.BasicType):
                 if t.typename not in _FORMATS:
                     raise TypeError(f"{msg_type.__name__}.{name}: IDL type {t.typename} is not supported")
                 run.append(_FORMATS[t.typename])
-                defaults.append(_DEFAULTS.get(run[-1], 0))
                 continue
             if run:
                 self._segments.append(_Run(run))
                 run = []
             if isinstance(t, idl.AbstractString) and not isinstance(t, idl.AbstractWString):
                 self._segments.append(_String())
-                defaults.append("")
             elif isinstance(t, idl.AbstractSequence) and isinstance(t.value_type, idl.NamespacedType):
                 self._segments.append(_MessageSequence(codec(_message_class(t.value_type))))
-                defaults.append([])
             elif isinstance(t, idl.AbstractSequence) and t.value_type.typename in _FORMATS:
                 self._segments.append(_PrimitiveSequence(_FORMATS[t.value_type.typename]))
-                defaults.append(())
             else:
                 raise TypeError(f"{msg_type.__name__}.{name}: {type(t).__name__} is not supported")
         if run:
             self._segments.append(_Run(run))
-        self.defaults = tuple(defaults)
+        # A field not given takes the message definition's default (a Quaternion's w is 1).
+        self.defaults = tuple(self.decode(serialize_message(msg_type())).values())
 
     def decode(self, data: bytes) -> dict[str, Any]:
         """The fields of one serialized message (as rclpy's raw subscriptions deliver it)."""
@@ -215,7 +211,7 @@ class Codec:
         return dict(zip(self.names, values, strict=True)), offset
 
     def values(self, fields: Mapping[str, Any]) -> list[Any]:
-        """All leaves in wire order: ``fields`` given, the rest at their defaults (zeros, empty)."""
+        """All leaves in wire order: ``fields`` given, the rest at the message definition's defaults."""
         values = list(self.defaults)
         index = self.index
         for name, value in fields.items():

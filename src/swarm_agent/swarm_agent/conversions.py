@@ -1,4 +1,9 @@
-"""Message <-> array conversions of the agent package (the only place that knows field layouts)."""
+"""Message <-> array conversions of the agent package (the only place that knows field layouts).
+
+The hot messages (odometry, concentration, consensus state, the proximity sensor's PoseArray) go as raw CDR
+bytes both ways (swarm_agent.cdr_codec: the standard types' exact wire format, without message objects):
+builders return the bytes a publisher sends, readers take the decoded fields of a raw subscription's bytes.
+"""
 
 from __future__ import annotations
 
@@ -8,14 +13,17 @@ from typing import Any
 
 import numpy as np
 from builtin_interfaces.msg import Time
-from geometry_msgs.msg import Pose, PoseArray
+from geometry_msgs.msg import PoseArray
 from nav_msgs.msg import Odometry
 
+from swarm_agent.cdr_codec import codec
 from swarm_agent.core.agent import SharedState
 from swarm_agent.topics import WORLD_FRAME
 from swarm_msgs.msg import Concentration, ConsensusState
 
 Vector = np.ndarray | Sequence[float]  # a position, velocity or attitude, as array or list
+Fields = dict[str, Any]  # a message's fields by dotted name (cdr_codec)
+ODOMETRY, CONCENTRATION, CONSENSUS, POSE_ARRAY = (codec(t) for t in (Odometry, Concentration, ConsensusState, PoseArray))
 
 
 def stamp_from_ns(ns: int) -> Time:
@@ -26,38 +34,53 @@ def ns_from_stamp(stamp: Time) -> int:
     return stamp.sec * 1_000_000_000 + stamp.nanosec
 
 
-def yaw_from_quaternion(q: Any) -> float:
+def header_fields(stamp_ns: int, frame: str) -> Fields:
+    """A std_msgs/Header's fields (under ``header.``) at ``stamp_ns`` in ``frame``."""
+    return {"header.stamp.sec": stamp_ns // 1_000_000_000, "header.stamp.nanosec": stamp_ns % 1_000_000_000, "header.frame_id": frame}
+
+
+def header_ns(fields: Fields) -> int:
+    """The header stamp [ns] of a decoded message."""
+    return fields["header.stamp.sec"] * 1_000_000_000 + fields["header.stamp.nanosec"]
+
+
+def yaw_from_quaternion(x: float, y: float, z: float, w: float) -> float:
     """Heading of a planar orientation (rotation about z)."""
-    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+    return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
 
 
-def odometry(
+def _orientation(fields: Fields, prefix: str = "pose.pose.orientation.") -> tuple[float, float, float, float]:
+    return fields[prefix + "x"], fields[prefix + "y"], fields[prefix + "z"], fields[prefix + "w"]
+
+
+def odometry_fields(
     stamp_ns: int, child_frame: str, position: Vector, velocity: Vector, heading: float, yaw_rate: float = 0.0
-) -> Odometry:
+) -> Fields:
     """nav_msgs/Odometry in the world frame; the twist is in the child (body) frame (REP 105)."""
-    m = Odometry()
-    m.header.stamp = stamp_from_ns(stamp_ns)
-    m.header.frame_id = WORLD_FRAME
-    m.child_frame_id = child_frame
-    m.pose.pose.position.x, m.pose.pose.position.y = float(position[0]), float(position[1])
-    m.pose.pose.orientation.z, m.pose.pose.orientation.w = math.sin(heading / 2.0), math.cos(heading / 2.0)
     c, s = math.cos(heading), math.sin(heading)
     vx, vy = float(velocity[0]), float(velocity[1])
-    m.twist.twist.linear.x, m.twist.twist.linear.y = c * vx + s * vy, -s * vx + c * vy
-    m.twist.twist.angular.z = float(yaw_rate)
-    return m
+    return header_fields(stamp_ns, WORLD_FRAME) | {
+        "child_frame_id": child_frame,
+        "pose.pose.position.x": float(position[0]),
+        "pose.pose.position.y": float(position[1]),
+        "pose.pose.orientation.z": math.sin(heading / 2.0),
+        "pose.pose.orientation.w": math.cos(heading / 2.0),
+        "twist.twist.linear.x": c * vx + s * vy,
+        "twist.twist.linear.y": -s * vx + c * vy,
+        "twist.twist.angular.z": float(yaw_rate),
+    }
 
 
-def odometry_arrays(m: Odometry) -> tuple[np.ndarray, np.ndarray, float]:
-    """(position (2,), world-frame velocity (2,), heading) of an Odometry message."""
-    heading = yaw_from_quaternion(m.pose.pose.orientation)
-    bx, by = m.twist.twist.linear.x, m.twist.twist.linear.y
+def odometry_arrays(m: Fields) -> tuple[np.ndarray, np.ndarray, float]:
+    """(position (2,), world-frame velocity (2,), heading) of an Odometry's fields."""
+    heading = yaw_from_quaternion(*_orientation(m))
+    bx, by = m["twist.twist.linear.x"], m["twist.twist.linear.y"]
     if heading == 0.0:  # integrators: body frame == world frame, keep the bits exact
         velocity = np.array([bx, by])
     else:
         c, s = math.cos(heading), math.sin(heading)
         velocity = np.array([c * bx - s * by, s * bx + c * by])
-    return np.array([m.pose.pose.position.x, m.pose.pose.position.y]), velocity, heading
+    return np.array([m["pose.pose.position.x"], m["pose.pose.position.y"]]), velocity, heading
 
 
 def quaternion_from_rotation_vector(theta: Vector) -> tuple[float, float, float, float]:
@@ -70,9 +93,9 @@ def quaternion_from_rotation_vector(theta: Vector) -> tuple[float, float, float,
     return float(axis[0]), float(axis[1]), float(axis[2]), math.cos(angle / 2.0)
 
 
-def rotation_vector_from_quaternion(q: Any) -> np.ndarray:
+def rotation_vector_from_quaternion(x: float, y: float, z: float, w: float) -> np.ndarray:
     """Inverse of ``quaternion_from_rotation_vector`` (the logarithm map), for rotations below 180 degrees."""
-    v, w = np.array([q.x, q.y, q.z]), q.w
+    v = np.array([x, y, z])
     if w < 0.0:  # q and -q are the same rotation; take the short way
         v, w = -v, -w
     s = float(np.linalg.norm(v))
@@ -91,7 +114,7 @@ def _rotation_matrix(theta: np.ndarray) -> np.ndarray:
     return np.eye(3) + math.sin(angle) * cross + (1.0 - math.cos(angle)) * cross @ cross
 
 
-def quadrotor_odometry(stamp_ns: int, child_frame: str, position: Vector, velocity: Vector, attitude: Vector) -> Odometry:
+def quadrotor_odometry_fields(stamp_ns: int, child_frame: str, position: Vector, velocity: Vector, attitude: Vector) -> Fields:
     """nav_msgs/Odometry of a quadrotor: 3-D position, orientation, body-frame twist (REP 105).
 
     ``attitude`` = [roll, roll', pitch, pitch', yaw, yaw'], the hover model's
@@ -103,82 +126,81 @@ def quadrotor_odometry(stamp_ns: int, child_frame: str, position: Vector, veloci
     pitch, which the linear model's start-up transient can reach).
     """
     angles = np.array([attitude[0], attitude[2], attitude[4]], dtype=float)
-    m = Odometry()
-    m.header.stamp = stamp_from_ns(stamp_ns)
-    m.header.frame_id = WORLD_FRAME
-    m.child_frame_id = child_frame
-    p = m.pose.pose.position
-    p.x, p.y, p.z = (float(v) for v in position)
-    o = m.pose.pose.orientation
-    o.x, o.y, o.z, o.w = quaternion_from_rotation_vector(angles)
+    qx, qy, qz, qw = quaternion_from_rotation_vector(angles)
     body_v = _rotation_matrix(angles).T @ np.asarray(velocity, float)
-    m.twist.twist.linear.x, m.twist.twist.linear.y, m.twist.twist.linear.z = (float(v) for v in body_v)
-    w = m.twist.twist.angular
-    w.x, w.y, w.z = float(attitude[1]), float(attitude[3]), float(attitude[5])
-    return m
+    fields = header_fields(stamp_ns, WORLD_FRAME) | {"child_frame_id": child_frame}
+    for axis, p, v in zip("xyz", position, body_v, strict=True):
+        fields[f"pose.pose.position.{axis}"], fields[f"twist.twist.linear.{axis}"] = float(p), float(v)
+    for axis, q, rate in zip("xyzw", (qx, qy, qz, qw), (attitude[1], attitude[3], attitude[5], None), strict=True):
+        fields[f"pose.pose.orientation.{axis}"] = q
+        if rate is not None:
+            fields[f"twist.twist.angular.{axis}"] = float(rate)
+    return fields
 
 
-def quadrotor_odometry_arrays(m: Odometry) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(position (3,), world velocity (3,), attitude (6,)) of a quadrotor's Odometry (inverse of the above)."""
-    angles = rotation_vector_from_quaternion(m.pose.pose.orientation)
-    t = m.twist.twist
-    velocity = _rotation_matrix(angles) @ np.array([t.linear.x, t.linear.y, t.linear.z])
-    attitude = np.array([angles[0], t.angular.x, angles[1], t.angular.y, angles[2], t.angular.z])
-    pos = m.pose.pose.position
-    return np.array([pos.x, pos.y, pos.z]), velocity, attitude
+def quadrotor_odometry_arrays(m: Fields) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(position (3,), world velocity (3,), attitude (6,)) of a quadrotor's Odometry fields (inverse of the above)."""
+    angles = rotation_vector_from_quaternion(*_orientation(m))
+    linear = np.array([m["twist.twist.linear.x"], m["twist.twist.linear.y"], m["twist.twist.linear.z"]])
+    velocity = _rotation_matrix(angles) @ linear
+    rates = m["twist.twist.angular.x"], m["twist.twist.angular.y"], m["twist.twist.angular.z"]
+    attitude = np.array([angles[0], rates[0], angles[1], rates[1], angles[2], rates[2]])
+    return np.array([m["pose.pose.position.x"], m["pose.pose.position.y"], m["pose.pose.position.z"]]), velocity, attitude
 
 
-def concentration(stamp_ns: int, frame: str, value: float, variance: float) -> Concentration:
-    m = Concentration()
-    m.header.stamp = stamp_from_ns(stamp_ns)
-    m.header.frame_id = frame
-    m.value, m.variance = float(value), float(variance)
-    return m
+def concentration(stamp_ns: int, frame: str, value: float, variance: float) -> bytes:
+    return CONCENTRATION.encode(header_fields(stamp_ns, frame) | {"value": float(value), "variance": float(variance)})
 
 
-def consensus_state(stamp_ns: int, s: SharedState) -> ConsensusState:
-    m = ConsensusState()
-    m.header.stamp = stamp_from_ns(stamp_ns)
-    m.header.frame_id = WORLD_FRAME
-    m.agent_id, m.step = s.agent_id, s.step
-    m.concentration_input, m.concentration_state = s.concentration_input, s.concentration_state
-    for point, values in ((m.position_input, s.position_input), (m.position_state, s.position_state), (m.velocity, s.velocity)):
-        point.x, point.y = float(values[0]), float(values[1])
-        point.z = float(values[2]) if len(values) > 2 else 0.0
-    m.gradient.x, m.gradient.y = float(s.gradient[0]), float(s.gradient[1])
-    m.gradient_valid = bool(s.gradient_valid)
-    m.formation_scale = float(s.formation_scale)
-    return m
+_POINTS = ("position_input", "position_state", "velocity")
 
 
-def shared_state(m: ConsensusState, dimension: int = 2) -> SharedState:
-    """The SharedState of a message; ``dimension`` 3 keeps the altitude (quadrotors)."""
+def consensus_state(stamp_ns: int, s: SharedState) -> bytes:
+    fields = header_fields(stamp_ns, WORLD_FRAME) | {
+        "agent_id": s.agent_id,
+        "step": s.step,
+        "concentration_input": float(s.concentration_input),
+        "concentration_state": float(s.concentration_state),
+        "gradient.x": float(s.gradient[0]),
+        "gradient.y": float(s.gradient[1]),
+        "gradient_valid": bool(s.gradient_valid),
+        "formation_scale": float(s.formation_scale),
+    }
+    for name, values in zip(_POINTS, (s.position_input, s.position_state, s.velocity), strict=True):
+        for axis, v in zip("xyz", values.tolist()):
+            fields[f"{name}.{axis}"] = v
+    return CONSENSUS.encode(fields)
+
+
+# The numbers of a ConsensusState a neighbour's state is screened on (finite, of plausible size).
+CONSENSUS_NUMBERS = ("concentration_input", "concentration_state", "formation_scale", "gradient.x", "gradient.y") + tuple(
+    f"{name}.{axis}" for name in _POINTS for axis in "xyz"
+)
+
+
+def shared_state(m: Fields, dimension: int = 2) -> SharedState:
+    """The SharedState of a ConsensusState's fields; ``dimension`` 3 keeps the altitude (quadrotors)."""
+    axes = "xyz"[:dimension]
     return SharedState(
-        agent_id=m.agent_id,
-        step=m.step,
-        position_input=np.array([m.position_input.x, m.position_input.y, m.position_input.z][:dimension]),
-        position_state=np.array([m.position_state.x, m.position_state.y, m.position_state.z][:dimension]),
-        concentration_input=m.concentration_input,
-        concentration_state=m.concentration_state,
-        velocity=np.array([m.velocity.x, m.velocity.y, m.velocity.z][:dimension]),
-        gradient=np.array([m.gradient.x, m.gradient.y]),
-        gradient_valid=m.gradient_valid,
-        formation_scale=m.formation_scale,
+        agent_id=m["agent_id"],
+        step=m["step"],
+        position_input=np.array([m["position_input." + a] for a in axes]),
+        position_state=np.array([m["position_state." + a] for a in axes]),
+        concentration_input=m["concentration_input"],
+        concentration_state=m["concentration_state"],
+        velocity=np.array([m["velocity." + a] for a in axes]),
+        gradient=np.array([m["gradient.x"], m["gradient.y"]]),
+        gradient_valid=m["gradient_valid"],
+        formation_scale=m["formation_scale"],
     )
 
 
-def pose_array(stamp_ns: int, frame: str, offsets: Vector) -> PoseArray:
+def pose_array(stamp_ns: int, frame: str, offsets: Vector) -> bytes:
     """Detected agents as positions relative to the sensing agent, world-aligned axes (r_j - r_i)."""
-    m = PoseArray()
-    m.header.stamp, m.header.frame_id = stamp_from_ns(stamp_ns), frame
-    for o in np.asarray(offsets, dtype=float).reshape(-1, 2):
-        p = Pose()
-        p.position.x, p.position.y = float(-o[0]), float(-o[1])
-        p.orientation.w = 1.0
-        m.poses.append(p)
-    return m
+    poses = [{"position.x": -x, "position.y": -y} for x, y in np.asarray(offsets, dtype=float).reshape(-1, 2).tolist()]
+    return POSE_ARRAY.encode(header_fields(stamp_ns, frame) | {"poses": poses})
 
 
-def nearby_offsets(m: PoseArray) -> np.ndarray:
-    """Offsets r_i - r_j (m, 2) from a proximity PoseArray."""
-    return np.array([[-p.position.x, -p.position.y] for p in m.poses]).reshape(-1, 2)
+def nearby_offsets(m: Fields) -> np.ndarray:
+    """Offsets r_i - r_j (m, 2) from a proximity PoseArray's fields."""
+    return np.array([[-p["position.x"], -p["position.y"]] for p in m["poses"]]).reshape(-1, 2)

@@ -20,7 +20,8 @@ from tf2_msgs.msg import TFMessage
 from visualization_msgs.msg import MarkerArray
 
 from swarm_agent import conversions, topics
-from swarm_agent.conversions import Vector
+from swarm_agent.cdr_codec import codec
+from swarm_agent.conversions import Fields, Vector
 from swarm_agent.core import quadrotor_synthesis
 from swarm_agent.core.models import Model
 from swarm_agent.core.scenario import Mission
@@ -43,31 +44,31 @@ class OdometryReading:
 
 
 class ModelMessages:
-    """A planar model: Odometry with (x, y) and the heading; subclasses define the command."""
+    """A planar model: Odometry with (x, y) and the heading; subclasses define the command.
+
+    Messages travel as raw CDR (swarm_agent.cdr_codec): builders return the bytes a publisher sends
+    (``*_fields`` the fields they encode), readers take a raw subscription's decoded fields."""
 
     command_topic: ClassVar[str]
     command_type: ClassVar[Any]
     stamped: ClassVar[bool] = True  # the command has a header (its stamp names the measurement it answers)
 
-    def command_message(self, stamp_ns: int, frame: str, command: np.ndarray) -> Any:
+    def command_fields(self, stamp_ns: int, frame: str, command: np.ndarray) -> Fields:
         raise NotImplementedError
 
-    def command_array(self, msg: Any) -> np.ndarray:
+    def command_array(self, fields: Fields) -> np.ndarray:
         raise NotImplementedError
 
-    def odometry(
-        self,
-        stamp_ns: int,
-        frame: str,
-        position: Vector,
-        velocity: Vector,
-        heading: float,
-        attitude: Vector,
-    ) -> Odometry:
-        return conversions.odometry(stamp_ns, frame, position, velocity, heading)
+    def command_message(self, stamp_ns: int, frame: str, command: np.ndarray) -> bytes:
+        return codec(self.command_type).encode(self.command_fields(stamp_ns, frame, command))
 
-    def odometry_reading(self, msg: Odometry) -> OdometryReading:
-        position, velocity, heading = conversions.odometry_arrays(msg)
+    def odometry_fields(
+        self, stamp_ns: int, frame: str, position: Vector, velocity: Vector, heading: float, attitude: Vector
+    ) -> Fields:
+        return conversions.odometry_fields(stamp_ns, frame, position, velocity, heading)
+
+    def odometry_reading(self, fields: Fields) -> OdometryReading:
+        position, velocity, heading = conversions.odometry_arrays(fields)
         return OdometryReading(position, velocity, heading, None)
 
 
@@ -76,14 +77,12 @@ class WorldVelocityMessages(ModelMessages):
 
     command_topic, command_type = CMD_VEL, TwistStamped
 
-    def command_message(self, stamp_ns: int, frame: str, command: np.ndarray) -> TwistStamped:
-        t = TwistStamped()
-        t.header.stamp, t.header.frame_id = conversions.stamp_from_ns(stamp_ns), WORLD_FRAME
-        t.twist.linear.x, t.twist.linear.y = float(command[0]), float(command[1])
-        return t
+    def command_fields(self, stamp_ns: int, frame: str, command: np.ndarray) -> Fields:
+        x, y = command.tolist()
+        return conversions.header_fields(stamp_ns, WORLD_FRAME) | {"twist.linear.x": x, "twist.linear.y": y}
 
-    def command_array(self, msg: TwistStamped) -> np.ndarray:
-        return np.array([msg.twist.linear.x, msg.twist.linear.y])
+    def command_array(self, fields: Fields) -> np.ndarray:
+        return np.array([fields["twist.linear.x"], fields["twist.linear.y"]])
 
 
 class AccelerationMessages(ModelMessages):
@@ -91,14 +90,12 @@ class AccelerationMessages(ModelMessages):
 
     command_topic, command_type = CMD_ACCEL, AccelStamped
 
-    def command_message(self, stamp_ns: int, frame: str, command: np.ndarray) -> AccelStamped:
-        a = AccelStamped()
-        a.header.stamp, a.header.frame_id = conversions.stamp_from_ns(stamp_ns), WORLD_FRAME
-        a.accel.linear.x, a.accel.linear.y = float(command[0]), float(command[1])
-        return a
+    def command_fields(self, stamp_ns: int, frame: str, command: np.ndarray) -> Fields:
+        x, y = command.tolist()
+        return conversions.header_fields(stamp_ns, WORLD_FRAME) | {"accel.linear.x": x, "accel.linear.y": y}
 
-    def command_array(self, msg: AccelStamped) -> np.ndarray:
-        return np.array([msg.accel.linear.x, msg.accel.linear.y])
+    def command_array(self, fields: Fields) -> np.ndarray:
+        return np.array([fields["accel.linear.x"], fields["accel.linear.y"]])
 
 
 class BodyVelocityMessages(ModelMessages):
@@ -106,56 +103,46 @@ class BodyVelocityMessages(ModelMessages):
 
     command_topic, command_type = CMD_VEL, TwistStamped
 
-    def command_message(self, stamp_ns: int, frame: str, command: np.ndarray) -> TwistStamped:
-        t = TwistStamped()
-        t.header.stamp, t.header.frame_id = conversions.stamp_from_ns(stamp_ns), frame
-        t.twist.linear.x, t.twist.angular.z = float(command[0]), float(command[1])
-        return t
+    def command_fields(self, stamp_ns: int, frame: str, command: np.ndarray) -> Fields:
+        speed, turn = command.tolist()
+        return conversions.header_fields(stamp_ns, frame) | {"twist.linear.x": speed, "twist.angular.z": turn}
 
-    def command_array(self, msg: TwistStamped) -> np.ndarray:
-        return np.array([msg.twist.linear.x, msg.twist.angular.z])
+    def command_array(self, fields: Fields) -> np.ndarray:
+        return np.array([fields["twist.linear.x"], fields["twist.angular.z"]])
 
 
 class QuadrotorMessages(ModelMessages):
     """Quadrotors: WrenchStamped in the body frame (collective thrust including hover m g on force.z,
-    torques), and 3-D Odometry with the attitude (conversions.quadrotor_odometry)."""
+    torques), and 3-D Odometry with the attitude (conversions.quadrotor_odometry_fields)."""
 
     command_topic, command_type = CMD_WRENCH, WrenchStamped
 
-    def command_message(self, stamp_ns: int, frame: str, command: np.ndarray) -> WrenchStamped:
-        w = WrenchStamped()
-        w.header.stamp, w.header.frame_id = conversions.stamp_from_ns(stamp_ns), frame
-        thrust, roll_force, pitch_force, yaw_torque = (float(c) for c in command)
-        w.wrench.force.z = quadrotor_synthesis.MASS * quadrotor_synthesis.GRAVITY + thrust
-        w.wrench.torque.x = quadrotor_synthesis.ARM_LENGTH * roll_force
-        w.wrench.torque.y = quadrotor_synthesis.ARM_LENGTH * pitch_force
-        w.wrench.torque.z = yaw_torque
-        return w
+    def command_fields(self, stamp_ns: int, frame: str, command: np.ndarray) -> Fields:
+        thrust, roll_force, pitch_force, yaw_torque = command.tolist()
+        return conversions.header_fields(stamp_ns, frame) | {
+            "wrench.force.z": quadrotor_synthesis.MASS * quadrotor_synthesis.GRAVITY + thrust,
+            "wrench.torque.x": quadrotor_synthesis.ARM_LENGTH * roll_force,
+            "wrench.torque.y": quadrotor_synthesis.ARM_LENGTH * pitch_force,
+            "wrench.torque.z": yaw_torque,
+        }
 
-    def command_array(self, msg: WrenchStamped) -> np.ndarray:
-        w = msg.wrench
+    def command_array(self, fields: Fields) -> np.ndarray:
         return np.array(
             [
-                w.force.z - quadrotor_synthesis.MASS * quadrotor_synthesis.GRAVITY,
-                w.torque.x / quadrotor_synthesis.ARM_LENGTH,
-                w.torque.y / quadrotor_synthesis.ARM_LENGTH,
-                w.torque.z,
+                fields["wrench.force.z"] - quadrotor_synthesis.MASS * quadrotor_synthesis.GRAVITY,
+                fields["wrench.torque.x"] / quadrotor_synthesis.ARM_LENGTH,
+                fields["wrench.torque.y"] / quadrotor_synthesis.ARM_LENGTH,
+                fields["wrench.torque.z"],
             ]
         )
 
-    def odometry(
-        self,
-        stamp_ns: int,
-        frame: str,
-        position: Vector,
-        velocity: Vector,
-        heading: float,
-        attitude: Vector,
-    ) -> Odometry:
-        return conversions.quadrotor_odometry(stamp_ns, frame, position, velocity, attitude)
+    def odometry_fields(
+        self, stamp_ns: int, frame: str, position: Vector, velocity: Vector, heading: float, attitude: Vector
+    ) -> Fields:
+        return conversions.quadrotor_odometry_fields(stamp_ns, frame, position, velocity, attitude)
 
-    def odometry_reading(self, msg: Odometry) -> OdometryReading:
-        position, velocity, attitude = conversions.quadrotor_odometry_arrays(msg)
+    def odometry_reading(self, fields: Fields) -> OdometryReading:
+        position, velocity, attitude = conversions.quadrotor_odometry_arrays(fields)
         return OdometryReading(position, velocity, float(attitude[4]), attitude)
 
 
@@ -169,11 +156,12 @@ class UnstampedVelocityMessages(ModelMessages):
     def __init__(self, stamped: ModelMessages):
         self._stamped = stamped
 
-    def command_message(self, stamp_ns: int, frame: str, command: np.ndarray) -> Twist:
-        return self._stamped.command_message(stamp_ns, frame, command).twist
+    def command_fields(self, stamp_ns: int, frame: str, command: np.ndarray) -> Fields:
+        fields = self._stamped.command_fields(stamp_ns, frame, command)
+        return {name.removeprefix("twist."): v for name, v in fields.items() if name.startswith("twist.")}
 
-    def command_array(self, msg: Twist) -> np.ndarray:
-        return self._stamped.command_array(TwistStamped(twist=msg))
+    def command_array(self, fields: Fields) -> np.ndarray:
+        return self._stamped.command_array({"twist." + name: v for name, v in fields.items()})
 
 
 _MESSAGES: dict[str, ModelMessages] = {

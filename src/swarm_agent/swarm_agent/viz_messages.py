@@ -12,36 +12,37 @@ from collections.abc import Sequence
 
 import numpy as np
 from geometry_msgs.msg import Point, Pose, PoseArray, TransformStamped
-from nav_msgs.msg import OccupancyGrid, Odometry
+from nav_msgs.msg import OccupancyGrid
 from std_msgs.msg import ColorRGBA
 from tf2_msgs.msg import TFMessage
 from visualization_msgs.msg import Marker, MarkerArray
 
 from swarm_agent import conversions
-from swarm_agent.conversions import Vector
+from swarm_agent.cdr_codec import codec
+from swarm_agent.conversions import Fields, Vector
 from swarm_agent.topics import WORLD_FRAME
 
 
-def tf_message(odometries: Sequence[Odometry]) -> TFMessage:
-    """One transform per odometry: its frame (world) -> its child frame (the body), at its stamp and pose."""
-    m = TFMessage()
-    for odom in odometries:
-        t = TransformStamped()
-        t.header = odom.header
-        t.child_frame_id = odom.child_frame_id
-        p = odom.pose.pose.position
-        t.transform.translation.x, t.transform.translation.y, t.transform.translation.z = p.x, p.y, p.z
-        t.transform.rotation = odom.pose.pose.orientation
-        m.transforms.append(t)
-    return m
+_HEADER = ("header.stamp.sec", "header.stamp.nanosec", "header.frame_id")
+_POSE = ("position.x", "position.y", "position.z", "orientation.x", "orientation.y", "orientation.z", "orientation.w")
 
 
-def swarm_pose_array(stamp_ns: int, odometries: Sequence[Odometry]) -> PoseArray:
-    """The swarm in the world frame, one pose per agent in ID order."""
-    m = PoseArray()
-    m.header.stamp, m.header.frame_id = conversions.stamp_from_ns(stamp_ns), WORLD_FRAME
-    m.poses = [odom.pose.pose for odom in odometries]
-    return m
+def tf_message(odometries: Sequence[Fields]) -> bytes:
+    """One transform per odometry (its fields): its frame (world) -> its child frame (the body), at its stamp
+    and pose; the TFMessage's raw CDR (swarm_agent.cdr_codec)."""
+    moved = ("translation.x", "translation.y", "translation.z", "rotation.x", "rotation.y", "rotation.z", "rotation.w")
+    transforms = []
+    for odom in odometries:  # (fields an odometry leaves out keep the definitions' defaults)
+        t = {name: odom[name] for name in _HEADER} | {"child_frame_id": odom["child_frame_id"]}
+        t |= {"transform." + to: odom["pose.pose." + frm] for to, frm in zip(moved, _POSE) if "pose.pose." + frm in odom}
+        transforms.append(t)
+    return codec(TFMessage).encode({"transforms": transforms})
+
+
+def swarm_pose_array(stamp_ns: int, odometries: Sequence[Fields]) -> bytes:
+    """The swarm in the world frame, one pose per agent in ID order (from each odometry's fields); raw CDR."""
+    poses = [{name: odom["pose.pose." + name] for name in _POSE if "pose.pose." + name in odom} for odom in odometries]
+    return codec(PoseArray).encode(conversions.header_fields(stamp_ns, WORLD_FRAME) | {"poses": poses})
 
 
 def positions_pose_array(stamp_ns: int, positions: np.ndarray) -> PoseArray:

@@ -64,12 +64,12 @@ class VizNode(Node):
         self.markers_pub = self.create_publisher(MarkerArray, topics.SWARM_MARKERS, topics.RELIABLE)
         for i in range(1, m.n_agents + 1):
             self.create_subscription(
-                ConsensusState, topics.topic(m, i, topics.CONSENSUS), partial(self.on_state, i), topics.SENSOR
+                ConsensusState, topics.topic(m, i, topics.CONSENSUS), partial(self.on_state, i), topics.SENSOR, raw=True
             )
         self.create_timer(VIEW_PERIOD_S, self.publish_view)
 
-    def on_state(self, agent_id: int, msg: ConsensusState) -> None:
-        self.latest[agent_id] = conversions.shared_state(msg, self.dimension)
+    def on_state(self, agent_id: int, data: bytes) -> None:
+        self.latest[agent_id] = conversions.shared_state(conversions.CONSENSUS.decode(data), self.dimension)
 
     def publish_view(self) -> None:
         n = self.mission.n_agents

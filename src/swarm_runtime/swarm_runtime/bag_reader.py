@@ -10,6 +10,7 @@ it as a finished bag. Anything else is a BagError with one line saying why.
 from __future__ import annotations
 
 import importlib
+import struct
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -23,6 +24,8 @@ from rclpy.serialization import deserialize_message
 
 from field_server.trajectories import Trajectories, tilts
 from swarm_agent import conversions, model_messages, topics
+from swarm_agent.cdr_codec import Codec
+from swarm_agent.conversions import Fields
 from swarm_agent.core.errors import ScenarioError
 from swarm_agent.core.scenario import Mission, Scenario, scenario_from_dict
 from swarm_agent.core.scenario.yaml_file import parse_yaml
@@ -125,6 +128,19 @@ def read_messages(path: Path, wanted: set[str] | None = None) -> Iterator[tuple[
             raise BagError(f"{path}: a {type_name} message on {topic} does not decode ({exc})") from None
 
 
+def read_fields(path: Path, wanted: set[str], fields: Codec) -> Iterator[tuple[str, int, Fields]]:
+    """(topic, log_time_ns, the message's fields) of ``wanted`` topics of one type, decoded by its raw CDR codec
+    (swarm_agent.cdr_codec: several times faster than message objects); a payload that does not decode is a
+    BagError."""
+    for topic, type_name, log_time, data in _raw_messages(path, wanted):
+        if type_name.rsplit("/", 1)[-1] != fields.msg_type.__name__:
+            raise BagError(f"{path}: {topic} records {type_name}, not {fields.msg_type.__name__}")
+        try:
+            yield topic, log_time, fields.decode(data)
+        except (ValueError, struct.error, UnicodeDecodeError) as exc:
+            raise BagError(f"{path}: a {type_name} message on {topic} does not decode ({exc})") from None
+
+
 def _metadata_records(path: Path) -> Iterator[tuple[str, dict[str, str]]]:
     if bag_status(path) == COMPLETE:
         try:
@@ -193,8 +209,8 @@ def ground_truth(path: Path, mission: Mission) -> Trajectories:
     wanted = {topics.topic(mission, i, topics.GROUND_TRUTH_ODOM): i - 1 for i in range(1, n_agents + 1)}
     messages = model_messages.for_model(model)
     rows: dict[int, dict[int, tuple]] = {}
-    for topic, _, msg in read_messages(path, set(wanted)):
-        stamp = conversions.ns_from_stamp(msg.header.stamp)
+    for topic, _, msg in read_fields(path, set(wanted), conversions.ODOMETRY):
+        stamp = conversions.header_ns(msg)
         r = messages.odometry_reading(msg)
         tilted = float(tilts(r.attitude)) if r.attitude is not None else 0.0
         rows.setdefault(stamp, {})[wanted[topic]] = (r.position, r.velocity, r.heading, tilted)
