@@ -41,8 +41,17 @@ def test_bench_quick_writes_the_figures_the_issue_names(tmp_path: Path) -> None:
     assert proc.returncode == 0, proc.stderr[-2000:]
     bench = json.loads(out.read_text())
     lockstep = bench["lockstep"]["7_agents"]
-    for key in ("steps_per_s", "startup_s", "rss_mb_total", "cpu_s_per_step"):
+    for key in ("steps_per_s", "startup_s", "rss_mb_total", "cpu_s_per_step", "agent_cpu_ms_per_step"):
         assert isinstance(lockstep[key], float) and lockstep[key] > 0, (key, lockstep)
+    for key in ("simulator_cpu_ms_per_agent_step", "recorder_cpu_us_per_message", "agent_cpu_x_floor"):
+        assert lockstep[key] > 0, (key, lockstep)
+    # the floor: every hot type both ways, a hop and a publish cost something, and a hop is not slower than a step
+    assert set(bench["floor"]) == {"Odometry", "Concentration", "ConsensusState", "AccelStamped", "Clock"}
+    for ways in bench["floor"].values():
+        for way in ("typed", "raw"):
+            f = ways[way]
+            assert 0 < f["hop_p50_us"] <= f["hop_p99_us"] < 50_000 and f["publish_cpu_us"] > 0, ways
+            assert f["take_and_publish_cpu_us"] > 0 and f["round_trips"] == 100, ways
     for n in (7, 100):
         batch = bench["batch"][f"{n}_agents"]
         assert batch["wall_s"] > 0 and batch["rss_mb_peak"] > 0 and batch["steps"] == 2000, batch

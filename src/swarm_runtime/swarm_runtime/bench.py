@@ -5,13 +5,19 @@
   run), control steps per second, start-up (launch to step 0), resident
   memory of all processes together and CPU seconds per step, for 7 agents
   (the default scenario; also without /clock, --no-sim-time, and with
-  --live and a Foxglove-protocol client subscribed to all of it), 20 (a 4 x 5
-  grid) and 50 and 100 (scenarios/swarm_100.yaml's triangular lattice and
+  --live and a Foxglove-protocol client subscribed to all of it), 20
+  (scenarios/bench/grid_20_50hz.yaml) and 50 and 100 (scenarios/swarm_100.yaml's triangular lattice and
   6-nearest graph); per process kind, CPU (% of one core) and resident
   memory;
-- ``realtime``: 7 agents at 100 Hz and 20 at 50 Hz: the measurement-to-command
-  latency (p50, p99) the simulator sees and the fraction of measurements no
-  command answered (missed steps);
+- ``floor``: what the run's own message types cost between two processes,
+  typed and raw (bench_floor); every runtime figure below is also stated as
+  a multiple of it (bench_costs);
+- ``realtime``: 7 agents at 100 Hz, 20 at 50 Hz and 50 at 20 Hz (the shipped
+  scenarios/bench/ files): the measurement-to-command latency (p50, p99) the
+  simulator sees, the fraction of measurements no command answered (missed
+  steps) and the realtime factor;
+- cost keys of every lockstep and real-time case (bench_costs): agent CPU per
+  step, simulator CPU per agent-step, recorder CPU per message;
 - ``batch``: scripts/simulate.sh's job (run, summary, outputs; no figures)
   of 200 s at 0.01 s with double integrators, filters and noise, for 7
   (default), 100 and 1000 agents (swarm_100/swarm_1000): wall time and peak
@@ -20,8 +26,8 @@
   1000-agent, 20-s run at 0.01 s.
 
 Beside bench.json, bench.png: lockstep steps/s and the cost per agent-step
-against the number of agents. ``--quick`` runs a subset in about a minute (7 agents lockstep, the 7- and
-100-agent batch runs, shorter) for the test suite, which checks the file's
+against the number of agents. ``--quick`` runs a subset in about a minute (a short floor, 7 agents lockstep,
+the 7- and 100-agent batch runs, shorter) for the test suite, which checks the file's
 shape, not its speed. Prints a table and writes the figures as JSON.
 """
 
@@ -40,6 +46,8 @@ from pathlib import Path
 import yaml
 from websockets.exceptions import ConnectionClosed
 
+from swarm_runtime import bench_floor
+from swarm_runtime.bench_costs import cost_keys
 from swarm_runtime.live_client import FoxgloveClient
 
 ROOT = Path(__file__).resolve().parents[3]
@@ -55,22 +63,12 @@ CLOCK_TICKS = os.sysconf("SC_CLK_TCK")
 PAGE = os.sysconf("SC_PAGE_SIZE")
 
 
-def grid_scenario(rows: int = 4, cols: int = 5, spacing: float = 6.0) -> dict:
-    """The default scenario with rows x cols agents on a grid, linked to their grid neighbours."""
-    data = yaml.safe_load((ROOT / "scenarios" / "default.yaml").read_text())
-    ids = {(r, c): r * cols + c + 1 for r in range(rows) for c in range(cols)}
-    offsets = [[c * spacing, r * spacing] for r in range(rows) for c in range(cols)]
-    edges = [[ids[r, c], ids[r, c + 1]] for r in range(rows) for c in range(cols - 1)]
-    edges += [[ids[r, c], ids[r + 1, c]] for r in range(rows - 1) for c in range(cols)]
-    n = rows * cols
-    data.update(
-        name=f"bench_grid_{n}",
-        agents={"model": "double_integrator", "initial_positions": [[0.5 * x, 0.5 * y] for x, y in offsets]},
-        formation={"offsets": offsets},
-        graph={"edges": edges},
-        noise={"position_variance": 0.23, "concentration_variance": 0.25},
-    )
-    return data
+BENCH_SCENARIOS = ROOT / "scenarios" / "bench"
+
+
+def grid_scenario() -> dict:
+    """The benchmark's 20 agents: scenarios/bench/grid_20_50hz.yaml (a 4 x 5 grid linked to its grid neighbours)."""
+    return yaml.safe_load((BENCH_SCENARIOS / "grid_20_50hz.yaml").read_text())
 
 
 def _sample(pid: int) -> tuple[float, int] | None:
@@ -118,9 +116,9 @@ print(json.dumps({"agents": n, "steps": steps, "wall_s": round(wall, 2),
 """
 
 
-def summary_benchmark(rows: int = 25, cols: int = 40, duration_s: float = 20.0) -> dict:
-    """Time and peak memory of summarise() for a rows x cols swarm, in a fresh process."""
-    scenario = dict(grid_scenario(rows, cols), duration_s=duration_s, control_period_s=0.01)
+def summary_benchmark(n: int = 1000, duration_s: float = 20.0) -> dict:
+    """Time and peak memory of summarise() for an ``n``-agent lattice swarm, in a fresh process."""
+    scenario = dict(large_scenario(n), duration_s=duration_s, control_period_s=0.01)
     proc = subprocess.run(
         [sys.executable, "-c", SUMMARY_CODE, json.dumps(scenario)], capture_output=True, text=True, env=dict(os.environ)
     )
@@ -210,22 +208,28 @@ def measured_run(scenario: dict, workdir: Path, *args: str) -> dict:
         }
         for k, v in per_kind.items()
     }
-    cpu_s = sum(last[pid][1] - at_step_0.get(pid, first[pid][1]) for pid in kinds)
+    cpu_by_kind: dict[str, float] = {}  # CPU seconds from step 0 to the end, per process kind
+    for pid, kind in kinds.items():
+        cpu_by_kind[kind] = cpu_by_kind.get(kind, 0.0) + last[pid][1] - at_step_0.get(pid, first[pid][1])
+    metadata = yaml.safe_load((out / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
     return {
         "final": final,
         "resources": resources,
         "rss_mb_total": round(sum(last[pid][2] for pid in kinds) / 2**20, 1),
-        "cpu_s": cpu_s,
+        "cpu_s": sum(cpu_by_kind.values()),
+        "cpu_s_by_kind": cpu_by_kind,
+        "messages_recorded": metadata["message_count"],
     }
 
 
-def lockstep_figures(run: dict, steps: int) -> dict:
+def lockstep_figures(run: dict, scenario: dict, steps: int, floor: dict | None) -> dict:
     f = run["final"]
     return {
         "steps_per_s": f.get("steps_per_s"),
         "startup_s": f.get("startup_s"),
         "rss_mb_total": run["rss_mb_total"],
         "cpu_s_per_step": round(run["cpu_s"] / steps, 4) if steps else None,
+        **cost_keys(run, scenario, steps, floor, lockstep=True),
         "resources": run["resources"],
     }
 
@@ -308,46 +312,71 @@ def batch_benchmarks(work: Path, quick: bool) -> dict:
 
 
 def runtime_benchmark(seconds: float, work: Path, quick: bool) -> dict:
-    """Lockstep (7, 20, 50, 100 agents; 7 also without /clock) and real-time latency at 100 and 50 Hz."""
+    """The floor (bench_floor), lockstep (7, 20, 50, 100 agents; 7 also without /clock and with --live) and
+    real time (7 agents at 100 Hz, the shipped 20 at 50 Hz and 50 at 20 Hz), with their cost keys."""
     default = yaml.safe_load((ROOT / "scenarios" / "default.yaml").read_text())
-    results: dict = {"lockstep": {}, "realtime": {}}
+    results: dict = {"floor": bench_floor.floor(100 if quick else 2000), "lockstep": {}, "realtime": {}}
+    floor = results["floor"]
+    print_floor(floor)
     cases: list[tuple[str, dict, float, tuple[str, ...]]] = [("7_agents", default, seconds, ())]
     if not quick:
         cases += [
             ("7_agents_no_sim_time", default, seconds, ("--no-sim-time",)),
             ("7_agents_live", default, seconds, ("--live", "--live-port", str(LIVE_PORT))),
-            ("20_agents", grid_scenario(), seconds, ()),
+            ("20_agents", grid_scenario(), 0.4 * seconds, ()),  # at its 50 Hz: as many steps as 7 agents at 20 Hz
             ("50_agents", large_scenario(50), 10.0, ()),
             ("100_agents", large_scenario(100), 5.0, ()),
         ]
     for name, scenario, duration, args in cases:
-        run = measured_run(dict(scenario, duration_s=duration, name=f"bench_{name}"), work, *args)
-        figures = lockstep_figures(run, round(duration / scenario["control_period_s"]))
+        case = dict(scenario, duration_s=duration, name=f"bench_{name}")
+        run = measured_run(case, work, *args)
+        figures = lockstep_figures(run, case, round(duration / scenario["control_period_s"]), floor)
         results["lockstep"][name] = figures
         print(
             f"lockstep {name}: {figures['steps_per_s'] or 0:.1f} steps/s, start-up {figures['startup_s']} s, "
-            f"{figures['rss_mb_total']:.0f} MB, {figures['cpu_s_per_step']} CPU s/step",
+            f"{figures['rss_mb_total']:.0f} MB; agent {figures['agent_cpu_ms_per_step']} ms CPU/step "
+            f"({figures['agent_cpu_x_floor']} x floor), simulator {figures['simulator_cpu_ms_per_agent_step']} ms "
+            f"({figures['simulator_cpu_x_floor']} x), recorder {figures['recorder_cpu_us_per_message']} us/message "
+            f"({figures['recorder_cpu_x_floor']} x)",
             flush=True,
         )
-    realtime = [] if quick else [("7_agents_100hz", default, 0.01), ("20_agents_50hz", grid_scenario(), 0.02)]
-    for label, base, period in realtime:
-        rt = dict(base, duration_s=10.0, control_period_s=period, name=f"bench_realtime_{label}")
+    realtime = [] if quick else [
+        ("7_agents_100hz", dict(default, control_period_s=0.01)),
+        ("20_agents_50hz", grid_scenario()),
+        ("50_agents_20hz", yaml.safe_load((BENCH_SCENARIOS / "lattice_50_20hz.yaml").read_text())),
+    ]
+    for label, base in realtime:
+        rt = dict(base, duration_s=10.0, name=f"bench_realtime_{label}")
         run = measured_run(rt, work, "--realtime")
         f = run["final"]
-        results["realtime"][label] = {
+        results["realtime"][label] = figures = {
             "latency_p50_ms": f.get("latency_p50_ms"),
             "latency_p99_ms": f.get("latency_p99_ms"),
             "latency_samples": f.get("latency_samples"),
             "missed_fraction": f.get("missed_fraction"),
             "realtime_factor": f.get("realtime_factor"),
+            **cost_keys(run, rt, round(10.0 / rt["control_period_s"]), floor, lockstep=False),
             "resources": run["resources"],
         }
         print(
-            f"real time {label}: latency p50 {f.get('latency_p50_ms', 0):.2f} ms, p99 {f.get('latency_p99_ms', 0):.2f} ms, "
-            f"missed {100 * (f.get('missed_fraction') or 0):.2f} % of the steps",
+            f"real time {label}: latency p50 {f.get('latency_p50_ms', 0):.2f} ms ({figures.get('latency_p50_x_floor')} x "
+            f"floor), p99 {f.get('latency_p99_ms', 0):.2f} ms, missed {100 * (f.get('missed_fraction') or 0):.2f} % "
+            f"of the steps, realtime factor {f.get('realtime_factor') or 0:.3f}; agent {figures['agent_cpu_ms_per_step']} "
+            f"ms CPU/step ({figures['agent_cpu_x_floor']} x floor)",
             flush=True,
         )
     return results
+
+
+def print_floor(floor: dict) -> None:
+    for name, ways in floor.items():
+        typed, raw = ways["typed"], ways["raw"]
+        print(
+            f"floor {name}: hop p50 {typed['hop_p50_us']:.0f} us typed / {raw['hop_p50_us']:.0f} us raw, take + publish "
+            f"{typed['take_and_publish_cpu_us']:.0f} / {raw['take_and_publish_cpu_us']:.0f} us CPU, publish "
+            f"{typed['publish_cpu_us']:.0f} / {raw['publish_cpu_us']:.0f} us",
+            flush=True,
+        )
 
 
 if __name__ == "__main__":

@@ -9,6 +9,10 @@ from pathlib import Path
 from swarm_agent.core.scenario import Scenario
 from swarm_runtime.supervisor import RunError
 
+# A real-time run's timing in its summary.json: the measurement-to-command latency the simulator saw, the fraction
+# of (agent, measurement) pairs no command answered, and simulated over wall time.
+REALTIME_KEYS = ("latency_p50_ms", "latency_p99_ms", "latency_samples", "missed_fraction", "realtime_factor")
+
 
 def write_results(
     scenario: Scenario,
@@ -32,6 +36,8 @@ def write_results(
         lost_at_end = {a["id"] for a in faults["agents_lost"]} - {a["id"] for a in faults["agents_rejoined"]}
         survivors = [i for i in range(1, scenario.n_agents + 1) if i not in lost_at_end]
         summary |= faults | survivor_summary(scenario, traj.time, traj.positions, survivors)
+    if "missed_fraction" in final:  # a real-time run is judged by its timing too (the simulator's final record)
+        summary |= {key: final.get(key) for key in REALTIME_KEYS}
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     traj.save(out / "trajectories.npz")
     if figures:
