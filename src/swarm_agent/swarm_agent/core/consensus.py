@@ -31,7 +31,7 @@ def filter_step(kind: str, x: np.ndarray, u: np.ndarray, graph: SwarmGraph, beta
     ``x`` and ``u`` are the stack's (n,) or (n, p) states and inputs; returns the owned rows' (owned,) or (owned, p).
     """
     own = graph.owned
-    one_plus_degree = (1.0 + graph.degrees).reshape((-1,) + (1,) * (np.ndim(x) - 1))
+    one_plus_degree = graph.one_plus_degrees if np.ndim(x) > 1 else graph.one_plus_degrees[:, 0]
     if kind == "modified":
         rate = beta * (one_plus_degree * (u[:own] - x[:own]) + graph.laplacian @ (u - x))
     else:

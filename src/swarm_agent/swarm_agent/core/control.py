@@ -42,7 +42,7 @@ def velocity_disagreement(velocities: np.ndarray, graph: SwarmGraph) -> np.ndarr
 def normalised(g: np.ndarray) -> np.ndarray:
     """g / ||g|| along the last axis (Sec. 4.2); a zero gradient stays zero."""
     g = np.asarray(g, float)
-    norm = np.linalg.norm(g, axis=-1, keepdims=True)
+    norm = np.sqrt(np.einsum("...p,...p->...", g, g))[..., None]  # np.linalg.norm's arithmetic, fewer calls
     return np.divide(g, norm, out=np.zeros_like(g), where=norm > 0.0)
 
 

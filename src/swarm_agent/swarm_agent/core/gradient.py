@@ -29,6 +29,7 @@ FALLBACKS = ("average", "zero", "none")
 
 # R_i^T W R_i is treated as singular when its condition number exceeds this.
 MAX_CONDITION = 1e8
+_XYY, _XXY = np.array([0, 1, 1]), np.array([0, 0, 1])  # columns: (zx, zy, zy) * (zx, zx, zy) = the entries a, c, d of M per link
 
 
 class GradientStatus(IntEnum):
@@ -148,37 +149,30 @@ def estimate_with_fallback(
     n, p = positions.shape
     if p != 2:
         raise ValueError(f"estimate_with_fallback works in the plane (positions (n, 2)), got (n, {p})")
-    own = graph.owned
-    i, j = graph.rows, graph.cols
-    zx, zy = positions[i, 0] - positions[j, 0], positions[i, 1] - positions[j, 1]  # z_ij = r_i - r_j per link
-    dpsi = values[i] - values[j]
-    d2 = zx * zx + zy * zy
-    degree = graph.degrees
-    coincident = np.bincount(i[d2 == 0.0], minlength=own) > 0
-    with np.errstate(divide="ignore", invalid="ignore"):
-        inv_d2 = np.where(d2 > 0.0, 1.0 / d2, 0.0)
-    per_agent = graph.sum_per_agent
-    g = np.zeros((own, 2))
+    # Few numpy calls whatever the stack's size (an agent's star has 2-7 rows, where each call's overhead is the
+    # cost): per-link columns side by side, one product with the incidence matrix sums them per agent.
+    own, degree, per_agent = graph.owned, graph.degrees, graph.sum_per_agent
+    z = positions[graph.rows] - positions[graph.cols]  # z_ij = r_i - r_j per link (E, 2)
+    dpsi = values[graph.rows] - values[graph.cols]
+    d2 = (z * z).sum(axis=1)
+    inv_d2 = 1.0 / np.where(d2 > 0.0, d2, np.inf)  # 0 for a neighbour at the agent's own position
     if method == "average":  # eq. (2.10)
-        valid = (degree > 0) & ~coincident
-        slope = inv_d2 * dpsi
-        g[:, 0], g[:, 1] = per_agent(slope * zx), per_agent(slope * zy)
-        g[valid] /= degree[valid, None]
+        valid = (degree > 0) & (per_agent(d2 == 0.0) == 0.0)  # a neighbour, none at the agent's own position
+        g = per_agent(z * (inv_d2 * dpsi)[:, None]) / np.where(valid, degree, np.inf)[:, None]
     else:  # eqs. (2.3) / (2.7): M g = b, M = sum_j w z z^T = [[a, c], [c, d]], b = sum_j w z dpsi
-        w = np.ones(len(i)) if method == "unweighted" else inv_d2
-        a, c, d = per_agent(w * zx * zx), per_agent(w * zx * zy), per_agent(w * zy * zy)
-        b0, b1 = per_agent(w * zx * dpsi), per_agent(w * zy * dpsi)
+        wz = z if method == "unweighted" else z * inv_d2[:, None]
+        a, c, d = per_agent(wz[:, _XYY] * z[:, _XXY]).T  # sum w zx zx, sum w zy zx, sum w zy zy
+        b0, b1 = per_agent(wz * dpsi[:, None]).T
         det = a * d - c * c
         ev_max = 0.5 * (a + d) + np.sqrt((0.5 * (a - d)) ** 2 + c * c)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            ev_min = np.where(ev_max > 0.0, det / ev_max, 0.0)
-            valid = (degree >= 2) & (ev_max > 0.0) & (ev_min > ev_max / MAX_CONDITION)
-            if method == "weighted":
-                valid &= ~coincident
-            g[:, 0] = np.where(valid, (d * b0 - c * b1) / det, 0.0)
-            g[:, 1] = np.where(valid, (a * b1 - c * b0) / det, 0.0)
+        # condition: ev_min = det / ev_max > ev_max / MAX_CONDITION, without dividing by a zero ev_max
+        valid = (degree >= 2) & (ev_max > 0.0) & (det > ev_max * ev_max / MAX_CONDITION)
+        if method == "weighted":
+            valid &= per_agent(d2 == 0.0) == 0.0
+        g = np.array([d * b0 - c * b1, a * b1 - c * b0]).T / np.where(valid, det, np.inf)[:, None]
     status = np.zeros(own, dtype=int)
-    for k in np.flatnonzero(~valid):
-        nbrs = graph.neighbours(int(k))
-        g[k], status[k] = _fallback_row(method, fallback, positions[k], positions[nbrs], values[k], values[nbrs])
+    if not valid.all():
+        for k in np.flatnonzero(~valid):
+            nbrs = graph.neighbours(int(k))
+            g[k], status[k] = _fallback_row(method, fallback, positions[k], positions[nbrs], values[k], values[nbrs])
     return g, status

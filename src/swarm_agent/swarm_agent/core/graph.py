@@ -153,17 +153,23 @@ class SwarmGraph:
     cols: np.ndarray  # (E,) int: its neighbour j
     degrees: np.ndarray  # (owned,) d_i = |N_i|
     laplacian: np.ndarray | sparse.csr_array  # (owned, n)
+    incidence: np.ndarray | sparse.csr_array  # (owned, E): 1 where link e starts at owned row i (sums per agent)
+    one_plus_degrees: np.ndarray  # (owned, 1) 1 + d_i (the consensus filters' own-input gain)
 
     @staticmethod
     def from_adjacency(a: np.ndarray) -> SwarmGraph:
         """The whole swarm: every row owned, both directions of each edge of adjacency ``a`` (N, N)."""
         rows, cols = np.nonzero(a)  # row-major: sorted by i, then j
         degrees = np.bincount(rows, minlength=len(a))
-        if len(a) <= DENSE_UP_TO:
+        n = len(a)
+        links = (np.ones(len(rows)), (rows, np.arange(len(rows))))
+        if n <= DENSE_UP_TO:
             lap: np.ndarray | sparse.csr_array = laplacian(a)
+            incidence: np.ndarray | sparse.csr_array = sparse.csr_array(links, shape=(n, len(rows))).toarray()
         else:
             lap = sparse.csr_array(sparse.diags_array(degrees.astype(float)) - sparse.csr_array(a))
-        return SwarmGraph(len(a), len(a), rows, cols, degrees, lap)
+            incidence = sparse.csr_array(links, shape=(n, len(rows)))
+        return SwarmGraph(n, n, rows, cols, degrees, lap, incidence, (1.0 + degrees)[:, None])
 
     @staticmethod
     def star(n_neighbours: int) -> SwarmGraph:
@@ -171,7 +177,8 @@ class SwarmGraph:
         cols = np.arange(1, n_neighbours + 1)
         lap = np.full((1, n_neighbours + 1), -1.0)
         lap[0, 0] = float(n_neighbours)
-        return SwarmGraph(n_neighbours + 1, 1, np.zeros(n_neighbours, dtype=int), cols, np.array([n_neighbours]), lap)
+        rows, degrees = np.zeros(n_neighbours, dtype=int), np.array([n_neighbours])
+        return SwarmGraph(n_neighbours + 1, 1, rows, cols, degrees, lap, np.ones((1, n_neighbours)), 1.0 + degrees[:, None])
 
     def neighbours(self, i: int) -> np.ndarray:
         """N_i of owned row i, as row indices in ascending order."""
@@ -179,7 +186,5 @@ class SwarmGraph:
         return self.cols[start:end]
 
     def sum_per_agent(self, per_link: np.ndarray) -> np.ndarray:
-        """sum over j in N_i of a per-link quantity (E,) or (E, q) -> (owned,) or (owned, q)."""
-        if per_link.ndim == 1:
-            return np.bincount(self.rows, weights=per_link, minlength=self.owned)
-        return np.stack([self.sum_per_agent(per_link[:, c]) for c in range(per_link.shape[1])], axis=1)
+        """sum over j in N_i of a per-link quantity (E,) or (E, q) -> (owned,) or (owned, q): one product."""
+        return np.asarray(self.incidence @ per_link)
