@@ -91,6 +91,10 @@ def test_the_swarm_goes_on_when_an_agent_stalls_agents_die_and_a_restarted_one_r
     assert summary["agents_rejoined"] == [{"id": 3, "time_s": 12.0}] and summary["survivors"] == [1, 2, 3, 4, 6, 7]
     assert summary["survivors_final_distance_to_source"] < 1.5, summary
     assert summary["survivors_formation_rms_error"] < 0.5, summary
+    # the run's timing is in its summary: agent 5 answers nothing from 5 s of the 70, agent 3 from 5 s to 12 s and
+    # while stopped: about 15 % of the (agent, measurement) pairs missed
+    assert 0 < summary["latency_p50_ms"] <= summary["latency_p99_ms"] and summary["latency_samples"] > 5000, summary
+    assert 0.12 < summary["missed_fraction"] < 0.2 and summary["realtime_factor"] > 0.95, summary
     log = (out / "logs" / "field_server.log").read_text()
     assert "agent 3: no command for" in log and "braking to a stop" in log and "agent 3: commands again" in log
     assert "agent 5: no command for" in log
