@@ -7,8 +7,8 @@ from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
-from rclpy.serialization import serialize_message
 import pytest
+from rclpy.serialization import serialize_message
 from swarm_runtime.bag_reader import read_messages
 
 from swarm_agent import conversions, topics

@@ -39,6 +39,7 @@ from builtin_interfaces.msg import Time
 from geometry_msgs.msg import PoseArray
 from nav_msgs.msg import OccupancyGrid, Odometry
 from rclpy.context import Context
+from rclpy.duration import Duration
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from tf2_msgs.msg import TFMessage
@@ -56,10 +57,13 @@ from swarm_agent.publisher_watch import PublisherWatch
 from swarm_agent.spinning import init_without_signal_handlers, spin_until
 from swarm_msgs.msg import Concentration, SwarmMetrics
 
-# After the last step the node keeps spinning this long before it exits: a reliable writer's samples
-# go with its node, and exiting right after the last publish once cost the recorder the run's final
-# ground truth. (Waiting for the readers' acknowledgements costs Fast DDS's 3 s heartbeat period.)
-LINGER_S = 0.5
+# After the last step the node stays until every reliable reader (the recorder) has acknowledged every
+# sample, at most this long: a reliable writer's samples go with its node, and exiting 0.5 s after the
+# last publish lost a 100-agent run's last 6 steps of ground truth once, behind a recorder that lagged
+# (samples that wait for repair are lost with the writer). The run's Fast DDS profile
+# (config/fastdds_discovery.xml) sends heartbeats every 0.2 s, so the acknowledgements come within that.
+LINGER_LIMIT_S = 8.0
+NO_WAIT = Duration(seconds=0)
 PROGRESS_PERIOD_S = 0.5
 CLOCK = codec(Clock)
 
@@ -313,6 +317,15 @@ class SimulatorNode(Node):
         elif self.exit_code is None:
             self.fail(exit_codes.INTRUSION, f"intrusion: {line}")
 
+    def may_exit(self) -> bool:
+        """Done, and (after a complete run) every sample acknowledged by its reliable readers or LINGER_LIMIT_S
+        over; an error ends at once."""
+        if self.exit_code is None:
+            return False
+        if self.exit_code != 0 or time.monotonic() > self.finished_at + LINGER_LIMIT_S:
+            return True
+        return all(pub.wait_for_all_acked(NO_WAIT) for pub in self.publishers)
+
     def fail(self, code: int, message: str) -> None:
         print(f"field_server: error: {message}", file=sys.stderr, flush=True)
         self.exit_code = code
@@ -333,7 +346,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"field_server: error: {exc}", file=sys.stderr)
         rclpy.try_shutdown()
         return exit_codes.BAD_INPUT
-    spin_until(node, stop, done=lambda: node.exit_code is not None and time.monotonic() >= node.finished_at + LINGER_S)
+    spin_until(node, stop, done=node.may_exit)
     if stop.signal_number is not None:
         return 128 + stop.signal_number
     return node.exit_code or 0

@@ -36,7 +36,11 @@ def ns_from_stamp(stamp: Time) -> int:
 
 def header_fields(stamp_ns: int, frame: str) -> Fields:
     """A std_msgs/Header's fields (under ``header.``) at ``stamp_ns`` in ``frame``."""
-    return {"header.stamp.sec": stamp_ns // 1_000_000_000, "header.stamp.nanosec": stamp_ns % 1_000_000_000, "header.frame_id": frame}
+    return {
+        "header.stamp.sec": stamp_ns // 1_000_000_000,
+        "header.stamp.nanosec": stamp_ns % 1_000_000_000,
+        "header.frame_id": frame,
+    }
 
 
 def header_ns(fields: Fields) -> int:
@@ -167,7 +171,7 @@ def consensus_state(stamp_ns: int, s: SharedState) -> bytes:
         "formation_scale": float(s.formation_scale),
     }
     for name, values in zip(_POINTS, (s.position_input, s.position_state, s.velocity), strict=True):
-        for axis, v in zip("xyz", values.tolist()):
+        for axis, v in zip("xyz", values.tolist(), strict=False):  # (planar: no z)
             fields[f"{name}.{axis}"] = v
     return CONSENSUS.encode(fields)
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
-from geometry_msgs.msg import Point, Pose, PoseArray, TransformStamped
+from geometry_msgs.msg import Point, Pose, PoseArray
 from nav_msgs.msg import OccupancyGrid
 from std_msgs.msg import ColorRGBA
 from tf2_msgs.msg import TFMessage
@@ -21,7 +21,6 @@ from swarm_agent import conversions
 from swarm_agent.cdr_codec import codec
 from swarm_agent.conversions import Fields, Vector
 from swarm_agent.topics import WORLD_FRAME
-
 
 _HEADER = ("header.stamp.sec", "header.stamp.nanosec", "header.frame_id")
 _POSE = ("position.x", "position.y", "position.z", "orientation.x", "orientation.y", "orientation.z", "orientation.w")
@@ -34,7 +33,11 @@ def tf_message(odometries: Sequence[Fields]) -> bytes:
     transforms = []
     for odom in odometries:  # (fields an odometry leaves out keep the definitions' defaults)
         t = {name: odom[name] for name in _HEADER} | {"child_frame_id": odom["child_frame_id"]}
-        t |= {"transform." + to: odom["pose.pose." + frm] for to, frm in zip(moved, _POSE) if "pose.pose." + frm in odom}
+        t |= {
+            "transform." + to: odom["pose.pose." + frm]
+            for to, frm in zip(moved, _POSE, strict=True)
+            if "pose.pose." + frm in odom
+        }
         transforms.append(t)
     return codec(TFMessage).encode({"transforms": transforms})
 

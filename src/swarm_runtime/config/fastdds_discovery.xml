@@ -18,4 +18,9 @@
       </builtin>
     </rtps>
   </participant>
+  <data_writer profile_name="swarm_seek_writer" is_default_profile="true">
+    <times>
+      <heartbeatPeriod><sec>0</sec><nanosec>200000000</nanosec></heartbeatPeriod>
+    </times>
+  </data_writer>
 </profiles>

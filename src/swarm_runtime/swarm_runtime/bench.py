@@ -340,11 +340,15 @@ def runtime_benchmark(seconds: float, work: Path, quick: bool) -> dict:
             f"({figures['recorder_cpu_x_floor']} x)",
             flush=True,
         )
-    realtime = [] if quick else [
-        ("7_agents_100hz", dict(default, control_period_s=0.01)),
-        ("20_agents_50hz", grid_scenario()),
-        ("50_agents_20hz", yaml.safe_load((BENCH_SCENARIOS / "lattice_50_20hz.yaml").read_text())),
-    ]
+    realtime = (
+        []
+        if quick
+        else [
+            ("7_agents_100hz", dict(default, control_period_s=0.01)),
+            ("20_agents_50hz", grid_scenario()),
+            ("50_agents_20hz", yaml.safe_load((BENCH_SCENARIOS / "lattice_50_20hz.yaml").read_text())),
+        ]
+    )
     for label, base in realtime:
         rt = dict(base, duration_s=10.0, name=f"bench_realtime_{label}")
         run = measured_run(rt, work, "--realtime")
