@@ -61,7 +61,7 @@ def runs(tmp_path_factory: pytest.TempPathFactory) -> Iterator[dict[str, Run]]:
     start("cut", RUN_SWARM, 40.0, ["--realtime", "--fault", "kill:2@5", "--fault", "kill:4@5"])
     if CAN_MAKE_HOSTS:
         before = namespaces()
-        start("multihost", MULTIHOST, 70.0, ["--hosts", "4", "--loss", "5", "--no-figures"])
+        start("multihost", MULTIHOST, 70.0, ["--hosts", "4", "--loss", "5", "--discovery-server", "--no-figures"])
     try:
         yield started
     finally:
@@ -131,7 +131,8 @@ def test_a_cut_graph_leaves_the_isolated_agent_holding_and_the_connected_part_go
 @pytest.mark.skipif(not CAN_MAKE_HOSTS, reason="needs root, ip, nft")
 def test_the_swarm_reaches_the_source_across_hosts_with_packet_loss(runs: dict[str, Run]) -> None:
     """scripts/multihost.sh: 4 hosts, 5 % of the frames on the bridge dropped (the lossless case is the same run
-    with no rule)."""
+    with no rule), discovery through a Fast DDS discovery server on host 1 (simple discovery is every other run's,
+    on loopback); the bridge's counters see discovery, user data and every host's traffic."""
     code, stdout, stderr = runs["multihost"].wait()
     out = runs["multihost"].out
     assert code == 0, stderr
@@ -142,4 +143,7 @@ def test_the_swarm_reaches_the_source_across_hosts_with_packet_loss(runs: dict[s
     assert network["hosts"] == 4 and network["loss_percent"] == 5.0 and network["latency_p50_ms"] is not None
     assert summary["final_distance_to_source"] < 1.5, summary
     assert network["missed_fraction"] > 0.01  # the bridge does drop frames: steps go unanswered
+    assert network["discovery"] == "server at 10.77.0.1:11811" and network["startup_s"] > 0, network
+    assert 0 < network["discovery_frames"] < network["user_frames"] and network["agent_host_kbit_s"] > 0, network
+    assert all(h["sent_bytes"] > 0 and h["received_bytes"] > 0 for h in network["per_host"]), network
     assert (out / "run.mcap").stat().st_size > 1_000_000  # (a real-time bag's form: the faults run checks it)

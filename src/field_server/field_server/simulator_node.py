@@ -61,10 +61,11 @@ from swarm_msgs.msg import Concentration, SwarmMetrics
 # sample, at most this long: a reliable writer's samples go with its node, and exiting 0.5 s after the
 # last publish lost a 100-agent run's last 6 steps of ground truth once, behind a recorder that lagged
 # (samples that wait for repair are lost with the writer). The run's Fast DDS profile
-# (config/fastdds_discovery.xml) sends heartbeats every 0.2 s, so the acknowledgements come within that.
+# (config/fastdds_discovery.xml) sends heartbeats every 0.5 s, so the acknowledgements come within that.
 LINGER_LIMIT_S = 8.0
 NO_WAIT = Duration(seconds=0)
 PROGRESS_PERIOD_S = 0.5
+HANDSHAKE_BASE_S, HANDSHAKE_PER_AGENT_S = 60.0, 2.0  # how long the start-up may take: 74 s for 7 agents, 260 s for 100
 CLOCK = codec(Clock)
 
 
@@ -75,7 +76,7 @@ class SimulatorNode(Node):
         expect_recorder: bool = True,
         realtime: bool = False,
         step_timeout_s: float = 10.0,
-        handshake_timeout_s: float = 60.0,
+        handshake_timeout_s: float | None = None,
         context: Context | None = None,
     ):
         super().__init__("field_server", start_parameter_services=False, enable_rosout=False, context=context)
@@ -87,7 +88,10 @@ class SimulatorNode(Node):
         self.n, self.model = s.n_agents, s.mission.model
         self.period_ns = topics.period_ns(s.mission.control_period_s)
         self.realtime = realtime
-        self.step_timeout_s, self.handshake_timeout_s = step_timeout_s, handshake_timeout_s
+        self.step_timeout_s = step_timeout_s
+        # Every agent must be listening before step 0. Start-up grows with the processes (each imports the
+        # stack; simple discovery matches every pair): 50 agent processes took over 60 s here.
+        self.handshake_timeout_s = handshake_timeout_s or HANDSHAKE_BASE_S + HANDSHAKE_PER_AGENT_S * s.n_agents
         extra = 1 if expect_recorder else 0
         self.exit_code: int | None = None
         self.finished_at = 0.0  # when the run ended (monotonic); errors end at once
@@ -116,6 +120,8 @@ class SimulatorNode(Node):
         self._command_timeout_ns = int(s.mission.command_timeout_s * 1e9)
         self._measured = 0
         self._answered = 0  # commands that answered a measurement not answered before (newest stamp so far)
+        # Per agent, the measurements published before its first command: its start-up, not missed steps.
+        self._before_first_command: list[int | None] = [None] * self.n
         sensors, control = topics.measurement_qos(realtime), topics.control_subscription_qos(realtime)
         for i in range(1, self.n + 1):
             name = partial(topics.topic, s.mission, i)
@@ -217,6 +223,8 @@ class SimulatorNode(Node):
             # A plain Twist has no stamp: it counts as of its arrival (no latency to measure).
             stamp = conversions.header_ns(msg) if self.messages.stamped else now
             newest = self._command_stamps[agent_id - 1]
+            if newest is None:
+                self._before_first_command[agent_id - 1] = self._measured - 1  # this command answers the newest
             if newest is None or stamp > newest:
                 self._latest_commands[agent_id - 1] = command
                 self._command_stamps[agent_id - 1] = stamp
@@ -296,10 +304,16 @@ class SimulatorNode(Node):
             line |= {"latency_p50_ms": float(p50), "latency_p99_ms": float(p99), "latency_samples": len(self._latencies_ns)}
         if self.realtime and self._measured:
             line |= {
-                "missed_fraction": max(0.0, 1.0 - self._answered / (self._measured * self.n)),
+                "missed_fraction": self.missed_fraction(),
                 "agents_braking": [i + 1 for i, b in enumerate(self._braking) if b],
             }
         print(json.dumps(line), flush=True)
+
+    def missed_fraction(self) -> float:
+        """Real time: the fraction of (agent, measurement) pairs no command answered, each agent's start-up
+        (the measurements before its first command) excluded; an agent never heard from misses every step."""
+        due = sum(self._measured - (first if first is not None else 0) for first in self._before_first_command)
+        return max(0.0, 1.0 - self._answered / due) if due else 0.0
 
     def check_progress(self) -> None:
         if self._handshake.is_canceled() and self.exit_code is None and not self.realtime:

@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="UTF-8" ?>
 <!-- swarm-seek: the Fast DDS participant profile of scripts/multihost.sh. As
-     fastdds_discovery.xml (quick initial announcements), and UDPv4 only: the
+     fastdds_discovery.xml (quick initial announcements, 0.5 s heartbeats), and UDPv4 only: the
      "hosts" are network namespaces of one machine, where Fast DDS would
      otherwise move data through shared memory and around the links (and
      their packet loss) under test. -->
@@ -28,4 +28,9 @@
       </builtin>
     </rtps>
   </participant>
+  <data_writer profile_name="swarm_seek_writer" is_default_profile="true">
+    <times>
+      <heartbeatPeriod><sec>0</sec><nanosec>500000000</nanosec></heartbeatPeriod>
+    </times>
+  </data_writer>
 </profiles>

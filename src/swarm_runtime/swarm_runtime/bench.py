@@ -292,7 +292,10 @@ def main(argv: list[str] | None = None) -> int:
     plot_bench(results, figure)
     print(json.dumps(results, indent=2))
     print(f"wrote {opts.out} and {figure}")
-    return 0
+    failed = [f"{part}.{name}" for part in ("lockstep", "realtime") for name, e in results.get(part, {}).items() if "error" in e]
+    if failed:
+        print(f"bench.sh: {len(failed)} case(s) failed, their errors are in {opts.out}: {', '.join(failed)}", file=sys.stderr)
+    return 1 if failed else 0
 
 
 def batch_benchmarks(work: Path, quick: bool) -> dict:
@@ -317,7 +320,7 @@ def runtime_benchmark(seconds: float, work: Path, quick: bool) -> dict:
     default = yaml.safe_load((ROOT / "scenarios" / "default.yaml").read_text())
     results: dict = {"floor": bench_floor.floor(100 if quick else 2000), "lockstep": {}, "realtime": {}}
     floor = results["floor"]
-    print_floor(floor)
+    bench_floor.print_floor(floor)
     cases: list[tuple[str, dict, float, tuple[str, ...]]] = [("7_agents", default, seconds, ())]
     if not quick:
         cases += [
@@ -329,7 +332,12 @@ def runtime_benchmark(seconds: float, work: Path, quick: bool) -> dict:
         ]
     for name, scenario, duration, args in cases:
         case = dict(scenario, duration_s=duration, name=f"bench_{name}")
-        run = measured_run(case, work, *args)
+        try:
+            run = measured_run(case, work, *args)
+        except RuntimeError as exc:  # one case failing (say, a start-up too slow here) keeps the others
+            results["lockstep"][name] = {"error": str(exc)}
+            print(f"lockstep {name}: failed: {exc}", flush=True)
+            continue
         figures = lockstep_figures(run, case, round(duration / scenario["control_period_s"]), floor)
         results["lockstep"][name] = figures
         print(
@@ -351,7 +359,12 @@ def runtime_benchmark(seconds: float, work: Path, quick: bool) -> dict:
     )
     for label, base in realtime:
         rt = dict(base, duration_s=10.0, name=f"bench_realtime_{label}")
-        run = measured_run(rt, work, "--realtime")
+        try:
+            run = measured_run(rt, work, "--realtime")
+        except RuntimeError as exc:
+            results["realtime"][label] = {"error": str(exc)}
+            print(f"real time {label}: failed: {exc}", flush=True)
+            continue
         f = run["final"]
         results["realtime"][label] = figures = {
             "latency_p50_ms": f.get("latency_p50_ms"),
@@ -370,17 +383,6 @@ def runtime_benchmark(seconds: float, work: Path, quick: bool) -> dict:
             flush=True,
         )
     return results
-
-
-def print_floor(floor: dict) -> None:
-    for name, ways in floor.items():
-        typed, raw = ways["typed"], ways["raw"]
-        print(
-            f"floor {name}: hop p50 {typed['hop_p50_us']:.0f} us typed / {raw['hop_p50_us']:.0f} us raw, take + publish "
-            f"{typed['take_and_publish_cpu_us']:.0f} / {raw['take_and_publish_cpu_us']:.0f} us CPU, publish "
-            f"{typed['publish_cpu_us']:.0f} / {raw['publish_cpu_us']:.0f} us",
-            flush=True,
-        )
 
 
 if __name__ == "__main__":

@@ -134,6 +134,17 @@ def floor(count: int = 2000) -> dict:
         rclpy.try_shutdown()
 
 
+def print_floor(floor: dict) -> None:
+    for name, ways in floor.items():
+        typed, raw = ways["typed"], ways["raw"]
+        print(
+            f"floor {name}: hop p50 {typed['hop_p50_us']:.0f} us typed / {raw['hop_p50_us']:.0f} us raw, take + publish "
+            f"{typed['take_and_publish_cpu_us']:.0f} / {raw['take_and_publish_cpu_us']:.0f} us CPU, publish "
+            f"{typed['publish_cpu_us']:.0f} / {raw['publish_cpu_us']:.0f} us",
+            flush=True,
+        )
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="bench_floor", description=__doc__.splitlines()[0])
     parser.add_argument("--pong", metavar="TYPE", choices=sorted(TYPES), help="(internal) run the ponger of TYPE")

@@ -14,9 +14,10 @@ random (nftables ``numgen random``). The bridge counts what it delivers
 (nftables counters): discovery frames and bytes (the metatraffic ports of
 RTPS and the server's), user data, and each host's bytes sent and received.
 The run itself is run_swarm.sh's (--realtime), with the same outputs, and
-summary.json gains ``network``: hosts, loss, discovery, the start-up (launch
-until every agent is ready), the measurement-to-command latency across
-hosts, the traffic. Every namespace, link and rule is removed on every
+summary.json gains ``network`` (also in logs/network.json, there for a
+failed run too): hosts, loss, discovery, the start-up (launch until every
+agent is ready), the measurement-to-command latency across hosts, the
+traffic. Every namespace, link and rule is removed on every
 exit path but SIGKILL (then: ``ip netns list``, names ``swarm<pid>-*``).
 Needs root, iproute2 and (for --loss) nftables.
 """
@@ -112,12 +113,12 @@ class Network:
         user = {PORT_BASE + DOMAIN_GAIN * d + o for d in DOMAINS for o in [1, *range(11, 11 + 2 * PARTICIPANTS, 2)]}
         lines = [
             "table bridge swarm_count {",
-            f"  set meta {{ type inet_service; elements = {{ {SERVER_PORT}, {', '.join(map(str, sorted(meta)))} }} }}",
-            f"  set user {{ type inet_service; elements = {{ {', '.join(map(str, sorted(user)))} }} }}",
+            f"  set discovery_ports {{ type inet_service; elements = {{ {SERVER_PORT}, {', '.join(map(str, sorted(meta)))} }} }}",
+            f"  set user_ports {{ type inet_service; elements = {{ {', '.join(map(str, sorted(user)))} }} }}",
             "  chain forward {",
             "    type filter hook forward priority -10; policy accept;",
-            '    udp dport @meta counter comment "discovery"',
-            '    udp dport @user counter comment "user"',
+            '    udp dport @discovery_ports counter comment "discovery"',
+            '    udp dport @user_ports counter comment "user"',
         ]
         for k in range(1, len(self.hosts) + 1):
             lines += [f'    iifname "v{k}" counter comment "sent {k}"', f'    oifname "v{k}" counter comment "received {k}"']
@@ -216,17 +217,20 @@ def main(argv: list[str] | None = None) -> int:
         return exit_codes.FAILED
     finally:
         net.remove()
-    if code == exit_codes.OK and out is not None:
-        summary_path, progress = out / "summary.json", json.loads((out / "logs" / "progress.json").read_text())
-        summary = json.loads(summary_path.read_text())
-        summary["network"] = network_summary(opts.hosts, opts.loss, discovery, progress, traffic, wall)
-        summary_path.write_text(json.dumps(summary, indent=2) + "\n")
-        n = summary["network"]
-        print(
-            f"multihost: discovery {n['discovery']}: every agent ready {n['startup_s']} s after launch, "
-            f"{n['discovery_frames']} discovery frames ({n['discovery_bytes'] / 1e6:.2f} MB) delivered, "
-            f"an agent's host {n['agent_host_kbit_s']:.0f} kbit/s sent + received on average"
-        )
+    if out is None:
+        return code
+    progress_file = out / "logs" / "progress.json"
+    progress = json.loads(progress_file.read_text()) if progress_file.exists() else {}
+    network = network_summary(opts.hosts, opts.loss, discovery, progress, traffic, wall)
+    (out / "logs" / "network.json").write_text(json.dumps(network, indent=2) + "\n")  # a failed run's too
+    print(
+        f"multihost: discovery {network['discovery']}: every agent ready {network['startup_s']} s after launch, "
+        f"{network['discovery_frames']} discovery frames ({network['discovery_bytes'] / 1e6:.2f} MB) delivered, "
+        f"an agent's host {network['agent_host_kbit_s']:.0f} kbit/s sent + received on average"
+    )
+    if code == exit_codes.OK:
+        summary_path = out / "summary.json"
+        summary_path.write_text(json.dumps(json.loads(summary_path.read_text()) | {"network": network}, indent=2) + "\n")
     return code
 
 
