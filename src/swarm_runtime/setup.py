@@ -9,7 +9,10 @@ setup(
     data_files=[
         ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
         ("share/" + package_name, ["package.xml"]),
-        ("share/" + package_name + "/config", ["config/fastdds_discovery.xml", "config/fastdds_multihost.xml"]),
+        (
+            "share/" + package_name + "/config",
+            ["config/fastdds_discovery.xml", "config/fastdds_discovery_large.xml", "config/fastdds_multihost.xml"],
+        ),
     ],
     install_requires=["setuptools"],
     zip_safe=True,

@@ -46,13 +46,23 @@ def config_file(name: str) -> Path:
     raise FileNotFoundError(f"{name} is missing from the swarm_runtime package")
 
 
-def discovery_profile() -> Path:
-    """The Fast DDS profile with quicker discovery announcements (config/fastdds_discovery.xml)."""
+# On loopback a participant finds the others through unicast to the ports of the first 32 participant ids
+# (measured: the 40th of 40 processes saw 32 of them); a run of more processes gets a profile whose UDP transport
+# tries 120, which costs each participant 0.7 % of a core in announcements (so only those runs have it).
+PARTICIPANTS_OF_THE_DEFAULT_PROFILE = 30
+
+
+def discovery_profile(participants: int = 0) -> Path:
+    """The Fast DDS profile with quicker discovery announcements (config/fastdds_discovery.xml), or for a run
+    of more than PARTICIPANTS_OF_THE_DEFAULT_PROFILE processes the one whose peers range covers them
+    (config/fastdds_discovery_large.xml)."""
+    if participants > PARTICIPANTS_OF_THE_DEFAULT_PROFILE:
+        return config_file("fastdds_discovery_large.xml")
     return config_file("fastdds_discovery.xml")
 
 
-def run_environment(domain: int) -> dict:
-    """The environment of every process of a run on ``domain``."""
+def run_environment(domain: int, participants: int = 0) -> dict:
+    """The environment of every process of a run on ``domain`` with ``participants`` processes."""
     env = dict(os.environ, ROS_DOMAIN_ID=str(domain), PYTHONUNBUFFERED="1")
     env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     # Each node is one numerical thread on small matrices; BLAS thread pools in ten processes on a
@@ -60,7 +70,7 @@ def run_environment(domain: int) -> dict:
     for pool in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
         env.setdefault(pool, "1")
     if not (env.get("FASTRTPS_DEFAULT_PROFILES_FILE") or env.get("FASTDDS_DEFAULT_PROFILES_FILE")):
-        env["FASTRTPS_DEFAULT_PROFILES_FILE"] = str(discovery_profile())
+        env["FASTRTPS_DEFAULT_PROFILES_FILE"] = str(discovery_profile(participants))
     return env
 
 
@@ -72,7 +82,8 @@ def run(plan: RunPlan, interrupted: list[int], placement: Placement | None = Non
     logs = plan.out / "logs"
     where = placement or (lambda name: [])
     lock = DomainLock(plan.domain_id)
-    env = run_environment(lock.domain)
+    specs = plan.process_specs(where)
+    env = run_environment(lock.domain, len(specs))
     procs = ProcessSet(env, logs, interrupted)
     viewers = ProcessSet(env, logs, interrupted)  # stopped with the rest; their death does not end the run
     final: dict = {}
@@ -83,7 +94,7 @@ def run(plan: RunPlan, interrupted: list[int], placement: Placement | None = Non
         )
         agents: dict[int, Child] = {}
         started: dict[str, Child] = {}
-        for spec in plan.process_specs(where):
+        for spec in specs:
             started[spec.name] = child = (procs if spec.watched else viewers).start(spec)
             if spec.name == "live_view" and plan.live is not None:
                 print(plan.live.announcement, flush=True)
