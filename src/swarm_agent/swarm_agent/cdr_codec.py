@@ -18,7 +18,6 @@ from __future__ import annotations
 import importlib
 import struct
 from collections.abc import Mapping, Sequence
-from functools import cache
 from typing import Any
 
 from rclpy.serialization import serialize_message
@@ -233,7 +232,11 @@ class Codec:
             at = segment.encode(buf, values, at)
 
 
-@cache
+_CODECS: dict[Any, Codec] = {}
+
+
 def codec(msg_type: Any) -> Codec:
     """The codec of ``msg_type``, built once per process."""
-    return Codec(msg_type)
+    if msg_type not in _CODECS:
+        _CODECS[msg_type] = Codec(msg_type)
+    return _CODECS[msg_type]
