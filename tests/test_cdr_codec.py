@@ -20,7 +20,7 @@ from rosgraph_msgs.msg import Clock
 from rosidl_parser import definition as idl
 from tf2_msgs.msg import TFMessage
 
-from swarm_agent.cdr_codec import Codec, codec
+from swarm_agent.cdr_codec import Codec, DecodeError, codec
 from swarm_msgs.msg import Concentration, ConsensusState
 
 HOT_TYPES = [Odometry, Concentration, ConsensusState, AccelStamped, TwistStamped, Twist, WrenchStamped, Clock, Time]
@@ -127,5 +127,8 @@ def test_codec_fields_default_and_name_errors() -> None:
     assert msg.pose.pose.orientation.w == 1.0 and msg.header.frame_id == ""  # the definition's defaults
     with pytest.raises(KeyError, match="Odometry has no field 'pose.position.x'"):
         c.encode({"pose.position.x": 1.0})
-    with pytest.raises(ValueError, match="not little-endian CDR"):
+    with pytest.raises(DecodeError, match="not little-endian CDR"):
         c.decode(b"\x00\x00\x00\x00" + wire[4:])
+    for cut in (10, 30, len(wire) - 1):  # a payload cut short anywhere
+        with pytest.raises(DecodeError, match="Odometry: a payload that does not decode"):
+            c.decode(wire[:cut])

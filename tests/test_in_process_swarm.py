@@ -13,6 +13,7 @@ import pytest
 import rclpy
 import yaml
 from in_process import in_process_swarm
+from rclpy.serialization import serialize_message
 from swarm_runtime.bench import grid_scenario
 
 from conftest import SCENARIOS, shortened
@@ -123,11 +124,14 @@ def test_forged_states_in_real_time_are_ignored_and_reported_and_the_run_goes_on
         swarm.spin_until(lambda: swarm.simulator.truth.step > 10, 30.0)
         for k in range(30):
             pub.publish(intruder.forged_state(k))
+            pub.publish(serialize_message(intruder.forged_state(k))[:40])  # a payload cut short: no ConsensusState
             swarm.spin_until(lambda: True, 0.01)
         assert swarm.run(timeout_s=60.0) == 0
         screened = {agent.config.agent_id: sum(agent._ignored.values()) for agent in swarm.agents}
+        undecodable = {agent.config.agent_id: agent._ignored["undecodable"] for agent in swarm.agents}
     err = capfd.readouterr().err
     assert all(screened[j] for j in (1, 3, 7)), screened
+    assert all(undecodable[j] for j in (1, 3, 7)) and "a payload that does not decode" in err, undecodable
     assert "intrusion: /agent_2/consensus has 2 publishers" in err and "Traceback" not in err
 
 

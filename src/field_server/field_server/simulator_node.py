@@ -48,7 +48,7 @@ from visualization_msgs.msg import MarkerArray
 from field_server.truth import TruthSimulator
 from field_server.truth_view import TruthView
 from swarm_agent import conversions, exit_codes, model_messages, topics, viz_messages
-from swarm_agent.cdr_codec import codec
+from swarm_agent.cdr_codec import DecodeError, codec
 from swarm_agent.core.errors import ScenarioError
 from swarm_agent.core.models import ModelRangeError
 from swarm_agent.core.scenario import load_scenario
@@ -211,7 +211,11 @@ class SimulatorNode(Node):
         return self.messages.odometry_fields(stamp, self._frames[i], position, velocity, heading, attitude)
 
     def on_command(self, agent_id: int, data: bytes) -> None:
-        msg = self._command_codec.decode(data)
+        try:
+            msg = self._command_codec.decode(data)
+        except DecodeError as exc:
+            self.get_logger().error(f"agent {agent_id}'s command ignored: {exc}", throttle_duration_sec=2.0)
+            return
         command = self.messages.command_array(msg)
         if not np.all(np.isfinite(command)):
             self.get_logger().error(

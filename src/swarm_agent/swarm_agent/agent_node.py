@@ -42,6 +42,7 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 from swarm_agent import conversions, exit_codes, model_messages, topics
+from swarm_agent.cdr_codec import Codec, DecodeError
 from swarm_agent.core.agent import AgentConfig, AgentController, SharedState
 from swarm_agent.core.errors import ScenarioError
 from swarm_agent.core.gradient import GradientStatus
@@ -219,22 +220,39 @@ class AgentNode(Node):
         self.get_logger().info(f"ready: neighbours {list(self.config.neighbour_ids)}, {mode}")
 
     # -- messages in (raw CDR bytes, decoded by swarm_agent.cdr_codec) ---------------------
+    def _decoded(self, codec: Codec, data: bytes) -> conversions.Fields | None:
+        """A raw message's fields, or None (counted and reported, throttled) for bytes that do not decode."""
+        try:
+            return codec.decode(data)
+        except DecodeError as exc:
+            self._ignored["undecodable"] += 1
+            self.get_logger().warning(
+                f"ignored {self._ignored['undecodable']} message(s) so far: {exc}", throttle_duration_sec=2.0
+            )
+            return None
+
     def on_odom(self, data: bytes) -> None:
-        fields = conversions.ODOMETRY.decode(data)
+        fields = self._decoded(conversions.ODOMETRY, data)
+        if fields is None:
+            return
         reading = self.messages.odometry_reading(fields)
         held = self._odom_hold.hold(reading, reading.finite())
         if held is not None:
             self.schedule.odometry(conversions.header_ns(fields), held)
 
     def on_concentration(self, data: bytes) -> None:
-        fields = conversions.CONCENTRATION.decode(data)
+        fields = self._decoded(conversions.CONCENTRATION, data)
+        if fields is None:
+            return
         value = fields["value"]
         held = self._concentration_hold.hold(value, math.isfinite(value))
         if held is not None:
             self.schedule.concentration(conversions.header_ns(fields), held)
 
     def on_nearby(self, data: bytes) -> None:
-        fields = conversions.POSE_ARRAY.decode(data)
+        fields = self._decoded(conversions.POSE_ARRAY, data)
+        if fields is None:
+            return
         self.schedule.nearby(conversions.header_ns(fields), conversions.nearby_offsets(fields))
 
     def on_mission_start(self, schedule: RealtimeSchedule, msg: Time) -> None:
@@ -257,7 +275,9 @@ class AgentNode(Node):
         return self.schedule.stamp_problem(stamp)
 
     def on_neighbour_state(self, sender: int, data: bytes) -> None:
-        msg = conversions.CONSENSUS.decode(data)
+        msg = self._decoded(conversions.CONSENSUS, data)
+        if msg is None:
+            return
         stamp = conversions.header_ns(msg)
         reason = self._implausible(sender, msg, stamp)
         if reason is not None:

@@ -41,6 +41,10 @@ _FORMATS = {  # IDL basic type -> struct code
 _COUNT = struct.Struct("<I")
 
 
+class DecodeError(ValueError):
+    """Bytes that are not a serialized message of the codec's type."""
+
+
 def _padding(offset: int, size: int) -> int:
     return -offset % size
 
@@ -197,10 +201,14 @@ class Codec:
         self.defaults = tuple(self.decode(serialize_message(msg_type())).values())
 
     def decode(self, data: bytes) -> dict[str, Any]:
-        """The fields of one serialized message (as rclpy's raw subscriptions deliver it)."""
+        """The fields of one serialized message (as rclpy's raw subscriptions deliver it); DecodeError if the
+        bytes are not one (a peer's malformed payload, say)."""
         if data[:2] != ENCAPSULATION[:2]:
-            raise ValueError(f"{self.msg_type.__name__}: not little-endian CDR (header {data[:4].hex()})")
-        fields, _ = self.decode_at(data, HEADER)
+            raise DecodeError(f"{self.msg_type.__name__}: not little-endian CDR (header {data[:4].hex()})")
+        try:
+            fields, _ = self.decode_at(data, HEADER)
+        except (struct.error, UnicodeDecodeError, ValueError) as exc:
+            raise DecodeError(f"{self.msg_type.__name__}: a payload that does not decode ({exc})") from None
         return fields
 
     def decode_at(self, data: bytes, offset: int) -> tuple[dict[str, Any], int]:

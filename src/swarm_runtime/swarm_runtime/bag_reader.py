@@ -10,7 +10,6 @@ it as a finished bag. Anything else is a BagError with one line saying why.
 from __future__ import annotations
 
 import importlib
-import struct
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -24,7 +23,7 @@ from rclpy.serialization import deserialize_message
 
 from field_server.trajectories import Trajectories, tilts
 from swarm_agent import conversions, model_messages, topics
-from swarm_agent.cdr_codec import Codec
+from swarm_agent.cdr_codec import Codec, DecodeError
 from swarm_agent.conversions import Fields
 from swarm_agent.core.errors import ScenarioError
 from swarm_agent.core.scenario import Mission, Scenario, scenario_from_dict
@@ -137,7 +136,7 @@ def read_fields(path: Path, wanted: set[str], fields: Codec) -> Iterator[tuple[s
             raise BagError(f"{path}: {topic} records {type_name}, not {fields.msg_type.__name__}")
         try:
             yield topic, log_time, fields.decode(data)
-        except (ValueError, struct.error, UnicodeDecodeError) as exc:
+        except DecodeError as exc:
             raise BagError(f"{path}: a {type_name} message on {topic} does not decode ({exc})") from None
 
 
