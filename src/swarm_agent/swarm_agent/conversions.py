@@ -53,8 +53,10 @@ def yaw_from_quaternion(x: float, y: float, z: float, w: float) -> float:
     return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
 
 
-def _orientation(fields: Fields, prefix: str = "pose.pose.orientation.") -> tuple[float, float, float, float]:
-    return fields[prefix + "x"], fields[prefix + "y"], fields[prefix + "z"], fields[prefix + "w"]
+def _orientation(odometry: Fields) -> tuple[float, float, float, float]:
+    """(x, y, z, w) of an Odometry's pose orientation."""
+    o = "pose.pose.orientation."
+    return odometry[o + "x"], odometry[o + "y"], odometry[o + "z"], odometry[o + "w"]
 
 
 def odometry_fields(
