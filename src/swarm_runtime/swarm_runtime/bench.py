@@ -293,6 +293,7 @@ def main(argv: list[str] | None = None) -> int:
     print(json.dumps(results, indent=2))
     print(f"wrote {opts.out} and {figure}")
     failed = [f"{part}.{name}" for part in ("lockstep", "realtime") for name, e in results.get(part, {}).items() if "error" in e]
+    failed += ["floor"] if "error" in results.get("floor", {}) else []
     if failed:
         print(f"bench.sh: {len(failed)} case(s) failed, their errors are in {opts.out}: {', '.join(failed)}", file=sys.stderr)
     return 1 if failed else 0
@@ -318,9 +319,14 @@ def runtime_benchmark(seconds: float, work: Path, quick: bool) -> dict:
     """The floor (bench_floor), lockstep (7, 20, 50, 100 agents; 7 also without /clock and with --live) and
     real time (7 agents at 100 Hz, the shipped 20 at 50 Hz and 50 at 20 Hz), with their cost keys."""
     default = yaml.safe_load((ROOT / "scenarios" / "default.yaml").read_text())
-    results: dict = {"floor": bench_floor.floor(100 if quick else 2000), "lockstep": {}, "realtime": {}}
-    floor = results["floor"]
-    bench_floor.print_floor(floor)
+    results: dict = {"lockstep": {}, "realtime": {}}
+    floor: dict | None = None
+    try:
+        results["floor"] = floor = bench_floor.floor(100 if quick else 2000)
+        bench_floor.print_floor(floor)
+    except RuntimeError as exc:  # the cases run without their multiples of the floor
+        results["floor"] = {"error": str(exc)}
+        print(f"floor: failed: {exc}", flush=True)
     cases: list[tuple[str, dict, float, tuple[str, ...]]] = [("7_agents", default, seconds, ())]
     if not quick:
         cases += [
@@ -343,9 +349,9 @@ def runtime_benchmark(seconds: float, work: Path, quick: bool) -> dict:
         print(
             f"lockstep {name}: {figures['steps_per_s'] or 0:.1f} steps/s, start-up {figures['startup_s']} s, "
             f"{figures['rss_mb_total']:.0f} MB; agent {figures['agent_cpu_ms_per_step']} ms CPU/step "
-            f"({figures['agent_cpu_x_floor']} x floor), simulator {figures['simulator_cpu_ms_per_agent_step']} ms "
-            f"({figures['simulator_cpu_x_floor']} x), recorder {figures['recorder_cpu_us_per_message']} us/message "
-            f"({figures['recorder_cpu_x_floor']} x)",
+            f"({figures.get('agent_cpu_x_floor')} x floor), simulator {figures['simulator_cpu_ms_per_agent_step']} ms "
+            f"({figures.get('simulator_cpu_x_floor')} x), recorder {figures['recorder_cpu_us_per_message']} us/message "
+            f"({figures.get('recorder_cpu_x_floor')} x)",
             flush=True,
         )
     realtime = (
@@ -379,7 +385,7 @@ def runtime_benchmark(seconds: float, work: Path, quick: bool) -> dict:
             f"real time {label}: latency p50 {f.get('latency_p50_ms', 0):.2f} ms ({figures.get('latency_p50_x_floor')} x "
             f"floor), p99 {f.get('latency_p99_ms', 0):.2f} ms, missed {100 * (f.get('missed_fraction') or 0):.2f} % "
             f"of the steps, realtime factor {f.get('realtime_factor') or 0:.3f}; agent {figures['agent_cpu_ms_per_step']} "
-            f"ms CPU/step ({figures['agent_cpu_x_floor']} x floor)",
+            f"ms CPU/step ({figures.get('agent_cpu_x_floor')} x floor)",
             flush=True,
         )
     return results

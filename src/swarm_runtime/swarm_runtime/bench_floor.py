@@ -98,7 +98,14 @@ def ping(type_name: str, raw: bool, count: int) -> dict:
     node.create_subscription(msg_type, PONG, lambda _m: back.__setitem__(0, back[0] + 1), topics.RELIABLE, raw=raw)
     executor = rclpy.experimental.EventsExecutor()
     executor.add_node(node)
-    _spin(executor, lambda: out.get_subscription_count() > 0 and node.count_publishers(PONG) > 0, 30.0)
+
+    def matched() -> bool:
+        return out.get_subscription_count() > 0 and node.count_publishers(PONG) > 0
+
+    _spin(executor, matched, 30.0)
+    if not matched():
+        ponger.kill()
+        raise RuntimeError(f"bench_floor: the {type_name} ponger was not matched within 30 s")
     hops, publish_cpu = [], []
     for k in range(count + count // 10):  # the first tenth warms the path up
         expected = back[0] + 1
@@ -106,6 +113,9 @@ def ping(type_name: str, raw: bool, count: int) -> dict:
         out.publish(payload)
         spent = time.thread_time() - cpu
         _spin(executor, lambda e=expected: back[0] >= e, 5.0)
+        if back[0] < expected:
+            ponger.kill()
+            raise RuntimeError(f"bench_floor: a {type_name} round trip did not come back within 5 s")
         if k >= count // 10:
             hops.append((time.perf_counter() - started) / 2.0)
             publish_cpu.append(spent)
