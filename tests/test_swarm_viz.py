@@ -54,6 +54,8 @@ def test_the_bag_holds_the_agents_view_built_from_their_shared_states(default_ru
     for stamp, positions in poses.items():
         for i, p in enumerate(positions):
             assert tuple(p) in shared[i]  # what agent i shared, exactly
+        if stamp not in markers:
+            continue  # the last instant's (allowed above)
         by_ns: dict[str, list] = {}
         for m in markers[stamp].markers[1:]:
             by_ns.setdefault(m.ns, []).append(m)
