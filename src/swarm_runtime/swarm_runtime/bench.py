@@ -66,9 +66,25 @@ PAGE = os.sysconf("SC_PAGE_SIZE")
 BENCH_SCENARIOS = ROOT / "scenarios" / "bench"
 
 
+def bench_scenario(name: str) -> dict:
+    """A shipped benchmark scenario, scenarios/bench/``name``.yaml."""
+    return yaml.safe_load((BENCH_SCENARIOS / f"{name}.yaml").read_text())
+
+
 def grid_scenario() -> dict:
     """The benchmark's 20 agents: scenarios/bench/grid_20_50hz.yaml (a 4 x 5 grid linked to its grid neighbours)."""
-    return yaml.safe_load((BENCH_SCENARIOS / "grid_20_50hz.yaml").read_text())
+    return bench_scenario("grid_20_50hz")
+
+
+def _run_or_error(part: dict, name: str, scenario: dict, work: Path, *args: str) -> dict | None:
+    """measured_run of one case, or None with its error in ``part[name]``: a case failing (say, a start-up too
+    slow here) keeps the others."""
+    try:
+        return measured_run(scenario, work, *args)
+    except RuntimeError as exc:
+        part[name] = {"error": str(exc)}
+        print(f"{name}: failed: {exc}", flush=True)
+        return None
 
 
 def _sample(pid: int) -> tuple[float, int] | None:
@@ -338,11 +354,8 @@ def runtime_benchmark(seconds: float, work: Path, quick: bool) -> dict:
         ]
     for name, scenario, duration, args in cases:
         case = dict(scenario, duration_s=duration, name=f"bench_{name}")
-        try:
-            run = measured_run(case, work, *args)
-        except RuntimeError as exc:  # one case failing (say, a start-up too slow here) keeps the others
-            results["lockstep"][name] = {"error": str(exc)}
-            print(f"lockstep {name}: failed: {exc}", flush=True)
+        run = _run_or_error(results["lockstep"], name, case, work, *args)
+        if run is None:
             continue
         figures = lockstep_figures(run, case, round(duration / scenario["control_period_s"]), floor)
         results["lockstep"][name] = figures
@@ -354,22 +367,12 @@ def runtime_benchmark(seconds: float, work: Path, quick: bool) -> dict:
             f"({figures.get('recorder_cpu_x_floor')} x)",
             flush=True,
         )
-    realtime = (
-        []
-        if quick
-        else [
-            ("7_agents_100hz", dict(default, control_period_s=0.01)),
-            ("20_agents_50hz", grid_scenario()),
-            ("50_agents_20hz", yaml.safe_load((BENCH_SCENARIOS / "lattice_50_20hz.yaml").read_text())),
-        ]
-    )
-    for label, base in realtime:
+    realtime = [("7_agents_100hz", dict(default, control_period_s=0.01)), ("20_agents_50hz", grid_scenario())]
+    realtime.append(("50_agents_20hz", bench_scenario("lattice_50_20hz")))
+    for label, base in [] if quick else realtime:
         rt = dict(base, duration_s=10.0, name=f"bench_realtime_{label}")
-        try:
-            run = measured_run(rt, work, "--realtime")
-        except RuntimeError as exc:
-            results["realtime"][label] = {"error": str(exc)}
-            print(f"real time {label}: failed: {exc}", flush=True)
+        run = _run_or_error(results["realtime"], label, rt, work, "--realtime")
+        if run is None:
             continue
         f = run["final"]
         results["realtime"][label] = figures = {
