@@ -121,21 +121,12 @@ def start_run(scenario: Path, out: Path, *args: str) -> tuple[subprocess.Popen, 
 
 @pytest.fixture(scope="session")
 def default_run(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path]:
-    """One short lockstep run of the default scenario (5 s) through run_swarm.sh with the agents' view, shared by
-    the tests that read a run's bag and do not change it: (its scenario file, its run directory)."""
+    """One short lockstep run of the default scenario (5 s) through run_swarm.sh with the agents' view, its agents
+    grouped three to a process, shared by the tests that read a run's bag and do not change it (bag tools, replay,
+    plots, viewers): (its scenario file, its run directory)."""
     where = tmp_path_factory.mktemp("default_run")
     scenario = shortened("default", where, 5.0)
-    proc = run_swarm(scenario, where / "run", "--no-figures", "--agent-view")
-    assert proc.returncode == 0, proc.stderr
-    return scenario, where / "run"
-
-
-@pytest.fixture(scope="session")
-def unicycle_run(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path]:
-    """One short lockstep run of the unicycle scenario (3 s) through run_swarm.sh, as ``default_run``."""
-    where = tmp_path_factory.mktemp("unicycle_run")
-    scenario = shortened("unicycle", where, 3.0)
-    proc = run_swarm(scenario, where / "run", "--no-figures")
+    proc = run_swarm(scenario, where / "run", "--no-figures", "--agent-view", "--agents-per-process", "3")
     assert proc.returncode == 0, proc.stderr
     return scenario, where / "run"
 

@@ -88,6 +88,19 @@ class InProcessSwarm:
         self._extra.append(node)
         self.executor.add_node(node)
 
+    def kill(self, agent_id: int) -> None:
+        """Agent ``agent_id`` is gone from the graph at once, as a killed process (its node destroyed)."""
+        agent = next(a for a in self.agents if a.config.agent_id == agent_id)
+        self.agents.remove(agent)
+        self.executor.remove_node(agent)
+        for _ in range(20):  # the events it had queued (the executor would run them on a destroyed node)
+            self.executor.spin_once(timeout_sec=0.0)
+        agent.destroy_node()
+
+    def silence(self, agent_id: int) -> None:
+        """Agent ``agent_id`` stops answering, as a stopped process (on the graph, its callbacks no longer run)."""
+        self.executor.remove_node(next(a for a in self.agents if a.config.agent_id == agent_id))
+
     def spin_until(self, done: Callable[[], bool], timeout_s: float) -> None:
         limit = time.monotonic() + timeout_s
         while not done():

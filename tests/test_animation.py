@@ -22,8 +22,8 @@ def test_the_frames_spread_evenly_over_the_run() -> None:
 
 
 @pytest.mark.ros
-def test_plot_run_animates_a_bag(tmp_path: Path, unicycle_run: tuple[Path, Path]) -> None:
-    shutil.copytree(unicycle_run[1], tmp_path / "run")  # the animation goes beside the bag
+def test_plot_run_animates_a_bag(tmp_path: Path, default_run: tuple[Path, Path]) -> None:
+    shutil.copytree(default_run[1], tmp_path / "run")  # the animation goes beside the bag
 
     def plot(*args: str) -> subprocess.CompletedProcess:
         return subprocess.run(

@@ -14,18 +14,15 @@ import yaml
 from swarm_runtime.bag_reader import read_raw, scenario_text
 from swarm_runtime.bag_writer import BagWriter, QosDescription
 
-from conftest import ROOT, SCENARIOS, check_bag, run_swarm, shortened
+from conftest import ROOT, SCENARIOS, check_bag
 
 pytestmark = pytest.mark.ros
 PLOT, REPLAY, REPAIR = (str(ROOT / "scripts" / s) for s in ("plot_run.sh", "replay.sh", "repair_bag.sh"))
 
 
 @pytest.fixture(scope="module")
-def finished_bag(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    work = tmp_path_factory.mktemp("finished")
-    proc = run_swarm(shortened("default", work, 3.0), work / "run")
-    assert proc.returncode == 0, proc.stderr
-    return work / "run" / "run.mcap"
+def finished_bag(default_run: tuple[Path, Path]) -> Path:
+    return default_run[1] / "run.mcap"
 
 
 def rewritten(source: Path, target: Path, scenario_yaml: str) -> Path:

@@ -16,7 +16,7 @@ from in_process import in_process_swarm
 from rclpy.serialization import serialize_message
 from swarm_runtime.bench import grid_scenario
 
-from conftest import SCENARIOS, shortened
+from conftest import SCENARIOS, near_source, shortened
 from field_server.batch import run_batch
 from swarm_agent import exit_codes
 from swarm_agent.core.scenario import load_scenario
@@ -159,3 +159,43 @@ def test_a_large_lockstep_run_of_the_nodes_equals_the_batch_run(tmp_path: Path, 
         ros = swarm.positions
     assert ros.shape == (sc.steps + 1, sc.n_agents, 2)
     assert np.max(np.abs(ros - run_batch(sc).positions)) < 1e-9
+
+
+def test_an_agent_that_stops_answering_ends_a_lockstep_run_by_name(tmp_path: Path, capfd: pytest.CaptureFixture[str]) -> None:
+    """Agent 5 stops answering (its callbacks no longer run, as a stopped process): the simulator waits its step
+    timeout for the command and ends the run (exit 3; the launcher's 1) naming the silent agent."""
+    with in_process_swarm(shortened("default", tmp_path, 300.0)) as swarm:
+        swarm.simulator.step_timeout_s = 2.0
+        swarm.spin_until(lambda: swarm.simulator.truth.step >= 10, 30.0)
+        swarm.silence(5)
+        assert swarm.run(timeout_s=30.0) == exit_codes.AGENT_TIMEOUT
+        step = swarm.simulator.truth.step
+    err = capfd.readouterr().err
+    assert f"agent(s) [5] sent no command for t = {step * 0.05:.3f} s within 2 s" in err, err[-2000:]
+
+
+def test_a_cut_graph_leaves_the_isolated_agent_holding_and_the_connected_part_going_on(
+    tmp_path: Path, capfd: pytest.CaptureFixture[str]
+) -> None:
+    """In real time, agents 2 and 4 are gone at t = 5 s (graph of Fig. 1.4: ring 2..7, spokes 1-2, 1-4, 1-6):
+    agent 3 loses both its neighbours and is cut off; agents 1, 5 and 7 keep one neighbour each (6), fewer than
+    the two the gradient needs, so their estimate falls back to eq. (2.10). The isolated agent has neither a
+    formation term nor a gradient (fallback zero): its damping brings it to rest and it holds. The connected
+    part {1, 5, 6, 7} goes on to the source (measured: 6.2 m at the cut, 1.3 m after 40 s)."""
+    scenario = near_source(tmp_path, 8.0, 40.0)
+    with in_process_swarm(scenario, realtime=True) as swarm:
+        swarm.spin_until(lambda: swarm.simulator.truth.time >= 5.0, 30.0)
+        swarm.kill(2)
+        swarm.kill(4)
+        assert swarm.run(timeout_s=90.0) == 0
+        positions, dt = swarm.positions, swarm.simulator.scenario.mission.control_period_s
+    err = capfd.readouterr().err
+    source = np.array([40.0, 80.0])
+    connected = positions[:, [0, 4, 5, 6]].mean(axis=1)
+    at_cut = float(np.linalg.norm(connected[round(5.0 / dt)] - source))
+    assert float(np.linalg.norm(connected[-1] - source)) < min(3.0, at_cut - 2.0), (at_cut, connected[-1])
+    isolated = positions[round(12.0 / dt) :, 2]
+    assert np.max(np.linalg.norm(isolated - isolated[0], axis=1)) < 0.05  # at rest from a few seconds after the cut
+    agent_3 = "\n".join(line for line in err.splitlines() if "[agent_3.agent_3]" in line)
+    assert "no usable neighbour" in agent_3 and "holds" in agent_3, agent_3[-600:]
+    assert any("[agent_1.agent_1]" in line and "gradient by the fallback" in line for line in err.splitlines())

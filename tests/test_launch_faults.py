@@ -5,12 +5,17 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import subprocess
 from pathlib import Path
 
+import numpy as np
 import pytest
+from swarm_runtime.bag_reader import ground_truth
 
 from conftest import RUN_SWARM, check_bag, shortened, stray_node_processes
+from field_server.batch import run_batch
+from swarm_agent.core.scenario import load_scenario
 
 pytestmark = pytest.mark.ros
 
@@ -23,21 +28,29 @@ def refused_in_one_line(proc: subprocess.CompletedProcess) -> str:
     return lines[0]
 
 
-def test_two_launches_with_one_out_give_one_run_and_one_refusal(tmp_path: Path) -> None:
-    scenario = shortened("default", tmp_path, 3.0)
-    out = tmp_path / "shared_out"
+def test_three_launches_at_once_two_with_one_out_give_two_runs_on_two_domains_and_one_refusal(tmp_path: Path) -> None:
+    """Two launches claim one --out (one runs, one is refused before anything starts); a third, another scenario,
+    runs at the same time on a domain of its own: neither run sees the other (each equals its batch run)."""
+    default, single = shortened("default", tmp_path, 3.0), shortened("single_integrator", tmp_path, 4.0)
+    shared, other = tmp_path / "shared_out", tmp_path / "other_out"
     launches = [
-        subprocess.Popen([RUN_SWARM, str(scenario), "--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-        for _ in range(2)
+        subprocess.Popen([RUN_SWARM, str(s), "--out", str(o)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        for s, o in ((default, shared), (default, shared), (single, other))
     ]
-    results = [(p, *p.communicate(timeout=240)) for p in launches]
-    codes = sorted(p.returncode for p, _, _ in results)
-    assert codes == [0, 2], [err for _, _, err in results]
-    (refused,) = [err for p, _, err in results if p.returncode == 2]
+    results = [(p.returncode, out, err) for p in launches for out, err in [p.communicate(timeout=240)]]
+    assert sorted(code for code, _, _ in results[:2]) == [0, 2], [err for _, _, err in results]
+    assert results[2][0] == 0, results[2][2]
+    (refused,) = [err for code, _, err in results[:2] if code == 2]
     assert "exists already" in refused and "Traceback" not in refused
+    domains = {m.group(1) for code, out, _ in results if code == 0 and (m := re.search(r"ROS_DOMAIN_ID=(\d+)", out))}
+    assert len(domains) == 2
     assert stray_node_processes() == []
-    check_bag(out / "run.mcap")
-    assert json.loads((out / "summary.json").read_text())["steps"] == 60
+    for scenario, out in ((default, shared), (single, other)):
+        sc = load_scenario(scenario)
+        report = check_bag(out / "run.mcap")
+        assert f"/agent_1/{'cmd_accel' if sc.mission.model.name == 'double_integrator' else 'cmd_vel'}" in report
+        assert np.max(np.abs(ground_truth(out / "run.mcap", sc.mission).positions - run_batch(sc).positions)) < 1e-9
+        assert json.loads((out / "summary.json").read_text())["steps"] == sc.steps
 
 
 @pytest.mark.parametrize("where", ["a_file", "under_a_file"])
@@ -75,13 +88,3 @@ def test_a_link_planted_where_the_domain_lock_goes_is_not_followed(tmp_path: Pat
     assert target.read_text() == "keep me\n"
     assert not (tmp_path / "run" / "run.mcap").exists()  # the claimed, empty bag is withdrawn
     assert stray_node_processes() == []
-
-
-def test_domain_locks_live_in_a_directory_only_the_user_can_write(tmp_path: Path) -> None:
-    runtime = tmp_path / "runtime"
-    (runtime / "swarm-seek").mkdir(parents=True)
-    os.chmod(runtime / "swarm-seek", 0o777)
-    proc = launch_with_runtime_dir(tmp_path, runtime, 1.0, 43)
-    assert proc.returncode == 0, proc.stderr
-    assert (runtime / "swarm-seek" / "domain-43.lock").is_file()
-    assert (runtime / "swarm-seek").stat().st_mode & 0o777 == 0o700

@@ -49,7 +49,9 @@ def truth_positions(bag: Path) -> dict[int, np.ndarray]:
     }
 
 
-def test_a_client_sees_the_run_live_and_it_equals_the_truth(tmp_path: Path) -> None:
+def test_a_client_sees_the_run_live_and_it_equals_the_truth_beside_clients_that_never_read_or_vanish(tmp_path: Path) -> None:
+    """Three clients of one run: one reads everything; one subscribes and never reads again; one goes without a
+    close handshake. The run and the reading client go on as if alone."""
     scenario = shortened("default", tmp_path, 20.0)
     port = free_port()
     out = tmp_path / "run"
@@ -66,6 +68,11 @@ def test_a_client_sees_the_run_live_and_it_equals_the_truth(tmp_path: Path) -> N
             url = m.group(1)
             break
     assert url == f"ws://127.0.0.1:{port}", proc.stderr.read() if proc.stderr else ""
+    stalled, vanishing = FoxgloveClient(url), FoxgloveClient(url)
+    stalled.subscribe(list(stalled.channels))  # and never reads again
+    vanishing.subscribe(list(vanishing.channels))
+    vanishing.receive_for(0.5)
+    vanishing.ws.socket.close()  # gone without a close handshake
     client = FoxgloveClient(url)
     assert client.channels[topics.TRUTH_POSES]["encoding"] == "cdr"
     assert client.channels[topics.TRUTH_POSES]["schemaEncoding"] == "ros2msg"
@@ -75,11 +82,13 @@ def test_a_client_sees_the_run_live_and_it_equals_the_truth(tmp_path: Path) -> N
     received += client.receive_for(0.5)
     client.close()
     _, stderr = proc.communicate(timeout=240)
+    stalled.ws.socket.close()
     assert proc.returncode == 0, stderr
     assert stray_node_processes() == []
     bag = out / "run.mcap"
     check_bag(bag)
     truth = truth_positions(bag)
+    assert len(truth) == load_scenario(scenario).steps + 1
     poses = [deserialize_message(r.payload, PoseArray) for r in received if r.topic == topics.TRUTH_POSES]
     tfs = [deserialize_message(r.payload, TFMessage) for r in received if r.topic == topics.TF]
     assert len(poses) > 20 and len(tfs) > 20 and any(r.topic == topics.TRUTH_MARKERS for r in received)
@@ -93,31 +102,6 @@ def test_a_client_sees_the_run_live_and_it_equals_the_truth(tmp_path: Path) -> N
     assert stamps <= set(truth) and len(stamps) > 20
 
 
-def test_a_client_that_never_reads_or_vanishes_does_not_stop_the_run(tmp_path: Path) -> None:
-    scenario = shortened("default", tmp_path, 10.0)
-    port = free_port()
-    proc = subprocess.Popen(
-        [RUN_SWARM, str(scenario), "--out", str(tmp_path / "run"), "--live", "--live-port", str(port), "--no-figures"],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
-    assert proc.stdout is not None
-    for line in proc.stdout:
-        if line.startswith("live view:"):
-            break
-    stalled, vanishing = FoxgloveClient(f"ws://127.0.0.1:{port}"), FoxgloveClient(f"ws://127.0.0.1:{port}")
-    stalled.subscribe(list(stalled.channels))  # and never reads again
-    vanishing.subscribe(list(vanishing.channels))
-    vanishing.receive_for(0.5)
-    vanishing.ws.socket.close()  # gone without a close handshake
-    _, stderr = proc.communicate(timeout=240)
-    stalled.ws.socket.close()
-    assert proc.returncode == 0, stderr
-    sc = load_scenario(scenario)
-    assert len(truth_positions(tmp_path / "run" / "run.mcap")) == sc.steps + 1
-
-
 def test_a_port_in_use_is_refused_before_anything_starts(tmp_path: Path) -> None:
     with socket.socket() as taken:
         taken.bind(("127.0.0.1", 0))
@@ -129,9 +113,8 @@ def test_a_port_in_use_is_refused_before_anything_starts(tmp_path: Path) -> None
     assert not (tmp_path / "run").exists()
 
 
-def test_a_replayed_bag_is_served_live(tmp_path: Path) -> None:
-    assert run_swarm(shortened("default", tmp_path, 5.0), tmp_path / "run", "--no-figures").returncode == 0
-    bag = tmp_path / "run" / "run.mcap"
+def test_a_replayed_bag_is_served_live(default_run: tuple[Path, Path]) -> None:
+    bag = default_run[1] / "run.mcap"
     port = free_port()
     env = dict(os.environ, ROS_DOMAIN_ID="8", ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
     replay = subprocess.Popen(

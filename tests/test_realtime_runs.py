@@ -1,7 +1,8 @@
 """Real-time swarms as processes, which take as long as the time they simulate: a run with faults (an agent
-stalls, two die, one restarts), a cut graph, and a run across network namespaces ("hosts") with packet loss.
+stalls, two die, one restarts) and a run across network namespaces ("hosts") with packet loss. (A cut graph,
+in real time in process: tests/test_in_process_swarm.py.)
 
-The three are started together when the first of these tests needs them (a module fixture) and each test
+The two are started together when the first of these tests needs them (a module fixture) and each test
 waits for its own: they spend their time waiting for the wall clock, not computing (7 agents at 20 Hz each),
 so together they take about as long as the longest alone. Each run has a ROS domain of its own (the
 launcher's lock; multihost: namespaces of its own). Real processes, real bags.
@@ -17,7 +18,6 @@ from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
 import pytest
 from swarm_runtime.bag_reader import run_metadata
 
@@ -58,7 +58,6 @@ def runs(tmp_path_factory: pytest.TempPathFactory) -> Iterator[dict[str, Run]]:
         started[name] = Run(subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True), out, 300.0)
 
     start("faults", RUN_SWARM, 70.0, ["--realtime", *(arg for label in FAULTS for arg in ("--fault", label)), "--no-figures"])
-    start("cut", RUN_SWARM, 40.0, ["--realtime", "--fault", "kill:2@5", "--fault", "kill:4@5"])
     if CAN_MAKE_HOSTS:
         before = namespaces()
         start("multihost", MULTIHOST, 70.0, ["--hosts", "4", "--loss", "5", "--discovery-server", "--no-figures"])
@@ -101,31 +100,6 @@ def test_the_swarm_goes_on_when_an_agent_stalls_agents_die_and_a_restarted_one_r
     assert (out / "logs" / "agent_3.restart1.log").exists()
     check_bag(out / "run.mcap")
     assert run_metadata(out / "run.mcap")["faults"] == " ".join(FAULTS)
-
-
-def test_a_cut_graph_leaves_the_isolated_agent_holding_and_the_connected_part_going_on(runs: dict[str, Run]) -> None:
-    """Agents 2 and 4 killed at t = 5 s (graph of Fig. 1.4: ring 2..7, spokes 1-2, 1-4, 1-6): agent 3 loses
-    both its neighbours and is cut off; agents 1, 5 and 7 keep one neighbour each (6), fewer than the two the
-    gradient needs, so their estimate falls back to eq. (2.10). The isolated agent has neither a formation
-    term nor a gradient (fallback zero): its damping brings it to rest and it holds. The connected part
-    {1, 5, 6, 7} goes on to the source (measured: 6.2 m at the cut, 1.3 m after 40 s)."""
-    code, _, stderr = runs["cut"].wait()
-    out = runs["cut"].out
-    assert code == 0, stderr
-    summary = json.loads((out / "summary.json").read_text())
-    assert summary["survivors"] == [1, 3, 5, 6, 7], summary
-    run = np.load(out / "trajectories.npz")
-    t, positions = run["time"], run["positions"]
-    source = np.array([40.0, 80.0])
-    connected = positions[:, [0, 4, 5, 6]].mean(axis=1)
-    at_cut = float(np.linalg.norm(connected[np.searchsorted(t, 5.0)] - source))
-    assert float(np.linalg.norm(connected[-1] - source)) < min(3.0, at_cut - 2.0), (at_cut, connected[-1])
-    isolated = positions[np.searchsorted(t, 12.0) :, 2]
-    assert np.max(np.linalg.norm(isolated - isolated[0], axis=1)) < 0.05  # at rest from a few seconds after the cut
-    log = (out / "logs" / "agent_3.log").read_text()
-    assert "no usable neighbour" in log and "holds" in log, log[-600:]
-    assert "gradient by the fallback" in (out / "logs" / "agent_1.log").read_text()
-    assert (out / "trajectories.png").exists()
 
 
 @pytest.mark.skipif(not CAN_MAKE_HOSTS, reason="needs root, ip, nft")

@@ -5,22 +5,17 @@ from __future__ import annotations
 
 import json
 import os
-import re
 import shutil
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
 import pytest
 import yaml
-from swarm_runtime.bag_reader import ground_truth
-from swarm_runtime.bag_writer import CHUNK_SIZE
 
 from conftest import ROOT, RUN_SWARM, SCENARIOS, check_bag, run_swarm, shortened, start_run, stray_node_processes
-from field_server.batch import run_batch
 from swarm_agent.core import graph
 from swarm_agent.core.scenario import load_scenario
 
@@ -135,43 +130,6 @@ def test_an_agent_that_dies_stops_the_run_and_is_named(tmp_path: Path) -> None:
     check_bag(tmp_path / "run" / "run.mcap")
 
 
-def test_an_agent_that_stops_answering_times_out_by_name(tmp_path: Path) -> None:
-    scenario = shortened("default", tmp_path, 300.0)
-    proc, _ = start_run(scenario, tmp_path / "run", "--step-timeout", "2")  # agent 5's whole process stops
-    os.kill(agent_pid(5, scenario), signal.SIGSTOP)
-    _, err = proc.communicate(timeout=60)
-    assert proc.returncode == 1
-    silent = re.search(r"agent\(s\) \[([\d, ]+)\] sent no command", err)
-    assert silent, err
-    assert 5 in [int(a) for a in silent.group(1).split(",")]
-    assert stray_node_processes() == []
-    check_bag(tmp_path / "run" / "run.mcap")
-
-
-def test_two_runs_at_once_do_not_see_each_other(tmp_path: Path) -> None:
-    a = shortened("default", tmp_path, 4.0)
-    b = shortened("single_integrator", tmp_path, 4.0)
-    runs = [
-        subprocess.Popen(
-            [RUN_SWARM, str(s), "--out", str(tmp_path / f"run_{k}")], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
-        )
-        for k, s in enumerate((a, b))
-    ]
-    results = [r.communicate(timeout=240) for r in runs]
-    for r, (_, err) in zip(runs, results, strict=True):
-        assert r.returncode == 0, err
-    domains = {m.group(1) for out, _ in results if (m := re.search(r"ROS_DOMAIN_ID=(\d+)", out))}
-    assert len(domains) == 2
-    for k, s in enumerate((a, b)):
-        sc = load_scenario(s)
-        bag = tmp_path / f"run_{k}" / "run.mcap"
-        report = check_bag(bag)
-        assert f"/agent_1/{'cmd_accel' if sc.mission.model.name == 'double_integrator' else 'cmd_vel'}" in report
-        ros = ground_truth(bag, sc.mission)
-        assert np.max(np.abs(ros.positions - run_batch(sc).positions)) < 1e-9
-    assert stray_node_processes() == []
-
-
 def test_replay_while_recording_again_gives_the_same_messages_in_the_same_order(
     tmp_path: Path, default_run: tuple[Path, Path]
 ) -> None:
@@ -212,11 +170,11 @@ def test_replay_while_recording_again_gives_the_same_messages_in_the_same_order(
     assert [t for t, _ in second] == [t for t, _ in first]  # the global order too
 
 
-def test_plot_run_makes_the_figures_from_the_bag_alone(tmp_path: Path, unicycle_run: tuple[Path, Path]) -> None:
+def test_plot_run_makes_the_figures_from_the_bag_alone(tmp_path: Path, default_run: tuple[Path, Path]) -> None:
     bag = tmp_path / "bag" / "run.mcap"  # the bag alone, without its scenario file
     bag.parent.mkdir()
-    shutil.copy(unicycle_run[1] / "run.mcap", bag)
-    shutil.copy(unicycle_run[1] / "metadata.yaml", bag.parent)
+    shutil.copy(default_run[1] / "run.mcap", bag)
+    shutil.copy(default_run[1] / "metadata.yaml", bag.parent)
     proc = subprocess.run(
         [str(ROOT / "scripts" / "plot_run.sh"), str(bag), "--out", str(tmp_path / "fig")],
         capture_output=True,
@@ -319,34 +277,6 @@ def test_the_default_run_reaches_the_source_in_formation(tmp_path: Path) -> None
     # check_mcap.py takes 76 s on this 6000-step bag; every other test's bag (same writer, many chunks
     # each) goes through it. Here: the launcher read every step's ground truth back from the bag.
     assert summary["steps"] == 6000 and (tmp_path / "run" / "trajectories.npz").exists()
-
-
-def test_a_recorder_killed_hard_leaves_a_bag_readable_up_to_its_last_chunk(tmp_path: Path) -> None:
-    from mcap.records import Message
-    from mcap.stream_reader import StreamReader
-
-    scenario = shortened("default", tmp_path, 300.0)
-    proc, _ = start_run(scenario, tmp_path / "run")
-    bag = tmp_path / "run" / "run.mcap"
-    deadline = time.monotonic() + 60
-    while (not bag.exists() or bag.stat().st_size < 4 * CHUNK_SIZE) and time.monotonic() < deadline:
-        time.sleep(0.1)  # until a few chunks are on disk
-    out = subprocess.run(["ps", "-ww", "-eo", "pid,args"], capture_output=True, text=True).stdout
-    recorder = next(
-        int(line.split()[0]) for line in out.splitlines() if "swarm_runtime.recorder_node" in line and str(scenario) in line
-    )
-    os.kill(recorder, signal.SIGKILL)
-    _, err = proc.communicate(timeout=60)
-    assert proc.returncode == 1 and "recorder" in err and "SIGKILL" in err
-    assert stray_node_processes() == []
-    messages = 0
-    with open(tmp_path / "run" / "run.mcap", "rb") as f:
-        try:
-            for record in StreamReader(f, emit_chunks=False).records:
-                messages += isinstance(record, Message)
-        except Exception:  # the unfinished chunk at the end
-            pass
-    assert messages > 1000
 
 
 def test_quick_thesis_reproduction_holds_every_claim(tmp_path: Path) -> None:

@@ -1,4 +1,4 @@
-"""Throughput and scale through ROS: several agents per process and the benchmark's file (its shape, not its
+"""Throughput and scale through ROS: several agents per process (the shared run's) and the benchmark's file (its shape, not its
 speed). (20- and 100-agent lockstep runs equal to the batch run: tests/test_in_process_swarm.py.)"""
 
 from __future__ import annotations
@@ -11,19 +11,17 @@ import numpy as np
 import pytest
 from swarm_runtime.bag_reader import ground_truth
 
-from conftest import ROOT, run_swarm, shortened
+from conftest import ROOT, run_swarm
 from field_server.batch import run_batch
 from swarm_agent.core.scenario import load_scenario
 
 pytestmark = pytest.mark.ros
 
 
-def test_agents_grouped_in_processes_still_equal_the_batch_run(tmp_path: Path) -> None:
-    """--agents-per-process 3: processes of agents 1-3, 4-6 and 7 (one node each, own names and topics)."""
-    scenario = shortened("default", tmp_path, 5.0)
-    out = tmp_path / "run"
-    proc = run_swarm(scenario, out, "--agents-per-process", "3", "--no-figures")
-    assert proc.returncode == 0, proc.stderr
+def test_agents_grouped_in_processes_still_equal_the_batch_run(tmp_path: Path, default_run: tuple[Path, Path]) -> None:
+    """The shared run has --agents-per-process 3: processes of agents 1-3, 4-6 and 7 (one node each, own names
+    and topics)."""
+    scenario, out = default_run
     assert sorted(p.name for p in (out / "logs").glob("agent*.log")) == ["agent_7.log", "agents_1-3.log", "agents_4-6.log"]
     log = (out / "logs" / "agents_4-6.log").read_text()
     assert all(f"[agent_{i}.agent_{i}]: ready" in log for i in (4, 5, 6))

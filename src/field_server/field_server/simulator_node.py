@@ -41,6 +41,7 @@ from nav_msgs.msg import OccupancyGrid, Odometry
 from rclpy.context import Context
 from rclpy.duration import Duration
 from rclpy.node import Node
+from rclpy.publisher import Publisher
 from rosgraph_msgs.msg import Clock
 from tf2_msgs.msg import TFMessage
 from visualization_msgs.msg import MarkerArray
@@ -131,10 +132,15 @@ class SimulatorNode(Node):
             if self.model.senses_nearby_agents:
                 self.nearby_pubs.append(self.create_publisher(PoseArray, name(topics.NEARBY_AGENTS), sensors))
             self.create_subscription(cmd_type, name(cmd_name), partial(self.on_command, i), control, raw=True)
-        # Who must be listening before step 0: the agent (measurements) and the recorder (everything).
-        self._expected = [(p, 1 + extra) for p in self.odom_pubs + self.conc_pubs + self.nearby_pubs]
+        # Who must be listening before step 0: the agent (measurements) and the recorder (everything). Other
+        # readers (a viewer, a second recorder) must not make up an agent's count: its node is named too.
+        agent_nodes = [(f"agent_{i}", topics.namespace(s.mission, i)) for i in range(1, self.n + 1)]
+        measured = [self.odom_pubs, self.conc_pubs] + ([self.nearby_pubs] if self.nearby_pubs else [])
+        self._expected: list[tuple[Publisher, int, tuple[str, str] | None]] = [
+            (p, 1 + extra, agent_nodes[i]) for pubs in measured for i, p in enumerate(pubs)
+        ]
         self._expected += [
-            (p, extra) for p in [*self.truth_pubs, self.tf_pub, self.poses_pub, self.markers_pub, self.metrics_pub]
+            (p, extra, None) for p in [*self.truth_pubs, self.tf_pub, self.poses_pub, self.markers_pub, self.metrics_pub]
         ]
         self._started_wall = time.monotonic()
         self._run_wall = 0.0
@@ -144,8 +150,14 @@ class SimulatorNode(Node):
         self._watchdog = self.create_timer(0.5, self.check_progress)
 
     # -- start-up ----------------------------------------------------------------
+    def _readers(self, publisher: Publisher) -> set[tuple[str, str]]:
+        """The (name, namespace) of the nodes reading ``publisher``'s topic, as the graph shows them."""
+        return {(r.node_name, r.node_namespace) for r in self.get_subscriptions_info_by_topic(publisher.topic_name)}
+
     def complete_handshake(self) -> None:
-        missing = [p.topic_name for p, need in self._expected if p.get_subscription_count() < need]
+        missing = [p.topic_name for p, need, _ in self._expected if p.get_subscription_count() < need]
+        if not missing:  # the counts first: a graph query per topic is dearer
+            missing = [p.topic_name for p, _, node in self._expected if node and node not in self._readers(p)]
         if missing:
             if time.monotonic() - self._started_wall > self.handshake_timeout_s:
                 agents = sorted({name.split("/")[1] for name in missing})

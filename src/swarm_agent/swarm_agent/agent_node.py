@@ -148,6 +148,7 @@ class AgentNode(Node):
         self.frame = topics.base_frame(mission, agent_id)
         extra = 1 if options.expect_recorder else 0
         self._expected_consensus_subs = len(config.neighbour_ids) + extra
+        self._neighbour_nodes = {(f"agent_{j}", topics.namespace(mission, j)) for j in config.neighbour_ids}
         self._expected_cmd_subs = 1 + extra
         self.schedule: Schedule
         if options.realtime:
@@ -204,9 +205,15 @@ class AgentNode(Node):
         """Subscribe to the measurements only once everyone who needs our output is listening.
 
         The simulator waits for these subscriptions before its first step, so
-        no message of step 0 can be lost on a reliable, volatile topic.
+        no message of step 0 can be lost on a reliable, volatile topic. The count alone could be made up by
+        other readers of our state (a viewer, a second recorder, ``ros2 topic echo``) before a neighbour's
+        subscription is matched, whose step-0 state would then be lost (lockstep would wait for it forever):
+        every neighbour's node must be among the readers too.
         """
         if self.consensus_pub.get_subscription_count() < self._expected_consensus_subs:
+            return
+        readers = {(r.node_name, r.node_namespace) for r in self.get_subscriptions_info_by_topic(self.consensus_pub.topic_name)}
+        if not self._neighbour_nodes <= readers:
             return
         if self.cmd_pub.get_subscription_count() < self._expected_cmd_subs:
             return

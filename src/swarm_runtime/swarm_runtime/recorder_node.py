@@ -38,7 +38,7 @@ from field_server.fields import ScalarField
 from field_server.truth_view import FIELD_PERIOD_S, MARKER_PERIOD_S, METRICS_PERIOD_S, publications
 from swarm_agent import exit_codes, model_messages, topics
 from swarm_agent.core.errors import ScenarioError
-from swarm_agent.core.scenario import load_scenario
+from swarm_agent.core.scenario import Scenario, load_scenario
 from swarm_agent.publisher_watch import PublisherWatch
 from swarm_agent.spinning import init_without_signal_handlers, spin_until
 from swarm_runtime.bag_reader import SCENARIO_METADATA
@@ -90,10 +90,11 @@ class RecorderNode(Node):
         stop_on_intrusion: bool = False,
         end: dict[str, int] | None = None,
         any_qos: set[str] | None = None,
+        context: rclpy.context.Context | None = None,
     ):
         """``end``: the run's end, as the number of messages each of some topics holds then; ``any_qos``: topics
         recorded from reliable and best-effort publishers alike (RECORD_ANY_QOS)."""
-        super().__init__("recorder", start_parameter_services=False, enable_rosout=False)
+        super().__init__("recorder", start_parameter_services=False, enable_rosout=False, context=context)
         self.bag = bag
         self._end = dict(end or {})
         self.stop_on_intrusion = stop_on_intrusion
@@ -118,6 +119,15 @@ class RecorderNode(Node):
             report(f"recorder: error: intrusion: {line}; the bag is closed here")
             self.exit_code = exit_codes.INTRUSION
 
+    def finish(self) -> int:
+        """Close the bag (what reached the disk stays, if it cannot be finished); the recorder's exit code."""
+        try:
+            self.bag.close()
+        except OSError as exc:
+            report(f"recorder: error: cannot finish {self.bag.path}: {exc.strerror}; it stays unfinished")
+            self.exit_code = self.exit_code or exit_codes.WRITE_FAILED
+        return self.exit_code or 0
+
     def on_message(self, topic: str, data: bytes) -> None:
         # Log time: the receive time on the recorder's clock, simulated under /clock (lockstep), as
         # `ros2 bag record --use-sim-time` records. rosbag2 takes publish_time from the message info's source
@@ -139,6 +149,34 @@ class RecorderNode(Node):
             self.exit_code = exit_codes.WRITE_FAILED
 
 
+def run_recorder(
+    scenario: Scenario,
+    scenario_file: Path,
+    bag_path: Path,
+    realtime: bool,
+    faults: list[str],
+    context: rclpy.context.Context | None = None,
+) -> RecorderNode:
+    """The recorder of a run of ``scenario`` (read from ``scenario_file``, stored in the bag's metadata) into a new
+    bag at ``bag_path``: its topics, their QoS, the run's end; in lockstep an intrusion stops it."""
+    bag = BagWriter(bag_path)
+    metadata = {"scenario_file": str(scenario_file), "scenario_yaml": scenario_file.read_text()}
+    bag.add_metadata(SCENARIO_METADATA, metadata | ({"faults": " ".join(faults)} if faults else {}))
+    # The run's end: the simulator's last ground truth of every agent and its last view of it.
+    end = {
+        topics.topic(scenario.mission, i, topics.GROUND_TRUTH_ODOM): scenario.steps + 1 for i in range(1, scenario.n_agents + 1)
+    }
+    end |= {topics.TF: scenario.steps + 1, topics.TRUTH_POSES: scenario.steps + 1}
+    periodic = [(topics.TRUTH_MARKERS, MARKER_PERIOD_S), (topics.TRUTH_METRICS, METRICS_PERIOD_S)]
+    if ScalarField(scenario.world.field).has_source:  # the field's grid, last published at the last step too
+        periodic.append((topics.TRUTH_FIELD, FIELD_PERIOD_S))
+    for topic, period_s in periodic:
+        end[topic] = publications(period_s, scenario.mission.control_period_s, scenario.steps)
+    run_topics = model_messages.run_topics(scenario.mission, clock=not realtime)
+    any_qos = {t for t in run_topics if t.rsplit("/", 1)[-1] in BEST_EFFORT_IN_REAL_TIME} if realtime else set()
+    return RecorderNode(run_topics, bag, stop_on_intrusion=not realtime, end=end, any_qos=any_qos, context=context)
+
+
 def main(argv: list[str] | None = None) -> int:
     args = rclpy.utilities.remove_ros_args(argv if argv is not None else sys.argv)
     parser = argparse.ArgumentParser(prog="recorder", description="Record a swarm-seek run to MCAP.")
@@ -155,22 +193,8 @@ def main(argv: list[str] | None = None) -> int:
         print(f"recorder: error: {exc}", file=sys.stderr)
         return exit_codes.BAD_INPUT
     stop = init_without_signal_handlers(argv)
-    bag = BagWriter(Path(opts.bag))
-    metadata = {"scenario_file": str(opts.scenario_file), "scenario_yaml": Path(opts.scenario_file).read_text()}
-    bag.add_metadata(SCENARIO_METADATA, metadata | ({"faults": " ".join(opts.fault)} if opts.fault else {}))
-    # The run's end: the simulator's last ground truth of every agent and its last view of it.
-    end = {
-        topics.topic(scenario.mission, i, topics.GROUND_TRUTH_ODOM): scenario.steps + 1 for i in range(1, scenario.n_agents + 1)
-    }
-    end |= {topics.TF: scenario.steps + 1, topics.TRUTH_POSES: scenario.steps + 1}
-    periodic = [(topics.TRUTH_MARKERS, MARKER_PERIOD_S), (topics.TRUTH_METRICS, METRICS_PERIOD_S)]
-    if ScalarField(scenario.world.field).has_source:  # the field's grid, last published at the last step too
-        periodic.append((topics.TRUTH_FIELD, FIELD_PERIOD_S))
-    for topic, period_s in periodic:
-        end[topic] = publications(period_s, scenario.mission.control_period_s, scenario.steps)
-    run_topics = model_messages.run_topics(scenario.mission, clock=not opts.realtime)
-    any_qos = {t for t in run_topics if t.rsplit("/", 1)[-1] in BEST_EFFORT_IN_REAL_TIME} if opts.realtime else set()
-    node = RecorderNode(run_topics, bag, stop_on_intrusion=not opts.realtime, end=end, any_qos=any_qos)
+    node = run_recorder(scenario, Path(opts.scenario_file), Path(opts.bag), opts.realtime, opts.fault)
+    bag = node.bag
     print("ready", flush=True)
     try:
         spin_until(
@@ -181,12 +205,8 @@ def main(argv: list[str] | None = None) -> int:
             drained=node.run_end_recorded,
         )
     finally:
-        try:
-            bag.close()
-        except OSError as exc:
-            report(f"recorder: error: cannot finish {bag.path}: {exc.strerror}; it stays unfinished")
-            node.exit_code = node.exit_code or exit_codes.WRITE_FAILED
-    return node.exit_code or 0
+        code = node.finish()
+    return code
 
 
 if __name__ == "__main__":
