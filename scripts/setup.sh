@@ -60,7 +60,7 @@ fi
 build_interfaces() { # NAME SOURCE_DIR PYTHON_CHECK
   local name=$1 src=$2 check=$3
   local hash
-  hash=$(inputs_hash requirements.txt "$src/package.xml" "$src/CMakeLists.txt" "$src"/msg/*.msg)
+  hash=$(inputs_hash requirements.txt "$src/package.xml" "$src/CMakeLists.txt" "$src"/msg/*.msg $(find "$src" -name '*.srv' -o -name '*.action' | sort))
   is_current "$name" "$hash" && return 0
   say "building $src"
   local site incl npinc build log
@@ -89,7 +89,7 @@ build_interfaces() { # NAME SOURCE_DIR PYTHON_CHECK
   mark_done "$name" "$hash"
 }
 build_interfaces tf2_msgs wheel_gaps/tf2_msgs 'from tf2_msgs.msg import TFMessage'
-build_interfaces swarm_msgs src/swarm_msgs 'from swarm_msgs.msg import Concentration, ConsensusState, SwarmMetrics'
+build_interfaces swarm_msgs src/swarm_msgs 'from swarm_msgs.msg import Concentration, ConsensusState, MissionCommand, SwarmMetrics; from swarm_msgs.action import Mission; from swarm_msgs.srv import SetLevel'
 
 # 5. The project's Python packages (editable, so the working tree is what runs).
 pkg_hash=$(inputs_hash src/swarm_agent/setup.py src/field_server/setup.py src/swarm_runtime/setup.py)

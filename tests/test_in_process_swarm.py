@@ -15,6 +15,7 @@ import yaml
 from in_process import in_process_swarm
 from rclpy.serialization import serialize_message
 from swarm_runtime.bench import grid_scenario
+from swarm_runtime.swarm_cmd import Commander
 
 from conftest import SCENARIOS, near_source, shortened
 from field_server.batch import run_batch
@@ -199,3 +200,65 @@ def test_a_cut_graph_leaves_the_isolated_agent_holding_and_the_connected_part_go
     agent_3 = "\n".join(line for line in err.splitlines() if "[agent_3.agent_3]" in line)
     assert "no usable neighbour" in agent_3 and "holds" in agent_3, agent_3[-600:]
     assert any("[agent_1.agent_1]" in line and "gradient by the fallback" in line for line in err.splitlines())
+
+
+@pytest.mark.parametrize(
+    "name, duration, commands",
+    [
+        (
+            "default",
+            12.0,
+            [{"time_s": 3.0, "kind": "pause"}, {"time_s": 6.0, "kind": "resume"}, {"time_s": 9.0, "kind": "abort"}],
+        ),
+        ("level_curve", 10.0, [{"time_s": 0.0, "kind": "seek"}, {"time_s": 5.0, "kind": "track", "psi_ref": 1.5}]),
+        ("thesis/ch5_quadrotor", 2.0, [{"time_s": 1.0, "kind": "pause"}]),
+    ],
+    ids=["pause_resume_abort", "seek_then_track", "quadrotor_pause"],
+)
+def test_a_lockstep_run_with_swarm_commands_equals_the_batch_run(
+    tmp_path: Path, name: str, duration: float, commands: list[dict[str, Any]]
+) -> None:
+    """The simulator issues the scenario's schedule on /mission_command; every agent switches at each command's
+    time, as the batch run does, and says in its shared state which command it flies."""
+    scenario = shortened(name, tmp_path, duration, commands=commands)
+    sc = load_scenario(scenario)
+    with in_process_swarm(scenario) as swarm:
+        assert swarm.run() == 0
+        ros, flown = swarm.positions, swarm.listener.series("command_sequence")
+    batch = run_batch(sc)
+    tolerance = QUADROTOR_TOLERANCE_M if sc.mission.model.name == "quadrotor" else 1e-9
+    assert np.max(np.abs(ros - batch.positions)) < tolerance
+    times = np.arange(sc.steps) * sc.mission.control_period_s
+    # step k shares what was flown at step k - 1: the newest command due then
+    expected = [
+        max([k + 1 for k, c in enumerate(commands) if c["time_s"] <= t - sc.mission.control_period_s + 1e-9], default=0)
+        for t in times
+    ]
+    assert flown.tolist() == [[e] * sc.n_agents for e in expected]
+
+
+def test_a_real_time_swarm_paused_comes_to_rest_and_resumed_goes_on_to_the_source(tmp_path: Path) -> None:
+    """swarm_cmd's commander (swarm_runtime.swarm_cmd) beside a real-time swarm 5 m from the source: pause at
+    3 s (lead 0.5 s), resume 4 s later. Paused, the fastest agent is below 0.05 m/s within 2 s of the switch and
+    stays there; resumed, the swarm goes on to the source."""
+    scenario = near_source(tmp_path, 5.0, 40.0)
+    with in_process_swarm(scenario, realtime=True) as swarm:
+        commander = Commander(context=swarm.context)
+        swarm.add(commander)
+        swarm.spin_until(lambda: (commander.mission_time() or 0.0) >= 3.0, 30.0)
+        pause = commander.issue("pause", lead_s=0.5)
+        swarm.spin_until(lambda: (commander.mission_time() or 0.0) >= pause.switch_s + 4.0, 30.0)
+        resume = commander.issue("resume", lead_s=0.5)
+        assert (pause.sequence, resume.sequence) == (1, 2)
+        assert swarm.run(timeout_s=90.0) == 0
+        positions, dt = swarm.positions, swarm.simulator.scenario.mission.control_period_s
+        flown = {agent.controller.commands.newest for agent in swarm.agents}
+    assert flown == {2}
+    speed = np.linalg.norm(np.diff(positions, axis=0), axis=2).max(axis=1) / dt  # the fastest agent's true speed
+    at = round(pause.switch_s / dt)
+    assert speed[at - 10 : at].max() > 0.3  # it was moving
+    held = speed[at + round(2.0 / dt) : round(resume.switch_s / dt)]
+    assert held.max() < 0.05, held.max()
+    distance = np.linalg.norm(positions.mean(axis=1) - [40.0, 80.0], axis=1)
+    # on its way again (the batch run of this schedule: 4.2 m at the pause, 1.2 m at the end)
+    assert distance[-1] < min(2.0, 0.5 * distance[at]), (distance[at], distance[-1])

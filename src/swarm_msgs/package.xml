@@ -3,7 +3,7 @@
 <package format="3">
   <name>swarm_msgs</name>
   <version>0.1.0</version>
-  <description>Messages of swarm-seek: concentration readings and the consensus-filter state agents share.</description>
+  <description>Interfaces of swarm-seek: concentration readings, the consensus-filter state agents share, swarm commands, the mission action.</description>
   <maintainer email="maintainers@swarm-seek.invalid">swarm-seek maintainers</maintainer>
   <license>Apache-2.0</license>
 
@@ -12,6 +12,7 @@
 
   <depend>std_msgs</depend>
   <depend>geometry_msgs</depend>
+  <depend>action_msgs</depend>
 
   <exec_depend>rosidl_default_runtime</exec_depend>
   <member_of_group>rosidl_interface_packages</member_of_group>

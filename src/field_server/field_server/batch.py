@@ -30,6 +30,7 @@ from swarm_agent.core.errors import RankDeficientNeighbourhoodError
 from swarm_agent.core.graph import SwarmGraph
 from swarm_agent.core.scenario import FIELD_DIMENSION, Scenario
 from swarm_agent.core.step import GradientOverride, OwnReadings, OwnState, StackInputs, advance
+from swarm_agent.core.swarm_command import CommandBook
 
 
 @dataclass(frozen=True)
@@ -101,6 +102,9 @@ def run_batch(scenario: Scenario, gradient_source: str = "distributed", record_e
     model = m.model
     state = OwnState.initial(m, n)
     unit_scales = np.ones(n)  # without the adaptive scale
+    commands = CommandBook(m)  # the scenario's schedule, heard by every agent before it switches
+    for command in s.world.commands:
+        commands.add(command)
 
     if record_every < 1:
         raise ValueError(f"record_every {record_every}: record at least every step (1) or every K-th (K > 1)")
@@ -132,7 +136,8 @@ def run_batch(scenario: Scenario, gradient_source: str = "distributed", record_e
         stack = StackInputs(meas.positions, filt_pos, meas.concentrations, filt_psi, meas.velocities, scales, offsets)
         nearby = truth.nearby_agents() if model.senses_nearby_agents else []
         readings = OwnReadings(meas.headings, meas.attitudes, nearby)
-        out = advance(m, graph, stack, readings, state, t, k, centred_offsets, _override(gradient_source, truth, t))
+        override = _override(gradient_source, truth, t)
+        out = advance(m, graph, stack, readings, state, t, k, centred_offsets, override, commands.flying(t))
         filt_pos, filt_psi, state = out.position_states, out.concentration_states, out.state
         truth.advance(out.commands)
         if row is not None:

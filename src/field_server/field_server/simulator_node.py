@@ -56,7 +56,7 @@ from swarm_agent.core.scenario import load_scenario
 from swarm_agent.core.scenario.checks import check_run_mode
 from swarm_agent.publisher_watch import PublisherWatch
 from swarm_agent.spinning import init_without_signal_handlers, spin_until
-from swarm_msgs.msg import Concentration, SwarmMetrics
+from swarm_msgs.msg import Concentration, MissionCommand, SwarmMetrics
 
 # After the last step the node stays until every reliable reader (the recorder) has acknowledged every
 # sample, at most this long: a reliable writer's samples go with its node, and exiting 0.5 s after the
@@ -101,6 +101,10 @@ class SimulatorNode(Node):
 
         self.clock_pub = self.create_publisher(Clock, topics.CLOCK, topics.CLOCK_QOS)
         self.start_pub = self.create_publisher(Time, topics.MISSION_START, topics.MISSION_START_QOS) if realtime else None
+        # The scenario's schedule of swarm commands (commands:), issued at once: each says when the agents switch.
+        self.command_pub = self.create_publisher(MissionCommand, topics.MISSION_COMMAND, topics.MISSION_COMMAND_QOS)
+        for command in s.world.commands:
+            self.command_pub.publish(conversions.mission_command(command))
         self.odom_pubs, self.conc_pubs, self.truth_pubs, self.nearby_pubs = [], [], [], []
         self.tf_pub = self.create_publisher(TFMessage, topics.TF, topics.RELIABLE)
         self.poses_pub = self.create_publisher(PoseArray, topics.TRUTH_POSES, topics.RELIABLE)

@@ -43,6 +43,7 @@ from rclpy.parameter import Parameter
 
 from swarm_agent import conversions, exit_codes, model_messages, topics
 from swarm_agent.cdr_codec import Codec, DecodeError
+from swarm_agent.core import swarm_command
 from swarm_agent.core.agent import AgentConfig, AgentController, SharedState
 from swarm_agent.core.errors import ScenarioError
 from swarm_agent.core.gradient import GradientStatus
@@ -52,7 +53,7 @@ from swarm_agent.model_messages import OdometryReading
 from swarm_agent.publisher_watch import PublisherWatch
 from swarm_agent.schedules import LockstepSchedule, RealtimeSchedule, Schedule
 from swarm_agent.spinning import init_without_signal_handlers, spin_until
-from swarm_msgs.msg import Concentration, ConsensusState
+from swarm_msgs.msg import Concentration, ConsensusState, MissionCommand
 
 T = TypeVar("T")
 
@@ -179,6 +180,10 @@ class AgentNode(Node):
         self.consensus_pub = self.create_publisher(ConsensusState, topics.CONSENSUS, topics.RELIABLE)
         self.messages = model_messages.for_mission(mission)
         self.cmd_pub = self.create_publisher(self.messages.command_type, self.messages.command_topic, topics.RELIABLE)
+        # Swarm commands: heard from anyone, relayed once each (so an agent that restarts hears them from its
+        # neighbours' relays if their issuer is gone).
+        self.command_relay = self.create_publisher(MissionCommand, topics.MISSION_COMMAND, topics.MISSION_COMMAND_QOS)
+        self.create_subscription(MissionCommand, topics.MISSION_COMMAND, self.on_mission_command, topics.MISSION_COMMAND_QOS)
         for j in config.neighbour_ids:
             self.create_subscription(
                 ConsensusState,
@@ -264,6 +269,18 @@ class AgentNode(Node):
 
     def on_mission_start(self, schedule: RealtimeSchedule, msg: Time) -> None:
         schedule.mission_start(conversions.ns_from_stamp(msg))
+
+    def on_mission_command(self, msg: MissionCommand) -> None:
+        """A swarm command (core.swarm_command): kept and relayed if the mission can fly it, else ignored (said why)."""
+        command = conversions.swarm_command(msg)
+        reason = command if isinstance(command, str) else swarm_command.problem(command, self.controller.mission)
+        if isinstance(command, str) or reason is not None:
+            self.get_logger().warning(f"ignored swarm command {msg.sequence}: {reason}", throttle_duration_sec=2.0)
+            return
+        if self.controller.commands.add(command):
+            self.command_relay.publish(msg)
+            level = f" psi_ref {command.psi_ref:g}" if command.psi_ref is not None else ""
+            self.get_logger().info(f"swarm command {command.sequence}: {command.kind}{level} from t = {command.switch_s:.3f} s")
 
     def on_intrusion(self, line: str) -> None:
         if not self.schedule.stops_on_intrusion:

@@ -18,8 +18,9 @@ from nav_msgs.msg import Odometry
 
 from swarm_agent.cdr_codec import codec
 from swarm_agent.core.agent import SharedState
+from swarm_agent.core.scenario import SwarmCommand
 from swarm_agent.topics import WORLD_FRAME
-from swarm_msgs.msg import Concentration, ConsensusState
+from swarm_msgs.msg import Concentration, ConsensusState, MissionCommand
 
 Vector = np.ndarray | Sequence[float]  # a position, velocity or attitude, as array or list
 Fields = dict[str, Any]  # a message's fields by dotted name (cdr_codec)
@@ -171,6 +172,7 @@ def consensus_state(stamp_ns: int, s: SharedState) -> bytes:
         "gradient.y": float(s.gradient[1]),
         "gradient_valid": bool(s.gradient_valid),
         "formation_scale": float(s.formation_scale),
+        "command_sequence": int(s.command_sequence),
     }
     for name, values in zip(_POINTS, (s.position_input, s.position_state, s.velocity), strict=True):
         for axis, v in zip("xyz", values.tolist(), strict=False):  # (planar: no z)
@@ -198,7 +200,25 @@ def shared_state(m: Fields, dimension: int = 2) -> SharedState:
         gradient=np.array([m["gradient.x"], m["gradient.y"]]),
         gradient_valid=m["gradient_valid"],
         formation_scale=m["formation_scale"],
+        command_sequence=m["command_sequence"],
     )
+
+
+COMMAND_KINDS = {1: "seek", 2: "track", 3: "pause", 4: "resume", 5: "abort"}  # swarm_msgs/MissionCommand.kind
+
+
+def swarm_command(msg: MissionCommand) -> SwarmCommand | str:
+    """The SwarmCommand of a MissionCommand, or why it is none (an unknown kind)."""
+    kind = COMMAND_KINDS.get(msg.kind)
+    if kind is None:
+        return f"kind {msg.kind} is not a command kind ({', '.join(f'{k} {v}' for k, v in COMMAND_KINDS.items())})"
+    return SwarmCommand(msg.sequence, kind, msg.switch_s, msg.psi_ref if kind == "track" else None)
+
+
+def mission_command(command: SwarmCommand) -> MissionCommand:
+    kinds = {v: k for k, v in COMMAND_KINDS.items()}
+    psi_ref = command.psi_ref if command.psi_ref is not None else math.nan
+    return MissionCommand(sequence=command.sequence, kind=kinds[command.kind], switch_s=command.switch_s, psi_ref=psi_ref)
 
 
 def pose_array(stamp_ns: int, frame: str, offsets: Vector) -> bytes:

@@ -26,7 +26,7 @@ from swarm_agent.core import quadrotor_synthesis
 from swarm_agent.core.models import Model
 from swarm_agent.core.scenario import Mission
 from swarm_agent.topics import CMD_ACCEL, CMD_VEL, CMD_WRENCH, WORLD_FRAME
-from swarm_msgs.msg import Concentration, ConsensusState, SwarmMetrics
+from swarm_msgs.msg import Concentration, ConsensusState, MissionCommand, SwarmMetrics
 
 
 @dataclass(frozen=True)
@@ -200,4 +200,5 @@ def run_topics(mission: Mission, clock: bool = True) -> dict[str, type]:
     run |= {topics.TF: TFMessage, topics.TRUTH_POSES: PoseArray, topics.TRUTH_MARKERS: MarkerArray}
     run |= {topics.TRUTH_METRICS: SwarmMetrics, topics.TRUTH_FIELD: OccupancyGrid}
     run |= {topics.SWARM_POSES: PoseArray, topics.SWARM_MARKERS: MarkerArray}  # swarm_agent.viz_node
+    run[topics.MISSION_COMMAND] = MissionCommand
     return run

@@ -51,6 +51,15 @@ MISSION_START_QOS = QoSProfile(
     history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL
 )
 
+# Swarm commands (swarm_msgs/MissionCommand; core.swarm_command): every command a writer issued or relayed stays
+# with it (transient local, 100 deep), so an agent that starts or restarts later hears them all.
+MISSION_COMMAND_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=100,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.TRANSIENT_LOCAL,
+)
+
 # /tf is RELIABLE (tf2's own convention: reliable, volatile, 100 deep); the field grid is latched, as maps
 # are, so a viewer that joins later still gets the newest.
 GRID_QOS = MISSION_START_QOS
@@ -74,10 +83,12 @@ SWARM_MARKERS = "/swarm/markers"  # visualization_msgs/MarkerArray: links, forma
 TRUTH_METRICS = "/ground_truth/metrics"  # swarm_msgs/SwarmMetrics: distance to source, formation and level error
 TRUTH_FIELD = "/ground_truth/field"  # nav_msgs/OccupancyGrid: the true field scaled to 0..100 (transient local)
 MISSION_START = "/mission_start"  # builtin_interfaces/Time: mission t = 0 (real time; whoever starts -> agents)
+MISSION_COMMAND = "/mission_command"  # swarm_msgs/MissionCommand: seek, track, pause, resume, abort (anyone -> agents)
+MANY_WRITERS = (MISSION_COMMAND,)  # topics with many publishers by design (issuers and every agent's relay)
 
 
 # The latched (transient-local) topics and their QoS: the recorder subscribes and the replay publishes them so.
-LATCHED = {MISSION_START: MISSION_START_QOS, TRUTH_FIELD: GRID_QOS}
+LATCHED = {MISSION_START: MISSION_START_QOS, TRUTH_FIELD: GRID_QOS, MISSION_COMMAND: MISSION_COMMAND_QOS}
 
 
 def namespace(mission: Mission, agent_id: int) -> str:

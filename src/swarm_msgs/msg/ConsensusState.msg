@@ -31,3 +31,7 @@ bool gradient_valid
 # The adaptive formation scale s_i of docs/beyond.md, eq. (B.5): the factor on the formation offsets
 # this agent uses, agreed with its neighbours by consensus; 1 when the mission has no formation_scale.
 float64 formation_scale
+
+# The sequence of the swarm command (swarm_msgs/MissionCommand) the agent flew at its last step; 0: none
+# (the mission's own plan).
+uint32 command_sequence

@@ -35,7 +35,13 @@ from swarm_msgs.msg import Concentration, ConsensusState
 
 TYPES = {"Odometry": Odometry, "Concentration": Concentration, "ConsensusState": ConsensusState}
 TYPES |= {"AccelStamped": AccelStamped, "Clock": Clock}
-PING, PONG, DONE = "/bench_floor/ping", "/bench_floor/pong", "/bench_floor/done"
+
+
+def _topics(type_name: str, raw: bool) -> tuple[str, str, str]:
+    """Ping, pong and done topics of one type and way: their own, so that a ponger that just left (still in the
+    graph a moment) is never taken for the next one."""
+    base = f"/bench_floor/{type_name.lower()}_{'raw' if raw else 'typed'}"
+    return f"{base}/ping", f"{base}/pong", f"{base}/done"
 
 
 def _sample(msg_type: Any) -> Any:
@@ -59,15 +65,16 @@ def pong(type_name: str, raw: bool) -> int:
     rclpy.init()
     node = Node("bench_floor_pong", start_parameter_services=False, enable_rosout=False)
     msg_type = TYPES[type_name]
-    out = node.create_publisher(msg_type, PONG, topics.RELIABLE)
+    ping_topic, pong_topic, done_topic = _topics(type_name, raw)
+    out = node.create_publisher(msg_type, pong_topic, topics.RELIABLE)
     echoed, done = [0], [False]
 
     def echo(msg: Any) -> None:
         out.publish(msg)
         echoed[0] += 1
 
-    node.create_subscription(msg_type, PING, echo, topics.RELIABLE, raw=raw)
-    node.create_subscription(Time, DONE, lambda _m: done.__setitem__(0, True), topics.RELIABLE)
+    node.create_subscription(msg_type, ping_topic, echo, topics.RELIABLE, raw=raw)
+    node.create_subscription(Time, done_topic, lambda _m: done.__setitem__(0, True), topics.RELIABLE)
     executor = rclpy.experimental.EventsExecutor()
     executor.add_node(node)
     started = time.process_time()
@@ -90,22 +97,30 @@ def ping(type_name: str, raw: bool, count: int) -> dict:
     )
     node = Node("bench_floor_ping", start_parameter_services=False, enable_rosout=False)
     msg_type = TYPES[type_name]
-    out = node.create_publisher(msg_type, PING, topics.RELIABLE)
-    done_pub = node.create_publisher(Time, DONE, topics.RELIABLE)
+    ping_topic, pong_topic, done_topic = _topics(type_name, raw)
+    out = node.create_publisher(msg_type, ping_topic, topics.RELIABLE)
+    done_pub = node.create_publisher(Time, done_topic, topics.RELIABLE)
     message = _sample(msg_type)
     payload = serialize_message(message) if raw else message
     back = [0]
-    node.create_subscription(msg_type, PONG, lambda _m: back.__setitem__(0, back[0] + 1), topics.RELIABLE, raw=raw)
+    node.create_subscription(msg_type, pong_topic, lambda _m: back.__setitem__(0, back[0] + 1), topics.RELIABLE, raw=raw)
     executor = rclpy.experimental.EventsExecutor()
     executor.add_node(node)
 
     def matched() -> bool:
-        return out.get_subscription_count() > 0 and node.count_publishers(PONG) > 0
+        return out.get_subscription_count() > 0 and node.count_publishers(pong_topic) > 0
 
     _spin(executor, matched, 30.0)
     if not matched():
         ponger.kill()
         raise RuntimeError(f"bench_floor: the {type_name} ponger was not matched within 30 s")
+    # The graph can show the ponger's publisher a moment before it is matched with our subscription, so the
+    # first echo may be lost: ping until one comes back.
+    for _ in range(10):
+        out.publish(payload)
+        _spin(executor, lambda: back[0] > 0, 1.0)
+        if back[0]:
+            break
     hops, publish_cpu = [], []
     for k in range(count + count // 10):  # the first tenth warms the path up
         expected = back[0] + 1

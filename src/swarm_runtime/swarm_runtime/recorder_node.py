@@ -101,7 +101,8 @@ class RecorderNode(Node):
         self.exit_code: int | None = None
         # Lockstep: the newest /clock (0 before the first, the simulation's start); None in real time.
         self.sim_time_ns: int | None = 0 if topics.CLOCK in topic_types else None
-        self.watch = PublisherWatch(self, topic_types, self.on_intrusion)
+        watched = [t for t in topic_types if t not in topics.MANY_WRITERS]
+        self.watch = PublisherWatch(self, watched, self.on_intrusion)
         self._type_names = {t: full_type_name(c) for t, c in topic_types.items()}
         for topic, msg_type in topic_types.items():
             # partial, not a lambda with a default: rclpy counts parameters to decide on message info.

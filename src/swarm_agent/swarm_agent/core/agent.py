@@ -28,6 +28,7 @@ from swarm_agent.core.gradient import GradientStatus
 from swarm_agent.core.graph import SwarmGraph
 from swarm_agent.core.scenario import FIELD_DIMENSION, Mission
 from swarm_agent.core.step import OwnReadings, OwnState, StackInputs, advance
+from swarm_agent.core.swarm_command import CommandBook
 
 
 @dataclass(frozen=True)
@@ -70,6 +71,7 @@ class SharedState:
     gradient: np.ndarray  # the gradient estimate of the previous step (monitoring)
     gradient_valid: bool
     formation_scale: float = 1.0  # s_i[k] of the adaptive scale (eq. (B.5)); 1 without it
+    command_sequence: int = 0  # the swarm command it flew last step (core.swarm_command); 0: the mission's plan
 
 
 @dataclass(frozen=True)
@@ -97,6 +99,8 @@ class AgentController:
         self._state = OwnState.initial(self.mission, 1)
         self._centred_offset = (self._own_offset - config.mean_offset)[None, :]  # r_Fi - rbar_F (B.1)
         self._stars: dict[tuple[int, ...], tuple[SwarmGraph, np.ndarray]] = {}
+        self.commands = CommandBook(self.mission)  # the swarm commands heard (the node adds them)
+        self._flown = 0  # the sequence of the command flown at the last step
 
     def share(self, step: int, position: ArrayLike, velocity: ArrayLike, concentration: float) -> SharedState:
         """Step 1: the own measurements of ``step`` and the current filter states."""
@@ -117,6 +121,7 @@ class AgentController:
             gradient=self._last_gradient.copy(),
             gradient_valid=self._last_valid,
             formation_scale=float(scale),
+            command_sequence=self._flown,
         )
 
     def _star(self, neighbour_ids: tuple[int, ...]) -> tuple[SwarmGraph, np.ndarray]:
@@ -167,7 +172,9 @@ class AgentController:
             if self.model.senses_nearby_agents
             else [],
         )
-        out = advance(self.mission, graph, stack, readings, self._state, time, own.step, self._centred_offset)
+        flying = self.commands.flying(time)
+        out = advance(self.mission, graph, stack, readings, self._state, time, own.step, self._centred_offset, flying=flying)
+        self._flown = flying.sequence
         self._state = out.state
         self._position_state, self._concentration_state = out.position_states[0], float(out.concentration_states[0])
         g, status = out.gradients[0], GradientStatus(int(out.status[0]))

@@ -33,6 +33,7 @@ from swarm_agent.core.formation_scale import ScaleState
 from swarm_agent.core.graph import SwarmGraph
 from swarm_agent.core.models import ControlStep, Sensing
 from swarm_agent.core.scenario import FIELD_DIMENSION, Mission
+from swarm_agent.core.swarm_command import Flying
 
 
 @dataclass(frozen=True)
@@ -63,6 +64,7 @@ class OwnState:
 
     scale: ScaleState | None  # None without the adaptive scale
     control: Any  # the model's controller state (Model.initial_control_state)
+    held: tuple[int, np.ndarray] | None = None  # holding: (the hold command's sequence, the positions held (owned, p))
 
     @staticmethod
     def initial(mission: Mission, owned: int) -> OwnState:
@@ -121,11 +123,14 @@ def advance(
     step: int,
     centred_offsets: np.ndarray,
     gradient_override: GradientOverride | None = None,
+    flying: Flying | None = None,
 ) -> StepOutput:
     """Step k (at mission time ``time`` [s]) for the owned rows of ``stack``; see the module's docstring.
 
     ``centred_offsets`` (owned, p) are the owned agents' offsets less the swarm's mean offset, r_Fi - rbar_F
-    (eq. (B.1)).
+    (eq. (B.1)). ``flying``: what a swarm command says to fly (core.swarm_command), None: the mission's plan.
+    Holding (pause, abort), the filters and the gradient estimate run and the command is the model's hold law
+    about the position estimates of the hold's first step; the adaptive scale stays as it was.
     """
     own, flt, est = graph.owned, mission.filters, mission.estimator
     period, planar = mission.control_period_s, FIELD_DIMENSION
@@ -146,6 +151,14 @@ def advance(
 
     if mission.mode.velocity is not None:  # prescribed motion (Secs. 2.3, 3.3): the estimators run, do not steer
         return output(np.tile(np.array(mission.mode.velocity, dtype=float), (own, 1)), state)
+    sensing = Sensing(
+        stack.position_inputs[:own], stack.velocities[:own], readings.headings, readings.attitudes, readings.nearby_agents
+    )
+    if flying is not None and flying.holding:
+        held = state.held if state.held is not None and state.held[0] == flying.sequence else None
+        held = held or (flying.sequence, est_pos[:own].copy())  # the position estimate: filtered, if filters are on
+        commands = mission.model.hold(sensing, held[1], period)
+        return output(np.asarray(commands, dtype=float), OwnState(state.scale, state.control, held))
     scale_state = state.scale
     if scale_state is not None:  # eqs. (B.1)-(B.5): the scales of step k steer step k
         agreement = -(graph.laplacian @ stack.scales)
@@ -159,16 +172,13 @@ def advance(
             mission.formation_scale,
             period,
         )
-    sensing = Sensing(
-        stack.position_inputs[:own], stack.velocities[:own], readings.headings, readings.attitudes, readings.nearby_agents
-    )
     control_step = ControlStep(
         sensing=sensing,
         neighbourhood=GraphNeighbourhood(graph, stack, state.scale is not None, mission.free_spacing),
         gradient=g,
         gradient_used=g_used,
         concentration_estimate=est_psi[:own],
-        phase=mission.mode.phase_at(time),
+        phase=mission.mode.phase_at(time) if flying is None or flying.phase is None else flying.phase,
         controller=mission.controller,
         clockwise=mission.mode.clockwise,
         obstacles=mission.obstacles,

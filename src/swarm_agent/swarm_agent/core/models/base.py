@@ -133,6 +133,12 @@ class Model(ABC):
         """
         return np.zeros((len(state.positions), self.command_size))
 
+    def hold(self, sensing: Sensing, hold_positions: np.ndarray, period: float) -> np.ndarray:
+        """Commands (N, command_size) of the hold law (core.swarm_command: pause, abort): come to rest and stay
+        at ``hold_positions`` (N, p), where the hold began. The default, zero, stops a velocity-commanded agent
+        where it is."""
+        return np.zeros((len(sensing.positions), self.command_size))
+
     @abstractmethod
     def dynamics(self, period: float) -> Dynamics:
         """The truth's dynamics at control period ``period``."""

@@ -7,10 +7,14 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from swarm_agent.core import control, dynamics, sampled_data
-from swarm_agent.core.models.base import ControlStep, Dynamics, Model, TruthState
+from swarm_agent.core.models.base import ControlStep, Dynamics, Model, Sensing, TruthState
 
 if TYPE_CHECKING:
     from swarm_agent.core.scenario import ControllerConfig, Phase
+
+
+HOLD_DAMPING = 4.0  # the hold law's velocity gain [1/s]: from 2 m/s to below 0.05 m/s in 1 s
+HOLD_STIFFNESS = 0.1  # its position gain [1/s^2] (poles -3.97 and -0.025 1/s)
 
 
 class DoubleIntegratorDynamics(Dynamics):
@@ -46,6 +50,12 @@ class DoubleIntegrator(Model):
     def brake(self, state: TruthState, period: float) -> np.ndarray:
         """a = -v / T: at rest after one period (the ZOH step of eq. (1.3))."""
         return -state.velocities / period
+
+    def hold(self, sensing: Sensing, hold_positions: np.ndarray, period: float) -> np.ndarray:
+        """a = -d v + k (r_hold - r): damped to rest within about a second (d = HOLD_DAMPING), then drawn back to
+        the hold position slowly (k = HOLD_STIFFNESS), so that the position noise barely moves it (measured on
+        the default scenario, 0.48 m of noise a sample: below 0.025 m/s from 1 s on)."""
+        return HOLD_STIFFNESS * (hold_positions - sensing.positions) - HOLD_DAMPING * sensing.velocities
 
     def dynamics(self, period: float) -> Dynamics:
         return DoubleIntegratorDynamics(period)

@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from swarm_agent.core import control, dynamics, graph, quadrotor_synthesis, sampled_data
-from swarm_agent.core.models.base import ControlStep, Dynamics, Model, ModelRangeError, TruthState
+from swarm_agent.core.models.base import ControlStep, Dynamics, Model, ModelRangeError, Sensing, TruthState
 
 if TYPE_CHECKING:
     from swarm_agent.core.scenario import ControllerConfig, Phase
@@ -49,6 +49,13 @@ class QuadrotorControlState:
         self.hold = quadrotor_synthesis.state_vector(controller.hold_position, np.zeros(3), np.zeros(6))
 
 
+def hover_at(targets: np.ndarray, positions: np.ndarray, velocities: np.ndarray, attitudes: np.ndarray) -> np.ndarray:
+    """Inputs of the LQR loop alone (Sec. 5.2.1, gain K_L) regulating to hover at ``targets`` (N, 3)."""
+    x = quadrotor_synthesis.state_vector(positions, velocities, attitudes)
+    hover = quadrotor_synthesis.state_vector(targets, np.zeros_like(velocities), np.zeros_like(attitudes))
+    return -(x - hover) @ quadrotor_synthesis.thesis_design().k_l.T
+
+
 class Quadrotor(Model):
     name = "quadrotor"
     thesis = "Ch. 5 and Appendix A; control eqs. (5.2), (5.3), (7.17)"
@@ -81,9 +88,11 @@ class Quadrotor(Model):
 
     def brake(self, state: TruthState, period: float) -> np.ndarray:
         """The LQR loop alone (Sec. 5.2.1) about the current position: it damps velocity and attitude to hover."""
-        x = quadrotor_synthesis.state_vector(state.positions, state.velocities, state.attitudes)
-        hold = quadrotor_synthesis.state_vector(state.positions, np.zeros_like(state.velocities), np.zeros_like(state.attitudes))
-        return -(x - hold) @ quadrotor_synthesis.thesis_design().k_l.T
+        return hover_at(state.positions, state.positions, state.velocities, state.attitudes)
+
+    def hold(self, sensing: Sensing, hold_positions: np.ndarray, period: float) -> np.ndarray:
+        """The LQR loop alone (Sec. 5.2.1) about the hold positions: to hover there."""
+        return hover_at(hold_positions, sensing.positions, sensing.velocities, sensing.attitudes)
 
     def dynamics(self, period: float) -> Dynamics:
         return QuadrotorDynamics(period)

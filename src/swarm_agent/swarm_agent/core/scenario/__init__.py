@@ -13,6 +13,7 @@ key, the bad value and the fix; docs/scenarios.md is the reference.
 
 from swarm_agent.core.scenario.loading import load_mission, load_scenario, mission_from_dict, scenario_from_dict
 from swarm_agent.core.scenario.schema import (
+    COMMAND_KINDS,
     FIELD_DIMENSION,
     ControllerConfig,
     Disturbance,
@@ -28,12 +29,14 @@ from swarm_agent.core.scenario.schema import (
     Phase,
     RobotNames,
     Scenario,
+    SwarmCommand,
     UniformSignal,
     World,
 )
 from swarm_agent.core.scenario.variants import apply_changes
 
 __all__ = [
+    "COMMAND_KINDS",
     "FIELD_DIMENSION",
     "ControllerConfig",
     "Disturbance",
@@ -49,6 +52,7 @@ __all__ = [
     "Phase",
     "RobotNames",
     "Scenario",
+    "SwarmCommand",
     "UniformSignal",
     "World",
     "apply_changes",

@@ -12,7 +12,7 @@ import dataclasses
 
 import numpy as np
 
-from swarm_agent.core import graph, sampled_data
+from swarm_agent.core import graph, sampled_data, swarm_command
 from swarm_agent.core.errors import ScenarioError
 from swarm_agent.core.models import REGISTRY
 from swarm_agent.core.scenario.schema import FIELD_DIMENSION, MAX_AGENT_STEPS, MAX_STEPS, Mission, Scenario
@@ -125,6 +125,13 @@ def check_world(s: Scenario) -> None:
     for k, d in enumerate(w.disturbances):
         if d.time_s > w.duration_s:
             raise ScenarioError(f"disturbances[{k}].time_s: {d.time_s} is after the end of the run (duration_s = {w.duration_s})")
+    for k, command in enumerate(w.commands):
+        if command.switch_s > w.duration_s:
+            raise ScenarioError(
+                f"commands[{k}].time_s: {command.switch_s} is after the end of the run (duration_s = {w.duration_s})"
+            )
+        if (reason := swarm_command.problem(command, m)) is not None:
+            raise ScenarioError(f"commands[{k}]: {reason}")
     if abs(s.steps * m.control_period_s - w.duration_s) > 1e-9 * w.duration_s:
         raise ScenarioError(f"duration_s: {w.duration_s} is not a whole number of control periods ({m.control_period_s} s)")
 

@@ -29,6 +29,7 @@ MAX_MAGNITUDE = 1e9  # any number in a scenario
 MAX_LENGTH_M = 1e6  # any position, offset, centre, displacement or velocity component [m, m/s]
 MIN_SIGMA_M = 1e-3  # a field component's width [m]
 MAX_FIELD_TERMS = 5000  # Gaussians a spatial noise or plume may expand to (each is evaluated per agent and step)
+MAX_COMMANDS = 100  # a run's schedule of swarm commands (topics.MISSION_COMMAND_QOS keeps 100)
 MAX_AGENTS = 2000  # the checks on load (connectivity, Assumption 1, sampled loops) use dense N x N matrices
 MAX_STEPS = 1_000_000  # control steps of one run
 MAX_AGENT_STEPS = 20_000_000  # agents x steps of one run (1000 agents for 200 s at 100 Hz): bounds memory and bag
@@ -41,6 +42,7 @@ LAWS = ("source_seeking", "level_curve")
 # prescribed: single integrators move at a given velocity with a fixed shape (or stand still, a
 # sensor network); estimators and filters run on the data but do not steer (thesis Secs. 2.3, 3.3).
 MODE_KINDS = ("source_seeking", "level_curve", "combined", "prescribed")
+COMMAND_KINDS = ("seek", "track", "pause", "resume", "abort")  # swarm commands at run time (core.swarm_command)
 
 
 @dataclass(frozen=True)
@@ -258,6 +260,16 @@ class Mission:
 
 
 @dataclass(frozen=True)
+class SwarmCommand:
+    """One command to the whole swarm (swarm_msgs/MissionCommand; what it does: core.swarm_command)."""
+
+    sequence: int  # 1, 2, ...: the newest wins
+    kind: str  # COMMAND_KINDS
+    switch_s: float  # mission time at which every agent switches [s]
+    psi_ref: float | None = None  # track: the level to track
+
+
+@dataclass(frozen=True)
 class World:
     """What only the simulator needs: the truth the agents measure."""
 
@@ -269,6 +281,7 @@ class World:
     disturbances: tuple[Disturbance, ...]
     duration_s: float
     seed: int
+    commands: tuple[SwarmCommand, ...] = ()  # the run's schedule of swarm commands (the simulator issues them)
 
 
 @dataclass(frozen=True)

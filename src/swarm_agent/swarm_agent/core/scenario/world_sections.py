@@ -9,7 +9,9 @@ import swarm_agent.core.scenario.generators as generators
 from swarm_agent.core.errors import ScenarioError
 from swarm_agent.core.scenario.presets import FIELD_PRESETS
 from swarm_agent.core.scenario.schema import (
+    COMMAND_KINDS,
     FIELD_DIMENSION,
+    MAX_COMMANDS,
     MAX_FIELD_TERMS,
     MAX_SEED,
     MIN_SIGMA_M,
@@ -20,6 +22,7 @@ from swarm_agent.core.scenario.schema import (
     NoiseConfig,
     Plume,
     SpatialNoise,
+    SwarmCommand,
     UniformSignal,
     World,
     noise_term_count,
@@ -178,6 +181,17 @@ def read_world(top: Section, ag: Section, mission: Mission) -> World:
         displacement = read_vector(d.raw("displacement"), d.where("displacement"), dim)
         disturbances.append(Disturbance(d.number("time_s", minimum=0.0), tuple(ids), displacement))  # type: ignore[arg-type]
         d.finish()
+    commands = []
+    for k, item in enumerate(top.items("commands", [])):
+        c = Section(item, f"commands[{k}]")
+        kind = c.choice("kind", COMMAND_KINDS)
+        psi_ref = c.number("psi_ref") if kind == "track" else None
+        commands.append(SwarmCommand(k + 1, kind, c.number("time_s", minimum=0.0), psi_ref))
+        c.finish()
+    if len(commands) > MAX_COMMANDS:
+        raise ScenarioError(f"commands: {len(commands)} commands; at most {MAX_COMMANDS} (what /mission_command keeps)")
+    if any(b.switch_s < a.switch_s for a, b in zip(commands, commands[1:], strict=False)):
+        raise ScenarioError("commands: their time_s must not decrease from one command to the next (the newest wins)")
     return World(
         initial_positions=initial_positions,
         initial_velocities=initial_velocities,
@@ -187,4 +201,5 @@ def read_world(top: Section, ag: Section, mission: Mission) -> World:
         disturbances=tuple(disturbances),
         duration_s=top.number("duration_s", positive=True),
         seed=top.integer("seed", 0, minimum=0, maximum=MAX_SEED),
+        commands=tuple(commands),
     )

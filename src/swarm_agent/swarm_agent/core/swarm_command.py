@@ -1,0 +1,105 @@
+"""Commands to the whole swarm at run time: seek the source, track a level curve, pause, resume, abort.
+
+Beyond the thesis (docs/robots.md, "Commanding a swarm"). A command carries a sequence number (the newest
+wins) and the mission time at which every agent switches to it; whoever issues it is not in the control
+loop. Each agent keeps a ``CommandBook`` of the commands it heard and asks it, every step, what to fly
+(``Flying``): a phase of a control law (seek: eq. (4.2)/(4.28)/(5.2)/(6.2); track: eq. (7.2)/(7.17)), or its
+model's hold law (pause, abort: come to rest and hold the position where the hold began). The batch simulator
+keeps one book for the swarm, filled from the scenario's schedule (``commands:``), so a lockstep run with
+commands equals its batch run.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from swarm_agent.core.scenario.schema import COMMAND_KINDS, Mission, Phase, SwarmCommand
+
+HOLDS = ("pause", "abort")  # the kinds flown with the model's hold law
+MAX_SEQUENCE = 2**32 - 1  # swarm_msgs/MissionCommand.sequence is a uint32
+SWITCH_TOLERANCE_S = 1e-9  # a command switching at t is flown from the step at t on (mission times are sums of periods)
+
+
+@dataclass(frozen=True)
+class Flying:
+    """What an agent flies at a step: a control law's phase, or its model's hold law (``phase`` None)."""
+
+    sequence: int  # of the command flown; 0: the mission's own plan (mode.phases)
+    phase: Phase | None
+
+    @property
+    def holding(self) -> bool:
+        return self.phase is None
+
+
+def problem(command: SwarmCommand, mission: Mission) -> str | None:
+    """Why ``mission`` cannot fly ``command`` (None: it can); the reason names the field and the fix."""
+    if command.kind not in COMMAND_KINDS:
+        return f"kind {command.kind!r} is not a command (one of {', '.join(COMMAND_KINDS)})"
+    if not 1 <= command.sequence <= MAX_SEQUENCE:
+        return f"sequence {command.sequence} must be 1..{MAX_SEQUENCE}"
+    if not math.isfinite(command.switch_s) or command.switch_s < 0.0:
+        return f"switch time {command.switch_s} must be a mission time >= 0 s"
+    if mission.mode.kind == "prescribed":
+        return "the mission's motion is prescribed (mode.kind: prescribed): it takes no commands"
+    if command.kind == "track":
+        if command.psi_ref is None or not math.isfinite(command.psi_ref):
+            return "a track command needs a finite psi_ref (the level to track)"
+        if "level_curve" not in mission.model.mode_kinds:
+            return f"a {mission.model.name} agent cannot track a level curve (its modes: {', '.join(mission.model.mode_kinds)})"
+    elif command.psi_ref is not None:
+        return f"psi_ref is for track commands only, not {command.kind}"
+    return None
+
+
+def law_gains(mission: Mission, law: str) -> tuple[float, float]:
+    """(k_t, gamma) of ``law``: the mission's first phase of that law, else the controller's."""
+    phase = next((p for p in mission.mode.phases if p.law == law), None)
+    return (phase.k_t, phase.gamma) if phase is not None else (mission.controller.k_t, mission.controller.gamma)
+
+
+class CommandBook:
+    """The commands one agent (or the batch simulator, for the swarm) has heard, and what they say to fly."""
+
+    def __init__(self, mission: Mission):
+        self.mission = mission
+        self._commands: dict[int, SwarmCommand] = {}
+
+    def add(self, command: SwarmCommand) -> bool:
+        """Keep a command the mission can fly (``problem`` is None); True if it is new."""
+        if command.sequence in self._commands:
+            return False
+        self._commands[command.sequence] = command
+        return True
+
+    @property
+    def newest(self) -> int:
+        """The highest sequence heard (0: none)."""
+        return max(self._commands, default=0)
+
+    def active(self, time: float) -> SwarmCommand | None:
+        """The newest command whose switch time has come at mission time ``time``."""
+        due = [c for c in self._commands.values() if c.switch_s <= time + SWITCH_TOLERANCE_S]
+        return max(due, key=lambda c: c.sequence, default=None)
+
+    def flying(self, time: float) -> Flying:
+        """What to fly at mission time ``time``: resume flies the newest seek or track before it (else the plan)."""
+        command = self.active(time)
+        if command is None:
+            return Flying(0, self.mission.mode.phase_at(time))
+        if command.kind in HOLDS:
+            return Flying(command.sequence, None)
+        if command.kind == "resume":
+            before = [
+                c
+                for c in self._commands.values()
+                if c.sequence < command.sequence and c.kind in ("seek", "track") and c.switch_s <= time + SWITCH_TOLERANCE_S
+            ]
+            flown = max(before, key=lambda c: c.sequence, default=None)
+            if flown is None:
+                return Flying(command.sequence, self.mission.mode.phase_at(time))
+            command = SwarmCommand(command.sequence, flown.kind, command.switch_s, flown.psi_ref)
+        law = "source_seeking" if command.kind == "seek" else "level_curve"
+        k_t, gamma = law_gains(self.mission, law)
+        return Flying(command.sequence, Phase(command.switch_s, law, command.psi_ref, k_t, gamma))

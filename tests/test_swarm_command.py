@@ -1,0 +1,110 @@
+"""Swarm commands (core.swarm_command) in the core and the batch simulator: what a book of commands says to fly,
+what a mission cannot fly, the hold law of pause and abort, resume, and seek / track switched at run time.
+(Through the ROS nodes, equal to the batch run: tests/test_in_process_swarm.py.)"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import pytest
+import yaml
+
+from conftest import SCENARIOS
+from field_server.batch import run_batch
+from field_server.fields import ScalarField
+from swarm_agent.core.errors import ScenarioError
+from swarm_agent.core.scenario import SwarmCommand, load_scenario, scenario_from_dict
+from swarm_agent.core.swarm_command import CommandBook, problem
+
+
+def with_commands(name: str, duration_s: float, commands: list[dict[str, Any]], **changes: Any) -> dict[str, Any]:
+    data = yaml.safe_load((SCENARIOS / f"{name}.yaml").read_text())
+    return data | {"duration_s": duration_s, "commands": commands} | changes
+
+
+def test_the_newest_due_command_is_flown_and_resume_flies_the_seek_or_track_before_it() -> None:
+    mission = load_scenario(SCENARIOS / "level_curve.yaml").mission
+    book = CommandBook(mission)
+    assert book.flying(5.0).sequence == 0 and book.flying(5.0).phase == mission.mode.phase_at(5.0)  # the plan
+    for command in (
+        SwarmCommand(1, "seek", 1.0),
+        SwarmCommand(2, "pause", 2.0),
+        SwarmCommand(3, "resume", 3.0),
+        SwarmCommand(4, "track", 4.0, 0.5),
+        SwarmCommand(5, "abort", 9.0),
+    ):
+        assert book.add(command)
+    assert not book.add(SwarmCommand(1, "seek", 1.0)) and book.newest == 5  # a relayed copy is no news
+    flown = {t: book.flying(t) for t in (0.5, 1.0, 2.5, 3.0, 4.0, 9.0)}
+    assert flown[0.5].sequence == 0 and flown[1.0].phase is not None and flown[1.0].phase.law == "source_seeking"
+    assert flown[2.5].holding and flown[2.5].sequence == 2
+    assert flown[3.0].sequence == 3 and flown[3.0].phase is not None and flown[3.0].phase.law == "source_seeking"
+    assert flown[4.0].phase is not None and (flown[4.0].phase.law, flown[4.0].phase.psi_ref) == ("level_curve", 0.5)
+    assert flown[9.0].holding and flown[9.0].sequence == 5
+    late = CommandBook(mission)  # heard after its switch time: flown at once
+    late.add(SwarmCommand(7, "pause", 0.0))
+    assert late.flying(12.0).holding
+
+
+def test_a_command_the_mission_cannot_fly_is_named_with_the_reason() -> None:
+    level, single = (
+        load_scenario(SCENARIOS / "level_curve.yaml").mission,
+        load_scenario(SCENARIOS / "single_integrator.yaml").mission,
+    )
+    sensors = load_scenario(SCENARIOS / "thesis" / "ch3_sensor_network.yaml").mission
+    assert problem(SwarmCommand(1, "track", 1.0, None), level) == "a track command needs a finite psi_ref (the level to track)"
+    assert "cannot track a level curve" in str(problem(SwarmCommand(1, "track", 1.0, 1.0), single))
+    assert "prescribed" in str(problem(SwarmCommand(1, "pause", 1.0), sensors))
+    assert "psi_ref is for track commands only" in str(problem(SwarmCommand(1, "seek", 1.0, 2.0), level))
+    assert "sequence 0" in str(problem(SwarmCommand(0, "seek", 1.0), level))
+    assert problem(SwarmCommand(3, "track", 1.0, 0.8), level) is None
+
+
+@pytest.mark.parametrize(
+    "commands, message",
+    [
+        ([{"time_s": 1.0, "kind": "land"}], "commands[0].kind"),
+        ([{"time_s": 1.0, "kind": "track"}], "commands[0].psi_ref: missing"),
+        ([{"time_s": 1.0, "kind": "track", "psi_ref": 1.0}], "commands[0]: a single_integrator agent cannot track"),
+        ([{"time_s": 99.0, "kind": "pause"}], "commands[0].time_s: 99.0 is after the end of the run"),
+        ([{"time_s": 3.0, "kind": "pause"}, {"time_s": 2.0, "kind": "resume"}], "must not decrease"),
+        ([{"time_s": 1.0, "kind": "pause", "psi": 2}], "commands[0]"),
+    ],
+)
+def test_a_bad_schedule_is_refused_naming_the_command(commands: list[dict[str, Any]], message: str) -> None:
+    with pytest.raises(ScenarioError, match=message.replace("[", r"\[").replace("]", r"\]")):
+        scenario_from_dict(with_commands("single_integrator", 10.0, commands))
+
+
+def test_a_pause_brings_the_swarm_to_rest_where_it_was_and_resume_goes_on_to_the_source() -> None:
+    """The default scenario (noisy positions, 0.48 m a sample, filtered): paused at 20 s, resumed at 40 s."""
+    plain = run_batch(scenario_from_dict(with_commands("default", 150.0, [])))
+    paused = run_batch(
+        scenario_from_dict(
+            with_commands("default", 170.0, [{"time_s": 20.0, "kind": "pause"}, {"time_s": 40.0, "kind": "resume"}])
+        )
+    )
+    t = paused.time
+    speed = np.linalg.norm(paused.velocities, axis=2).max(axis=1)  # the fastest agent's
+    assert speed[np.searchsorted(t, 19.95)] > 0.3  # it was moving
+    held = (t >= 22.0) & (t < 40.0)
+    assert speed[held].max() < 0.05, speed[held].max()
+    centroid = paused.positions.mean(axis=1)
+    assert np.linalg.norm(centroid[held] - centroid[np.searchsorted(t, 20.0)], axis=1).max() < 0.5  # it held its place
+    source = np.array([40.0, 80.0])
+    # resumed, it arrives as the unpaused swarm does (20 s later; the filters ran through the pause)
+    unpaused = float(np.linalg.norm(plain.positions[-1].mean(0) - source))
+    assert float(np.linalg.norm(centroid[-1] - source)) < max(1.0, 1.5 * unpaused)
+
+
+def test_seek_then_track_switched_at_run_time_reach_the_source_and_then_the_level_curve() -> None:
+    seek = scenario_from_dict(with_commands("level_curve", 150.0, [{"time_s": 0.0, "kind": "seek"}]))
+    run = run_batch(seek)
+    assert np.linalg.norm(run.positions[-1].mean(0) - [40.0, 80.0]) < 1.0  # the plan was a level curve: seek overrode it
+    track = scenario_from_dict(
+        with_commands("level_curve", 400.0, [{"time_s": 0.0, "kind": "seek"}, {"time_s": 130.0, "kind": "track", "psi_ref": 1.0}])
+    )
+    field = ScalarField(track.world.field)
+    levels = [float(field.value(p)) for p in run_batch(track).positions[-1]]
+    assert abs(np.mean(levels) - 1.0) < 0.05 and max(abs(v - 1.0) for v in levels) < 0.3, levels
