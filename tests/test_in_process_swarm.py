@@ -15,7 +15,6 @@ import yaml
 from in_process import in_process_swarm
 from rclpy.serialization import serialize_message
 from swarm_runtime.bench import grid_scenario
-from swarm_runtime.swarm_cmd import Commander
 
 from conftest import SCENARIOS, near_source, shortened
 from field_server.batch import run_batch
@@ -235,30 +234,3 @@ def test_a_lockstep_run_with_swarm_commands_equals_the_batch_run(
         for t in times
     ]
     assert flown.tolist() == [[e] * sc.n_agents for e in expected]
-
-
-def test_a_real_time_swarm_paused_comes_to_rest_and_resumed_goes_on_to_the_source(tmp_path: Path) -> None:
-    """swarm_cmd's commander (swarm_runtime.swarm_cmd) beside a real-time swarm 5 m from the source: pause at
-    3 s (lead 0.5 s), resume 4 s later. Paused, the fastest agent is below 0.05 m/s within 2 s of the switch and
-    stays there; resumed, the swarm goes on to the source."""
-    scenario = near_source(tmp_path, 5.0, 40.0)
-    with in_process_swarm(scenario, realtime=True) as swarm:
-        commander = Commander(context=swarm.context)
-        swarm.add(commander)
-        swarm.spin_until(lambda: (commander.mission_time() or 0.0) >= 3.0, 30.0)
-        pause = commander.issue("pause", lead_s=0.5)
-        swarm.spin_until(lambda: (commander.mission_time() or 0.0) >= pause.switch_s + 4.0, 30.0)
-        resume = commander.issue("resume", lead_s=0.5)
-        assert (pause.sequence, resume.sequence) == (1, 2)
-        assert swarm.run(timeout_s=90.0) == 0
-        positions, dt = swarm.positions, swarm.simulator.scenario.mission.control_period_s
-        flown = {agent.controller.commands.newest for agent in swarm.agents}
-    assert flown == {2}
-    speed = np.linalg.norm(np.diff(positions, axis=0), axis=2).max(axis=1) / dt  # the fastest agent's true speed
-    at = round(pause.switch_s / dt)
-    assert speed[at - 10 : at].max() > 0.3  # it was moving
-    held = speed[at + round(2.0 / dt) : round(resume.switch_s / dt)]
-    assert held.max() < 0.05, held.max()
-    distance = np.linalg.norm(positions.mean(axis=1) - [40.0, 80.0], axis=1)
-    # on its way again (the batch run of this schedule: 4.2 m at the pause, 1.2 m at the end)
-    assert distance[-1] < min(2.0, 0.5 * distance[at]), (distance[at], distance[-1])

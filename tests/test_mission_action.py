@@ -1,0 +1,138 @@
+"""The mission action and its services (swarm_runtime.mission_server) with standard clients, beside a real-time
+swarm in process (tests/in_process.py): seek converges at the source, pause and resume, a goal the mission cannot
+fly, track converges on the level curve, cancel ends the goal canceled and the swarm holds."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+import yaml
+from in_process import InProcessSwarm, in_process_swarm
+from rclpy.action import ActionClient
+from rclpy.node import Node
+from std_srvs.srv import Trigger
+from swarm_runtime.mission_server import ABORT, ACTION, PAUSE, RESUME, MissionServer
+
+from conftest import SCENARIOS
+from field_server.fields import ScalarField
+from swarm_msgs.action import Mission
+
+pytestmark = pytest.mark.nodes
+SOURCE = np.array([40.0, 80.0])
+
+
+def level_curve_near_source(tmp_path: Path, start_m: float, duration_s: float) -> Path:
+    """scenarios/level_curve.yaml (noise-free), seeking, its formation started ``start_m`` from the source, with
+    k_psi = 8 (1 there): this field is flat near its top, and a level error closes at k_psi times the slope."""
+    data = yaml.safe_load((SCENARIOS / "level_curve.yaml").read_text())
+    start = np.array(data["agents"]["initial_positions"], dtype=float)
+    centroid = start.mean(axis=0)
+    data["agents"]["initial_positions"] = (
+        start + (SOURCE - centroid) * (1.0 - start_m / np.linalg.norm(SOURCE - centroid))
+    ).tolist()
+    data["duration_s"] = duration_s
+    data["controller"]["k_psi"] = 8.0
+    data["mode"] = {"kind": "source_seeking"}  # (a level curve far from psi = 6 at the top would fling them out first)
+    path = tmp_path / "near.yaml"
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
+class Client:
+    """An rclpy ActionClient and service clients, as any user's, on the swarm's executor."""
+
+    def __init__(self, swarm: InProcessSwarm):
+        self.swarm = swarm
+        self.node = Node("mission_client", context=swarm.context)
+        swarm.add(self.node)
+        self.action = ActionClient(self.node, Mission, ACTION)
+        self.services = {name: self.node.create_client(Trigger, name) for name in (PAUSE, RESUME, ABORT)}
+        self.feedback: list[Any] = []
+        swarm.spin_until(
+            lambda: self.action.server_is_ready() and all(c.service_is_ready() for c in self.services.values()), 30.0
+        )
+
+    def send(self, timeout_s: float = 5.0, **goal: Any) -> Any:
+        """Send a goal; its (accepted) handle."""
+        future = self.action.send_goal_async(Mission.Goal(**goal), feedback_callback=lambda f: self.feedback.append(f.feedback))
+        self.swarm.spin_until(future.done, timeout_s)
+        handle = future.result()
+        assert handle.accepted
+        return handle
+
+    def result(self, handle: Any, timeout_s: float) -> Any:
+        future = handle.get_result_async()
+        self.swarm.spin_until(future.done, timeout_s)
+        return future.result()
+
+    def call(self, name: str) -> Trigger.Response:
+        future = self.services[name].call_async(Trigger.Request())
+        self.swarm.spin_until(future.done, 5.0)
+        response = future.result()
+        assert response.success, response.message
+        return response
+
+
+def test_seek_pause_resume_track_and_cancel_through_the_mission_action(tmp_path: Path) -> None:
+    scenario = level_curve_near_source(tmp_path, 6.0, 120.0)
+    with in_process_swarm(scenario, realtime=True) as swarm:
+        server = MissionServer(swarm.simulator.scenario.mission, context=swarm.context)
+        swarm.add(server)
+        client = Client(swarm)
+        swarm.spin_until(lambda: (server.mission_time() or 0.0) >= 1.0, 30.0)
+        speeds: list[tuple[float, float]] = []  # (mission time, the fastest agent's true speed)
+        dt = swarm.simulator.scenario.mission.control_period_s
+
+        def fastest() -> float:
+            p = swarm.positions
+            return float(np.linalg.norm(p[-1] - p[-2], axis=1).max() / dt)
+
+        def spin_for(seconds: float) -> None:
+            end = (server.mission_time() or 0.0) + seconds
+            while (now := server.mission_time() or 0.0) < end:
+                swarm.executor.spin_once(timeout_sec=0.05)
+                speeds.append((now, fastest()))
+
+        # seek (the plan was a level curve); paused while it flies, then resumed
+        seek = client.send(kind=Mission.Goal.SEEK, radius_m=0.5, hold_s=5.0, time_limit_s=60.0)
+        spin_for(3.0)
+        paused = client.call(PAUSE)
+        pause_at = server.mission_time() or 0.0
+        assert fastest() > 0.2, "the swarm was moving when paused"
+        spin_for(4.0)
+        client.call(RESUME)
+        result = client.result(seek, 60.0).result
+        assert result.outcome == Mission.Result.CONVERGED, result.reason
+        assert math.dist((result.source_estimate.x, result.source_estimate.y), SOURCE) < 1.5
+        assert np.linalg.norm(swarm.positions[-1].mean(axis=0) - SOURCE) < 1.5
+        held = [v for t, v in speeds if pause_at + 2.5 <= t <= pause_at + 4.0]
+        assert held and max(held) < 0.05, (paused.message, held)
+        assert len(client.feedback) > 20 and client.feedback[-1].agents_heard == 7
+        assert {f.command_sequence for f in client.feedback} >= {1, 2, 3}  # what the agents fly: seek, pause, resume
+
+        # a goal the mission cannot fly ends at once with the reason, and preempts nothing
+        bad = client.result(client.send(kind=Mission.Goal.TRACK, psi_ref=math.nan), 5.0).result
+        assert bad.outcome == Mission.Result.REJECTED and "psi_ref" in bad.reason
+
+        # track psi = 5.6 (about 15 m out): the swarm goes to the level curve
+        track = client.send(kind=Mission.Goal.TRACK, psi_ref=5.6, level_tolerance=0.05, hold_s=3.0, time_limit_s=60.0)
+        result = client.result(track, 60.0).result
+        assert result.outcome == Mission.Result.CONVERGED, result.reason
+        field = ScalarField(swarm.simulator.scenario.world.field)
+        levels = [float(field.value(p)) for p in swarm.positions[-1]]
+        assert abs(np.mean(levels) - 5.6) < 0.1, levels
+
+        # a new seek, canceled: the goal ends canceled and the swarm holds
+        cancel = client.send(kind=Mission.Goal.SEEK)
+        spin_for(2.0)
+        future = cancel.cancel_goal_async()
+        swarm.spin_until(future.done, 5.0)
+        ended = client.result(cancel, 10.0)
+        assert ended.result.outcome == Mission.Result.CANCELED and ended.status == 5  # GoalStatus.STATUS_CANCELED
+        canceled_at = server.mission_time() or 0.0
+        spin_for(3.0)
+        assert max(v for t, v in speeds if t >= canceled_at + 2.5) < 0.05
