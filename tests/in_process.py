@@ -8,6 +8,8 @@ agents' consensus and command topics (the agents wait for it, as for a recorder)
 
 from __future__ import annotations
 
+import os
+import subprocess
 import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
@@ -70,9 +72,15 @@ class InProcessSwarm:
     """A scenario's simulator and agents as nodes of one context; ``extra`` nodes (a peer, a listener) join them."""
 
     def __init__(
-        self, context: rclpy.context.Context, scenario: Path, mission: Path | None, realtime: bool, agent_parameters: dict
+        self,
+        context: rclpy.context.Context,
+        domain: int,
+        scenario: Path,
+        mission: Path | None,
+        realtime: bool,
+        agent_parameters: dict,
     ):
-        self.context = context
+        self.context, self.domain = context, domain
         self.simulator = ObservedSimulator(str(scenario), expect_recorder=False, realtime=realtime, context=context)
         self.listener = SharedStateListener(self.simulator.scenario.mission, context)
         n = self.simulator.scenario.n_agents
@@ -87,6 +95,14 @@ class InProcessSwarm:
     def add(self, node: Node) -> None:
         self._extra.append(node)
         self.executor.add_node(node)
+
+    def run_process(self, argv: list[str], timeout_s: float = 60.0) -> subprocess.CompletedProcess:
+        """Run a command on this swarm's domain while the swarm spins; its exit code and output."""
+        env = dict(os.environ, ROS_DOMAIN_ID=str(self.domain), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
+        proc = subprocess.Popen(argv, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        self.spin_until(lambda: proc.poll() is not None, timeout_s)
+        out, err = proc.communicate()
+        return subprocess.CompletedProcess(argv, proc.returncode, out, err)
 
     def kill(self, agent_id: int) -> None:
         """Agent ``agent_id`` is gone from the graph at once, as a killed process (its node destroyed)."""
@@ -145,7 +161,7 @@ def in_process_swarm(
     rclpy.init(context=context, domain_id=lock.domain, signal_handler_options=SignalHandlerOptions.NO)
     swarm = None
     try:
-        swarm = InProcessSwarm(context, scenario, mission, realtime, agent_parameters)
+        swarm = InProcessSwarm(context, lock.domain, scenario, mission, realtime, agent_parameters)
         yield swarm
     finally:
         if swarm is not None:

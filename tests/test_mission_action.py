@@ -5,6 +5,7 @@ fly, track converges on the level curve, cancel ends the goal canceled and the s
 from __future__ import annotations
 
 import math
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -21,8 +22,9 @@ from conftest import SCENARIOS
 from field_server.fields import ScalarField
 from swarm_msgs.action import Mission
 
-pytestmark = pytest.mark.nodes
+pytestmark = [pytest.mark.nodes, pytest.mark.ros]  # the swarm in process; scripts/swarm_cmd.sh's module as a process
 SOURCE = np.array([40.0, 80.0])
+SWARM_CMD = [sys.executable, "-m", "swarm_runtime.swarm_cmd"]
 
 
 def level_curve_near_source(tmp_path: Path, start_m: float, duration_s: float) -> Path:
@@ -97,20 +99,23 @@ def test_seek_pause_resume_track_and_cancel_through_the_mission_action(tmp_path:
                 swarm.executor.spin_once(timeout_sec=0.05)
                 speeds.append((now, fastest()))
 
-        # seek (the plan was a level curve); paused while it flies, then resumed
+        # seek; paused while it flies (scripts/swarm_cmd.sh: the service), its feedback shown, then resumed
         seek = client.send(kind=Mission.Goal.SEEK, radius_m=0.5, hold_s=5.0, time_limit_s=60.0)
-        spin_for(3.0)
-        paused = client.call(PAUSE)
+        spin_for(1.0)
+        paused = swarm.run_process(SWARM_CMD + ["pause"])
+        assert paused.returncode == 0 and "/swarm/pause: swarm command 2: pause" in paused.stdout, paused.stderr
         pause_at = server.mission_time() or 0.0
         assert fastest() > 0.2, "the swarm was moving when paused"
-        spin_for(4.0)
+        shown = swarm.run_process(SWARM_CMD + ["status", "--for", "2"])
+        assert shown.returncode == 0 and shown.stdout.count("agents 7   command 2") >= 3, shown.stdout + shown.stderr
+        spin_for(max(0.0, pause_at + 4.0 - (server.mission_time() or 0.0)))
         client.call(RESUME)
         result = client.result(seek, 60.0).result
         assert result.outcome == Mission.Result.CONVERGED, result.reason
         assert math.dist((result.source_estimate.x, result.source_estimate.y), SOURCE) < 1.5
         assert np.linalg.norm(swarm.positions[-1].mean(axis=0) - SOURCE) < 1.5
         held = [v for t, v in speeds if pause_at + 2.5 <= t <= pause_at + 4.0]
-        assert held and max(held) < 0.05, (paused.message, held)
+        assert held and max(held) < 0.05, held
         assert len(client.feedback) > 20 and client.feedback[-1].agents_heard == 7
         assert {f.command_sequence for f in client.feedback} >= {1, 2, 3}  # what the agents fly: seek, pause, resume
 
@@ -136,3 +141,23 @@ def test_seek_pause_resume_track_and_cancel_through_the_mission_action(tmp_path:
         canceled_at = server.mission_time() or 0.0
         spin_for(3.0)
         assert max(v for t, v in speeds if t >= canceled_at + 2.5) < 0.05
+
+
+def test_without_a_mission_server_swarm_cmd_publishes_the_command_itself(tmp_path: Path) -> None:
+    """Lockstep (the mission time from /clock): scripts/swarm_cmd.sh pause finds no server, numbers its command
+    above the schedule's (relayed by the agents), and every agent holds from its switch."""
+    data = yaml.safe_load((SCENARIOS / "default.yaml").read_text()) | {"duration_s": 300.0}
+    data["commands"] = [{"time_s": 0.0, "kind": "seek"}]
+    scenario = tmp_path / "default.yaml"
+    scenario.write_text(yaml.safe_dump(data))
+    with in_process_swarm(scenario) as swarm:
+        swarm.spin_until(lambda: swarm.simulator.truth.step >= 10, 30.0)
+        issued = swarm.run_process(SWARM_CMD + ["pause", "--lead", "1.0"])
+        assert issued.returncode == 0 and "no mission server: swarm command 2: pause" in issued.stdout, issued.stderr
+        assert "acknowledged by" in issued.stdout
+        switch = float(issued.stdout.split("at mission t = ")[1].split(" s")[0])
+        swarm.spin_until(lambda: swarm.simulator.truth.time >= switch + 3.0, 60.0)
+        assert all(agent.controller.commands.newest == 2 for agent in swarm.agents)
+        assert all(agent.controller.commands.flying(switch).holding for agent in swarm.agents)
+        p, dt = swarm.positions, swarm.simulator.scenario.mission.control_period_s
+        assert np.linalg.norm(p[-1] - p[-2], axis=1).max() / dt < 0.05

@@ -3,7 +3,7 @@
 ``scripts/mission_server.sh MISSION_FILE`` on any computer of the swarm (docs/robots.md, "Commanding a swarm").
 It serves ``/swarm/mission`` (swarm_msgs/action/Mission) and ``/swarm/pause``, ``/swarm/resume``,
 ``/swarm/abort`` (std_srvs/Trigger), ``/swarm/set_psi_ref`` (swarm_msgs/srv/SetLevel). A goal is handed to
-the agents as a swarm command (swarm_runtime.swarm_cmd.Commander: the next sequence, a lead time ahead); the
+the agents as a swarm command (swarm_runtime.commander.Commander: the next sequence, a lead time ahead); the
 feedback is the swarm's own view from the agents' shared states (core.swarm_view), read best effort so that
 it never holds an agent back. The server is not in the control loop: if it dies the agents fly on with the
 last command. The newest goal preempts the old one, also one issued by another commander; a goal the mission
@@ -35,7 +35,7 @@ from swarm_agent.spinning import init_without_signal_handlers, spin_until
 from swarm_msgs.action import Mission as MissionAction
 from swarm_msgs.msg import ConsensusState
 from swarm_msgs.srv import SetLevel
-from swarm_runtime.swarm_cmd import Commander
+from swarm_runtime.commander import Commander
 
 ACTION, PAUSE, RESUME, ABORT, SET_PSI_REF = (
     "/swarm/mission",

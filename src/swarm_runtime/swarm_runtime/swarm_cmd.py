@@ -1,114 +1,154 @@
-"""Issuing a swarm command from a shell: ``scripts/swarm_cmd.sh seek | track PSI | pause | resume | abort``.
+"""Commanding a running swarm from a shell: ``scripts/swarm_cmd.sh seek | track PSI | pause | resume | abort | status``.
 
-A swarm command (swarm_msgs/MissionCommand, core.swarm_command) goes to every agent on /mission_command. The
-commander takes the swarm's mission time from /mission_start (real time) or /clock (lockstep), numbers its
-command one above the newest it hears on /mission_command (the agents relay every command, transient local,
-so a second commander's command preempts the first's), sets the switch instant a lead time ahead, publishes
-and waits until its readers acknowledged it. It is not in the control loop: once the agents hold the
-command it may go (they fly on with it). Uses the caller's ROS_DOMAIN_ID and discovery, as the agents do.
+With a mission server on the swarm's domain (scripts/mission_server.sh), seek and track are goals of its action
+(/swarm/mission): the feedback is printed as a progress line until the result (exit 0: converged; 1: any
+other end; ``--no-wait``: once accepted), pause / resume / abort its services; ``status`` prints the feedback of
+the goal in flight for ``--for`` seconds. Without one, the command is published directly on /mission_command
+(commander.Commander) and acknowledged by its readers. Uses the caller's ROS_DOMAIN_ID and discovery.
 """
 
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 import time
+from typing import Any
 
 import rclpy
-from builtin_interfaces.msg import Time
-from rclpy.context import Context
+from rclpy.action import ActionClient
 from rclpy.duration import Duration
-from rclpy.node import Node
-from rosgraph_msgs.msg import Clock
+from rclpy.task import Future
+from std_srvs.srv import Trigger
 
-from swarm_agent import conversions, exit_codes, topics
-from swarm_agent.core.scenario import COMMAND_KINDS, SwarmCommand
+from swarm_agent import exit_codes, topics
+from swarm_agent.core.scenario import COMMAND_KINDS
 from swarm_agent.spinning import init_without_signal_handlers
-from swarm_msgs.msg import MissionCommand
+from swarm_msgs.action import Mission
+from swarm_runtime.commander import DEFAULT_LEAD_S, Commander
+from swarm_runtime.mission_server import ABORT, ACTION, PAUSE, RESUME
 
-DEFAULT_LEAD_S = 0.5  # from issue to switch: time for every agent to hear it [s]
+KINDS = (*COMMAND_KINDS, "status")
+FIND_SERVER_S = 2.0  # how long to look for a mission server
 HEAR_TIMEOUT_S = 10.0  # to hear the swarm's mission time
+OUTCOMES = {v: k.lower().replace("_", " ") for k, v in vars(Mission.Result).items() if k.isupper() and isinstance(v, int)}
 
 
-class Commander(Node):
-    """Hears the swarm's mission time and its newest command; ``issue`` sends the next one."""
-
-    def __init__(self, context: Context | None = None, name: str = "swarm_cmd"):
-        super().__init__(name, start_parameter_services=False, enable_rosout=False, context=context)
-        self._start_ns: int | None = None  # real time: mission t = 0 on the system clock
-        self._sim_ns: int | None = None  # lockstep: the newest /clock
-        self.newest = 0
-        self.create_subscription(Time, topics.MISSION_START, self._on_start, topics.MISSION_START_QOS)
-        self.create_subscription(Clock, topics.CLOCK, self._on_clock, topics.CLOCK_QOS)
-        self.create_subscription(MissionCommand, topics.MISSION_COMMAND, self._on_command, topics.MISSION_COMMAND_QOS)
-        self.publisher = self.create_publisher(MissionCommand, topics.MISSION_COMMAND, topics.MISSION_COMMAND_QOS)
-
-    def _on_start(self, msg: Time) -> None:
-        self._start_ns = conversions.ns_from_stamp(msg)
-
-    def _on_clock(self, msg: Clock) -> None:
-        self._sim_ns = conversions.ns_from_stamp(msg.clock)
-
-    def _on_command(self, msg: MissionCommand) -> None:
-        self.newest = max(self.newest, msg.sequence)
-
-    def mission_time(self) -> float | None:
-        """The swarm's mission time now [s], None before it is heard."""
-        if self._sim_ns is not None:
-            return self._sim_ns / 1e9
-        if self._start_ns is not None:
-            return (time.time_ns() - self._start_ns) / 1e9
-        return None
-
-    def issue(self, kind: str, psi_ref: float | None = None, lead_s: float = DEFAULT_LEAD_S) -> SwarmCommand:
-        """Publish the next command, switching ``lead_s`` from now (the mission time must be known)."""
-        now = self.mission_time()
-        if now is None:
-            raise RuntimeError("the swarm's mission time is not known yet")
-        command = SwarmCommand(self.newest + 1, kind, max(0.0, now) + lead_s, psi_ref)
-        self.newest = command.sequence
-        self.publisher.publish(conversions.mission_command(command))
-        return command
+def progress(feedback: Any) -> str:
+    c = feedback.centroid_estimate
+    return (
+        f"t = {feedback.mission_time_s:7.1f} s   centroid ({c.x:7.2f}, {c.y:7.2f})   psi {feedback.concentration_estimate:8.4f}"
+        f"   |grad| {feedback.gradient_magnitude:7.4f}   agents {feedback.agents_heard}   command {feedback.command_sequence}"
+    )
 
 
-def main(argv: list[str] | None = None) -> int:
-    args = rclpy.utilities.remove_ros_args(argv if argv is not None else sys.argv)
-    parser = argparse.ArgumentParser(prog="swarm_cmd.sh", description=__doc__.splitlines()[0])
-    parser.add_argument("kind", choices=COMMAND_KINDS)
-    parser.add_argument("psi_ref", nargs="?", type=float, help="track: the level to track")
-    parser.add_argument("--lead", type=float, default=DEFAULT_LEAD_S, help="seconds from now to the switch [s]")
-    opts = parser.parse_args(args[1:])
-    if (opts.kind == "track") != (opts.psi_ref is not None):
-        parser.error("track takes the level PSI (swarm_cmd.sh track 1.0); the other commands take none")
-    if not 0.0 <= opts.lead <= 60.0:
-        parser.error(f"--lead {opts.lead}: give 0..60 s")
-    init_without_signal_handlers(argv)
-    node = Commander()
-    deadline = time.monotonic() + HEAR_TIMEOUT_S
-    while node.mission_time() is None and time.monotonic() < deadline:
+def spin_until(node: Commander, done: Any, limit_s: float) -> bool:
+    end = time.monotonic() + limit_s
+    while not done() and time.monotonic() < end:
         rclpy.spin_once(node, timeout_sec=0.1)
-    if node.mission_time() is None:
+    return bool(done())
+
+
+def by_goal(node: Commander, opts: argparse.Namespace, client: ActionClient) -> int:
+    kind = Mission.Goal.SEEK if opts.kind == "seek" else Mission.Goal.TRACK
+    goal = Mission.Goal(kind=kind, psi_ref=opts.psi_ref if opts.psi_ref is not None else math.nan)
+    goal.radius_m, goal.hold_s, goal.time_limit_s = opts.radius, opts.hold, opts.time_limit
+    sent = client.send_goal_async(goal, feedback_callback=lambda f: print(progress(f.feedback), flush=True))
+    if not spin_until(node, sent.done, 10.0) or not sent.result().accepted:
+        print("error: the mission server did not accept the goal", file=sys.stderr)
+        return 1
+    print(f"goal accepted by {ACTION}", flush=True)
+    if opts.no_wait:
+        return 0
+    result: Future = sent.result().get_result_async()
+    spin_until(node, result.done, math.inf)
+    r = result.result().result
+    print(f"{OUTCOMES.get(r.outcome, r.outcome)}: {r.reason}; centroid estimate ({r.source_estimate.x:.2f}, "
+          f"{r.source_estimate.y:.2f}), level {r.level_reached:.4f}, t = {r.mission_time_s:.1f} s", flush=True)  # fmt: skip
+    return 0 if r.outcome == Mission.Result.CONVERGED else 1
+
+
+def by_service(node: Commander, name: str) -> int:
+    client = node.create_client(Trigger, name)
+    if not client.wait_for_service(timeout_sec=FIND_SERVER_S):
+        return -1
+    future = client.call_async(Trigger.Request())
+    spin_until(node, future.done, 10.0)
+    response = future.result()
+    print(f"{name}: {response.message}", flush=True)
+    return 0 if response.success else 1
+
+
+def status(node: Commander, seconds: float) -> int:
+    seen: list[Any] = []
+
+    def show(message: Any) -> None:
+        seen.append(message)
+        print(progress(message.feedback), flush=True)
+
+    node.create_subscription(Mission.Impl.FeedbackMessage, f"{ACTION}/_action/feedback", show, 10)
+    spin_until(node, lambda: False, seconds)
+    if not seen:
+        print(f"no goal in flight on {ACTION} (no feedback in {seconds:g} s)", flush=True)
+    return 0
+
+
+def directly(node: Commander, opts: argparse.Namespace) -> int:
+    if not spin_until(node, lambda: node.mission_time() is not None, HEAR_TIMEOUT_S):
         print(
             f"error: no swarm heard within {HEAR_TIMEOUT_S:.0f} s (neither {topics.MISSION_START} nor {topics.CLOCK}); "
             "is ROS_DOMAIN_ID the swarm's?",
             file=sys.stderr,
         )
         return exit_codes.BAD_INPUT
-    settle = time.monotonic() + 1.0  # the relays' history: the newest sequence so far
-    while time.monotonic() < settle:
-        rclpy.spin_once(node, timeout_sec=0.1)
+    spin_until(node, lambda: False, 1.0)  # the relays' history: the newest sequence so far
     command = node.issue(opts.kind, opts.psi_ref, opts.lead)
     acked = node.publisher.wait_for_all_acked(Duration(seconds=5.0))
     readers = node.publisher.get_subscription_count()
     level = f" psi_ref {command.psi_ref:g}" if command.psi_ref is not None else ""
     print(
-        f"swarm command {command.sequence}: {command.kind}{level} at mission t = {command.switch_s:.2f} s, "
-        f"{'acknowledged by' if acked else 'not yet acknowledged by all of'} {readers} reader(s)",
+        f"no mission server: swarm command {command.sequence}: {command.kind}{level} at mission t = "
+        f"{command.switch_s:.2f} s, {'acknowledged by' if acked else 'not yet acknowledged by all of'} {readers} reader(s)",
         flush=True,
     )
-    node.destroy_node()
-    rclpy.try_shutdown()
     return 0 if readers else 1
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = rclpy.utilities.remove_ros_args(argv if argv is not None else sys.argv)
+    parser = argparse.ArgumentParser(prog="swarm_cmd.sh", description=__doc__.splitlines()[0])
+    parser.add_argument("kind", choices=KINDS)
+    parser.add_argument("psi_ref", nargs="?", type=float, help="track: the level to track")
+    parser.add_argument("--lead", type=float, default=DEFAULT_LEAD_S, help="without a server: seconds to the switch [s]")
+    parser.add_argument("--radius", type=float, default=0.0, help="goal: converged within this radius [m] (0: 1 m)")
+    parser.add_argument("--hold", type=float, default=0.0, help="goal: for this long [s] (0: 10 s)")
+    parser.add_argument("--time-limit", type=float, default=0.0, help="goal: time limit [s] (0: none)")
+    parser.add_argument("--no-wait", action="store_true", help="goal: return once accepted")
+    parser.add_argument("--for", dest="seconds", type=float, default=5.0, help="status: how long to print [s]")
+    opts = parser.parse_args(args[1:])
+    if (opts.kind == "track") != (opts.psi_ref is not None):
+        parser.error("track takes the level PSI (swarm_cmd.sh track 1.0); the other commands take none")
+    for name in ("lead", "radius", "hold", "time_limit", "seconds"):
+        value = getattr(opts, name)
+        if not (math.isfinite(value) and 0.0 <= value <= 3600.0):
+            parser.error(f"--{name.replace('_', '-')} {value}: give 0..3600 s (or m)")
+    init_without_signal_handlers(argv)
+    node = Commander()
+    try:
+        if opts.kind == "status":
+            return status(node, opts.seconds)
+        if opts.kind in ("seek", "track"):
+            client = ActionClient(node, Mission, ACTION)
+            if client.wait_for_server(timeout_sec=FIND_SERVER_S):
+                return by_goal(node, opts, client)
+        else:
+            code = by_service(node, {"pause": PAUSE, "resume": RESUME, "abort": ABORT}[opts.kind])
+            if code >= 0:
+                return code
+        return directly(node, opts)
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
 
 
 if __name__ == "__main__":
