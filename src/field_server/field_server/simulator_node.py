@@ -55,6 +55,7 @@ from swarm_agent.core.models import ModelRangeError
 from swarm_agent.core.scenario import load_scenario
 from swarm_agent.core.scenario.checks import check_run_mode
 from swarm_agent.publisher_watch import PublisherWatch
+from swarm_agent.signing import KeyFileError, Signing
 from swarm_agent.spinning import init_without_signal_handlers, spin_until
 from swarm_msgs.msg import Concentration, MissionCommand, SwarmMetrics
 
@@ -79,6 +80,7 @@ class SimulatorNode(Node):
         step_timeout_s: float = 10.0,
         handshake_timeout_s: float | None = None,
         context: Context | None = None,
+        signing: Signing | None = None,
     ):
         super().__init__("field_server", start_parameter_services=False, enable_rosout=False, context=context)
         self.scenario = load_scenario(scenario_file)
@@ -103,8 +105,10 @@ class SimulatorNode(Node):
         self.start_pub = self.create_publisher(Time, topics.MISSION_START, topics.MISSION_START_QOS) if realtime else None
         # The scenario's schedule of swarm commands (commands:), issued at once: each says when the agents switch.
         self.command_pub = self.create_publisher(MissionCommand, topics.MISSION_COMMAND, topics.MISSION_COMMAND_QOS)
+        signing = signing or Signing(None)  # with the swarm key, the schedule is signed
         for command in s.world.commands:
-            self.command_pub.publish(conversions.mission_command(command))
+            fields = conversions.mission_command(command)
+            self.command_pub.publish(signing.encode(topics.MISSION_COMMAND, conversions.COMMAND, fields))
         self.odom_pubs, self.conc_pubs, self.truth_pubs, self.nearby_pubs = [], [], [], []
         self.tf_pub = self.create_publisher(TFMessage, topics.TF, topics.RELIABLE)
         self.poses_pub = self.create_publisher(PoseArray, topics.TRUTH_POSES, topics.RELIABLE)
@@ -372,11 +376,13 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--no-recorder", action="store_true")
     parser.add_argument("--realtime", action="store_true")
     parser.add_argument("--step-timeout", type=float, default=10.0)
+    parser.add_argument("--key", help="the swarm key: the scenario's commands are signed with it")
     opts = parser.parse_args(args[1:])
     stop = init_without_signal_handlers(argv)
     try:
-        node = SimulatorNode(opts.scenario_file, not opts.no_recorder, opts.realtime, opts.step_timeout)
-    except ScenarioError as exc:
+        signing = Signing.from_key_file(opts.key)
+        node = SimulatorNode(opts.scenario_file, not opts.no_recorder, opts.realtime, opts.step_timeout, signing=signing)
+    except (ScenarioError, KeyFileError) as exc:
         print(f"field_server: error: {exc}", file=sys.stderr)
         rclpy.try_shutdown()
         return exit_codes.BAD_INPUT

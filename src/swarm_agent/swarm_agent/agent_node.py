@@ -18,7 +18,9 @@ neighbour's own topic with its own id, finite, of plausible size and with a
 stamp the step can use; anything else is ignored, counted and reported
 (throttled). A second publisher on any topic the agent reads stops a
 lockstep run (exit 5, the topic and the publishers named) and is reported in
-real time (publisher_watch).
+real time (publisher_watch). With the swarm key (parameter key_file), what it
+shares is signed and only signed states and commands count
+(swarm_agent.signing).
 """
 
 from __future__ import annotations
@@ -27,7 +29,6 @@ import argparse
 import math
 import sys
 from collections import Counter
-from dataclasses import dataclass
 from functools import partial
 from typing import Any, Generic, TypeVar
 
@@ -42,6 +43,7 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 from swarm_agent import conversions, exit_codes, model_messages, topics
+from swarm_agent.agent_options import AgentOptions
 from swarm_agent.cdr_codec import Codec, DecodeError
 from swarm_agent.core import swarm_command
 from swarm_agent.core.agent import AgentConfig, AgentController, SharedState
@@ -52,6 +54,7 @@ from swarm_agent.core.scenario.checks import check_run_mode
 from swarm_agent.model_messages import OdometryReading
 from swarm_agent.publisher_watch import PublisherWatch
 from swarm_agent.schedules import LockstepSchedule, RealtimeSchedule, Schedule
+from swarm_agent.signing import KeyFileError, Signing
 from swarm_agent.spinning import init_without_signal_handlers, spin_until
 from swarm_msgs.msg import Concentration, ConsensusState, MissionCommand
 
@@ -59,28 +62,6 @@ T = TypeVar("T")
 
 HANDSHAKE_PERIOD_S = 0.02
 PLAUSIBLE_MAGNITUDE = 1e9  # a shared state component beyond this is not a measurement of this world
-
-
-@dataclass(frozen=True)
-class AgentOptions:
-    """The node's ROS parameters (each declared once, with this default), validated together."""
-
-    realtime: bool = False  # act on the wall clock (else lockstep with the simulator)
-    max_age_s: float = 0.5  # real time: neighbour data and measurements older than this are missing [s]
-    receive_delay_s: float = 0.0  # real time: use a neighbour's state this long after it arrived (models a link) [s]
-    expect_recorder: bool = True  # wait for a recorder's subscriptions before the first step
-
-    def problems(self, sim_time: bool) -> str | None:
-        """What is wrong with these values (naming the parameter and the fix), or None."""
-        if self.realtime and sim_time:
-            return "parameter use_sim_time: true in real time; real time follows the system clock (set it false)"
-        if not self.max_age_s > 0:
-            return f"parameter max_age_s: {self.max_age_s} must be positive [s]"
-        if not 0.0 <= self.receive_delay_s <= 10.0 or (self.receive_delay_s and not self.realtime):
-            return (
-                f"parameter receive_delay_s: {self.receive_delay_s} must be 0..10 s, and is for real time only (it models a link)"
-            )
-        return None
 
 
 class HoldLastValid(Generic[T]):
@@ -136,12 +117,17 @@ class AgentNode(Node):
             max_age_s=float(self.declare_parameter("max_age_s", defaults.max_age_s).value),
             receive_delay_s=float(self.declare_parameter("receive_delay_s", defaults.receive_delay_s).value),
             expect_recorder=bool(self.declare_parameter("expect_recorder", defaults.expect_recorder).value),
+            key_file=str(self.declare_parameter("key_file", defaults.key_file).value),
         )
         sim_time = bool(self.get_parameter("use_sim_time").value)
         problem = options.problems(sim_time)
         if problem is not None:
             raise ScenarioError(problem)
         check_run_mode(mission, options.realtime)
+        try:
+            self.signing = Signing.from_key_file(options.key_file)
+        except KeyFileError as exc:
+            raise ScenarioError(f"parameter key_file: {exc}") from exc
         self.config, self.options = config, options
         self.controller = AgentController(config)
         self.model = mission.model
@@ -183,11 +169,14 @@ class AgentNode(Node):
         # Swarm commands: heard from anyone, relayed once each (so an agent that restarts hears them from its
         # neighbours' relays if their issuer is gone).
         self.command_relay = self.create_publisher(MissionCommand, topics.MISSION_COMMAND, topics.MISSION_COMMAND_QOS)
-        self.create_subscription(MissionCommand, topics.MISSION_COMMAND, self.on_mission_command, topics.MISSION_COMMAND_QOS)
+        self.create_subscription(
+            MissionCommand, topics.MISSION_COMMAND, self.on_mission_command, topics.MISSION_COMMAND_QOS, raw=True
+        )
+        self._neighbour_topics = {j: topics.topic(mission, j, topics.CONSENSUS) for j in config.neighbour_ids}
         for j in config.neighbour_ids:
             self.create_subscription(
                 ConsensusState,
-                topics.topic(mission, j, topics.CONSENSUS),
+                self._neighbour_topics[j],
                 partial(self.on_neighbour_state, j),
                 control,
                 raw=True,
@@ -270,17 +259,26 @@ class AgentNode(Node):
     def on_mission_start(self, schedule: RealtimeSchedule, msg: Time) -> None:
         schedule.mission_start(conversions.ns_from_stamp(msg))
 
-    def on_mission_command(self, msg: MissionCommand) -> None:
-        """A swarm command (core.swarm_command): kept and relayed if the mission can fly it, else ignored (said why)."""
-        command = conversions.swarm_command(msg)
-        reason = command if isinstance(command, str) else swarm_command.problem(command, self.controller.mission)
+    def on_mission_command(self, data: bytes) -> None:
+        """A swarm command (core.swarm_command): kept and relayed if the mission can fly it (and, with a key, it is
+        signed), else ignored (said why)."""
+        fields = self._decoded(conversions.COMMAND, data)
+        if fields is None:
+            return
+        command = conversions.swarm_command(fields)
+        reason = self.signing.problem(topics.MISSION_COMMAND, conversions.COMMAND, fields, replay_check=False)
+        reason = reason or (command if isinstance(command, str) else swarm_command.problem(command, self.controller.mission))
         if isinstance(command, str) or reason is not None:
-            self.get_logger().warning(f"ignored swarm command {msg.sequence}: {reason}", throttle_duration_sec=2.0)
+            self._ignore(f"swarm command: {reason}")
             return
         if self.controller.commands.add(command):
-            self.command_relay.publish(msg)
+            self.command_relay.publish(data)  # as received: its issuer's signature still holds
             level = f" psi_ref {command.psi_ref:g}" if command.psi_ref is not None else ""
             self.get_logger().info(f"swarm command {command.sequence}: {command.kind}{level} from t = {command.switch_s:.3f} s")
+
+    def _ignore(self, reason: str) -> None:
+        self._ignored[reason] += 1
+        self.get_logger().warning(f"ignored {self._ignored[reason]} message(s) so far: {reason}", throttle_duration_sec=2.0)
 
     def on_intrusion(self, line: str) -> None:
         if not self.schedule.stops_on_intrusion:
@@ -303,19 +301,18 @@ class AgentNode(Node):
         if msg is None:
             return
         stamp = conversions.header_ns(msg)
-        reason = self._implausible(sender, msg, stamp)
+        reason = self.signing.problem(self._neighbour_topics[sender], conversions.CONSENSUS, msg)
+        reason = reason or self._implausible(sender, msg, stamp)
         if reason is not None:
-            self._ignored[reason] += 1
-            self.get_logger().warning(
-                f"ignored {self._ignored[reason]} neighbour state(s) so far: {reason}", throttle_duration_sec=2.0
-            )
+            self._ignore(f"neighbour state: {reason}")
             return
         self.schedule.neighbour_state(stamp, conversions.shared_state(msg, self.controller.dimension))
 
     # -- messages out (the schedule's callbacks) ---------------------------------------
     def _share(self, stamp: int, step: int, odom: OdometryReading, concentration: float) -> SharedState:
         own = self.controller.share(step, odom.position, odom.velocity, concentration)
-        self.consensus_pub.publish(conversions.consensus_state(stamp, own))
+        fields = conversions.consensus_state(stamp, own)
+        self.consensus_pub.publish(self.signing.encode(self.consensus_pub.topic_name, conversions.CONSENSUS, fields))
         return own
 
     def _act(
@@ -342,6 +339,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--receive-delay", type=float, help="parameter receive_delay_s: real time, use a neighbour's state this late [s]"
     )
+    parser.add_argument("--key", help="parameter key_file: the swarm key (signed messages)")
     opts = parser.parse_args(args[1:])
     if len(set(opts.agent_ids)) != len(opts.agent_ids):
         print(f"agent_node: error: agent ids {opts.agent_ids}: each id once", file=sys.stderr)
@@ -354,6 +352,7 @@ def main(argv: list[str] | None = None) -> int:
             ("max_age_s", opts.max_age),
             ("use_sim_time", False if opts.no_sim_time else None),
             ("receive_delay_s", opts.receive_delay),
+            ("key_file", opts.key),
         )
         if value is not None
     ]

@@ -162,7 +162,8 @@ def concentration(stamp_ns: int, frame: str, value: float, variance: float) -> b
 _POINTS = ("position_input", "position_state", "velocity")
 
 
-def consensus_state(stamp_ns: int, s: SharedState) -> bytes:
+def consensus_state(stamp_ns: int, s: SharedState) -> Fields:
+    """The fields of agent i's ConsensusState (swarm_agent.signing signs and encodes them)."""
     fields = header_fields(stamp_ns, WORLD_FRAME) | {
         "agent_id": s.agent_id,
         "step": s.step,
@@ -177,7 +178,7 @@ def consensus_state(stamp_ns: int, s: SharedState) -> bytes:
     for name, values in zip(_POINTS, (s.position_input, s.position_state, s.velocity), strict=True):
         for axis, v in zip("xyz", values.tolist(), strict=False):  # (planar: no z)
             fields[f"{name}.{axis}"] = v
-    return CONSENSUS.encode(fields)
+    return fields
 
 
 # The numbers of a ConsensusState a neighbour's state is screened on (finite, of plausible size).
@@ -207,18 +208,22 @@ def shared_state(m: Fields, dimension: int = 2) -> SharedState:
 COMMAND_KINDS = {1: "seek", 2: "track", 3: "pause", 4: "resume", 5: "abort"}  # swarm_msgs/MissionCommand.kind
 
 
-def swarm_command(msg: MissionCommand) -> SwarmCommand | str:
-    """The SwarmCommand of a MissionCommand, or why it is none (an unknown kind)."""
-    kind = COMMAND_KINDS.get(msg.kind)
+COMMAND = codec(MissionCommand)
+
+
+def swarm_command(m: Fields) -> SwarmCommand | str:
+    """The SwarmCommand of a MissionCommand's fields, or why it is none (an unknown kind)."""
+    kind = COMMAND_KINDS.get(m["kind"])
     if kind is None:
-        return f"kind {msg.kind} is not a command kind ({', '.join(f'{k} {v}' for k, v in COMMAND_KINDS.items())})"
-    return SwarmCommand(msg.sequence, kind, msg.switch_s, msg.psi_ref if kind == "track" else None)
+        return f"kind {m['kind']} is not a command kind ({', '.join(f'{k} {v}' for k, v in COMMAND_KINDS.items())})"
+    return SwarmCommand(m["sequence"], kind, m["switch_s"], m["psi_ref"] if kind == "track" else None)
 
 
-def mission_command(command: SwarmCommand) -> MissionCommand:
+def mission_command(command: SwarmCommand) -> Fields:
+    """The fields of a MissionCommand (swarm_agent.signing signs and encodes them)."""
     kinds = {v: k for k, v in COMMAND_KINDS.items()}
     psi_ref = command.psi_ref if command.psi_ref is not None else math.nan
-    return MissionCommand(sequence=command.sequence, kind=kinds[command.kind], switch_s=command.switch_s, psi_ref=psi_ref)
+    return {"sequence": command.sequence, "kind": kinds[command.kind], "switch_s": command.switch_s, "psi_ref": psi_ref}
 
 
 def pose_array(stamp_ns: int, frame: str, offsets: Vector) -> bytes:

@@ -35,3 +35,10 @@ float64 formation_scale
 # The sequence of the swarm command (swarm_msgs/MissionCommand) the agent flew at its last step; 0: none
 # (the mission's own plan).
 uint32 command_sequence
+
+# Signing (docs/topics.md "Signed messages"; swarm_agent.signing), all zero / empty when the swarm has no key:
+# the signer's clock, a nonce random per run of the signer, HMAC-SHA256(key, topic | this message's CDR bytes
+# with an empty signature).
+uint64 signed_at_ns
+uint64 signer_nonce
+uint8[] signature

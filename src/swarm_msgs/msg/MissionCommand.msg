@@ -19,3 +19,10 @@ float64 switch_s
 
 # TRACK: the level to track; NaN for the other kinds.
 float64 psi_ref
+
+# Signing (docs/topics.md "Signed messages"; swarm_agent.signing), all zero / empty when the swarm has no key:
+# the signer's clock, a nonce random per run of the signer, HMAC-SHA256(key, topic | this message's CDR bytes
+# with an empty signature).
+uint64 signed_at_ns
+uint64 signer_nonce
+uint8[] signature

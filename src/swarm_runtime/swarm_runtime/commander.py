@@ -19,6 +19,7 @@ from rosgraph_msgs.msg import Clock
 
 from swarm_agent import conversions, topics
 from swarm_agent.core.scenario import SwarmCommand
+from swarm_agent.signing import Signing
 from swarm_msgs.msg import MissionCommand
 
 DEFAULT_LEAD_S = 0.5  # from issue to switch: time for every agent to hear it [s]
@@ -27,8 +28,9 @@ DEFAULT_LEAD_S = 0.5  # from issue to switch: time for every agent to hear it [s
 class Commander(Node):
     """Hears the swarm's mission time and its newest command; ``issue`` sends the next one."""
 
-    def __init__(self, context: Context | None = None, name: str = "swarm_cmd"):
+    def __init__(self, context: Context | None = None, name: str = "swarm_cmd", signing: Signing | None = None):
         super().__init__(name, start_parameter_services=False, enable_rosout=False, context=context)
+        self.signing = signing or Signing(None)
         self._start_ns: int | None = None  # real time: mission t = 0 on the system clock
         self._sim_ns: int | None = None  # lockstep: the newest /clock
         self.newest = 0
@@ -61,5 +63,6 @@ class Commander(Node):
             raise RuntimeError("the swarm's mission time is not known yet")
         command = SwarmCommand(self.newest + 1, kind, max(0.0, now) + lead_s, psi_ref)
         self.newest = command.sequence
-        self.publisher.publish(conversions.mission_command(command))
+        fields = conversions.mission_command(command)
+        self.publisher.publish(self.signing.encode(topics.MISSION_COMMAND, conversions.COMMAND, fields))
         return command

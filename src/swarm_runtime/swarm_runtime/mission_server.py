@@ -31,6 +31,7 @@ from swarm_agent.core.errors import ScenarioError
 from swarm_agent.core.scenario import Mission, SwarmCommand, load_mission
 from swarm_agent.core.swarm_command import problem
 from swarm_agent.core.swarm_view import DEFAULT_HOLD_S, DEFAULT_RADIUS_M, Convergence, SwarmView, level_tolerance, swarm_view
+from swarm_agent.signing import KeyFileError, Signing
 from swarm_agent.spinning import init_without_signal_handlers, spin_until
 from swarm_msgs.action import Mission as MissionAction
 from swarm_msgs.msg import ConsensusState
@@ -66,8 +67,8 @@ class Goal:
 
 
 class MissionServer(Commander):
-    def __init__(self, mission: Mission, context: Context | None = None):
-        super().__init__(context=context, name="mission_server")
+    def __init__(self, mission: Mission, context: Context | None = None, signing: Signing | None = None):
+        super().__init__(context=context, name="mission_server", signing=signing)
         self.mission = mission
         self._states: dict[int, tuple[SharedState, float]] = {}  # agent id -> (its newest state, when heard)
         for i in range(1, mission.n_agents + 1):
@@ -98,7 +99,8 @@ class MissionServer(Commander):
             fields = conversions.CONSENSUS.decode(data)
         except ValueError:
             return
-        if fields["agent_id"] == agent_id:
+        topic = topics.topic(self.mission, agent_id, topics.CONSENSUS)
+        if fields["agent_id"] == agent_id and self.signing.problem(topic, conversions.CONSENSUS, fields) is None:
             self._states[agent_id] = (conversions.shared_state(fields, self.mission.model.position_dimension), time.monotonic())
 
     def view(self) -> SwarmView | None:
@@ -242,14 +244,16 @@ def main(argv: list[str] | None = None) -> int:
     args = rclpy.utilities.remove_ros_args(argv if argv is not None else sys.argv)
     parser = argparse.ArgumentParser(prog="mission_server.sh", description=__doc__.splitlines()[0])
     parser.add_argument("mission_file", help="the swarm's mission (or scenario) file, as the agents read it")
+    parser.add_argument("--key", help="the swarm key: commands signed, only signed states read")
     opts = parser.parse_args(args[1:])
     try:
         mission = load_mission(opts.mission_file)
-    except ScenarioError as exc:
+        signing = Signing.from_key_file(opts.key)
+    except (ScenarioError, KeyFileError) as exc:
         print(f"mission_server: error: {exc}", file=sys.stderr)
         return exit_codes.BAD_INPUT
     stop = init_without_signal_handlers(argv)
-    node = MissionServer(mission)
+    node = MissionServer(mission, signing=signing)
     print(f"mission server: {ACTION} for {mission.n_agents} agents; Ctrl-C ends it", flush=True)
     spin_until(node, stop)
     return 0

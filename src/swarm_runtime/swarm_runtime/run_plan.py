@@ -16,6 +16,7 @@ from pathlib import Path
 from swarm_agent.core.errors import ScenarioError
 from swarm_agent.core.scenario import Scenario, load_mission, load_scenario
 from swarm_agent.core.scenario.checks import check_run_mode, mission_differences
+from swarm_agent.signing import KeyFileError, read_key
 from swarm_runtime import live_address
 from swarm_runtime.faults import Fault, FaultError, parse_fault
 from swarm_runtime.live_address import LiveAddress
@@ -44,6 +45,12 @@ class RunPlan:
     live: LiveAddress | None = None
     agent_view: bool = False
     figures: bool = True
+    key_path: Path | None = None  # the swarm key: agents and simulator sign and verify (swarm_agent.signing)
+    mission_server: bool = False  # also serve the mission action (swarm_runtime.mission_server)
+
+    @property
+    def key_options(self) -> list[str]:
+        return ["--key", str(self.key_path)] if self.key_path else []
 
     @property
     def agent_source(self) -> Path:
@@ -59,6 +66,7 @@ class RunPlan:
         name = f"agent_{ids[0]}" if len(ids) == 1 else f"agents_{ids[0]}-{ids[-1]}"
         options = ["--realtime"] if self.realtime else []
         options += ["--receive-delay", repr(self.receive_delay_s)] if self.receive_delay_s else []
+        options += self.key_options
         # ROS convention: under a simulator's /clock the nodes run with use_sim_time (lockstep; agents only read stamps).
         options += ["--ros-args", "-p", "use_sim_time:=true"] if self.sim_time and not self.realtime else []
         argv = [sys.executable, "-m", "swarm_agent.agent_node", str(self.agent_source), *map(str, ids), *options]
@@ -78,10 +86,16 @@ class RunPlan:
         if self.live is not None:
             view = self.live.view_command(str(self.scenario_path), self.realtime)
             specs.append(ProcessSpec("live_view", tuple(view), "live_view.log", "ready", stdout_pipe=True, watched=False))
+        if self.mission_server:
+            server = [py, "-m", "swarm_runtime.mission_server", str(self.agent_source), *self.key_options]
+            specs.append(
+                ProcessSpec("mission_server", (*placement("mission_server"), *server), "mission_server.log", watched=False)
+            )
         ids = list(range(1, self.scenario.n_agents + 1))
         per = self.agents_per_process
         specs += [self.agent_spec(ids[k : k + per], placement) for k in range(0, len(ids), per)]
         simulator = [py, "-m", "field_server.simulator_node", str(self.scenario_path), "--step-timeout", str(self.step_timeout_s)]
+        simulator += self.key_options
         specs.append(
             ProcessSpec("field_server", (*placement("field_server"), *simulator, *mode), "field_server.log", stdout_pipe=True)
         )
@@ -140,6 +154,10 @@ def argument_parser() -> argparse.ArgumentParser:
         action="store_true",
         help="also run the agents' view (swarm_viz: formation targets, gradient arrows; about 10%% fewer steps/s)",
     )
+    parser.add_argument("--key", metavar="FILE", help="the swarm key: signed states and commands (docs/topics.md)")
+    parser.add_argument(
+        "--mission-server", action="store_true", help="also serve the mission action and services (docs/robots.md)"
+    )
     live_address.add_arguments(parser, "the run")
     return parser
 
@@ -170,7 +188,10 @@ def plan_from_arguments(argv: list[str] | None) -> RunPlan:
         live = live_address.from_arguments(opts)
         if live is not None and (problem := live.problem()):
             raise ScenarioError(problem)
-    except (ScenarioError, FaultError) as exc:
+        key_path = Path(opts.key).resolve() if opts.key else None
+        if key_path is not None:
+            read_key(key_path)
+    except (ScenarioError, FaultError, KeyFileError) as exc:
         raise PlanRefused(str(exc)) from None
     return RunPlan(
         scenario=scenario,
@@ -187,4 +208,6 @@ def plan_from_arguments(argv: list[str] | None) -> RunPlan:
         live=live,
         agent_view=opts.agent_view,
         figures=not opts.no_figures,
+        key_path=key_path,
+        mission_server=opts.mission_server,
     )

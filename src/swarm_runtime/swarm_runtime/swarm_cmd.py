@@ -23,6 +23,7 @@ from std_srvs.srv import Trigger
 
 from swarm_agent import exit_codes, topics
 from swarm_agent.core.scenario import COMMAND_KINDS
+from swarm_agent.signing import KeyFileError, Signing
 from swarm_agent.spinning import init_without_signal_handlers
 from swarm_msgs.action import Mission
 from swarm_runtime.commander import DEFAULT_LEAD_S, Commander
@@ -125,6 +126,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--time-limit", type=float, default=0.0, help="goal: time limit [s] (0: none)")
     parser.add_argument("--no-wait", action="store_true", help="goal: return once accepted")
     parser.add_argument("--for", dest="seconds", type=float, default=5.0, help="status: how long to print [s]")
+    parser.add_argument("--key", help="without a server: sign the command with the swarm key")
     opts = parser.parse_args(args[1:])
     if (opts.kind == "track") != (opts.psi_ref is not None):
         parser.error("track takes the level PSI (swarm_cmd.sh track 1.0); the other commands take none")
@@ -132,8 +134,12 @@ def main(argv: list[str] | None = None) -> int:
         value = getattr(opts, name)
         if not (math.isfinite(value) and 0.0 <= value <= 3600.0):
             parser.error(f"--{name.replace('_', '-')} {value}: give 0..3600 s (or m)")
+    try:
+        signing = Signing.from_key_file(opts.key)
+    except KeyFileError as exc:
+        parser.error(str(exc))
     init_without_signal_handlers(argv)
-    node = Commander()
+    node = Commander(signing=signing)
     try:
         if opts.kind == "status":
             return status(node, opts.seconds)
