@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 import rclpy
 import rclpy.experimental
+from rclpy.lifecycle import TransitionCallbackReturn
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.signals import SignalHandlerOptions
@@ -79,6 +80,7 @@ class InProcessSwarm:
         mission: Path | None,
         realtime: bool,
         agent_parameters: dict,
+        bring_up: bool = True,
     ):
         self.context, self.domain = context, domain
         self.simulator = ObservedSimulator(str(scenario), expect_recorder=False, realtime=realtime, context=context)
@@ -87,6 +89,11 @@ class InProcessSwarm:
         source = str(mission or scenario)
         overrides = [Parameter(name, value=value) for name, value in agent_parameters.items()]
         self.agents = [AgentNode(source, i, overrides, context=context) for i in range(1, n + 1)]
+        if bring_up:  # what the launcher's bring-up does: configure every agent, then activate every agent
+            for agent in self.agents:
+                assert agent.trigger_configure() == TransitionCallbackReturn.SUCCESS, agent.configure_error
+            for agent in self.agents:
+                agent.trigger_activate()
         self.executor = rclpy.experimental.EventsExecutor(context=context)
         for node in [self.simulator, self.listener, *self.agents]:
             self.executor.add_node(node)
@@ -150,10 +157,11 @@ class InProcessSwarm:
 
 @contextmanager
 def in_process_swarm(
-    scenario: Path, mission: Path | None = None, realtime: bool = False, **agent_parameters: Any
+    scenario: Path, mission: Path | None = None, realtime: bool = False, bring_up: bool = True, **agent_parameters: Any
 ) -> Iterator[InProcessSwarm]:
     """The swarm of ``scenario`` (agents reading ``mission`` if given, with these ROS parameters; ``realtime``: the
-    simulator and the agents on the wall clock) on a domain of its own; cleaned up after."""
+    simulator and the agents on the wall clock) on a domain of its own; cleaned up after. ``bring_up``: the agents
+    configured and activated (else left unconfigured, as lifecycle nodes start)."""
     if realtime:
         agent_parameters = {"realtime": True} | agent_parameters
     lock = DomainLock(None)
@@ -161,7 +169,7 @@ def in_process_swarm(
     rclpy.init(context=context, domain_id=lock.domain, signal_handler_options=SignalHandlerOptions.NO)
     swarm = None
     try:
-        swarm = InProcessSwarm(context, lock.domain, scenario, mission, realtime, agent_parameters)
+        swarm = InProcessSwarm(context, lock.domain, scenario, mission, realtime, agent_parameters, bring_up)
         yield swarm
     finally:
         if swarm is not None:

@@ -87,11 +87,13 @@ def test_agents_subscribe_only_to_their_own_and_their_neighbours_topics_and_ctrl
     neighbours = graph.neighbour_lists(sc.mission.adjacency())
     expected = {}
     for i in range(1, sc.n_agents + 1):
-        subs = {f"/agent_{i}/odom", f"/agent_{i}/concentration", "/clock"} | {
+        subs = {f"/agent_{i}/odom", f"/agent_{i}/concentration", "/clock", "/mission_command"} | {
             f"/agent_{j + 1}/consensus" for j in neighbours[i - 1]
         }
-        # rclpy nodes always publish /parameter_events; nothing else besides ours.
-        expected[i] = (subs, {f"/agent_{i}/consensus", f"/agent_{i}/cmd_accel", "/parameter_events"})
+        # rclpy nodes always publish /parameter_events, lifecycle nodes their transition events; the agents relay
+        # swarm commands; nothing else besides ours.
+        ours = {f"/agent_{i}/consensus", f"/agent_{i}/cmd_accel", "/mission_command"}
+        expected[i] = (subs, ours | {"/parameter_events", f"/agent_{i}/agent_{i}/transition_event"})
     proc, domain = start_run(scenario, tmp_path / "run")
     try:
         graph_now = endpoints_by_node(domain, expected)

@@ -25,12 +25,12 @@ shares is signed and only signed states and commands count
 
 from __future__ import annotations
 
-import argparse
+import dataclasses
 import math
 import sys
 from collections import Counter
 from functools import partial
-from typing import Any, Generic, TypeVar
+from typing import Any
 
 import numpy as np
 import rclpy
@@ -39,11 +39,14 @@ from geometry_msgs.msg import PoseArray
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
 from rclpy.context import Context
+from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+from rclpy.publisher import Publisher
+from rclpy.subscription import Subscription
 
 from swarm_agent import conversions, exit_codes, model_messages, topics
-from swarm_agent.agent_options import AgentOptions
+from swarm_agent.agent_options import AgentOptions, parse_command_line
 from swarm_agent.cdr_codec import Codec, DecodeError
 from swarm_agent.core import swarm_command
 from swarm_agent.core.agent import AgentConfig, AgentController, SharedState
@@ -51,6 +54,7 @@ from swarm_agent.core.errors import ScenarioError
 from swarm_agent.core.gradient import GradientStatus
 from swarm_agent.core.scenario import load_mission
 from swarm_agent.core.scenario.checks import check_run_mode
+from swarm_agent.measurement_hold import HoldLastValid
 from swarm_agent.model_messages import OdometryReading
 from swarm_agent.publisher_watch import PublisherWatch
 from swarm_agent.schedules import LockstepSchedule, RealtimeSchedule, Schedule
@@ -58,44 +62,28 @@ from swarm_agent.signing import KeyFileError, Signing
 from swarm_agent.spinning import init_without_signal_handlers, spin_until
 from swarm_msgs.msg import Concentration, ConsensusState, MissionCommand
 
-T = TypeVar("T")
-
 HANDSHAKE_PERIOD_S = 0.02
 PLAUSIBLE_MAGNITUDE = 1e9  # a shared state component beyond this is not a measurement of this world
 
 
-class HoldLastValid(Generic[T]):
-    """The rule for a non-finite measurement (docs/topics.md): hold the last valid one; before any, skip the step."""
-
-    def __init__(self, what: str, logger: Any):
-        self.what, self.logger = what, logger
-        self.last: T | None = None
-
-    def hold(self, reading: T, finite: bool) -> T | None:
-        """The reading to use (this one, or the last valid one), or None to skip the step."""
-        if finite:
-            self.last = reading
-        elif self.last is None:
-            self.logger.warning(f"non-finite {self.what} before any valid one: step skipped", throttle_duration_sec=2.0)
-        else:
-            self.logger.warning(f"non-finite {self.what}: holding the last valid one", throttle_duration_sec=2.0)
-        return self.last
-
-
-class AgentNode(Node):
-    """Agent ``agent_id`` of the mission in ``mission_file``.
+class AgentNode(LifecycleNode):
+    """Agent ``agent_id`` of the mission in ``mission_file``, a managed (lifecycle) node.
 
     Everything else (neighbours, offsets, model, gains, mode, filters) comes
     from the mission: a mission file (what a robot carries) or a scenario
     file (its mission; the simulator reads the same file); how it runs from
     its parameters (AgentOptions; ``overrides`` as the command line's flags give them).
+    Created unconfigured; configure checks the mission against the parameters and makes its publishers and
+    subscriptions; activate starts the handshake, after which it subscribes to its measurements and commands;
+    deactivate drops those subscriptions (no more commands: the driver's command timeout brakes the base);
+    cleanup and shutdown destroy what configure made (lifecycle_msgs services; main's autostart does the two).
     """
 
     def __init__(
         self, mission_file: str, agent_id: int, overrides: list[Parameter] | None = None, context: Context | None = None
     ):
         mission = load_mission(mission_file)  # before the node: the mission names its namespace (robots.namespace)
-        config = AgentConfig.from_mission(mission, agent_id)
+        self.config = AgentConfig.from_mission(mission, agent_id)
         super().__init__(
             f"agent_{agent_id}",
             namespace=topics.namespace(mission, agent_id),
@@ -111,14 +99,64 @@ class AgentNode(Node):
                     f"parameter {name}: {self.get_parameter(name).value} differs from the command line's {given}, "
                     "which names the node and its namespace; give it on the command line only"
                 )
-        defaults = AgentOptions()
-        options = AgentOptions(
-            realtime=bool(self.declare_parameter("realtime", defaults.realtime).value),
-            max_age_s=float(self.declare_parameter("max_age_s", defaults.max_age_s).value),
-            receive_delay_s=float(self.declare_parameter("receive_delay_s", defaults.receive_delay_s).value),
-            expect_recorder=bool(self.declare_parameter("expect_recorder", defaults.expect_recorder).value),
-            key_file=str(self.declare_parameter("key_file", defaults.key_file).value),
+        for name, default in dataclasses.asdict(AgentOptions()).items():
+            self.declare_parameter(name, default)
+        self.autostart = bool(self.declare_parameter("autostart", True).value)
+        self.exit_code: int | None = None
+        self.configure_error: str | None = None
+        self._ignored: Counter[str] = Counter()  # reason -> messages ignored
+        self._made: list[Any] = []  # what configure made (publishers, subscriptions, timers), for cleanup
+        self._measurements: list[Any] = []  # the measurement subscriptions of the active state
+        self._handshake: Any = None
+
+    # -- lifecycle ---------------------------------------------------------------------------
+    def on_configure(self, state: LifecycleState) -> TransitionCallbackReturn:
+        try:
+            self._configure()
+        except ScenarioError as exc:
+            self.configure_error = str(exc)
+            self.get_logger().error(f"configure: {exc}")
+            self._destroy(self._made)
+            return TransitionCallbackReturn.FAILURE
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_activate(self, state: LifecycleState) -> TransitionCallbackReturn:
+        # A steady clock: under use_sim_time a ROS-time timer would wait for /clock forever.
+        self._handshake = self.create_timer(
+            HANDSHAKE_PERIOD_S, self.complete_handshake, clock=Clock(clock_type=ClockType.STEADY_TIME)
         )
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_deactivate(self, state: LifecycleState) -> TransitionCallbackReturn:
+        self._destroy([self._handshake, *self._measurements])
+        self._handshake, self._measurements = None, []
+        self.get_logger().info("inactive: no more commands (the driver's command timeout brakes the base)")
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_cleanup(self, state: LifecycleState) -> TransitionCallbackReturn:
+        self._destroy(self._made)
+        self._made = []
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_shutdown(self, state: LifecycleState) -> TransitionCallbackReturn:
+        self._destroy([self._handshake, *self._measurements, *self._made])
+        self._handshake, self._measurements, self._made = None, [], []
+        return TransitionCallbackReturn.SUCCESS
+
+    def _destroy(self, entities: list[Any]) -> None:
+        for entity in entities:
+            if isinstance(entity, Publisher):
+                self.destroy_publisher(entity)
+            elif isinstance(entity, Subscription):
+                self.destroy_subscription(entity)
+            elif entity is not None:
+                self.destroy_timer(entity)
+
+    def _configure(self) -> None:
+        """Check the mission against the parameters; make the publishers, the subscriptions but the measurements'."""
+        config, mission = self.config, self.config.mission
+        values = {name: self.get_parameter(name).value for name in dataclasses.asdict(AgentOptions())}
+        options = AgentOptions(**values)
         sim_time = bool(self.get_parameter("use_sim_time").value)
         problem = options.problems(sim_time)
         if problem is not None:
@@ -128,15 +166,16 @@ class AgentNode(Node):
             self.signing = Signing.from_key_file(options.key_file)
         except KeyFileError as exc:
             raise ScenarioError(f"parameter key_file: {exc}") from exc
-        self.config, self.options = config, options
+        self.options = options
         self.controller = AgentController(config)
         self.model = mission.model
         period_ns = topics.period_ns(mission.control_period_s)
-        self.frame = topics.base_frame(mission, agent_id)
+        self.frame = topics.base_frame(mission, config.agent_id)
         extra = 1 if options.expect_recorder else 0
         self._expected_consensus_subs = len(config.neighbour_ids) + extra
         self._neighbour_nodes = {(f"agent_{j}", topics.namespace(mission, j)) for j in config.neighbour_ids}
         self._expected_cmd_subs = 1 + extra
+        made = self._made
         self.schedule: Schedule
         if options.realtime:
             self.schedule = realtime = RealtimeSchedule(
@@ -151,12 +190,8 @@ class AgentNode(Node):
                 now=lambda: self.get_clock().now().nanoseconds,
                 logger=self.get_logger(),
             )
-            self.create_subscription(
-                Time,
-                topics.MISSION_START,
-                lambda msg: realtime.mission_start(conversions.ns_from_stamp(msg)),
-                topics.MISSION_START_QOS,
-            )
+            start = partial(self.on_mission_start, realtime)
+            made.append(self.create_subscription(Time, topics.MISSION_START, start, topics.MISSION_START_QOS))
         else:
             self.schedule = LockstepSchedule(
                 period_ns, config.neighbour_ids, self.model.senses_nearby_agents, self._share, self._act
@@ -169,31 +204,24 @@ class AgentNode(Node):
         # Swarm commands: heard from anyone, relayed once each (so an agent that restarts hears them from its
         # neighbours' relays if their issuer is gone).
         self.command_relay = self.create_publisher(MissionCommand, topics.MISSION_COMMAND, topics.MISSION_COMMAND_QOS)
-        self.create_subscription(
-            MissionCommand, topics.MISSION_COMMAND, self.on_mission_command, topics.MISSION_COMMAND_QOS, raw=True
+        made += [self.consensus_pub, self.cmd_pub, self.command_relay]
+        made.append(
+            self.create_subscription(
+                MissionCommand, topics.MISSION_COMMAND, self.on_mission_command, topics.MISSION_COMMAND_QOS, raw=True
+            )
         )
         self._neighbour_topics = {j: topics.topic(mission, j, topics.CONSENSUS) for j in config.neighbour_ids}
         for j in config.neighbour_ids:
-            self.create_subscription(
-                ConsensusState,
-                self._neighbour_topics[j],
-                partial(self.on_neighbour_state, j),
-                control,
-                raw=True,
-            )
-        self.exit_code: int | None = None
-        self._ignored: Counter[str] = Counter()  # reason -> neighbour states ignored
+            on_state = partial(self.on_neighbour_state, j)
+            made.append(self.create_subscription(ConsensusState, self._neighbour_topics[j], on_state, control, raw=True))
         watched = [topics.ODOM, topics.CONCENTRATION] + ([topics.NEARBY_AGENTS] if self.model.senses_nearby_agents else [])
         watched += [topics.topic(mission, j, topics.CONSENSUS) for j in config.neighbour_ids]
         watched += [topics.CLOCK] if sim_time else []
         self.watch = PublisherWatch(self, [self.resolve_topic_name(t) for t in watched], self.on_intrusion)
+        made.append(self.watch.timer)
         self._warned_fallback = False
         self._odom_hold: HoldLastValid[OdometryReading] = HoldLastValid("odometry", self.get_logger())
         self._concentration_hold: HoldLastValid[float] = HoldLastValid("concentration", self.get_logger())
-        # A steady clock: under use_sim_time a ROS-time timer would wait for /clock forever.
-        self._handshake = self.create_timer(
-            HANDSHAKE_PERIOD_S, self.complete_handshake, clock=Clock(clock_type=ClockType.STEADY_TIME)
-        )
 
     def complete_handshake(self) -> None:
         """Subscribe to the measurements only once everyone who needs our output is listening.
@@ -213,10 +241,14 @@ class AgentNode(Node):
             return
         self._handshake.cancel()
         sensors = topics.measurement_qos(self.options.realtime)
-        self.create_subscription(Odometry, topics.ODOM, self.on_odom, sensors, raw=True)
-        self.create_subscription(Concentration, topics.CONCENTRATION, self.on_concentration, sensors, raw=True)
+        self._measurements = [
+            self.create_subscription(Odometry, topics.ODOM, self.on_odom, sensors, raw=True),
+            self.create_subscription(Concentration, topics.CONCENTRATION, self.on_concentration, sensors, raw=True),
+        ]
         if self.model.senses_nearby_agents:
-            self.create_subscription(PoseArray, topics.NEARBY_AGENTS, self.on_nearby, sensors, raw=True)
+            self._measurements.append(
+                self.create_subscription(PoseArray, topics.NEARBY_AGENTS, self.on_nearby, sensors, raw=True)
+            )
         mode = "real time" if self.options.realtime else "lockstep"
         self.get_logger().info(f"ready: neighbours {list(self.config.neighbour_ids)}, {mode}")
 
@@ -231,6 +263,9 @@ class AgentNode(Node):
                 f"ignored {self._ignored['undecodable']} message(s) so far: {exc}", throttle_duration_sec=2.0
             )
             return None
+
+    def on_mission_start(self, schedule: RealtimeSchedule, msg: Time) -> None:
+        schedule.mission_start(conversions.ns_from_stamp(msg))
 
     def on_odom(self, data: bytes) -> None:
         fields = self._decoded(conversions.ODOMETRY, data)
@@ -255,9 +290,6 @@ class AgentNode(Node):
         if fields is None:
             return
         self.schedule.nearby(conversions.header_ns(fields), conversions.nearby_offsets(fields))
-
-    def on_mission_start(self, schedule: RealtimeSchedule, msg: Time) -> None:
-        schedule.mission_start(conversions.ns_from_stamp(msg))
 
     def on_mission_command(self, data: bytes) -> None:
         """A swarm command (core.swarm_command): kept and relayed if the mission can fly it (and, with a key, it is
@@ -327,40 +359,22 @@ class AgentNode(Node):
 
 def main(argv: list[str] | None = None) -> int:
     args = rclpy.utilities.remove_ros_args(argv if argv is not None else sys.argv)
-    parser = argparse.ArgumentParser(prog="agent_node", description="One swarm-seek agent (or several, one node each).")
-    parser.add_argument("mission_file", help="a mission file, or a scenario file (its mission is used)")
-    parser.add_argument(
-        "agent_ids", type=int, nargs="+", metavar="ID", help="the agent's id; several ids run one node each in this process"
-    )
-    parser.add_argument("--no-recorder", action="store_true", help="parameter expect_recorder:=false")
-    parser.add_argument("--realtime", action="store_true", help="parameter realtime:=true")
-    parser.add_argument("--max-age", type=float, help="parameter max_age_s: real time, data older than this is missing [s]")
-    parser.add_argument("--no-sim-time", action="store_true", help="parameter use_sim_time:=false")
-    parser.add_argument(
-        "--receive-delay", type=float, help="parameter receive_delay_s: real time, use a neighbour's state this late [s]"
-    )
-    parser.add_argument("--key", help="parameter key_file: the swarm key (signed messages)")
-    opts = parser.parse_args(args[1:])
-    if len(set(opts.agent_ids)) != len(opts.agent_ids):
-        print(f"agent_node: error: agent ids {opts.agent_ids}: each id once", file=sys.stderr)
+    command_line = parse_command_line(args[1:])
+    if isinstance(command_line, str):
+        print(f"agent_node: error: {command_line}", file=sys.stderr)
         return exit_codes.BAD_INPUT
-    overrides = [  # the flags given, as parameters; a flag wins over the same parameter from --ros-args
-        Parameter(name, value=value)
-        for name, value in (
-            ("expect_recorder", False if opts.no_recorder else None),
-            ("realtime", True if opts.realtime else None),
-            ("max_age_s", opts.max_age),
-            ("use_sim_time", False if opts.no_sim_time else None),
-            ("receive_delay_s", opts.receive_delay),
-            ("key_file", opts.key),
-        )
-        if value is not None
-    ]
+    mission_file, agent_ids, overrides = command_line
     stop = init_without_signal_handlers(argv)
     nodes: list[AgentNode] = []
-    for agent_id in opts.agent_ids:  # one node per agent, as in ROS composition: own name, namespace and topics
+    for agent_id in agent_ids:  # one node per agent, as in ROS composition: own name, namespace and topics
         try:
-            nodes.append(AgentNode(opts.mission_file, agent_id, overrides))
+            node = AgentNode(mission_file, agent_id, overrides)
+            nodes.append(node)
+            # autostart (the default): configure and activate at once; else a bring-up does (lifecycle_msgs)
+            if node.autostart and node.trigger_configure() != TransitionCallbackReturn.SUCCESS:
+                raise ScenarioError(node.configure_error or "configure failed")
+            if node.autostart:
+                node.trigger_activate()
         except ScenarioError as exc:
             print(f"agent {agent_id}: error: {exc}", file=sys.stderr)
             for node in nodes:

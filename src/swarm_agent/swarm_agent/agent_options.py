@@ -1,8 +1,12 @@
-"""The agent node's ROS parameters (swarm_agent.agent_node declares each once, with these defaults)."""
+"""The agent node's ROS parameters (swarm_agent.agent_node declares each once, with these defaults) and the
+command line's flags that set them."""
 
 from __future__ import annotations
 
+import argparse
 from dataclasses import dataclass
+
+from rclpy.parameter import Parameter
 
 
 @dataclass(frozen=True)
@@ -26,3 +30,38 @@ class AgentOptions:
                 f"parameter receive_delay_s: {self.receive_delay_s} must be 0..10 s, and is for real time only (it models a link)"
             )
         return None
+
+
+def parse_command_line(args: list[str]) -> tuple[str, list[int], list[Parameter]] | str:
+    """(mission file, agent ids, the flags given as parameter overrides), or what is wrong with the line."""
+    parser = argparse.ArgumentParser(prog="agent_node", description="One swarm-seek agent (or several, one node each).")
+    parser.add_argument("mission_file", help="a mission file, or a scenario file (its mission is used)")
+    parser.add_argument(
+        "agent_ids", type=int, nargs="+", metavar="ID", help="the agent's id; several ids run one node each in this process"
+    )
+    parser.add_argument("--no-recorder", action="store_true", help="parameter expect_recorder:=false")
+    parser.add_argument("--realtime", action="store_true", help="parameter realtime:=true")
+    parser.add_argument("--max-age", type=float, help="parameter max_age_s: real time, data older than this is missing [s]")
+    parser.add_argument("--no-sim-time", action="store_true", help="parameter use_sim_time:=false")
+    parser.add_argument(
+        "--receive-delay", type=float, help="parameter receive_delay_s: real time, use a neighbour's state this late [s]"
+    )
+    parser.add_argument("--key", help="parameter key_file: the swarm key (signed messages)")
+    parser.add_argument("--managed", action="store_true", help="parameter autostart:=false: a bring-up configures and activates")
+    opts = parser.parse_args(args)
+    if len(set(opts.agent_ids)) != len(opts.agent_ids):
+        return f"agent ids {opts.agent_ids}: each id once"
+    overrides = [  # the flags given, as parameters; a flag wins over the same parameter from --ros-args
+        Parameter(name, value=value)
+        for name, value in (
+            ("expect_recorder", False if opts.no_recorder else None),
+            ("realtime", True if opts.realtime else None),
+            ("max_age_s", opts.max_age),
+            ("use_sim_time", False if opts.no_sim_time else None),
+            ("receive_delay_s", opts.receive_delay),
+            ("key_file", opts.key),
+            ("autostart", False if opts.managed else None),
+        )
+        if value is not None
+    ]
+    return opts.mission_file, opts.agent_ids, overrides

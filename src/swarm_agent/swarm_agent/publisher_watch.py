@@ -34,7 +34,7 @@ class PublisherWatch:
     def __init__(self, node: Node, topics: Iterable[str], on_intrusion: Callable[[str], None]):
         self.node, self.topics, self.on_intrusion = node, list(topics), on_intrusion
         self._unnamed: dict[str, tuple[int, str]] = {}  # topic -> (checks without a node name, the line so far)
-        self._timer = node.create_timer(CHECK_PERIOD_S, self.check, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self.timer = node.create_timer(CHECK_PERIOD_S, self.check, clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     def intrusions(self) -> list[str]:
         """One line per topic with more than one publisher, naming them."""

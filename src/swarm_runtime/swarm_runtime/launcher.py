@@ -102,7 +102,7 @@ def run(plan: RunPlan, interrupted: list[int], placement: Placement | None = Non
         recorder, sim = started["recorder"], started["field_server"]
 
         def restart(agent: int, log_name: str) -> Child:
-            return procs.start(plan.agent_spec([agent], where, log_name))
+            return procs.start(plan.agent_spec([agent], where, log_name, managed=False))
 
         faults = RunFaults(list(plan.faults), agents, restart, lost, survive=plan.realtime) if plan.records_faults else None
         final = watch(sim, procs, faults, launched)

@@ -61,10 +61,12 @@ class RunPlan:
         """The summary carries the faults and the agents lost (real time, or a run with --fault)."""
         return self.realtime or bool(self.faults)
 
-    def agent_spec(self, ids: list[int], placement: Placement, log_name: str | None = None) -> ProcessSpec:
-        """One process for the agents ``ids`` (one node each): 'agent_3' alone, 'agents_1-4' as a group."""
+    def agent_spec(self, ids: list[int], placement: Placement, log_name: str | None = None, managed: bool = True) -> ProcessSpec:
+        """One process for the agents ``ids`` (one node each): 'agent_3' alone, 'agents_1-4' as a group; ``managed``:
+        they wait unconfigured for the bring-up (a restarted agent configures and activates itself)."""
         name = f"agent_{ids[0]}" if len(ids) == 1 else f"agents_{ids[0]}-{ids[-1]}"
         options = ["--realtime"] if self.realtime else []
+        options += ["--managed"] if managed else []
         options += ["--receive-delay", repr(self.receive_delay_s)] if self.receive_delay_s else []
         options += self.key_options
         # ROS convention: under a simulator's /clock the nodes run with use_sim_time (lockstep; agents only read stamps).
@@ -74,7 +76,8 @@ class RunPlan:
 
     def process_specs(self, placement: Placement) -> list[ProcessSpec]:
         """The run's processes in start order: the recorder (ready once it subscribes), the viewers (not
-        watched), the agents, then the simulator (whose progress lines the launcher reads)."""
+        watched), the agents (managed), the bring-up that configures and activates them (ready once they are
+        active), then the simulator (whose progress lines the launcher reads)."""
         py, mode = sys.executable, ["--realtime"] if self.realtime else []
         recorder = [py, "-m", "swarm_runtime.recorder_node", str(self.scenario_path), str(self.out / "run.mcap"), *mode]
         recorder += [f"--fault={f.label()}" for f in self.faults]
@@ -94,6 +97,8 @@ class RunPlan:
         ids = list(range(1, self.scenario.n_agents + 1))
         per = self.agents_per_process
         specs += [self.agent_spec(ids[k : k + per], placement) for k in range(0, len(ids), per)]
+        bringup = (*placement("bringup"), py, "-m", "swarm_runtime.bringup", str(self.agent_source))
+        specs.append(ProcessSpec("bringup", bringup, "bringup.log", "ready", stdout_pipe=True, watched=False))
         simulator = [py, "-m", "field_server.simulator_node", str(self.scenario_path), "--step-timeout", str(self.step_timeout_s)]
         simulator += self.key_options
         specs.append(

@@ -1,0 +1,101 @@
+"""Managed agents (rclpy.lifecycle): the agent nodes of a real-time swarm in process brought up and down through
+the standard lifecycle_msgs/ChangeState services, each state checked by what the graph shows and what is sent."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import pytest
+import rclpy
+from geometry_msgs.msg import AccelStamped
+from in_process import InProcessSwarm, in_process_swarm
+from lifecycle_msgs.msg import Transition
+from lifecycle_msgs.srv import ChangeState, GetState
+
+from conftest import near_source
+
+pytestmark = pytest.mark.nodes
+
+
+class Lifecycle:
+    """A bring-up's view: lifecycle service clients for every agent, and agent 3's commands counted."""
+
+    def __init__(self, swarm: InProcessSwarm):
+        self.swarm = swarm
+        self.node = rclpy.create_node("bringup_test", context=swarm.context)
+        swarm.add(self.node)
+        ids = range(1, swarm.simulator.scenario.n_agents + 1)
+        self.change = {i: self.node.create_client(ChangeState, f"/agent_{i}/agent_{i}/change_state") for i in ids}
+        self.get = {i: self.node.create_client(GetState, f"/agent_{i}/agent_{i}/get_state") for i in ids}
+        self.commands_of_3 = 0
+        self.node.create_subscription(AccelStamped, "/agent_3/cmd_accel", self._count, 100)
+        swarm.spin_until(lambda: all(c.service_is_ready() for c in [*self.change.values(), *self.get.values()]), 30.0)
+
+    def _count(self, _msg: AccelStamped) -> None:
+        self.commands_of_3 += 1
+
+    def transition(self, transition_id: int, ids: list[int]) -> None:
+        futures = [self.change[i].call_async(ChangeState.Request(transition=Transition(id=transition_id))) for i in ids]
+        self.swarm.spin_until(lambda: all(f.done() for f in futures), 10.0)
+        assert all(f.result().success for f in futures), transition_id
+
+    def state(self, agent_id: int) -> str:
+        future = self.get[agent_id].call_async(GetState.Request())
+        self.swarm.spin_until(future.done, 10.0)
+        return str(future.result().current_state.label)
+
+    def endpoints_of_3(self) -> tuple[set[str], set[str]]:
+        """(published, subscribed) topics of agent 3, as the graph shows them."""
+        pubs = self.node.get_publisher_names_and_types_by_node("agent_3", "/agent_3")
+        subs = self.node.get_subscriber_names_and_types_by_node("agent_3", "/agent_3")
+        return {t for t, _ in pubs}, {t for t, _ in subs}
+
+    def settle(self, seconds: float) -> None:
+        end = self.swarm.simulator.truth.time + seconds
+        self.swarm.spin_until(lambda: self.swarm.simulator.truth.time >= end, 30.0)
+
+
+def test_agents_brought_up_down_and_up_again_through_lifecycle_services(
+    tmp_path: Path, capfd: pytest.CaptureFixture[str]
+) -> None:
+    with in_process_swarm(near_source(tmp_path, 8.0, 60.0), realtime=True, bring_up=False) as swarm:
+        life = Lifecycle(swarm)
+        everyone = list(life.change)
+        assert {life.state(i) for i in everyone} == {"unconfigured"}
+        published, subscribed = life.endpoints_of_3()
+        assert "/agent_3/consensus" not in published and "/agent_3/cmd_accel" not in published
+
+        life.transition(Transition.TRANSITION_CONFIGURE, everyone)
+        assert life.state(3) == "inactive"
+        swarm.spin_until(lambda: "/agent_3/cmd_accel" in life.endpoints_of_3()[0], 10.0)
+        published, subscribed = life.endpoints_of_3()
+        assert {"/agent_3/consensus", "/agent_3/cmd_accel"} <= published and "/agent_3/odom" not in subscribed
+        end = time.monotonic() + 1.0  # inactive agents take no measurements: the simulator waits for them
+        swarm.spin_until(lambda: time.monotonic() > end, 5.0)
+        assert life.commands_of_3 == 0 and swarm.simulator.truth.step == 0
+
+        life.transition(Transition.TRANSITION_ACTIVATE, everyone)
+        assert life.state(3) == "active"
+        life.settle(2.0)
+        assert life.commands_of_3 > 20 and "/agent_3/odom" in life.endpoints_of_3()[1]
+
+        life.transition(Transition.TRANSITION_DEACTIVATE, [3])
+        assert life.state(3) == "inactive"
+        life.settle(0.5)  # what was on its way
+        sent = life.commands_of_3
+        life.settle(2.0)
+        assert life.commands_of_3 == sent  # deactivated: no command, and the simulator brakes its body
+        life.transition(Transition.TRANSITION_ACTIVATE, [3])
+        life.settle(2.0)
+        assert life.commands_of_3 > sent + 20
+
+        life.transition(Transition.TRANSITION_DEACTIVATE, [3])
+        life.transition(Transition.TRANSITION_CLEANUP, [3])
+        assert life.state(3) == "unconfigured"
+        swarm.spin_until(lambda: "/agent_3/cmd_accel" not in life.endpoints_of_3()[0], 10.0)
+        life.transition(Transition.TRANSITION_UNCONFIGURED_SHUTDOWN, [3])
+        assert life.state(3) == "finalized"
+    err = capfd.readouterr().err
+    assert "agent 3: no command for" in err and "braking to a stop" in err and "agent 3: commands again" in err
+    assert "[agent_3.agent_3]: inactive: no more commands" in err
