@@ -60,6 +60,7 @@ def test_a_clock_flood_in_lockstep_is_named_by_the_recorder_which_finishes_its_b
     assert sum(topic == topics.CLOCK for topic, _, _, _ in read_raw(tmp_path / "run.mcap")) >= 20
 
 
+@pytest.mark.wall_clock
 def test_a_clock_flood_in_real_time_reaches_no_node_and_is_not_recorded(tmp_path: Path) -> None:
     scenario = shortened("default", tmp_path, 4.0)
     with in_process_swarm(scenario, realtime=True) as swarm:

@@ -113,6 +113,7 @@ def test_a_foreign_publisher_stops_a_lockstep_run_and_is_named(
         assert any(screened[j] for j in (1, 3, 7)), screened
 
 
+@pytest.mark.wall_clock
 def test_forged_states_in_real_time_are_ignored_and_reported_and_the_run_goes_on(
     tmp_path: Path, capfd: pytest.CaptureFixture[str]
 ) -> None:
@@ -135,6 +136,7 @@ def test_forged_states_in_real_time_are_ignored_and_reported_and_the_run_goes_on
     assert "intrusion: /agent_2/consensus has 2 publishers" in err and "Traceback" not in err
 
 
+@pytest.mark.wall_clock
 def test_an_injected_receive_delay_ages_the_neighbours_states(tmp_path: Path, capfd: pytest.CaptureFixture[str]) -> None:
     """receive_delay_s holds each neighbour state that long in the agents' receive path (no netem here). Beyond
     the max age (0.5 s) every state is stale on use: each agent reports its neighbours lost and holds."""
@@ -174,6 +176,7 @@ def test_an_agent_that_stops_answering_ends_a_lockstep_run_by_name(tmp_path: Pat
     assert f"agent(s) [5] sent no command for t = {step * 0.05:.3f} s within 2 s" in err, err[-2000:]
 
 
+@pytest.mark.wall_clock
 def test_a_cut_graph_leaves_the_isolated_agent_holding_and_the_connected_part_going_on(
     tmp_path: Path, capfd: pytest.CaptureFixture[str]
 ) -> None:

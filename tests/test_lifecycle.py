@@ -56,6 +56,7 @@ class Lifecycle:
         self.swarm.spin_until(lambda: self.swarm.simulator.truth.time >= end, 30.0)
 
 
+@pytest.mark.wall_clock
 def test_agents_brought_up_down_and_up_again_through_lifecycle_services(
     tmp_path: Path, capfd: pytest.CaptureFixture[str]
 ) -> None:

@@ -2,85 +2,33 @@
 stalls, two die, one restarts) and a run across network namespaces ("hosts") with packet loss. (A cut graph,
 in real time in process: tests/test_in_process_swarm.py.)
 
-The two are started together when the first of these tests needs them (a module fixture) and each test
-waits for its own: they spend their time waiting for the wall clock, not computing (7 agents at 20 Hz each),
-so together they take about as long as the longest alone. Each run has a ROS domain of its own (the
-launcher's lock; multihost: namespaces of its own). Real processes, real bags.
+Both start together (conftest.realtime_process_runs) at the first of the suite's wall-clock tests, which run last,
+in process, while these two go on beside them; each test here then waits for its own run. Each run has a ROS
+domain of its own (the launcher's lock; multihost: namespaces of its own). Real processes, real bags.
 """
 
 from __future__ import annotations
 
 import json
-import os
-import shutil
-import subprocess
-from collections.abc import Iterator
-from dataclasses import dataclass
-from pathlib import Path
 
 import pytest
 from swarm_runtime.bag_reader import run_metadata
 
-from conftest import ROOT, RUN_SWARM, check_bag, near_source, stray_node_processes
+from conftest import CAN_MAKE_HOSTS, FAULTS, Run, check_bag
 
-pytestmark = pytest.mark.ros
-MULTIHOST = str(ROOT / "scripts" / "multihost.sh")
-FAULTS = ["stop:3@1+2", "kill:3@5", "kill:5@5", "restart:3@12"]
-CAN_MAKE_HOSTS = os.geteuid() == 0 and bool(shutil.which("ip") and shutil.which("nft"))
+pytestmark = [pytest.mark.ros, pytest.mark.wall_clock]
 
 
-@dataclass
-class Run:
-    proc: subprocess.Popen
-    out: Path
-    timeout_s: float
-
-    def wait(self) -> tuple[int, str, str]:
-        """(exit code, stdout, stderr) once the run has ended."""
-        stdout, stderr = self.proc.communicate(timeout=self.timeout_s)
-        return self.proc.returncode, stdout, stderr
-
-
-def namespaces() -> str:
-    return subprocess.run(["ip", "netns", "list"], capture_output=True, text=True).stdout
-
-
-@pytest.fixture(scope="module")
-def runs(tmp_path_factory: pytest.TempPathFactory) -> Iterator[dict[str, Run]]:
-    where = tmp_path_factory.mktemp("realtime")
-    started: dict[str, Run] = {}
-
-    def start(name: str, script: str, duration_s: float, options: list[str]) -> None:
-        """Start a run of the default scenario, its formation 8 m from the source, in a directory of its own."""
-        (where / name).mkdir()
-        scenario, out = near_source(where / name, 8.0, duration_s), where / name / "run"
-        argv = [script, str(scenario), *options, "--out", str(out)]
-        started[name] = Run(subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True), out, 300.0)
-
-    start("faults", RUN_SWARM, 70.0, ["--realtime", *(arg for label in FAULTS for arg in ("--fault", label)), "--no-figures"])
-    if CAN_MAKE_HOSTS:
-        before = namespaces()
-        start("multihost", MULTIHOST, 70.0, ["--hosts", "4", "--loss", "5", "--discovery-server", "--no-figures"])
-    try:
-        yield started
-    finally:
-        for run in started.values():
-            if run.proc.poll() is None:
-                run.proc.terminate()
-                run.proc.communicate(timeout=60)
-    if CAN_MAKE_HOSTS:
-        assert namespaces() == before  # every namespace multihost made is gone
-    assert stray_node_processes() == []
-
-
-def test_the_swarm_goes_on_when_an_agent_stalls_agents_die_and_a_restarted_one_rejoins(runs: dict[str, Run]) -> None:
+def test_the_swarm_goes_on_when_an_agent_stalls_agents_die_and_a_restarted_one_rejoins(
+    realtime_process_runs: dict[str, Run],
+) -> None:
     """The formation started 8 m from the source. Agent 3 is stopped (SIGSTOP) for 2 s while the formation
     still forms (large commands): its body brakes instead of flying on with its last command. Agents 3 and 5
     are then killed at t = 5 s and agent 3 restarted at 12 s: the run completes, the losses are reported with
     their times, and the survivors (all but 5) reach the source in their formation (undisturbed, the batch run
     ends 0.65 m from it after 70 s)."""
-    code, stdout, stderr = runs["faults"].wait()
-    out = runs["faults"].out
+    code, stdout, stderr = realtime_process_runs["faults"].wait()
+    out = realtime_process_runs["faults"].out
     assert code == 0, stderr
     assert "agent_5 lost at t = " in stdout and "the swarm goes on" in stdout
     summary = json.loads((out / "summary.json").read_text())
@@ -103,12 +51,12 @@ def test_the_swarm_goes_on_when_an_agent_stalls_agents_die_and_a_restarted_one_r
 
 
 @pytest.mark.skipif(not CAN_MAKE_HOSTS, reason="needs root, ip, nft")
-def test_the_swarm_reaches_the_source_across_hosts_with_packet_loss(runs: dict[str, Run]) -> None:
+def test_the_swarm_reaches_the_source_across_hosts_with_packet_loss(realtime_process_runs: dict[str, Run]) -> None:
     """scripts/multihost.sh: 4 hosts, 5 % of the frames on the bridge dropped (the lossless case is the same run
     with no rule), discovery through a Fast DDS discovery server on host 1 (simple discovery is every other run's,
     on loopback); the bridge's counters see discovery, user data and every host's traffic."""
-    code, stdout, stderr = runs["multihost"].wait()
-    out = runs["multihost"].out
+    code, stdout, stderr = realtime_process_runs["multihost"].wait()
+    out = realtime_process_runs["multihost"].out
     assert code == 0, stderr
     assert "multihost: 4 hosts" in stdout
     summary = json.loads((out / "summary.json").read_text())
