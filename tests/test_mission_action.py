@@ -14,13 +14,18 @@ import pytest
 import yaml
 from in_process import InProcessSwarm, in_process_swarm
 from rclpy.action import ActionClient
+from rclpy.lifecycle import TransitionCallbackReturn
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 from std_srvs.srv import Trigger
-from swarm_runtime.mission_server import ABORT, ACTION, PAUSE, RESUME, MissionServer
+from swarm_runtime.commander import Commander
+from swarm_runtime.mission_server import ABORT, ACTION, PAUSE, RESUME, SET_PSI_REF, MissionServer
 
 from conftest import SCENARIOS
 from field_server.fields import ScalarField
+from swarm_agent.agent_node import AgentNode
 from swarm_msgs.action import Mission
+from swarm_msgs.srv import SetLevel
 
 pytestmark = [pytest.mark.nodes, pytest.mark.ros]  # the swarm in process; scripts/swarm_cmd.sh's module as a process
 SOURCE = np.array([40.0, 80.0])
@@ -162,3 +167,42 @@ def test_without_a_mission_server_swarm_cmd_publishes_the_command_itself(tmp_pat
         assert all(agent.controller.commands.flying(switch).holding for agent in swarm.agents)
         p, dt = swarm.positions, swarm.simulator.scenario.mission.control_period_s
         assert np.linalg.norm(p[-1] - p[-2], axis=1).max() / dt < 0.05
+
+
+@pytest.mark.wall_clock
+def test_a_second_commander_preempts_the_goal_and_a_restarted_agent_learns_the_commands_from_its_neighbours(
+    tmp_path: Path,
+) -> None:
+    """Real time: a goal in flight ends preempted when another commander issues a command; set_psi_ref is a
+    command too; the commanders then go, and agent 3, restarted, hears every command from the other agents'
+    relays (transient local) and flies the newest."""
+    scenario = level_curve_near_source(tmp_path, 6.0, 60.0)
+    with in_process_swarm(scenario, realtime=True) as swarm:
+        server = MissionServer(swarm.simulator.scenario.mission, context=swarm.context)
+        swarm.add(server)
+        client = Client(swarm)
+        swarm.spin_until(lambda: (server.mission_time() or 0.0) >= 1.0, 30.0)
+        goal = client.send(kind=Mission.Goal.SEEK)
+        other = Commander(context=swarm.context, name="second_commander")
+        swarm.add(other)
+        swarm.spin_until(lambda: other.newest == 1 and other.mission_time() is not None, 10.0)
+        other.issue("pause")
+        result = client.result(goal, 10.0).result
+        assert result.outcome == Mission.Result.PREEMPTED and "another commander's swarm command 2" in result.reason
+        level = client.node.create_client(SetLevel, SET_PSI_REF)
+        future = level.call_async(SetLevel.Request(psi_ref=5.8))
+        swarm.spin_until(future.done, 10.0)
+        assert future.result().success and "swarm command 3: track psi_ref 5.8" in future.result().message
+        swarm.spin_until(lambda: all(a.controller.commands.newest == 3 for a in swarm.agents), 10.0)
+        for commander in (server, other):
+            swarm.executor.remove_node(commander)
+            commander.destroy_node()
+        swarm.kill(3)
+        restarted = AgentNode(str(scenario), 3, [Parameter("realtime", value=True)], context=swarm.context)
+        swarm.agents.append(restarted)
+        swarm.executor.add_node(restarted)
+        assert restarted.trigger_configure() == TransitionCallbackReturn.SUCCESS
+        restarted.trigger_activate()
+        swarm.spin_until(lambda: restarted.controller.commands.newest == 3, 10.0)
+        flying = restarted.controller.commands.flying(1e6)
+        assert flying.sequence == 3 and flying.phase is not None and flying.phase.psi_ref == 5.8

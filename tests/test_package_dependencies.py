@@ -24,7 +24,7 @@ PIP_KEYS = {"control": "python3-control-pip", "mcap": "python3-mcap-pip", "foxgl
 WITH_ANOTHER = {"contourpy": "python3-matplotlib"}
 ROS_PACKAGES = {
     "rclpy", "builtin_interfaces", "std_msgs", "geometry_msgs", "nav_msgs", "rosgraph_msgs", "tf2_msgs",
-    "visualization_msgs", "swarm_msgs", "swarm_agent", "field_server", "rosidl_parser", "std_srvs",
+    "visualization_msgs", "swarm_msgs", "swarm_agent", "field_server", "rosidl_parser", "std_srvs", "lifecycle_msgs",
 }  # fmt: skip
 # Declared without a static import, and why.
 NEEDED_UNIMPORTED = {

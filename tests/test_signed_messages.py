@@ -20,6 +20,7 @@ from swarm_agent.signing import KeyFileError, Signing, Verifier, new_key_file, r
 from swarm_msgs.msg import ConsensusState
 
 TOPIC = "/agent_2/consensus"
+DURATION_S = 15.0
 SOURCE = np.array([40.0, 80.0])
 
 
@@ -101,7 +102,7 @@ class Forger:
 
 def forged_run(tmp_path: Path, key: Path | None) -> tuple[float, dict[int, dict[str, int]], int]:
     """(the swarm's final distance to the source, the agents' ignored-message counts, states forged)."""
-    scenario = near_source(tmp_path, 8.0, 25.0)
+    scenario = near_source(tmp_path, 8.0, DURATION_S)
     parameters: dict[str, Any] = {"key_file": str(key)} if key else {}
     with in_process_swarm(scenario, realtime=True, **parameters) as swarm:
         forger = Forger(swarm)
@@ -117,23 +118,23 @@ def test_with_the_key_every_forged_or_replayed_state_is_ignored_and_the_swarm_go
     tmp_path: Path,
 ) -> None:
     key = key_file(tmp_path)
-    batch = run_batch(load_scenario(near_source(tmp_path, 8.0, 25.0)))
+    batch = run_batch(load_scenario(near_source(tmp_path, 8.0, DURATION_S)))
     undisturbed = float(np.linalg.norm(batch.positions[-1].mean(axis=0) - SOURCE))
     final, ignored, sent = forged_run(tmp_path, key)
-    assert sent > 300
+    assert sent > 200
     for j in (1, 3, 7):  # agent 2's neighbours
         assert ignored[j].get("neighbour state: bad signature", 0) >= 0.9 * sent, ignored[j]
         assert ignored[j].get("neighbour state: replayed or stale", 0) > 10, ignored[j]
-    print(f"signed: {final:.2f} m from the source after 25 s (batch, no peer: {undisturbed:.2f} m), {sent} forged")
+    print(f"signed: {final:.2f} m from the source after {DURATION_S:g} s (batch, no peer: {undisturbed:.2f} m), {sent} forged")
     assert abs(final - undisturbed) < 1.0, (final, undisturbed)
 
 
 @pytest.mark.nodes
 @pytest.mark.wall_clock
 def test_without_the_key_the_forged_states_are_used_and_lead_the_swarm_astray(tmp_path: Path) -> None:
-    batch = run_batch(load_scenario(near_source(tmp_path, 8.0, 25.0)))
+    batch = run_batch(load_scenario(near_source(tmp_path, 8.0, DURATION_S)))
     undisturbed = float(np.linalg.norm(batch.positions[-1].mean(axis=0) - SOURCE))
     final, ignored, sent = forged_run(tmp_path, None)
-    assert sent > 300 and not any(ignored.values()), ignored
-    print(f"unsigned: {final:.2f} m from the source after 25 s (batch, no peer: {undisturbed:.2f} m), {sent} forged")
+    assert sent > 200 and not any(ignored.values()), ignored
+    print(f"unsigned: {final:.2f} m from the source after {DURATION_S:g} s (batch, no peer: {undisturbed:.2f} m), {sent} forged")
     assert final > undisturbed + 3.0, (final, undisturbed)

@@ -13,6 +13,7 @@
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>nav_msgs</exec_depend>
   <exec_depend>std_srvs</exec_depend>
+  <exec_depend>lifecycle_msgs</exec_depend>
   <exec_depend>swarm_agent</exec_depend>
   <exec_depend>field_server</exec_depend>
   <!-- bags are decoded by type name: every message package of a run -->

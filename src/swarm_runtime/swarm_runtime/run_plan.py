@@ -98,7 +98,11 @@ class RunPlan:
         per = self.agents_per_process
         specs += [self.agent_spec(ids[k : k + per], placement) for k in range(0, len(ids), per)]
         bringup = (*placement("bringup"), py, "-m", "swarm_runtime.bringup", str(self.agent_source))
-        specs.append(ProcessSpec("bringup", bringup, "bringup.log", "ready", stdout_pipe=True, watched=False))
+        # at most swarm_runtime.bringup's own limits: 30 s + 0.5 s per agent for the services, 30 s per transition
+        wait_s = 90.0 + 0.5 * self.scenario.n_agents
+        specs.append(
+            ProcessSpec("bringup", bringup, "bringup.log", "ready", stdout_pipe=True, watched=False, ready_timeout_s=wait_s)
+        )
         simulator = [py, "-m", "field_server.simulator_node", str(self.scenario_path), "--step-timeout", str(self.step_timeout_s)]
         simulator += self.key_options
         specs.append(

@@ -35,6 +35,7 @@ class ProcessSpec:
     stdout_pipe: bool = False  # its stdout is read by the launcher (progress, ready), not logged
     watched: bool = True  # its death ends the run (viewers are not watched)
     agent_ids: tuple[int, ...] = ()  # the agents whose nodes it runs
+    ready_timeout_s: float = READY_TIMEOUT_S  # how long its ready line may take
 
 
 def _die_with_parent() -> None:
@@ -94,11 +95,11 @@ class ProcessSet:
         child = Child(spec.name, process, log, log_path)
         self.children.append(child)
         if spec.ready_line is not None:
-            self._wait_for_line(child, spec.ready_line)
+            self._wait_for_line(child, spec.ready_line, spec.ready_timeout_s)
         return child
 
-    def _wait_for_line(self, child: Child, expected: str) -> None:
-        deadline = time.monotonic() + READY_TIMEOUT_S
+    def _wait_for_line(self, child: Child, expected: str, timeout_s: float) -> None:
+        deadline = time.monotonic() + timeout_s
         sel = selectors.DefaultSelector()
         sel.register(child.stdout, selectors.EVENT_READ)
         while time.monotonic() < deadline:
@@ -110,7 +111,7 @@ class ProcessSet:
                     return
                 if line == "":
                     break
-        raise RunError(f"{child.name} did not start (no '{expected}' within {READY_TIMEOUT_S:.0f} s); see {child.log_path}")
+        raise RunError(f"{child.name} did not start (no '{expected}' within {timeout_s:.0f} s); see {child.log_path}")
 
     def first_dead(self, known: list[Child] | None = None) -> Child | None:
         """A child that has exited and is not among the ``known`` dead."""
