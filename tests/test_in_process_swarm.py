@@ -212,7 +212,11 @@ def test_a_cut_graph_leaves_the_isolated_agent_holding_and_the_connected_part_go
             12.0,
             [{"time_s": 3.0, "kind": "pause"}, {"time_s": 6.0, "kind": "resume"}, {"time_s": 9.0, "kind": "abort"}],
         ),
-        ("level_curve", 10.0, [{"time_s": 0.0, "kind": "seek"}, {"time_s": 5.0, "kind": "track", "psi_ref": 1.5}]),
+        (
+            "level_curve",
+            10.0,
+            [{"time_s": 0.0, "kind": "seek", "formation_scale": 1.5}, {"time_s": 5.0, "kind": "track", "psi_ref": 1.5}],
+        ),
         ("thesis/ch5_quadrotor", 2.0, [{"time_s": 1.0, "kind": "pause"}]),
     ],
     ids=["pause_resume_abort", "seek_then_track", "quadrotor_pause"],

@@ -59,6 +59,13 @@ def test_a_command_the_mission_cannot_fly_is_named_with_the_reason() -> None:
     assert "psi_ref is for track commands only" in str(problem(SwarmCommand(1, "seek", 1.0, 2.0), level))
     assert "sequence 0" in str(problem(SwarmCommand(0, "seek", 1.0), level))
     assert problem(SwarmCommand(3, "track", 1.0, 0.8), level) is None
+    assert problem(SwarmCommand(3, "seek", 1.0, None, 2.0), level) is None
+    assert "for seek and track commands only" in str(problem(SwarmCommand(3, "pause", 1.0, None, 2.0), level))
+    assert "must be 0.1..10" in str(problem(SwarmCommand(3, "seek", 1.0, None, 50.0), level))
+    adaptive = load_scenario(SCENARIOS / "beyond" / "spatial_noise_adaptive.yaml").mission
+    assert "adaptive formation scale sets the scale" in str(problem(SwarmCommand(3, "seek", 1.0, None, 2.0), adaptive))
+    free = load_scenario(SCENARIOS / "beyond" / "free_formation.yaml").mission
+    assert problem(SwarmCommand(3, "seek", 1.0, None, 2.0), free) is None  # its springs' rest length
 
 
 @pytest.mark.parametrize(
@@ -108,3 +115,29 @@ def test_seek_then_track_switched_at_run_time_reach_the_source_and_then_the_leve
     field = ScalarField(track.world.field)
     levels = [float(field.value(p)) for p in run_batch(track).positions[-1]]
     assert abs(np.mean(levels) - 1.0) < 0.05 and max(abs(v - 1.0) for v in levels) < 0.3, levels
+
+
+def test_a_seek_command_with_a_formation_scale_flies_the_offsets_that_much_wider() -> None:
+    """The default scenario's hexagon (6 m) seeking with formation_scale 2 from 10 s: 12 m, centred on the
+    centroid (eq. (4.3) with 2 r_F), and still at the source."""
+    data = with_commands("default", 200.0, [{"time_s": 10.0, "kind": "seek", "formation_scale": 2.0}])
+    sc = scenario_from_dict(data)
+    run = run_batch(sc)
+    offsets = np.array(sc.mission.offsets, dtype=float)
+    final = run.positions[-1]
+    shape = (final - final.mean(axis=0)) - 2.0 * (offsets - offsets.mean(axis=0))
+    assert np.sqrt(np.mean(np.sum(shape**2, axis=1))) < 0.5
+    assert np.linalg.norm(final.mean(axis=0) - [40.0, 80.0]) < 1.5
+
+
+def test_a_free_formation_commanded_wider_keeps_its_neighbours_that_much_further_apart() -> None:
+    """beyond/free_formation.yaml (springs of rest length formation.spacing, eq. (B.7)) seeking with formation_scale
+    1.5 from the start: the mean link length is 1.5 times the unscaled run's."""
+
+    def mean_link(commands: list[dict[str, Any]]) -> float:
+        sc = scenario_from_dict(with_commands("beyond/free_formation", 60.0, commands))
+        final = run_batch(sc).positions[-1]
+        return float(np.mean([np.linalg.norm(final[i - 1] - final[j - 1]) for i, j in sc.mission.edges]))
+
+    ratio = mean_link([{"time_s": 0.0, "kind": "seek", "formation_scale": 1.5}]) / mean_link([])
+    assert abs(ratio - 1.5) < 0.1, ratio

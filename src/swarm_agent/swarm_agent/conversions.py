@@ -216,14 +216,21 @@ def swarm_command(m: Fields) -> SwarmCommand | str:
     kind = COMMAND_KINDS.get(m["kind"])
     if kind is None:
         return f"kind {m['kind']} is not a command kind ({', '.join(f'{k} {v}' for k, v in COMMAND_KINDS.items())})"
-    return SwarmCommand(m["sequence"], kind, m["switch_s"], m["psi_ref"] if kind == "track" else None)
+    scale = m["formation_scale"] if m["formation_scale"] > 0.0 else 1.0  # (0: the message's default, as the mission)
+    return SwarmCommand(m["sequence"], kind, m["switch_s"], m["psi_ref"] if kind == "track" else None, scale)
 
 
 def mission_command(command: SwarmCommand) -> Fields:
     """The fields of a MissionCommand (swarm_agent.signing signs and encodes them)."""
     kinds = {v: k for k, v in COMMAND_KINDS.items()}
     psi_ref = command.psi_ref if command.psi_ref is not None else math.nan
-    return {"sequence": command.sequence, "kind": kinds[command.kind], "switch_s": command.switch_s, "psi_ref": psi_ref}
+    return {
+        "sequence": command.sequence,
+        "kind": kinds[command.kind],
+        "switch_s": command.switch_s,
+        "psi_ref": psi_ref,
+        "formation_scale": command.formation_scale,
+    }
 
 
 def pose_array(stamp_ns: int, frame: str, offsets: Vector) -> bytes:

@@ -20,6 +20,9 @@ float64 switch_s
 # TRACK: the level to track; NaN for the other kinds.
 float64 psi_ref
 
+# SEEK, TRACK: the factor on the formation offsets while it is flown (0 or 1: the mission's offsets).
+float64 formation_scale
+
 # Signing (docs/topics.md "Signed messages"; swarm_agent.signing), all zero / empty when the swarm has no key:
 # the signer's clock, a nonce random per run of the signer, HMAC-SHA256(key, topic | this message's CDR bytes
 # with an empty signature).

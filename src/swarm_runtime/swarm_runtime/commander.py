@@ -56,12 +56,14 @@ class Commander(Node):
             return (time.time_ns() - self._start_ns) / 1e9
         return None
 
-    def issue(self, kind: str, psi_ref: float | None = None, lead_s: float = DEFAULT_LEAD_S) -> SwarmCommand:
+    def issue(
+        self, kind: str, psi_ref: float | None = None, lead_s: float = DEFAULT_LEAD_S, formation_scale: float = 1.0
+    ) -> SwarmCommand:
         """Publish the next command, switching ``lead_s`` from now (the mission time must be known)."""
         now = self.mission_time()
         if now is None:
             raise RuntimeError("the swarm's mission time is not known yet")
-        command = SwarmCommand(self.newest + 1, kind, max(0.0, now) + lead_s, psi_ref)
+        command = SwarmCommand(self.newest + 1, kind, max(0.0, now) + lead_s, psi_ref, formation_scale)
         self.newest = command.sequence
         fields = conversions.mission_command(command)
         self.publisher.publish(self.signing.encode(topics.MISSION_COMMAND, conversions.COMMAND, fields))

@@ -108,8 +108,8 @@ class MissionServer(Commander):
         return swarm_view([s for s, heard in self._states.values() if now - heard <= FRESH_S], self.mission.filters.enabled)
 
     # -- commands --------------------------------------------------------------------------
-    def send(self, kind: str, psi_ref: float | None = None) -> SwarmCommand:
-        command = self.issue(kind, psi_ref)
+    def send(self, kind: str, psi_ref: float | None = None, formation_scale: float = 1.0) -> SwarmCommand:
+        command = self.issue(kind, psi_ref, formation_scale=formation_scale)
         self._issued.add(command.sequence)
         self.paused = kind == "pause" or (self.paused and kind not in ("resume", "seek", "track", "abort"))
         self.get_logger().info(f"swarm command {command.sequence}: {kind} from mission t = {command.switch_s:.2f} s")
@@ -146,8 +146,9 @@ class MissionServer(Commander):
         request = handle.request
         kind = {MissionAction.Goal.SEEK: "seek", MissionAction.Goal.TRACK: "track"}.get(request.kind)
         psi_ref = request.psi_ref if kind == "track" else None
+        scale = request.formation_scale or 1.0
         reason = f"kind {request.kind} is not SEEK (1) or TRACK (2)" if kind is None else None
-        reason = reason or problem(SwarmCommand(1, kind or "seek", 0.0, psi_ref), self.mission)
+        reason = reason or problem(SwarmCommand(1, kind or "seek", 0.0, psi_ref, scale), self.mission)
         if reason is None and self.mission_time() is None:
             reason = "no swarm heard yet (neither /mission_start nor /clock)"
         if reason is not None or kind is None:
@@ -156,7 +157,7 @@ class MissionServer(Commander):
             return
         if self.goal is not None:
             self._end(Result.PREEMPTED, "a newer goal")
-        command = self.send(kind, psi_ref)
+        command = self.send(kind, psi_ref, scale)
         tolerance = level_tolerance(psi_ref, request.level_tolerance) if psi_ref is not None else 0.0
         hold = request.hold_s or DEFAULT_HOLD_S
         convergence = Convergence(psi_ref, request.radius_m or DEFAULT_RADIUS_M, tolerance, hold)

@@ -23,6 +23,7 @@ from std_srvs.srv import Trigger
 
 from swarm_agent import exit_codes, topics
 from swarm_agent.core.scenario import COMMAND_KINDS
+from swarm_agent.core.swarm_command import FORMATION_SCALES
 from swarm_agent.signing import KeyFileError, Signing
 from swarm_agent.spinning import init_without_signal_handlers
 from swarm_msgs.action import Mission
@@ -30,7 +31,7 @@ from swarm_runtime.commander import DEFAULT_LEAD_S, Commander
 from swarm_runtime.mission_server import ABORT, ACTION, PAUSE, RESUME
 
 KINDS = (*COMMAND_KINDS, "status")
-FIND_SERVER_S = 2.0  # how long to look for a mission server
+FIND_SERVER_S = 5.0  # how long to look for a mission server (a fresh process on a busy machine: seconds)
 HEAR_TIMEOUT_S = 10.0  # to hear the swarm's mission time
 OUTCOMES = {v: k.lower().replace("_", " ") for k, v in vars(Mission.Result).items() if k.isupper() and isinstance(v, int)}
 
@@ -54,6 +55,7 @@ def by_goal(node: Commander, opts: argparse.Namespace, client: ActionClient) -> 
     kind = Mission.Goal.SEEK if opts.kind == "seek" else Mission.Goal.TRACK
     goal = Mission.Goal(kind=kind, psi_ref=opts.psi_ref if opts.psi_ref is not None else math.nan)
     goal.radius_m, goal.hold_s, goal.time_limit_s = opts.radius, opts.hold, opts.time_limit
+    goal.formation_scale = opts.formation_scale
     sent = client.send_goal_async(goal, feedback_callback=lambda f: print(progress(f.feedback), flush=True))
     if not spin_until(node, sent.done, 10.0) or not sent.result().accepted:
         print("error: the mission server did not accept the goal", file=sys.stderr)
@@ -103,7 +105,7 @@ def directly(node: Commander, opts: argparse.Namespace) -> int:
         )
         return exit_codes.BAD_INPUT
     spin_until(node, lambda: False, 1.0)  # the relays' history: the newest sequence so far
-    command = node.issue(opts.kind, opts.psi_ref, opts.lead)
+    command = node.issue(opts.kind, opts.psi_ref, opts.lead, opts.formation_scale)
     acked = node.publisher.wait_for_all_acked(Duration(seconds=5.0))
     readers = node.publisher.get_subscription_count()
     level = f" psi_ref {command.psi_ref:g}" if command.psi_ref is not None else ""
@@ -125,11 +127,15 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--hold", type=float, default=0.0, help="goal: for this long [s] (0: 10 s)")
     parser.add_argument("--time-limit", type=float, default=0.0, help="goal: time limit [s] (0: none)")
     parser.add_argument("--no-wait", action="store_true", help="goal: return once accepted")
+    parser.add_argument("--formation-scale", type=float, default=1.0, help="seek, track: the factor on the formation offsets")
     parser.add_argument("--for", dest="seconds", type=float, default=5.0, help="status: how long to print [s]")
     parser.add_argument("--key", help="without a server: sign the command with the swarm key")
     opts = parser.parse_args(args[1:])
     if (opts.kind == "track") != (opts.psi_ref is not None):
         parser.error("track takes the level PSI (swarm_cmd.sh track 1.0); the other commands take none")
+    low, high = FORMATION_SCALES
+    if opts.formation_scale != 1.0 and not (opts.kind in ("seek", "track") and low <= opts.formation_scale <= high):
+        parser.error(f"--formation-scale {opts.formation_scale}: {low:g}..{high:g}, for seek and track")
     for name in ("lead", "radius", "hold", "time_limit", "seconds"):
         value = getattr(opts, name)
         if not (math.isfinite(value) and 0.0 <= value <= 3600.0):

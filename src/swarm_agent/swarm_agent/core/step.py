@@ -22,6 +22,7 @@ Per owned agent i, in this order (thesis Chs. 2-7; docs/design.md, "One step"):
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
@@ -130,8 +131,13 @@ def advance(
     ``centred_offsets`` (owned, p) are the owned agents' offsets less the swarm's mean offset, r_Fi - rbar_F
     (eq. (B.1)). ``flying``: what a swarm command says to fly (core.swarm_command), None: the mission's plan.
     Holding (pause, abort), the filters and the gradient estimate run and the command is the model's hold law
-    about the position estimates of the hold's first step; the adaptive scale stays as it was.
+    about the position estimates of the hold's first step; the adaptive scale stays as it was. A command's
+    formation scale multiplies the offsets r_F of eq. (4.3) (a free formation: the springs' rest length, (B.7)).
     """
+    factor = flying.formation_scale if flying is not None else 1.0
+    if factor != 1.0:
+        stack = dataclasses.replace(stack, offsets=stack.offsets * factor)
+    free_spacing = mission.free_spacing * factor if mission.free_spacing is not None else None
     own, flt, est = graph.owned, mission.filters, mission.estimator
     period, planar = mission.control_period_s, FIELD_DIMENSION
     if flt.enabled:
@@ -174,7 +180,7 @@ def advance(
         )
     control_step = ControlStep(
         sensing=sensing,
-        neighbourhood=GraphNeighbourhood(graph, stack, state.scale is not None, mission.free_spacing),
+        neighbourhood=GraphNeighbourhood(graph, stack, state.scale is not None, free_spacing),
         gradient=g,
         gradient_used=g_used,
         concentration_estimate=est_psi[:own],

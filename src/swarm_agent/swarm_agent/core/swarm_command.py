@@ -17,6 +17,7 @@ from dataclasses import dataclass
 from swarm_agent.core.scenario.schema import COMMAND_KINDS, Mission, Phase, SwarmCommand
 
 HOLDS = ("pause", "abort")  # the kinds flown with the model's hold law
+FORMATION_SCALES = (0.1, 10.0)  # the factors a command may put on the formation offsets
 MAX_SEQUENCE = 2**32 - 1  # swarm_msgs/MissionCommand.sequence is a uint32
 SWITCH_TOLERANCE_S = 1e-9  # a command switching at t is flown from the step at t on (mission times are sums of periods)
 
@@ -27,6 +28,7 @@ class Flying:
 
     sequence: int  # of the command flown; 0: the mission's own plan (mode.phases)
     phase: Phase | None
+    formation_scale: float = 1.0  # the factor on the formation offsets
 
     @property
     def holding(self) -> bool:
@@ -50,6 +52,14 @@ def problem(command: SwarmCommand, mission: Mission) -> str | None:
             return f"a {mission.model.name} agent cannot track a level curve (its modes: {', '.join(mission.model.mode_kinds)})"
     elif command.psi_ref is not None:
         return f"psi_ref is for track commands only, not {command.kind}"
+    if command.formation_scale != 1.0:
+        low, high = FORMATION_SCALES
+        if command.kind not in ("seek", "track"):
+            return f"formation_scale is for seek and track commands only, not {command.kind}"
+        if not low <= command.formation_scale <= high:
+            return f"formation_scale {command.formation_scale} must be {low:g}..{high:g} (a factor on the offsets)"
+        if mission.formation_scale.enabled:
+            return "formation_scale: the mission's adaptive formation scale sets the scale itself (formation_scale.enabled)"
     return None
 
 
@@ -99,7 +109,7 @@ class CommandBook:
             flown = max(before, key=lambda c: c.sequence, default=None)
             if flown is None:
                 return Flying(command.sequence, self.mission.mode.phase_at(time))
-            command = SwarmCommand(command.sequence, flown.kind, command.switch_s, flown.psi_ref)
+            command = SwarmCommand(command.sequence, flown.kind, command.switch_s, flown.psi_ref, flown.formation_scale)
         law = "source_seeking" if command.kind == "seek" else "level_curve"
         k_t, gamma = law_gains(self.mission, law)
-        return Flying(command.sequence, Phase(command.switch_s, law, command.psi_ref, k_t, gamma))
+        return Flying(command.sequence, Phase(command.switch_s, law, command.psi_ref, k_t, gamma), command.formation_scale)

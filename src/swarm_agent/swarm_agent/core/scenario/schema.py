@@ -267,6 +267,7 @@ class SwarmCommand:
     kind: str  # COMMAND_KINDS
     switch_s: float  # mission time at which every agent switches [s]
     psi_ref: float | None = None  # track: the level to track
+    formation_scale: float = 1.0  # seek, track: the factor on the formation offsets while it is flown
 
 
 @dataclass(frozen=True)

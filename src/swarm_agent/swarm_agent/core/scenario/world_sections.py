@@ -186,7 +186,8 @@ def read_world(top: Section, ag: Section, mission: Mission) -> World:
         c = Section(item, f"commands[{k}]")
         kind = c.choice("kind", COMMAND_KINDS)
         psi_ref = c.number("psi_ref") if kind == "track" else None
-        commands.append(SwarmCommand(k + 1, kind, c.number("time_s", minimum=0.0), psi_ref))
+        scale = c.number("formation_scale", 1.0) if kind in ("seek", "track") else 1.0
+        commands.append(SwarmCommand(k + 1, kind, c.number("time_s", minimum=0.0), psi_ref, scale))
         c.finish()
     if len(commands) > MAX_COMMANDS:
         raise ScenarioError(f"commands: {len(commands)} commands; at most {MAX_COMMANDS} (what /mission_command keeps)")
