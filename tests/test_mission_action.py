@@ -112,16 +112,17 @@ def test_seek_pause_resume_track_and_cancel_through_the_mission_action(tmp_path:
         assert paused.returncode == 0 and "/swarm/pause: swarm command 2: pause" in paused.stdout, paused.stderr
         pause_at = server.mission_time() or 0.0
         assert fastest() > 0.2, "the swarm was moving when paused"
-        shown = swarm.run_process(SWARM_CMD + ["status", "--for", "2"])
+        shown = swarm.run_process(SWARM_CMD + ["status", "--for", "2.5"])
         assert shown.returncode == 0 and shown.stdout.count("agents 7   command 2") >= 3, shown.stdout + shown.stderr
-        spin_for(max(0.0, pause_at + 4.0 - (server.mission_time() or 0.0)))
+        spin_for(max(1.5, pause_at + 4.0 - (server.mission_time() or 0.0)))  # held at least 4 s, 1.5 s of it watched
+        resume_at = server.mission_time() or 0.0
         client.call(RESUME)
         result = client.result(seek, 60.0).result
         assert result.outcome == Mission.Result.CONVERGED, result.reason
         assert math.dist((result.source_estimate.x, result.source_estimate.y), SOURCE) < 1.5
         assert np.linalg.norm(swarm.positions[-1].mean(axis=0) - SOURCE) < 1.5
-        held = [v for t, v in speeds if pause_at + 2.5 <= t <= pause_at + 4.0]
-        assert held and max(held) < 0.05, held
+        held = [v for t, v in speeds if pause_at + 2.5 <= t <= resume_at]
+        assert len(held) > 5 and max(held) < 0.05, held
         assert len(client.feedback) > 20 and client.feedback[-1].agents_heard == 7
         assert {f.command_sequence for f in client.feedback} >= {1, 2, 3}  # what the agents fly: seek, pause, resume
 

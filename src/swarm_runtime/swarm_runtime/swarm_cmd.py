@@ -89,7 +89,9 @@ def status(node: Commander, seconds: float) -> int:
         seen.append(message)
         print(progress(message.feedback), flush=True)
 
-    node.create_subscription(Mission.Impl.FeedbackMessage, f"{ACTION}/_action/feedback", show, 10)
+    topic = f"{ACTION}/_action/feedback"
+    node.create_subscription(Mission.Impl.FeedbackMessage, topic, show, 10)
+    spin_until(node, lambda: node.count_publishers(topic) > 0, FIND_SERVER_S)  # discovery first, then the time asked
     spin_until(node, lambda: False, seconds)
     if not seen:
         print(f"no goal in flight on {ACTION} (no feedback in {seconds:g} s)", flush=True)

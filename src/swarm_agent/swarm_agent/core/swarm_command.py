@@ -77,7 +77,7 @@ class CommandBook:
         self._commands: dict[int, SwarmCommand] = {}
 
     def add(self, command: SwarmCommand) -> bool:
-        """Keep a command the mission can fly (``problem`` is None); True if it is new."""
+        """Keep a command (the caller checked ``problem``); True if it is new (relays repeat commands)."""
         if command.sequence in self._commands:
             return False
         self._commands[command.sequence] = command
