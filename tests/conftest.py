@@ -181,8 +181,9 @@ def namespaces() -> str:
 
 @pytest.fixture(scope="session")
 def realtime_process_runs(tmp_path_factory: pytest.TempPathFactory) -> Iterator[dict[str, Run]]:
-    """tests/test_realtime_runs.py's runs as processes (they take 70 s of wall clock each): one with faults and,
-    where namespaces can be made, one across 4 "hosts" with 5 % loss; started together."""
+    """tests/test_realtime_runs.py's runs as processes: one with faults (70 s of wall clock) and, where namespaces
+    can be made, one across 4 "hosts" with 5 % loss (100 s: the loss slows the approach; measured 2.0 m from the
+    source after 70 s beside the suite's other wall-clock tests); started together, beside those tests."""
     where = tmp_path_factory.mktemp("realtime")
     started: dict[str, Run] = {}
 
@@ -196,7 +197,7 @@ def realtime_process_runs(tmp_path_factory: pytest.TempPathFactory) -> Iterator[
     start("faults", RUN_SWARM, 70.0, ["--realtime", *(arg for label in FAULTS for arg in ("--fault", label)), "--no-figures"])
     if CAN_MAKE_HOSTS:
         before = namespaces()
-        start("multihost", MULTIHOST, 70.0, ["--hosts", "4", "--loss", "5", "--discovery-server", "--no-figures"])
+        start("multihost", MULTIHOST, 100.0, ["--hosts", "4", "--loss", "5", "--discovery-server", "--no-figures"])
     try:
         yield started
     finally:

@@ -150,6 +150,8 @@ class SimulatorNode(Node):
         self._expected += [
             (p, extra, None) for p in [*self.truth_pubs, self.tf_pub, self.poses_pub, self.markers_pub, self.metrics_pub]
         ]
+        if s.world.commands:  # the schedule: every agent must hold it before step 0 (a command at t = 0 too)
+            self._expected += [(self.command_pub, 1, node) for node in agent_nodes]
         self._started_wall = time.monotonic()
         self._run_wall = 0.0
         self._last_step_wall = self._last_progress = 0.0
@@ -166,6 +168,8 @@ class SimulatorNode(Node):
         missing = [p.topic_name for p, need, _ in self._expected if p.get_subscription_count() < need]
         if not missing:  # the counts first: a graph query per topic is dearer
             missing = [p.topic_name for p, _, node in self._expected if node and node not in self._readers(p)]
+        if not missing and self.scenario.world.commands and not self.command_pub.wait_for_all_acked(NO_WAIT):
+            missing = [self.command_pub.topic_name]
         if missing:
             if time.monotonic() - self._started_wall > self.handshake_timeout_s:
                 agents = sorted({name.split("/")[1] for name in missing})
