@@ -84,6 +84,7 @@ def test_a_bad_schedule_is_refused_naming_the_command(commands: list[dict[str, A
         scenario_from_dict(with_commands("single_integrator", 10.0, commands))
 
 
+@pytest.mark.long  # whole scenarios in the batch simulator
 def test_a_pause_brings_the_swarm_to_rest_where_it_was_and_resume_goes_on_to_the_source() -> None:
     """The default scenario (noisy positions, 0.48 m a sample, filtered): paused at 20 s, resumed at 40 s."""
     plain = run_batch(scenario_from_dict(with_commands("default", 150.0, [])))
@@ -105,6 +106,7 @@ def test_a_pause_brings_the_swarm_to_rest_where_it_was_and_resume_goes_on_to_the
     assert float(np.linalg.norm(centroid[-1] - source)) < max(1.0, 1.5 * unpaused)
 
 
+@pytest.mark.long  # whole scenarios in the batch simulator
 def test_seek_then_track_switched_at_run_time_reach_the_source_and_then_the_level_curve() -> None:
     seek = scenario_from_dict(with_commands("level_curve", 150.0, [{"time_s": 0.0, "kind": "seek"}]))
     run = run_batch(seek)
@@ -117,6 +119,7 @@ def test_seek_then_track_switched_at_run_time_reach_the_source_and_then_the_leve
     assert abs(np.mean(levels) - 1.0) < 0.05 and max(abs(v - 1.0) for v in levels) < 0.3, levels
 
 
+@pytest.mark.long  # whole scenarios in the batch simulator
 def test_a_seek_command_with_a_formation_scale_flies_the_offsets_that_much_wider() -> None:
     """The default scenario's hexagon (6 m) seeking with formation_scale 2 from 10 s: 12 m, centred on the
     centroid (eq. (4.3) with 2 r_F), and still at the source."""
@@ -130,6 +133,7 @@ def test_a_seek_command_with_a_formation_scale_flies_the_offsets_that_much_wider
     assert np.linalg.norm(final.mean(axis=0) - [40.0, 80.0]) < 1.5
 
 
+@pytest.mark.long  # whole scenarios in the batch simulator
 def test_a_free_formation_commanded_wider_keeps_its_neighbours_that_much_further_apart() -> None:
     """beyond/free_formation.yaml (springs of rest length formation.spacing, eq. (B.7)) seeking with formation_scale
     1.5 from the start: the mean link length is 1.5 times the unscaled run's."""
