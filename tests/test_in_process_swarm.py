@@ -12,13 +12,14 @@ import numpy as np
 import pytest
 import rclpy
 import yaml
+from geometry_msgs.msg import Vector3Stamped
 from in_process import in_process_swarm
 from rclpy.serialization import serialize_message
 from swarm_runtime.bench import grid_scenario
 
 from conftest import SCENARIOS, near_source, shortened
 from field_server.batch import run_batch
-from swarm_agent import exit_codes
+from swarm_agent import exit_codes, topics
 from swarm_agent.core.scenario import load_scenario
 from swarm_msgs.msg import ConsensusState
 
@@ -61,6 +62,32 @@ def test_a_lockstep_run_of_the_nodes_equals_the_batch_run(tmp_path: Path, name: 
         assert np.max(np.abs(listener.series("formation_scale") - batch.formation_scales)) < 1e-9
     if sc.mission.formation_scale.enabled:  # the run must have widened for the comparison to mean something
         assert batch.formation_scales.max() > 2.0
+
+
+def wind_velocity(m: Vector3Stamped) -> np.ndarray:
+    return np.array([m.vector.x, m.vector.y])
+
+
+def test_a_plume_run_of_the_nodes_equals_the_batch_run_and_the_anemometers_publish_the_wind(tmp_path: Path) -> None:
+    """The filament plume read through MOX sensors, the swarm started 10 m downwind of the source (in the gas)."""
+    start = np.array(yaml.safe_load((SCENARIOS / "beyond/filament_meandering.yaml").read_text())["agents"]["initial_positions"])
+    start += [-16.0, 12.0]
+    scenario = shortened("beyond/filament_meandering", tmp_path, 10.0)
+    data = yaml.safe_load(scenario.read_text())
+    data["agents"]["initial_positions"] = start.tolist()
+    scenario.write_text(yaml.safe_dump(data))
+    sc = load_scenario(scenario)
+    winds: list[np.ndarray] = []
+    with in_process_swarm(scenario) as swarm:
+        probe = rclpy.create_node("wind_probe", context=swarm.context)
+        probe.create_subscription(Vector3Stamped, "/agent_5/wind", lambda m: winds.append(wind_velocity(m)), topics.RELIABLE)
+        swarm.add(probe)
+        assert swarm.run() == 0
+        ros, readings = swarm.positions, swarm.listener.series("concentration_input")
+    batch = run_batch(sc)
+    assert np.max(np.abs(ros - batch.positions)) < 1e-9
+    assert (readings > 0).mean() > 0.1 and (readings == 0).mean() > 0.1, "MOX detections and silences both"
+    assert len(winds) == sc.steps and abs(np.linalg.norm(winds, axis=1).mean() - 1.0) < 0.05
 
 
 def test_agents_run_from_a_mission_only_file_under_their_robots_names_and_equal_the_batch_run(tmp_path: Path) -> None:

@@ -17,7 +17,7 @@ from swarm_agent.core.scenario.checks import check_run_mode, mission_differences
 
 MISSIONS = SCENARIOS / "missions"
 SHIPPED = sorted(p for p in SCENARIOS.rglob("*.yaml") if MISSIONS not in p.parents)
-WORLD_KEYS = ("field", "noise", "disturbances", "duration_s", "seed")
+WORLD_KEYS = ("field", "noise", "sensors", "disturbances", "commands", "duration_s", "seed")
 
 
 def mission_only(data: dict) -> dict:

@@ -136,7 +136,7 @@ def run_batch(scenario: Scenario, gradient_source: str = "distributed", record_e
         stack = StackInputs(meas.positions, filt_pos, meas.concentrations, filt_psi, meas.velocities, scales, offsets)
         nearby = truth.nearby_agents() if model.senses_nearby_agents else []
         readings = OwnReadings(meas.headings, meas.attitudes, nearby)
-        override = _override(gradient_source, truth, t)
+        override = _override(gradient_source, truth)
         out = advance(m, graph, stack, readings, state, t, k, centred_offsets, override, commands.flying(t))
         filt_pos, filt_psi, state = out.position_states, out.concentration_states, out.state
         truth.advance(out.commands)
@@ -162,10 +162,10 @@ def run_batch(scenario: Scenario, gradient_source: str = "distributed", record_e
     )
 
 
-def _override(gradient_source: str, truth: TruthSimulator, t: float) -> GradientOverride | None:
+def _override(gradient_source: str, truth: TruthSimulator) -> GradientOverride | None:
     """The baselines' gradient in place of the agents' estimates (``run_batch``'s ``gradient_source``)."""
     if gradient_source == "true":
-        return lambda positions, values: truth.field.gradient(truth.positions[:, :FIELD_DIMENSION], t)
+        return lambda positions, values: truth.true_gradients()
     if gradient_source == "centralised":
         return _centralised
     return None

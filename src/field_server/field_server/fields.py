@@ -12,6 +12,10 @@ too; noise amplitudes may be negative. The uniform signal offset + sum A sin(w t
 signals a static sensor network fuses) adds to the value everywhere and
 leaves gradient and Hessian alone. Value, gradient and Hessian are
 closed-form and vectorised over points (..., 2).
+
+A filament plume (``filaments``) is state, not a formula: its concentration is
+field_server.filament_plume's, which the truth simulator adds to this field's.
+This class knows only where its sources are (what runs are scored against).
 """
 
 from __future__ import annotations
@@ -45,6 +49,7 @@ class ScalarField:
         self.spread_rate = config.spread_rate
         self._shared_centre = len(self.centers) > 0 and bool(np.allclose(self.centers, self.centers[0]))
         self.signal = config.uniform_signal
+        self.filament_sources = np.array(config.filaments.sources if config.filaments else [], dtype=float).reshape(-1, 2)
         self._maximum_at_rest: np.ndarray | None = None  # the global maximum at t = 0 once found
 
     @staticmethod
@@ -65,12 +70,12 @@ class ScalarField:
     @property
     def has_source(self) -> bool:
         """Whether the field has a maximum to find (a uniform signal alone has none, nor a noise of amplitude 0)."""
-        return bool(np.any(self.amplitudes > 0))
+        return bool(np.any(self.amplitudes > 0)) or len(self.filament_sources) > 0
 
     @property
     def is_static(self) -> bool:
         """Whether the field is the same at every time (no motion, spreading or time signal)."""
-        moving = bool(np.any(self.velocity)) or self.spread_rate != 0.0
+        moving = bool(np.any(self.velocity)) or self.spread_rate != 0.0 or len(self.filament_sources) > 0
         return not moving and (self.signal is None or not self.signal.terms)
 
     def signal_value(self, t: float) -> float:
@@ -117,10 +122,13 @@ class ScalarField:
         """Location of the global maximum at time t (NaN without Gaussians), what runs are scored against.
 
         With every Gaussian centred at one point that point is the maximum; a field that only moves is
-        its maximum at t = 0 moved along (found once); otherwise ``global_maximum``.
+        its maximum at t = 0 moved along (found once); otherwise ``global_maximum``. A filament plume's is
+        its first source (``source_positions`` has them all).
         """
         if not self.has_source:
             return np.full(2, np.nan)
+        if len(self.filament_sources):
+            return self.filament_sources[0].copy()
         if self._shared_centre:
             return self.centers[0] + self.velocity * t
         if self.spread_rate == 0.0:
@@ -128,6 +136,10 @@ class ScalarField:
                 self._maximum_at_rest = self.global_maximum(0.0)
             return self._maximum_at_rest + self.velocity * t
         return self.global_maximum(t)
+
+    def source_positions(self, t: float = 0.0) -> np.ndarray:
+        """Every source a run may find at time t, (S, 2): a filament plume's sources, else the global maximum."""
+        return self.filament_sources.copy() if len(self.filament_sources) else self.source_position(t)[None, :]
 
     def global_maximum(self, t: float) -> np.ndarray:
         """The highest of the local ascents started from each positive Gaussian's centre (up to 20 of

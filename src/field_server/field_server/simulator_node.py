@@ -1,7 +1,8 @@
 """The field-and-dynamics simulator node: the ground truth of a ROS run.
 
 Per control step it publishes, for every agent, the measured odometry and
-concentration (and for unicycles the proximity sensor's nearby agents),
+concentration (and for unicycles the proximity sensor's nearby agents, with
+an anemometer the wind: field_server.sensor_publishers),
 the ground truth on ``ground_truth/odom`` (for recording and analysis only),
 what a viewer draws of the truth (``/tf``, the swarm's PoseArray, markers,
 metrics and the field grid: field_server.truth_view) and ``/clock``; it integrates each
@@ -46,6 +47,7 @@ from rosgraph_msgs.msg import Clock
 from tf2_msgs.msg import TFMessage
 from visualization_msgs.msg import MarkerArray
 
+from field_server.sensor_publishers import SensorPublishers
 from field_server.truth import TruthSimulator
 from field_server.truth_view import TruthView
 from swarm_agent import conversions, exit_codes, model_messages, topics, viz_messages
@@ -57,7 +59,7 @@ from swarm_agent.core.scenario.checks import check_run_mode
 from swarm_agent.publisher_watch import PublisherWatch
 from swarm_agent.signing import KeyFileError, Signing
 from swarm_agent.spinning import init_without_signal_handlers, spin_until
-from swarm_msgs.msg import Concentration, MissionCommand, SwarmMetrics
+from swarm_msgs.msg import MissionCommand, SwarmMetrics
 
 # After the last step the node stays until every reliable reader (the recorder) has acknowledged every
 # sample, at most this long: a reliable writer's samples go with its node, and exiting 0.5 s after the
@@ -98,7 +100,6 @@ class SimulatorNode(Node):
         extra = 1 if expect_recorder else 0
         self.exit_code: int | None = None
         self.finished_at = 0.0  # when the run ended (monotonic); errors end at once
-        self._variances = np.array(s.world.noise.concentration_variance)
         self._frames = [topics.base_frame(s.mission, i) for i in range(1, self.n + 1)]
 
         self.clock_pub = self.create_publisher(Clock, topics.CLOCK, topics.CLOCK_QOS)
@@ -109,7 +110,6 @@ class SimulatorNode(Node):
         for command in s.world.commands:
             fields = conversions.mission_command(command)
             self.command_pub.publish(signing.encode(topics.MISSION_COMMAND, conversions.COMMAND, fields))
-        self.odom_pubs, self.conc_pubs, self.truth_pubs, self.nearby_pubs = [], [], [], []
         self.tf_pub = self.create_publisher(TFMessage, topics.TF, topics.RELIABLE)
         self.poses_pub = self.create_publisher(PoseArray, topics.TRUTH_POSES, topics.RELIABLE)
         self.markers_pub = self.create_publisher(MarkerArray, topics.TRUTH_MARKERS, topics.RELIABLE)
@@ -131,25 +131,21 @@ class SimulatorNode(Node):
         self._answered = 0  # commands that answered a measurement not answered before (newest stamp so far)
         # Per agent, the measurements published before its first command: its start-up, not missed steps.
         self._before_first_command: list[int | None] = [None] * self.n
-        sensors, control = topics.measurement_qos(realtime), topics.control_subscription_qos(realtime)
+        self.sensors = SensorPublishers(self, s, topics.measurement_qos(realtime), self._odometry)
+        control = topics.control_subscription_qos(realtime)
+        self.truth_pubs = []
         for i in range(1, self.n + 1):
             name = partial(topics.topic, s.mission, i)
-            self.odom_pubs.append(self.create_publisher(Odometry, name(topics.ODOM), sensors))
-            self.conc_pubs.append(self.create_publisher(Concentration, name(topics.CONCENTRATION), sensors))
             self.truth_pubs.append(self.create_publisher(Odometry, name(topics.GROUND_TRUTH_ODOM), topics.RELIABLE))
-            if self.model.senses_nearby_agents:
-                self.nearby_pubs.append(self.create_publisher(PoseArray, name(topics.NEARBY_AGENTS), sensors))
             self.create_subscription(cmd_type, name(cmd_name), partial(self.on_command, i), control, raw=True)
         # Who must be listening before step 0: the agent (measurements) and the recorder (everything). Other
         # readers (a viewer, a second recorder) must not make up an agent's count: its node is named too.
         agent_nodes = [(f"agent_{i}", topics.namespace(s.mission, i)) for i in range(1, self.n + 1)]
-        measured = [self.odom_pubs, self.conc_pubs] + ([self.nearby_pubs] if self.nearby_pubs else [])
         self._expected: list[tuple[Publisher, int, tuple[str, str] | None]] = [
-            (p, 1 + extra, agent_nodes[i]) for pubs in measured for i, p in enumerate(pubs)
+            (p, 1 + extra, agent_nodes[i]) for pubs in self.sensors.read_by_agents for i, p in enumerate(pubs)
         ]
-        self._expected += [
-            (p, extra, None) for p in [*self.truth_pubs, self.tf_pub, self.poses_pub, self.markers_pub, self.metrics_pub]
-        ]
+        viewed = [*self.truth_pubs, *self.sensors.wind, self.tf_pub, self.poses_pub, self.markers_pub, self.metrics_pub]
+        self._expected += [(p, extra, None) for p in viewed]
         if s.world.commands:  # the schedule: every agent must hold it before step 0 (a command at t = 0 too)
             self._expected += [(self.command_pub, 1, node) for node in agent_nodes]
         self._started_wall = time.monotonic()
@@ -200,17 +196,10 @@ class SimulatorNode(Node):
             stamp = self.truth.step * self.period_ns
             self.clock_pub.publish(CLOCK.encode({"clock.sec": stamp // 1_000_000_000, "clock.nanosec": stamp % 1_000_000_000}))
         truth = self.truth
-        frames = self._frames
         if not truth.done:
-            m = truth.measure()
             self._measured += 1
-            nearby = truth.nearby_agents() if self.model.senses_nearby_agents else None
-            for i in range(self.n):
-                odometry = self._odometry(stamp, i, m.positions[i], m.velocities[i], m.headings[i], m.attitudes[i])
-                self.odom_pubs[i].publish(conversions.ODOMETRY.encode(odometry))
-                self.conc_pubs[i].publish(conversions.concentration(stamp, frames[i], m.concentrations[i], self._variances[i]))
-                if nearby is not None:
-                    self.nearby_pubs[i].publish(conversions.pose_array(stamp, frames[i], nearby[i]))
+            m = truth.measure()
+            self.sensors.publish(stamp, m, truth.nearby_agents() if self.model.senses_nearby_agents else None)
         odometries = [
             self._odometry(stamp, i, truth.positions[i], truth.velocities[i], truth.headings[i], truth.attitudes[i])
             for i in range(self.n)
@@ -219,13 +208,13 @@ class SimulatorNode(Node):
             pub.publish(conversions.ODOMETRY.encode(odom))
         self.tf_pub.publish(viz_messages.tf_message(odometries))
         self.poses_pub.publish(viz_messages.swarm_pose_array(stamp, odometries))
-        markers = self.view.markers(truth.step, stamp, truth.time, truth.positions)
+        markers = self.view.markers(truth.step, stamp, truth.time, truth.positions, truth.plume)
         if markers is not None:
             self.markers_pub.publish(markers)
         metrics = self.view.metrics(truth.step, stamp, truth.time, truth.positions)
         if metrics is not None:
             self.metrics_pub.publish(metrics)
-        grid = self.view.field_grid(truth.step, stamp, truth.time)
+        grid = self.view.field_grid(truth.step, stamp, truth.time, truth.plume)
         if grid is not None:
             self.field_pub.publish(grid)
 

@@ -7,6 +7,11 @@ order, from one generator seeded by the scenario; p = 3 for quadrotors, else
 2), ``nearby_agents()`` (the proximity sensor), then ``advance(commands)``
 under a zero-order hold. Quadrotors (core.quadrotor_synthesis.hover_model) also carry
 their attitude, measured without noise; the field is read at (x, y).
+
+The concentration is the scalar field's plus, with ``field.filaments``, the filament plume's
+(field_server.filament_plume, advanced with the agents). With ``sensors.mox`` the reading goes through the
+MOX response (field_server.gas_sensors) and its noise is added to detections only; with
+``sensors.anemometer`` each agent also reads the wind, its noise drawn after the velocities'.
 """
 
 from __future__ import annotations
@@ -16,6 +21,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from field_server.fields import ScalarField
+from field_server.filament_plume import FilamentPlume
+from field_server.gas_sensors import MoxResponse
 from swarm_agent.core.models import TruthState
 from swarm_agent.core.scenario import FIELD_DIMENSION, Scenario
 
@@ -31,6 +38,7 @@ class Measurements:
     concentrations: np.ndarray  # (N,)
     headings: np.ndarray  # (N,) [rad] (unicycles; measured without noise)
     attitudes: np.ndarray  # (N, 6) quadrotors: [roll, roll', pitch, pitch', yaw, yaw'] (no noise); (N, 0) otherwise
+    winds: np.ndarray | None = None  # (N, 2) the anemometers' readings [m/s]; None without anemometers
 
 
 class TruthSimulator:
@@ -41,6 +49,11 @@ class TruthSimulator:
         self.n = s.n_agents
         self.period = s.mission.control_period_s
         self.field = ScalarField(s.world.field)
+        filaments = s.world.field.filaments
+        self.plume = FilamentPlume(filaments, self.period) if filaments is not None else None
+        sensors = s.world.sensors
+        self._mox = MoxResponse(sensors.mox, self.n, self.period) if sensors.mox is not None else None
+        self._sd_wind = sensors.anemometer_noise_std
         self._rng = np.random.default_rng(s.world.seed)
         self._sd_pos = np.sqrt(np.array(s.world.noise.position_variance))[:, None]
         self._sd_psi = np.sqrt(np.array(s.world.noise.concentration_variance))
@@ -78,18 +91,40 @@ class TruthSimulator:
             self.positions[[a - 1 for a in d.agents]] += np.array(d.displacement)
         n, p = self.n, self.dimension
         psi = self.true_concentrations()
+        positions = self.positions + self._sd_pos * self._rng.standard_normal((n, p))
+        noise = self._sd_psi * self._rng.standard_normal(n)
+        if self._mox is not None:
+            psi = self._mox.respond(psi)
+            noise = np.where(self._mox.detected(), noise, 0.0)
+            psi = np.where(self._mox.detected(), psi, 0.0)
+        velocities = self.velocities + self._sd_vel * self._rng.standard_normal((n, p))
+        winds = None
+        if self._sd_wind is not None:
+            winds = self.wind_velocity() + self._sd_wind * self._rng.standard_normal((n, FIELD_DIMENSION))
         return Measurements(
             step=self.step,
             time=t,
-            positions=self.positions + self._sd_pos * self._rng.standard_normal((n, p)),
-            concentrations=psi + self._sd_psi * self._rng.standard_normal(n),
-            velocities=self.velocities + self._sd_vel * self._rng.standard_normal((n, p)),
+            positions=positions,
+            velocities=velocities,
+            concentrations=psi + noise,
             headings=self.headings.copy(),
             attitudes=self.attitudes.copy(),
+            winds=winds,
         )
 
     def true_concentrations(self) -> np.ndarray:
-        return self.field.value(self.positions[:, :FIELD_DIMENSION], self.time)
+        """The gas at each agent now (before any sensor), (N,)."""
+        psi = self.field.value(self.positions[:, :FIELD_DIMENSION], self.time)
+        return psi if self.plume is None else psi + self.plume.value(self.positions[:, :FIELD_DIMENSION])
+
+    def true_gradients(self) -> np.ndarray:
+        """The gas's gradient at each agent now, (N, 2) (the ideal estimate a baseline steers by)."""
+        g = self.field.gradient(self.positions[:, :FIELD_DIMENSION], self.time)
+        return g if self.plume is None else g + self.plume.gradient(self.positions[:, :FIELD_DIMENSION])
+
+    def wind_velocity(self) -> np.ndarray:
+        """The wind now (uniform in space), (2,); still air without a filament plume."""
+        return self.plume.wind.velocity(self.time) if self.plume is not None else np.zeros(FIELD_DIMENSION)
 
     def nearby_agents(self) -> list[np.ndarray]:
         """Per agent, offsets r_i - r_j (true) of the other agents within the detection radius."""
@@ -113,4 +148,6 @@ class TruthSimulator:
             after.headings,
             after.attitudes,
         )
+        if self.plume is not None:
+            self.plume.advance(self.period)
         self.step += 1

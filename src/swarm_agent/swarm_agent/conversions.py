@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 from builtin_interfaces.msg import Time
-from geometry_msgs.msg import PoseArray
+from geometry_msgs.msg import PoseArray, Vector3Stamped
 from nav_msgs.msg import Odometry
 
 from swarm_agent.cdr_codec import codec
@@ -24,7 +24,9 @@ from swarm_msgs.msg import Concentration, ConsensusState, MissionCommand
 
 Vector = np.ndarray | Sequence[float]  # a position, velocity or attitude, as array or list
 Fields = dict[str, Any]  # a message's fields by dotted name (cdr_codec)
-ODOMETRY, CONCENTRATION, CONSENSUS, POSE_ARRAY = (codec(t) for t in (Odometry, Concentration, ConsensusState, PoseArray))
+ODOMETRY, CONCENTRATION, CONSENSUS, POSE_ARRAY, WIND = (
+    codec(t) for t in (Odometry, Concentration, ConsensusState, PoseArray, Vector3Stamped)
+)
 
 
 def stamp_from_ns(ns: int) -> Time:
@@ -237,6 +239,12 @@ def pose_array(stamp_ns: int, frame: str, offsets: Vector) -> bytes:
     """Detected agents as positions relative to the sensing agent, world-aligned axes (r_j - r_i)."""
     poses = [{"position.x": -x, "position.y": -y} for x, y in np.asarray(offsets, dtype=float).reshape(-1, 2).tolist()]
     return POSE_ARRAY.encode(header_fields(stamp_ns, frame) | {"poses": poses})
+
+
+def wind(stamp_ns: int, velocity: Vector) -> bytes:
+    """An anemometer's reading: the wind's velocity in the world frame [m/s] (z = 0)."""
+    x, y = (float(v) for v in velocity)
+    return WIND.encode(header_fields(stamp_ns, WORLD_FRAME) | {"vector.x": x, "vector.y": y})
 
 
 def nearby_offsets(m: Fields) -> np.ndarray:

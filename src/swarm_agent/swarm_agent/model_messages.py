@@ -13,7 +13,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 from builtin_interfaces.msg import Time
-from geometry_msgs.msg import AccelStamped, PoseArray, Twist, TwistStamped, WrenchStamped
+from geometry_msgs.msg import AccelStamped, PoseArray, Twist, TwistStamped, Vector3Stamped, WrenchStamped
 from nav_msgs.msg import OccupancyGrid, Odometry
 from rosgraph_msgs.msg import Clock
 from tf2_msgs.msg import TFMessage
@@ -183,10 +183,10 @@ def for_mission(mission: Mission) -> ModelMessages:
     return UnstampedVelocityMessages(messages) if mission.robots.unstamped_commands else messages
 
 
-def run_topics(mission: Mission, clock: bool = True) -> dict[str, type]:
+def run_topics(mission: Mission, clock: bool = True, wind: bool = False) -> dict[str, type]:
     """Every topic of a simulated run and its type (what the recorder subscribes to).
 
-    ``clock=False`` for a real-time run, which has no /clock but a mission start."""
+    ``clock=False`` for a real-time run, which has no /clock but a mission start; ``wind`` with anemometers."""
     messages, model = for_mission(mission), mission.model
     run: dict[str, type] = {topics.CLOCK: Clock} if clock else {topics.MISSION_START: Time}
     for i in range(1, mission.n_agents + 1):
@@ -197,6 +197,8 @@ def run_topics(mission: Mission, clock: bool = True) -> dict[str, type]:
         run[topics.topic(mission, i, topics.GROUND_TRUTH_ODOM)] = Odometry
         if model.senses_nearby_agents:
             run[topics.topic(mission, i, topics.NEARBY_AGENTS)] = PoseArray
+        if wind:
+            run[topics.topic(mission, i, topics.WIND)] = Vector3Stamped
     run |= {topics.TF: TFMessage, topics.TRUTH_POSES: PoseArray, topics.TRUTH_MARKERS: MarkerArray}
     run |= {topics.TRUTH_METRICS: SwarmMetrics, topics.TRUTH_FIELD: OccupancyGrid}
     run |= {topics.SWARM_POSES: PoseArray, topics.SWARM_MARKERS: MarkerArray}  # swarm_agent.viz_node

@@ -67,6 +67,7 @@ GRID_QOS = MISSION_START_QOS
 ODOM = "odom"  # nav_msgs/Odometry: measured pose + velocity (driver -> agent)
 CONCENTRATION = "concentration"  # swarm_msgs/Concentration: field reading (driver -> agent)
 NEARBY_AGENTS = "nearby_agents"  # geometry_msgs/PoseArray: proximity sensor, unicycles (driver -> agent)
+WIND = "wind"  # geometry_msgs/Vector3Stamped: anemometer, world frame [m/s] (driver -> agent; sensors.anemometer)
 CONSENSUS = "consensus"  # swarm_msgs/ConsensusState (agent -> neighbours)
 CMD_ACCEL = "cmd_accel"  # geometry_msgs/AccelStamped: double integrators (agent -> driver)
 CMD_VEL = "cmd_vel"  # geometry_msgs/TwistStamped (or Twist, robots.unstamped_commands): single integrators and unicycles

@@ -89,7 +89,7 @@ def main(argv: list[str] | None = None) -> int:
     if problem:
         print(f"live_view: error: {problem}", file=sys.stderr)
         return exit_codes.BAD_INPUT
-    run_topics = model_messages.run_topics(scenario.mission, clock=not opts.realtime)
+    run_topics = model_messages.run_topics(scenario.mission, not opts.realtime, scenario.world.sensors.has_anemometer)
     wanted = [*LIVE_TOPICS, topics.MISSION_START if opts.realtime else topics.CLOCK]
     stop = init_without_signal_handlers(argv)
     node = LiveView({t: run_topics[t] for t in wanted}, opts.realtime)

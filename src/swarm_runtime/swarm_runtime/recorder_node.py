@@ -62,7 +62,14 @@ RECORD_QOS = QoSProfile(
 RECORD_ANY_QOS = QoSProfile(
     history=HistoryPolicy.KEEP_LAST, depth=1000, reliability=ReliabilityPolicy.BEST_EFFORT, durability=DurabilityPolicy.VOLATILE
 )
-BEST_EFFORT_IN_REAL_TIME = (topics.ODOM, topics.CONCENTRATION, topics.NEARBY_AGENTS, topics.CONSENSUS, *topics.COMMANDS)
+BEST_EFFORT_IN_REAL_TIME = (
+    topics.ODOM,
+    topics.CONCENTRATION,
+    topics.NEARBY_AGENTS,
+    topics.WIND,
+    topics.CONSENSUS,
+    *topics.COMMANDS,
+)
 
 
 def offered_qos(node: Node, topic: str) -> list[QosDescription]:
@@ -173,7 +180,7 @@ def run_recorder(
         periodic.append((topics.TRUTH_FIELD, FIELD_PERIOD_S))
     for topic, period_s in periodic:
         end[topic] = publications(period_s, scenario.mission.control_period_s, scenario.steps)
-    run_topics = model_messages.run_topics(scenario.mission, clock=not realtime)
+    run_topics = model_messages.run_topics(scenario.mission, not realtime, scenario.world.sensors.has_anemometer)
     any_qos = {t for t in run_topics if t.rsplit("/", 1)[-1] in BEST_EFFORT_IN_REAL_TIME} if realtime else set()
     return RecorderNode(run_topics, bag, stop_on_intrusion=not realtime, end=end, any_qos=any_qos, context=context)
 

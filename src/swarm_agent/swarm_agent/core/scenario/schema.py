@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from swarm_agent.core import graph
+from swarm_agent.core.scenario.gas_schema import Filaments, Sensors
 
 if TYPE_CHECKING:  # the schema is a leaf: a mission holds its model, the models read the schema
     from swarm_agent.core.models import Model
@@ -106,6 +107,7 @@ class FieldConfig:
     uniform_signal: UniformSignal | None = None  # added everywhere (a static sensor network's signal)
     spatial_noise: SpatialNoise | None = None  # spatial noise with local maxima (beyond the thesis)
     plume: Plume | None = None  # a plume (beyond the thesis)
+    filaments: Filaments | None = None  # a turbulent filament plume (beyond the thesis; the simulator's state)
 
 
 @dataclass(frozen=True)
@@ -283,6 +285,7 @@ class World:
     duration_s: float
     seed: int
     commands: tuple[SwarmCommand, ...] = ()  # the run's schedule of swarm commands (the simulator issues them)
+    sensors: Sensors = Sensors()  # a MOX response, an anemometer
 
 
 @dataclass(frozen=True)

@@ -7,6 +7,7 @@ import numpy as np
 
 import swarm_agent.core.scenario.generators as generators
 from swarm_agent.core.errors import ScenarioError
+from swarm_agent.core.scenario.gas_sections import read_filaments, read_sensors
 from swarm_agent.core.scenario.presets import FIELD_PRESETS
 from swarm_agent.core.scenario.schema import (
     COMMAND_KINDS,
@@ -107,9 +108,11 @@ def read_field(sec: Section) -> FieldConfig:
         raise ScenarioError(f"{sec.path}: give one of 'preset' ({', '.join(FIELD_PRESETS)}) or 'components', not both")
     signal = read_signal(sec.section("uniform_signal")) if sec.has("uniform_signal") else None
     plume = read_plume(sec.section("plume")) if sec.has("plume") else None
-    if not (sec.has("preset") or sec.has("components") or signal or plume):
+    filaments = read_filaments(sec.section("filaments")) if sec.has("filaments") else None
+    if not (sec.has("preset") or sec.has("components") or signal or plume or filaments):
         raise ScenarioError(
-            f"{sec.path}: give 'preset' ({', '.join(FIELD_PRESETS)}), 'components' (Gaussians), 'plume' or 'uniform_signal'"
+            f"{sec.path}: give 'preset' ({', '.join(FIELD_PRESETS)}), 'components' (Gaussians), 'plume', 'filaments' "
+            "or 'uniform_signal'"
         )
     spatial_noise = read_spatial_noise(sec.section("spatial_noise")) if sec.has("spatial_noise") else None
     components: list[GaussianComponent] = []
@@ -134,7 +137,7 @@ def read_field(sec: Section) -> FieldConfig:
     velocity = read_vector(sec.raw("source_velocity", [0.0, 0.0]), sec.where("source_velocity"))
     spread = sec.number("spread_rate", 0.0)
     sec.finish()
-    return FieldConfig(tuple(components), velocity, spread, signal, spatial_noise, plume)  # type: ignore[arg-type]
+    return FieldConfig(tuple(components), velocity, spread, signal, spatial_noise, plume, filaments)  # type: ignore[arg-type]
 
 
 def read_start_positions(ag: Section, n: int, dimension: int, seed: int) -> tuple[tuple[float, ...], ...]:
@@ -203,4 +206,5 @@ def read_world(top: Section, ag: Section, mission: Mission) -> World:
         duration_s=top.number("duration_s", positive=True),
         seed=top.integer("seed", 0, minimum=0, maximum=MAX_SEED),
         commands=tuple(commands),
+        sensors=read_sensors(top.section("sensors", {})),
     )

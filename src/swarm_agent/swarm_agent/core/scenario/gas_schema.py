@@ -1,0 +1,64 @@
+"""The schema of a turbulent gas plume and of the gas sensors that read it (beyond the thesis; docs/beyond.md).
+
+A filament plume (``field.filaments``) is the filament model of Farrell et al. (2002), which GADEN also
+builds on: filaments released at the sources, carried by a wind that meanders, spread by turbulence and
+growing with age. The sensors (``sensors``) are a metal-oxide (MOX) response on the concentration reading
+and an anemometer. Both are the simulator's: a robot's own sensors have their own physics.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+MAX_FILAMENTS = 20_000  # alive at once over all sources (release_rate x lifetime_s each): bounds memory and time
+MAX_WIND_SAMPLES = 10_000  # a given wind time series
+
+
+@dataclass(frozen=True)
+class Wind:
+    """A wind uniform in space: a mean speed and direction whose direction meanders as an Ornstein-Uhlenbeck
+    process (standard deviation ``meander_deg``, time constant ``meander_time_s``), or a given time series."""
+
+    speed: float  # mean speed [m/s]
+    direction_deg: float  # where it blows towards, counter-clockwise from +x [deg]
+    meander_deg: float = 0.0  # stationary standard deviation of the direction about its mean [deg]
+    meander_time_s: float = 10.0  # the direction's correlation time [s]
+    series: tuple[tuple[float, float, float], ...] = ()  # (time_s, speed, direction_deg), linear in between
+
+
+@dataclass(frozen=True)
+class Filaments:
+    """Filaments released at each source, advected, random-walked and growing (field_server.filament_plume)."""
+
+    sources: tuple[tuple[float, float], ...]  # [m]; equal sources
+    wind: Wind
+    release_rate: float  # filaments per second per source [1/s]
+    filament_amount: float  # Q: what one filament carries [field unit m^2]; a filament reads Q / (2 pi R^2) at its centre
+    initial_radius: float  # R_0 [m]
+    growth_rate: float  # gamma: R^2 = R_0^2 + gamma age [m^2/s]
+    turbulence: float  # the random walk's standard deviation per axis after one second [m / sqrt(s)]
+    lifetime_s: float  # a filament is dropped this long after its release [s]
+    seed: int
+
+
+@dataclass(frozen=True)
+class MoxSensor:
+    """A metal-oxide gas sensor: a first-order response rising with ``rise_time_s`` and decaying with
+    ``decay_time_s``, clipped at ``saturation``; readings below ``threshold`` read 0 (no detection)."""
+
+    rise_time_s: float  # [s]
+    decay_time_s: float  # [s]
+    saturation: float  # [field unit]
+    threshold: float  # [field unit]
+
+
+@dataclass(frozen=True)
+class Sensors:
+    """The simulated sensors beyond position, velocity and the (noisy) concentration."""
+
+    mox: MoxSensor | None = None  # the concentration reading goes through a MOX response
+    anemometer_noise_std: float | None = None  # an anemometer on each agent, white noise per axis [m/s]; None: none
+
+    @property
+    def has_anemometer(self) -> bool:
+        return self.anemometer_noise_std is not None

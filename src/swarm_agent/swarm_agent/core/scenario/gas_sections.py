@@ -1,0 +1,99 @@
+"""The gas sections of a scenario file: ``field.filaments`` (a turbulent filament plume) and ``sensors`` (a MOX
+response, an anemometer) -> gas_schema, every error naming its key (docs/scenarios.md)."""
+
+from __future__ import annotations
+
+import math
+
+from swarm_agent.core.errors import ScenarioError
+from swarm_agent.core.scenario.gas_schema import MAX_FILAMENTS, MAX_WIND_SAMPLES, Filaments, MoxSensor, Sensors, Wind
+from swarm_agent.core.scenario.schema import MAX_SEED, MIN_SIGMA_M
+from swarm_agent.core.scenario.sections import Section, read_number, read_vector, short
+
+MAX_SOURCES = 10
+
+
+def read_wind(sec: Section) -> Wind:
+    if sec.has("series"):
+        for key in ("speed", "direction_deg", "meander_deg", "meander_time_s"):
+            if sec.has(key):
+                raise ScenarioError(f"{sec.where(key)}: give either 'series' or a mean wind ({key} ...), not both")
+        rows = sec.items("series")
+        if not 1 <= len(rows) <= MAX_WIND_SAMPLES:
+            raise ScenarioError(
+                f"{sec.where('series')}: {len(rows)} samples; give 1..{MAX_WIND_SAMPLES} of [time_s, speed, direction_deg]"
+            )
+        series: list[tuple[float, float, float]] = []
+        for k, row in enumerate(rows):
+            where = f"{sec.where('series')}[{k}]"
+            if not isinstance(row, list) or len(row) != 3:
+                raise ScenarioError(f"{where}: {short(row)}: give [time_s, speed, direction_deg]")
+            t, speed, heading = (read_number(v, f"{where}[{j}]") for j, v in enumerate(row))
+            if speed < 0:
+                raise ScenarioError(f"{where}[1]: {speed}: a wind speed is not negative")
+            if series and t <= series[-1][0]:
+                raise ScenarioError(f"{where}[0]: {t}: the times must increase from one sample to the next")
+            series.append((t, speed, heading))
+        sec.finish()
+        return Wind(series[0][1], series[0][2], series=tuple(series))
+    wind = Wind(
+        speed=sec.number("speed", positive=True),
+        direction_deg=sec.number("direction_deg"),
+        meander_deg=sec.number("meander_deg", 0.0, minimum=0.0),
+        meander_time_s=sec.number("meander_time_s", 10.0, positive=True),
+    )
+    sec.finish()
+    return wind
+
+
+def read_filaments(sec: Section) -> Filaments:
+    sources = sec.items("sources")
+    if not 1 <= len(sources) <= MAX_SOURCES:
+        raise ScenarioError(f"{sec.where('sources')}: {len(sources)} sources; give 1..{MAX_SOURCES} points [x, y]")
+    rate, lifetime = sec.number("release_rate", positive=True), sec.number("lifetime_s", positive=True)
+    alive = math.ceil(rate * lifetime) * len(sources)
+    if alive > MAX_FILAMENTS:
+        raise ScenarioError(
+            f"{sec.path}: {alive} filaments alive at once (release_rate x lifetime_s x sources); at most {MAX_FILAMENTS}: "
+            "release fewer or drop them sooner"
+        )
+    radius = sec.number("initial_radius", positive=True)
+    if radius < MIN_SIGMA_M:
+        raise ScenarioError(f"{sec.where('initial_radius')}: {radius} m; at least {MIN_SIGMA_M} m")
+    filaments = Filaments(
+        sources=tuple(read_vector(p, f"{sec.where('sources')}[{k}]") for k, p in enumerate(sources)),  # type: ignore[misc]
+        wind=read_wind(sec.section("wind")),
+        release_rate=rate,
+        filament_amount=sec.number("filament_amount", positive=True),
+        initial_radius=radius,
+        growth_rate=sec.number("growth_rate", minimum=0.0),
+        turbulence=sec.number("turbulence", minimum=0.0),
+        lifetime_s=lifetime,
+        seed=sec.integer("seed", 0, minimum=0, maximum=MAX_SEED),
+    )
+    sec.finish()
+    return filaments
+
+
+def read_sensors(sec: Section) -> Sensors:
+    mox = None
+    if sec.has("mox"):
+        m = sec.section("mox")
+        mox = MoxSensor(
+            rise_time_s=m.number("rise_time_s", positive=True),
+            decay_time_s=m.number("decay_time_s", positive=True),
+            saturation=m.number("saturation", positive=True),
+            threshold=m.number("threshold", 0.0, minimum=0.0),
+        )
+        if mox.threshold >= mox.saturation:
+            raise ScenarioError(
+                f"{m.where('threshold')}: {mox.threshold}: set it below saturation ({mox.saturation}) or it never detects"
+            )
+        m.finish()
+    anemometer = None
+    if sec.has("anemometer"):
+        a = sec.section("anemometer")
+        anemometer = a.number("noise_std", 0.0, minimum=0.0)
+        a.finish()
+    sec.finish()
+    return Sensors(mox, anemometer)
