@@ -54,6 +54,7 @@ class TruthSimulator:
         sensors = s.world.sensors
         self._mox = MoxResponse(sensors.mox, self.n, self.period) if sensors.mox is not None else None
         self._sd_wind = sensors.anemometer_noise_std
+        self._limits = s.world.limits
         self._rng = np.random.default_rng(s.world.seed)
         self._sd_pos = np.sqrt(np.array(s.world.noise.position_variance))[:, None]
         self._sd_psi = np.sqrt(np.array(s.world.noise.concentration_variance))
@@ -141,7 +142,13 @@ class TruthSimulator:
     def advance(self, commands: np.ndarray) -> None:
         """Hold ``commands`` (N, model.command_size) for one period (models.Model.dynamics)."""
         before = TruthState(self.positions, self.velocities, self.headings, self.attitudes)
-        after = self._dynamics.advance(before, np.asarray(commands, dtype=float), self.time + self.period)
+        commands = np.asarray(commands, dtype=float)
+        if self._limits is not None:  # the body saturates: its acceleration, then its speed (agents.limits)
+            commands = clipped(commands, self._limits.max_acceleration)
+        after = self._dynamics.advance(before, commands, self.time + self.period)
+        if self._limits is not None:
+            speed_limited = clipped(after.velocities, self._limits.max_speed)
+            after = TruthState(after.positions, speed_limited, after.headings, after.attitudes)
         self.positions, self.velocities, self.headings, self.attitudes = (
             after.positions,
             after.velocities,
@@ -151,3 +158,9 @@ class TruthSimulator:
         if self.plume is not None:
             self.plume.advance(self.period)
         self.step += 1
+
+
+def clipped(vectors: np.ndarray, largest: float) -> np.ndarray:
+    """Each row of ``vectors`` (N, p) scaled down to norm ``largest`` where it is longer."""
+    norms = np.linalg.norm(vectors, axis=-1, keepdims=True)
+    return vectors * np.minimum(1.0, largest / np.maximum(norms, 1e-300))

@@ -273,6 +273,14 @@ class SwarmCommand:
 
 
 @dataclass(frozen=True)
+class VehicleLimits:
+    """What a double integrator's body can do (agents.limits): its acceleration and speed saturate (the simulator's)."""
+
+    max_speed: float  # [m/s]
+    max_acceleration: float  # [m/s^2]
+
+
+@dataclass(frozen=True)
 class World:
     """What only the simulator needs: the truth the agents measure."""
 
@@ -286,6 +294,7 @@ class World:
     seed: int
     commands: tuple[SwarmCommand, ...] = ()  # the run's schedule of swarm commands (the simulator issues them)
     sensors: Sensors = Sensors()  # a MOX response, an anemometer
+    limits: VehicleLimits | None = None  # the bodies' speed and acceleration limits; None: unlimited (the thesis)
 
 
 @dataclass(frozen=True)

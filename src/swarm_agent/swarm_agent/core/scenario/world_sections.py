@@ -25,6 +25,7 @@ from swarm_agent.core.scenario.schema import (
     SpatialNoise,
     SwarmCommand,
     UniformSignal,
+    VehicleLimits,
     World,
     noise_term_count,
     plume_puff_count,
@@ -153,6 +154,18 @@ def read_start_positions(ag: Section, n: int, dimension: int, seed: int) -> tupl
     return tuple(tuple(float(v) for v in row) for row in points)
 
 
+def read_limits(ag: Section, mission: Mission) -> VehicleLimits | None:
+    """agents.limits: the bodies' speed and acceleration limits (double integrators)."""
+    if not ag.has("limits"):
+        return None
+    if mission.model.name != "double_integrator":
+        raise ScenarioError(f"agents.limits: {mission.model.name} agents take no limits (double integrators only); remove it")
+    li = ag.section("limits")
+    limits = VehicleLimits(li.number("max_speed", positive=True), li.number("max_acceleration", positive=True))
+    li.finish()
+    return limits
+
+
 def read_world(top: Section, ag: Section, mission: Mission) -> World:
     n, model, dim = mission.n_agents, mission.model, mission.model.position_dimension
     initial_positions = read_start_positions(ag, n, dim, top.integer("seed", 0, minimum=0, maximum=MAX_SEED))
@@ -207,4 +220,5 @@ def read_world(top: Section, ag: Section, mission: Mission) -> World:
         seed=top.integer("seed", 0, minimum=0, maximum=MAX_SEED),
         commands=tuple(commands),
         sensors=read_sensors(top.section("sensors", {})),
+        limits=read_limits(ag, mission),
     )

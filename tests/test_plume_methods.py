@@ -1,0 +1,93 @@
+"""The methods the benchmark flies in filament plumes beside the swarm (docs/beyond.md, section 7), and the
+bodies' limits every method flies with (agents.limits)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from field_server.independent_robots import run_surge_cast
+from field_server.truth import TruthSimulator
+from swarm_agent.core.errors import ScenarioError
+from swarm_agent.core.scenario import Scenario, scenario_from_dict
+from swarm_agent.core.surge_cast import SurgeCastConfig, SurgeCastState, wanted_velocities
+
+ROOT = Path(__file__).resolve().parents[1]
+SCENARIO = ROOT / "scenarios/beyond/filament_meandering.yaml"
+SOURCE = np.array([-24.0, 18.0])
+LIMITS = {"max_speed": 1.0, "max_acceleration": 1.0}
+
+
+def plume_scenario(duration_s: float, laminar: bool = False, **agents: object) -> Scenario:
+    data = yaml.safe_load(SCENARIO.read_text())
+    data["duration_s"] = duration_s
+    data["agents"].update(agents)
+    if laminar:  # field_server.plume_classes' filament_laminar
+        data["field"]["filaments"].update(release_rate=5.0, turbulence=0.05)
+        data["field"]["filaments"]["wind"]["meander_deg"] = 5.0
+    return scenario_from_dict(data)
+
+
+def test_the_bodies_saturate_at_their_acceleration_and_speed_limits() -> None:
+    truth = TruthSimulator(plume_scenario(10.0, limits=LIMITS))
+    push = np.tile([[30.0, -40.0]], (7, 1))  # 50 m/s^2 asked
+    speeds, changes = [], []
+    for _ in range(60):
+        before = truth.velocities.copy()
+        truth.advance(push)
+        speeds.append(np.linalg.norm(truth.velocities, axis=1))
+        changes.append(np.linalg.norm(truth.velocities - before, axis=1) / truth.period)
+    assert max(np.max(c) for c in changes) == pytest.approx(1.0)  # 1 m/s^2 at most
+    assert np.max(speeds) == pytest.approx(1.0) and np.min(speeds[-1]) == pytest.approx(1.0)  # reached and held
+    assert np.allclose(truth.velocities / np.linalg.norm(truth.velocities, axis=1, keepdims=True), [0.6, -0.8])
+    unlimited = TruthSimulator(plume_scenario(10.0))
+    unlimited.advance(push)
+    assert np.linalg.norm(unlimited.velocities[0]) == pytest.approx(50.0 * unlimited.period)
+
+
+def test_limits_are_refused_for_other_models_and_without_their_keys() -> None:
+    data = yaml.safe_load(SCENARIO.read_text())
+    data["agents"].update(model="unicycle", limits=LIMITS)
+    with pytest.raises(ScenarioError, match="agents.limits: unicycle agents take no limits"):
+        scenario_from_dict(data)
+    with pytest.raises(ScenarioError, match=r"agents\.limits\.max_speed"):
+        plume_scenario(10.0, limits={"max_acceleration": 1.0})
+
+
+def test_surge_cast_surges_upwind_on_a_detection_then_casts_crosswind_in_growing_legs() -> None:
+    config = SurgeCastConfig(speed=1.0, surge_time_s=1.0, first_leg_s=2.0, leg_growth=1.5)
+    state, wind = SurgeCastState.initial(1), np.array([[2.0, 0.0]])  # blowing towards +x: upwind is -x
+    legs: list[tuple[float, tuple[float, float]]] = []
+    for k in range(300):  # 0.05 s steps; one detection at t = 0
+        t = 0.05 * k
+        wanted, state, surging = wanted_velocities(config, state, t, np.array([1.0 if k == 0 else 0.0]), wind)
+        direction = (round(float(wanted[0, 0]), 6), round(float(wanted[0, 1]), 6))
+        if not legs or legs[-1][1] != direction:
+            legs.append((t, direction))
+        assert bool(surging[0]) == (t < 1.0)
+    starts = [t for t, _ in legs]
+    assert [d for _, d in legs[:4]] == [(-1.0, 0.0), (0.0, -1.0), (0.0, 1.0), (0.0, -1.0)]  # upwind, then side to side
+    assert np.allclose(np.diff(starts[1:5]), [2.0, 3.0, 4.5], atol=0.051)  # each leg 1.5 times the one before
+
+
+def test_surge_cast_robots_find_a_steady_plume_at_about_the_straight_line_time() -> None:
+    """Seven independent robots 30 m downwind, 1 m/s at most: most reach 2 m of the source, none is far."""
+    run = run_surge_cast(plume_scenario(60.0, laminar=True, limits=LIMITS), record_every=1)
+    distance = np.linalg.norm(run.positions[:, :, :2] - SOURCE, axis=-1)
+    arrived = distance < 2.0
+    assert arrived.any(axis=0).sum() >= 5 and distance.min(axis=0).max() < 3.0, distance.min(axis=0)
+    came = arrived.any(axis=0)
+    first = run.time[np.argmax(arrived, axis=0)][came]
+    late = first / (distance[0, came] - 2.0)  # the straight line at 1 m/s
+    assert np.median(late) < 1.6, first
+    assert np.linalg.norm(run.velocities, axis=-1).max() <= 1.0 + 1e-9
+
+
+def test_surge_cast_needs_anemometers() -> None:
+    data = yaml.safe_load(SCENARIO.read_text())
+    del data["sensors"]["anemometer"]
+    with pytest.raises(ScenarioError, match="surge-cast flies double integrators with anemometers"):
+        run_surge_cast(scenario_from_dict(data))
