@@ -30,3 +30,10 @@ python3-foxglove-sdk-pip:
   ubuntu:
     pip:
       packages: [foxglove-sdk]
+python3-distributed-pip:
+  debian:
+    pip:
+      packages: [dask, distributed]
+  ubuntu:
+    pip:
+      packages: [dask, distributed]

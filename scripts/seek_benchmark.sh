@@ -1,8 +1,11 @@
 #!/usr/bin/env bash
-# How often each method finds the global maximum on random fields of four classes (batch simulator):
-# fixed formation (thesis), adaptive formation scale, true gradient, centralised least squares, and the
-# fixed formation at its widest. Writes DIR/beyond.json, runs.csv, table.md, beyond_<class>.png.
-# Usage: scripts/seek_benchmark.sh [--count N] [--out DIR] [--seed S] [--duration SECONDS] [--jobs J] [--base SCENARIO]
+# How often each method finds the source on random fields of eight classes (batch simulator): four smooth
+# ones (fixed formation of the thesis, adaptive formation scale, true gradient, centralised least squares,
+# the widest formation, no fixed shape) and four filament plumes (the swarm beside one and N surge-casters).
+# Writes DIR/beyond.json, runs.csv, table.md, beyond_<class>.png. The runs go to a local Dask cluster (one
+# worker per core) or to the one at --scheduler (docs/beyond.md, "On a cluster").
+# Usage: scripts/seek_benchmark.sh [--count N] [--out DIR] [--seed S] [--duration SECONDS] [--classes A,B,...]
+#                                  [--jobs J | --scheduler ADDRESS] [--base SCENARIO]
 set -euo pipefail
 source "$(dirname "$0")/caller_paths.sh"
 cd "$(dirname "$0")/.."

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Parameter sweep over the batch simulator, writing sweep.csv and sweep.png.
-# Usage: scripts/sweep.sh SCENARIO --vary KEY=V1,V2,... [--vary ...] [--metric NAME] [--out DIR]
+# Usage: scripts/sweep.sh SCENARIO --vary KEY=V1,V2,... [--vary ...] [--metric NAME] [--out DIR] [--jobs J | --scheduler ADDRESS]
+# The runs go to a local Dask cluster (one worker per core) or to the one at --scheduler (docs/beyond.md).
 # e.g.   scripts/sweep.sh scenarios/thesis/ch2_estimators.yaml --vary scale=0.5,1,2 --vary estimator.method=unweighted,weighted,average
 set -euo pipefail
 source "$(dirname "$0")/caller_paths.sh"

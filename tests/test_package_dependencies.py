@@ -19,7 +19,12 @@ SYSTEM_KEYS = {
     "websockets": "python3-websockets",
 }  # fmt: skip
 # Imports without a rosdistro key: our own pip keys (ros2_ws/rosdep.yaml) ...
-PIP_KEYS = {"control": "python3-control-pip", "mcap": "python3-mcap-pip", "foxglove": "python3-foxglove-sdk-pip"}
+PIP_KEYS = {
+    "control": "python3-control-pip",
+    "mcap": "python3-mcap-pip",
+    "foxglove": "python3-foxglove-sdk-pip",
+    "distributed": "python3-distributed-pip",
+}
 # ... and one that comes with another's system package (Debian's and Ubuntu's python3-matplotlib depend on it).
 WITH_ANOTHER = {"contourpy": "python3-matplotlib"}
 ROS_PACKAGES = {

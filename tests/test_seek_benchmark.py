@@ -1,64 +1,126 @@
-"""scripts/seek_benchmark.sh: a small run writes what docs/beyond.md is made from, and its numbers are
-the runs' (re-run one and compare)."""
+"""scripts/seek_benchmark.sh: a small run writes what docs/beyond.md is made from, its numbers are the runs'
+(re-run one and compare), and a Dask scheduler and worker started as processes give the same results."""
 
 from __future__ import annotations
 
 import csv
 import json
+import socket
 import subprocess
+import time
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 from conftest import ROOT
-from field_server import seek_benchmark
+from field_server import benchmark_fields, seek_benchmark
 from field_server.fields import ScalarField
+
+SMALL = ["--count", "2", "--duration", "10"]
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
 
 
 @pytest.mark.ros
-def test_a_small_benchmark_writes_rates_intervals_runs_and_figures(tmp_path: Path) -> None:
-    out = tmp_path / "bench"
+def test_a_small_benchmark_writes_rates_intervals_runs_and_figures_and_a_dask_cluster_gives_the_same(tmp_path: Path) -> None:
+    out = tmp_path / "local"
     proc = subprocess.run(
-        [str(ROOT / "scripts" / "seek_benchmark.sh"), "--count", "2", "--duration", "10", "--out", str(out)],
-        capture_output=True,
-        text=True,
-        timeout=900,
+        [str(ROOT / "scripts" / "seek_benchmark.sh"), *SMALL, "--out", str(out)], capture_output=True, text=True, timeout=900
     )
     assert proc.returncode == 0, proc.stderr
     report = json.loads((out / "beyond.json").read_text())
-    assert report["config"] == {"count": 2, "seed": 1, "duration_s": 10.0, "base": seek_benchmark.BASE}
-    assert set(report["classes"]) == set(seek_benchmark.CLASSES)
+    classes = list(benchmark_fields.CLASSES)
+    assert report["config"] == {"count": 2, "seed": 1, "duration_s": 10.0, "base": seek_benchmark.BASE, "classes": classes}
+    assert set(report["classes"]) == set(classes) and set(report["intermittency"]) == set(benchmark_fields.PLUME_CLASSES)
+    assert report["intermittency"]["filament_laminar"] >= 0.8 > report["intermittency"]["filament_intermittent"]
     rows = list(csv.DictReader((out / "runs.csv").read_text().splitlines()))
-    assert len(rows) == 2 * len(seek_benchmark.CLASSES) * len(seek_benchmark.METHODS)
+    assert len(rows) == 2 * sum(len(seek_benchmark.methods_of(k)) for k in classes)
     for kind, methods in report["classes"].items():
-        assert set(methods) == set(seek_benchmark.METHODS)
+        assert set(methods) == set(seek_benchmark.methods_of(kind))
         for method, m in methods.items():
             mine = [r for r in rows if r["class"] == kind and r["method"] == method]
             assert m["count"] == 2 and m["successes"] == sum(r["success"] == "True" for r in mine)
             assert m["success_rate"] == m["successes"] / 2
             assert 0.0 <= m["interval"][0] <= m["success_rate"] <= m["interval"][1] <= 1.0
+            assert (m["arrival_ratio_median"] is None) == (m["successes"] < 1)  # failures count as not arriving
         assert (out / f"beyond_{kind}.png").stat().st_size > 10_000
-    assert "| spatial_noise | adaptive |" in (out / "table.md").read_text()
+    table = (out / "table.md").read_text()
+    assert "| spatial_noise | adaptive |" in table and "| filament_meandering (" in table and "| surge_cast_n |" in table
     # one row again, by hand: the same field, the same run, the same numbers
     row = next(r for r in rows if r["class"] == "spatial_noise" and r["method"] == "adaptive" and r["field"] == "1")
-    again = seek_benchmark.run_one(("spatial_noise", 1, "adaptive", 1, 10.0, str(ROOT / seek_benchmark.BASE)))
-    assert float(row["final_distance_m"]) == again["final_distance_m"]
+    again, _ = seek_benchmark.run_one(("spatial_noise", 1, "adaptive", 1, 10.0, str(ROOT / seek_benchmark.BASE)))
+    assert float(row["final_distance_m"]) == again[0]["final_distance_m"]
     assert float(row["start_distance_m"]) > 15.0  # the fields put the source 20-35 m from the start
+    surge = [r for r in rows if r["class"] == "filament_two_sources" and r["field"] == "0" and r["method"].startswith("surge")]
+    assert float(surge[1]["final_distance_m"]) <= float(surge[0]["final_distance_m"])  # N robots: the best of them
+
+    # The same benchmark on a scheduler and a worker of their own, on loopback
+    port = free_port()
+    dask = str(ROOT / ".venv" / "bin" / "dask")
+    address = f"tcp://127.0.0.1:{port}"
+    scheduler, worker = (
+        subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, cwd=tmp_path)
+        for argv in (
+            [dask, "scheduler", "--host", "127.0.0.1", "--port", str(port), "--no-dashboard"],
+            [dask, "worker", address, "--host", "127.0.0.1", "--nthreads", "1", "--nworkers", "2", "--no-dashboard"],
+        )
+    )
+    try:
+        time.sleep(1.0)
+        cluster = tmp_path / "cluster"
+        args = [str(ROOT / "scripts" / "seek_benchmark.sh"), *SMALL, "--out", str(cluster), "--scheduler", address]
+        proc = subprocess.run(args, capture_output=True, text=True, timeout=900)
+        assert proc.returncode == 0, proc.stderr
+        assert (cluster / "beyond.json").read_text() == (out / "beyond.json").read_text()
+        assert (cluster / "runs.csv").read_text() == (out / "runs.csv").read_text()
+    finally:
+        for p in (worker, scheduler):
+            p.terminate()
+            p.wait(timeout=30)
 
 
-def test_every_class_draws_a_field_with_a_global_maximum_away_from_the_start() -> None:
-    for kind in seek_benchmark.CLASSES:
+def test_every_class_draws_a_field_with_a_source_away_from_the_start() -> None:
+    for kind in benchmark_fields.CLASSES:
         for index in range(3):
-            field = ScalarField(seek_benchmark.draw_field(kind, 1, index))
-            top = field.source_position()
-            assert 5.0 < np.linalg.norm(top) < 40.0, (kind, index, top)  # a decoy may be the highest
-            assert field.value(top) >= field.value(np.zeros(2))
+            config = benchmark_fields.draw_field(kind, 1, index)
+            tops = benchmark_fields.sources(config)
+            assert np.all((np.linalg.norm(tops, axis=1) > 5.0) & (np.linalg.norm(tops, axis=1) < 50.0)), (kind, index, tops)
+            if config.filaments is None:  # a decoy may be the highest
+                assert ScalarField(config).value(tops[0]) >= ScalarField(config).value(np.zeros(2))
+            else:  # the plume blows from the source towards the start
+                wind = config.filaments.wind
+                towards = np.deg2rad(wind.direction_deg)
+                assert np.dot([np.cos(towards), np.sin(towards)], -tops[0] / np.linalg.norm(tops[0])) > np.cos(np.deg2rad(11))
+                assert len(tops) == (2 if kind == "filament_two_sources" else 1)
+
+
+def test_the_smooth_classes_draw_the_fields_of_the_first_benchmark() -> None:
+    """Adding the plume classes left the earlier classes' fields as docs/beyond.md's table measured them."""
+    noise = benchmark_fields.draw_field("spatial_noise", 1, 0).spatial_noise
+    decoys = benchmark_fields.draw_field("multi_source", 1, 0).components
+    assert noise is not None and len(decoys) == 3
+    rng = np.random.default_rng([1, 1, 0])  # the first version's draws: angle, distance, then the noise's seed
+    rng.uniform(0.0, 2.0 * np.pi), rng.uniform(*benchmark_fields.DISTANCE_M)
+    assert noise.seed == int(rng.integers(0, 2**31))
+    rng = np.random.default_rng([1, 2, 0])  # angle, distance, then each decoy's angle and distance
+    rng.uniform(0.0, 2.0 * np.pi), rng.uniform(*benchmark_fields.DISTANCE_M)
+    a, d = rng.uniform(0.0, 2.0 * np.pi), rng.uniform(*benchmark_fields.DECOY_DISTANCE_M)
+    assert decoys[1].center == pytest.approx((d * np.cos(a), d * np.sin(a)))
 
 
 @pytest.mark.ros
 def test_bad_options_are_refused_with_exit_2(tmp_path: Path) -> None:
-    for args in (["--count", "0"], ["--duration", "20.01"], ["--base", str(ROOT / "scenarios" / "level_curve.yaml")]):
+    for args in (
+        ["--count", "0"],
+        ["--duration", "20.01"],
+        ["--classes", "filament_laminar,smoke"],
+        ["--base", str(ROOT / "scenarios" / "level_curve.yaml")],
+    ):
         proc = subprocess.run(
             [str(ROOT / "scripts" / "seek_benchmark.sh"), *args, "--out", str(tmp_path / "x")],
             capture_output=True,

@@ -21,6 +21,8 @@
   <exec_depend>python3-yaml</exec_depend>
   <!-- contourpy (truth_view: the level curve) comes with matplotlib -->
   <exec_depend>python3-matplotlib</exec_depend>
+  <!-- dask and distributed (cluster_runs: the benchmark's and sweeps' runs) -->
+  <exec_depend>python3-distributed-pip</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 

@@ -20,6 +20,7 @@ from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.collections import LineCollection  # noqa: E402
 
 from field_server.fields import ScalarField  # noqa: E402
+from field_server.filament_plume import FilamentPlume  # noqa: E402
 from field_server.metrics import source_track  # noqa: E402
 from field_server.trajectories import Trajectories  # noqa: E402
 from swarm_agent.core.scenario import Scenario  # noqa: E402
@@ -221,24 +222,40 @@ METHOD_COLOURS = {
     "centralised": "tab:purple",
     "wide": "tab:orange",
     "free": "tab:cyan",
+    "surge_cast": "tab:brown",
+    "surge_cast_n": "tab:pink",
 }
 
 
-def plot_benchmark_class(kind: str, field: ScalarField, paths: dict[str, np.ndarray], summary: dict, path: Path) -> None:
-    """One class of the seek benchmark: each method's centroid path on the class's first field over its
-    contours, and every method's success rate with its 95 % interval (docs/beyond.md)."""
+def plot_benchmark_class(
+    kind: str, background: ScalarField | FilamentPlume, paths: dict[str, np.ndarray], summary: dict, path: Path
+) -> None:
+    """One class of the seek benchmark: each method's path on the class's first field (the centroid; a
+    single robot's; of N robots, the one that ends nearest) over the field's contours or a snapshot of
+    its filament plume, and every method's success rate with its 95 % interval (docs/beyond.md)."""
     fig, (ax_xy, ax_rate) = plt.subplots(1, 2, figsize=(13, 5.5), gridspec_kw={"width_ratios": [1.3, 1]})
-    top = field.source_position()
-    every = np.concatenate(list(paths.values()) + [top[None, :]])
+    if isinstance(background, FilamentPlume):
+        tops = background.sources
+        shown = background.positions
+    else:
+        tops = background.source_position()[None, :]
+        shown = np.zeros((0, 2))
+    every = np.concatenate([*paths.values(), tops])
     lo, hi = every.min(axis=0) - 10, every.max(axis=0) + 10
-    gx, gy = np.meshgrid(np.linspace(lo[0], hi[0], 300), np.linspace(lo[1], hi[1], 300))
-    ax_xy.contourf(gx, gy, field.value(np.stack([gx, gy], axis=-1)), levels=30, cmap="Greys", alpha=0.7)
+    if isinstance(background, FilamentPlume):
+        inside = np.all((shown > lo) & (shown < hi), axis=1)
+        points_per_m = 72 * 5.0 / (hi - lo).max()  # the axes are about 5 inches across
+        size = (2 * points_per_m * background.radii[inside]) ** 2  # a disc of each filament's radius
+        ax_xy.scatter(*shown[inside].T, s=size, color="0.5", alpha=0.25, lw=0, label="filaments (snapshot)")
+    else:
+        gx, gy = np.meshgrid(np.linspace(lo[0], hi[0], 300), np.linspace(lo[1], hi[1], 300))
+        ax_xy.contourf(gx, gy, background.value(np.stack([gx, gy], axis=-1)), levels=30, cmap="Greys", alpha=0.7)
     for method, centroid in paths.items():
         ax_xy.plot(centroid[:, 0], centroid[:, 1], color=METHOD_COLOURS[method], lw=1.4, label=method)
         ax_xy.plot(*centroid[-1], "o", color=METHOD_COLOURS[method], ms=5)
-    ax_xy.plot(*top, "y*", ms=16, mec="k", label="global maximum")
+    ax_xy.plot(*tops.T, "y*", ms=16, mec="k", ls="none", label="source" if len(tops) > 1 else "global maximum")
     ax_xy.plot(0, 0, "ks", ms=5, label="start")
-    ax_xy.set(xlabel="x [m]", ylabel="y [m]", title=f"{kind}: centroid paths on field 0", aspect="equal")
+    ax_xy.set(xlabel="x [m]", ylabel="y [m]", title=f"{kind}: paths on field 0", aspect="equal", xlim=(lo[0], hi[0]))
     ax_xy.legend(fontsize=7, loc="best")
     methods = list(summary)
     rates = np.array([summary[m]["success_rate"] for m in methods])

@@ -1,12 +1,11 @@
-"""How often each method finds the global maximum, on random fields of four classes:
-``scripts/seek_benchmark.sh [--count N] [--out DIR]`` (docs/beyond.md).
+"""How often each method finds the source, on random fields of eight classes:
+``scripts/seek_benchmark.sh [--count N] [--out DIR] [--classes ...] [--jobs J | --scheduler ADDRESS]`` (docs/beyond.md).
 
-Every run is the batch simulator (which the ROS swarm equals) flying the mission of
-``--base`` (by default scenarios/beyond/spatial_noise_adaptive.yaml: seven double integrators, the thesis' shape at a quarter
-of its size, consensus filters, light sensor noise; its formation_scale settings are the adaptive
-method's) in a field drawn for it. Per class, N fields are
-drawn from a generator seeded by (--seed, class, field number), so a run of the script is reproducible
-and its fields are the same for every method. The methods:
+Every run is the batch simulator (which the ROS swarm equals) flying the mission of ``--base`` (by default
+scenarios/beyond/spatial_noise_adaptive.yaml: seven double integrators, the thesis' shape at a quarter of
+its size, consensus filters, light sensor noise; its formation_scale settings are the adaptive method's)
+in a field drawn for it (field_server.benchmark_fields: four smooth classes, four filament plumes). The
+methods of the smooth classes:
 
 - ``fixed``: the thesis' fixed formation with the distributed gradient estimate;
 - ``adaptive``: the same with the adaptive formation scale (core.formation_scale);
@@ -16,10 +15,18 @@ and its fields are the same for every method. The methods:
 - ``free``: no fixed shape (core.flocking): springs along the graph's edges, of the rest length of the
   formation's mean edge, with the distributed gradient estimate.
 
-A run succeeds when the formation's centroid ends within 2 m of the field's global maximum. DIR gets
-beyond.json (per class and method: success rate with its 95 % Wilson interval, and the medians of the
-time to success, the distance the centroid travelled and the final distance), runs.csv (one row per
-run), beyond_<class>.png (example trajectories and the success rates) and table.md.
+In the plume classes every method flies the same limited bodies with MOX sensors and anemometers:
+``fixed``, ``adaptive``, ``true_gradient`` (of what the sensors read), ``surge_cast`` (one robot, at the
+swarm's start centroid, core.surge_cast) and ``surge_cast_n`` (as many independent surge-casters as the
+swarm has agents; scored by the one that does best).
+
+A run succeeds when the formation's centroid (a robot) ends within 2 m of a source (the global maximum of
+a smooth field). Its arrival ratio is the time it first came within 2 m over the straight-line time at
+REFERENCE_SPEED; a failure counts as never arriving. DIR gets beyond.json (per class and method: success
+rate with its 95 % Wilson interval, the arrival ratio's median and 90th percentile, the medians of the
+time to success, the distance travelled and the final distance; per plume class its intermittency),
+runs.csv (one row per run), beyond_<class>.png (example paths and the success rates) and table.md. The
+runs go to a Dask cluster (field_server.cluster_runs): a local one by default.
 """
 
 from __future__ import annotations
@@ -29,59 +36,37 @@ import csv
 import dataclasses
 import json
 import math
-import os
 import sys
 import time
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
 from scipy.stats import binomtest
 
+from field_server import cluster_runs, plume_classes
 from field_server.baselines import load_source_seeking_scenario
 from field_server.batch import run_batch
+from field_server.benchmark_fields import CLASSES, PLUME_CLASSES, draw_field, plume_world, sources
 from field_server.fields import ScalarField
+from field_server.filament_plume import FilamentPlume
+from field_server.independent_robots import SURGE_CAST, run_surge_cast
 from field_server.plotting import plot_benchmark_class
 from swarm_agent.core.errors import ScenarioError
-from swarm_agent.core.scenario import FieldConfig, FormationScaleConfig, GaussianComponent, Scenario, load_scenario
-from swarm_agent.core.scenario.schema import Plume, SpatialNoise
+from swarm_agent.core.scenario import FieldConfig, FormationScaleConfig, Scenario, load_scenario
+from swarm_agent.core.surge_cast import SurgeCastConfig
 
 BASE = "scenarios/beyond/spatial_noise_adaptive.yaml"
-CLASSES = ("one_source", "spatial_noise", "multi_source", "plume")
-METHODS = ("fixed", "adaptive", "true_gradient", "centralised", "wide", "free")
+SWARM_METHODS = ("fixed", "adaptive", "true_gradient", "centralised", "wide", "free")
+PLUME_METHODS = ("fixed", "adaptive", "true_gradient", "surge_cast", "surge_cast_n")
+METHODS = tuple(dict.fromkeys(SWARM_METHODS + PLUME_METHODS))
 SUCCESS_RADIUS_M = 2.0
+REFERENCE_SPEED = 1.0  # [m/s] the straight line's speed: the plume classes' speed limit (benchmark_fields.PLUME_LIMITS)
 RECORD_EVERY = 10  # steps between recorded samples (0.5 s at 20 Hz): enough for distances and times
-MAIN_AMPLITUDE, MAIN_SIGMA_M = 3.0, 15.0  # the source of every class but the plume
-DISTANCE_M = (20.0, 35.0)  # the source's distance from the start, drawn uniformly
-NOISE_STD, NOISE_LENGTH_M = 0.3, 3.0  # spatial_noise
-DECOYS, DECOY_AMPLITUDE, DECOY_SIGMA_M, DECOY_DISTANCE_M = 2, (1.0, 2.0), (4.0, 8.0), (8.0, 20.0)  # multi_source
-WIND_SPEED, WIND_JITTER_DEG, DIFFUSIVITY, PUFF_WIDTH_M, PLUME_LENGTH_M = 1.0, 10.0, 0.5, 2.0, 60.0  # plume
+INTERMITTENCY_FIELDS = 3  # a plume class's intermittency is measured on its first fields' plumes
 
 
-def draw_field(kind: str, seed: int, index: int) -> FieldConfig:
-    """Field ``index`` of class ``kind``; the swarm starts around the origin."""
-    rng = np.random.default_rng([seed, CLASSES.index(kind), index])
-    angle, distance = rng.uniform(0.0, 2.0 * np.pi), rng.uniform(*DISTANCE_M)
-    centre = (distance * math.cos(angle), distance * math.sin(angle))
-    main = GaussianComponent(MAIN_AMPLITUDE, centre, (MAIN_SIGMA_M, MAIN_SIGMA_M))
-    if kind == "one_source":
-        return FieldConfig((main,))
-    if kind == "spatial_noise":
-        low = (min(0.0, centre[0]) - 20.0, min(0.0, centre[1]) - 20.0)
-        high = (max(0.0, centre[0]) + 20.0, max(0.0, centre[1]) + 20.0)
-        noise_seed = int(rng.integers(0, 2**31))
-        return FieldConfig((main,), spatial_noise=SpatialNoise(NOISE_STD, NOISE_LENGTH_M, (low, high), noise_seed))
-    if kind == "multi_source":
-        decoys = []
-        for _ in range(DECOYS):
-            a, d = rng.uniform(0.0, 2.0 * np.pi), rng.uniform(*DECOY_DISTANCE_M)
-            sigma = rng.uniform(*DECOY_SIGMA_M)
-            decoys.append(GaussianComponent(rng.uniform(*DECOY_AMPLITUDE), (d * math.cos(a), d * math.sin(a)), (sigma, sigma)))
-        return FieldConfig((main, *decoys))
-    # plume: released at the centre, blowing towards the start (give or take the jitter), so the swarm starts in it
-    heading = angle + np.pi + np.deg2rad(rng.uniform(-WIND_JITTER_DEG, WIND_JITTER_DEG))
-    wind = (WIND_SPEED * math.cos(heading), WIND_SPEED * math.sin(heading))
-    return FieldConfig((), plume=Plume(centre, wind, DIFFUSIVITY, PUFF_WIDTH_M, PLUME_LENGTH_M, MAIN_AMPLITUDE))
+def methods_of(kind: str) -> tuple[str, ...]:
+    return PLUME_METHODS if kind in PLUME_CLASSES else SWARM_METHODS
 
 
 def method_scenario(base: Scenario, method: str, field: FieldConfig, duration_s: float) -> tuple[Scenario, str]:
@@ -100,28 +85,77 @@ def method_scenario(base: Scenario, method: str, field: FieldConfig, duration_s:
     return sc, {"fixed": "distributed", "true_gradient": "true", "centralised": "centralised"}[method]
 
 
-def run_one(job: tuple[str, int, str, int, float, str]) -> dict:
-    """One run: class, field number, method; returns its row of runs.csv."""
-    kind, index, method, seed, duration_s, base_path = job
-    base = load_scenario(base_path)
-    field = draw_field(kind, seed, index)
+Job = tuple[str, int, str, int, float, str]  # class, field number, method, seed, duration [s], base scenario
+
+
+def scored_paths(method: str, positions: np.ndarray) -> dict[str, np.ndarray]:
+    """The paths (T, 2) a run is scored by: the swarm's centroid; for surge-cast, robot 0 alone
+    (``surge_cast``) and every robot (``surge_cast_n``: (T, N, 2), any one may arrive)."""
+    if method == "surge_cast":
+        return {"surge_cast": positions[:, :1, :2], "surge_cast_n": positions[:, :, :2]}
+    return {method: positions[:, :, :2].mean(axis=1, keepdims=True)}
+
+
+def fly(
+    kind: str, method: str, field: FieldConfig, base: Scenario, duration_s: float, surge_cast: SurgeCastConfig = SURGE_CAST
+) -> tuple[np.ndarray, np.ndarray, float | None]:
+    """One method's run in ``field``: the recorded positions (T, N, 3 or 2), their times, the largest formation scale."""
+    if method == "surge_cast":
+        sc = plume_world(base.replaced(field=field, duration_s=duration_s), kind)
+        robots = run_surge_cast(sc, surge_cast, record_every=RECORD_EVERY)
+        return robots.positions, robots.time, None
     sc, source = method_scenario(base, method, field, duration_s)
-    r = run_batch(sc, gradient_source=source, record_every=RECORD_EVERY)
-    top = ScalarField(field).source_position()
-    centroid = r.positions[:, :, :2].mean(axis=1)
-    distance = np.linalg.norm(centroid - top, axis=-1)
-    within = np.flatnonzero(distance < SUCCESS_RADIUS_M)
-    return {
-        "class": kind,
-        "field": index,
-        "method": method,
-        "success": bool(distance[-1] < SUCCESS_RADIUS_M),
-        "time_to_success_s": float(r.time[within[0]]) if len(within) and distance[-1] < SUCCESS_RADIUS_M else None,
-        "distance_travelled_m": float(np.linalg.norm(np.diff(centroid, axis=0), axis=-1).sum()),
-        "final_distance_m": float(distance[-1]),
-        "start_distance_m": float(distance[0]),
-        "largest_scale": float(r.formation_scales.max()),
-    }
+    swarm = run_batch(plume_world(sc, kind), gradient_source=source, record_every=RECORD_EVERY)
+    return swarm.positions, swarm.time, float(swarm.formation_scales.max())
+
+
+def run_one(job: Job) -> tuple[list[dict], dict[str, np.ndarray] | None]:
+    """One run (class, field number, method): its rows of runs.csv (surge-cast scores one robot and N),
+    and on field 0 the paths for the figure."""
+    kind, index, method, seed, duration_s, base_path = job
+    field = draw_field(kind, seed, index)
+    positions, times, scales = fly(kind, method, field, load_scenario(base_path), duration_s)
+    rows, figure = score(kind, index, method, field, positions, times, scales)
+    return rows, figure if index == 0 else None
+
+
+def score(
+    kind: str, index: int, method: str, field: FieldConfig, positions: np.ndarray, times: np.ndarray, scales: float | None
+) -> tuple[list[dict], dict[str, np.ndarray]]:
+    """A run's rows of runs.csv and the path of each scored method (the robot that ends nearest)."""
+    tops = sources(field)
+    rows, figure = [], {}
+    for name, points in scored_paths(method, positions).items():
+        distance = np.linalg.norm(points[:, :, None, :] - tops[None, None], axis=-1).min(axis=-1)  # (T, robots)
+        nearest = distance.min(axis=1)  # the nearest robot's (the centroid's) distance to the nearest source
+        within = np.flatnonzero(nearest < SUCCESS_RADIUS_M)
+        success = bool(nearest[-1] < SUCCESS_RADIUS_M)
+        first = float(times[within[0]]) if len(within) else None
+        straight = max(float(distance[0].min()) - SUCCESS_RADIUS_M, 0.0) / REFERENCE_SPEED
+        rows.append(
+            {
+                "class": kind,
+                "field": index,
+                "method": name,
+                "success": success,
+                "time_to_success_s": first if success else None,
+                "arrival_ratio": (first / straight if straight > 0 else 0.0) if success and first is not None else None,
+                "distance_travelled_m": float(np.linalg.norm(np.diff(points, axis=0), axis=-1).sum(axis=0).mean()),
+                "final_distance_m": float(nearest[-1]),
+                "start_distance_m": float(distance[0].min()),
+                "largest_scale": scales,
+            }
+        )
+        figure[name] = points[:, int(np.argmin(distance[-1]))]  # the robot that ends nearest
+    return rows, figure
+
+
+def measure_intermittency(job: tuple[str, int, int]) -> float:
+    """A plume class's field ``index``: the fraction of 300 s its fixed MOX sensor detects (plume_classes)."""
+    kind, index, seed = job
+    filaments = draw_field(kind, seed, index).filaments
+    assert filaments is not None
+    return plume_classes.intermittency(filaments)
 
 
 def median(values: list[float | None]) -> float | None:
@@ -129,21 +163,31 @@ def median(values: list[float | None]) -> float | None:
     return float(np.median(present)) if present else None
 
 
+def quantile_of_arrivals(ratios: list[float | None], q: float) -> float | None:
+    """The q-quantile of the arrival ratios, a failure counting as never arriving (None: that quantile did not arrive)."""
+    value = float(np.quantile([math.inf if v is None else v for v in ratios], q, method="inverted_cdf"))
+    return value if math.isfinite(value) else None
+
+
 def summarise(rows: list[dict]) -> dict:
-    """Per class and method: success rate, its 95 % Wilson interval, the medians."""
+    """Per class and method: success rate, its 95 % Wilson interval, the arrival ratios' median and 90th
+    percentile (failures as not arriving), the medians."""
     out: dict[str, dict] = {}
     for kind in CLASSES:
-        for method in METHODS:
+        for method in methods_of(kind):
             mine = [r for r in rows if r["class"] == kind and r["method"] == method]
             if not mine:
                 continue
             wins = sum(r["success"] for r in mine)
             ci = binomtest(wins, len(mine)).proportion_ci(confidence_level=0.95, method="wilson")
+            ratios = [r["arrival_ratio"] for r in mine]
             out.setdefault(kind, {})[method] = {
                 "success_rate": wins / len(mine),
                 "interval": [float(ci.low), float(ci.high)],
                 "successes": wins,
                 "count": len(mine),
+                "arrival_ratio_median": quantile_of_arrivals(ratios, 0.5),
+                "arrival_ratio_p90": quantile_of_arrivals(ratios, 0.9),
                 "median_time_to_success_s": median([r["time_to_success_s"] for r in mine]),
                 "median_distance_travelled_m": median([r["distance_travelled_m"] for r in mine]),
                 "median_final_distance_m": median([r["final_distance_m"] for r in mine]),
@@ -151,43 +195,61 @@ def summarise(rows: list[dict]) -> dict:
     return out
 
 
-def markdown_table(classes: dict) -> list[str]:
+def shown(value: float | None, digits: int) -> str:
+    return "-" if value is None else f"{value:.{digits}f}"
+
+
+def markdown_table(classes: dict, intermittency: dict[str, float]) -> list[str]:
     lines = [
-        "| class | method | success rate | 95 % interval | median time to success [s] | median distance travelled [m] |",
-        "|---|---|---|---|---|---|",
+        "| class | method | success rate | 95 % interval | arrival / straight line: median, p90 | "
+        "median time to success [s] | median distance travelled [m] |",
+        "|---|---|---|---|---|---|---|",
     ]
     for kind, methods in classes.items():
+        label = f"{kind} ({intermittency[kind]:.2f})" if kind in intermittency else kind
         for method, m in methods.items():
-            t = f"{m['median_time_to_success_s']:.0f}" if m["median_time_to_success_s"] is not None else "-"
             lo, hi = m["interval"]
             lines.append(
-                f"| {kind} | {method} | {m['successes']}/{m['count']} = {m['success_rate']:.2f} | {lo:.2f}-{hi:.2f} | {t} | "
-                f"{m['median_distance_travelled_m']:.0f} |"
+                f"| {label} | {method} | {m['successes']}/{m['count']} = {m['success_rate']:.2f} | {lo:.2f}-{hi:.2f} | "
+                f"{shown(m['arrival_ratio_median'], 1)}, {shown(m['arrival_ratio_p90'], 1)} | "
+                f"{shown(m['median_time_to_success_s'], 0)} | {shown(m['median_distance_travelled_m'], 0)} |"
             )
     return lines
 
 
-def example_runs(base: Scenario, kind: str, seed: int, duration_s: float) -> dict[str, np.ndarray]:
-    """The centroid paths of every method on the class's first field (for the figure)."""
+def figure_background(kind: str, seed: int, duration_s: float, period: float) -> ScalarField | FilamentPlume:
+    """Field 0 of class ``kind``: the field, or its filament plume half-way through the run."""
     field = draw_field(kind, seed, 0)
-    out = {}
-    for method in METHODS:
-        sc, source = method_scenario(base, method, field, duration_s)
-        out[method] = run_batch(sc, gradient_source=source, record_every=RECORD_EVERY).positions[:, :, :2].mean(axis=1)
-    return out
+    if field.filaments is None:
+        return ScalarField(field)
+    plume = FilamentPlume(field.filaments, period)
+    for _ in range(round(duration_s / 2 / period)):
+        plume.advance(period)
+    return plume
 
 
-def main(argv: list[str] | None = None) -> int:
+def parse_options(argv: list[str] | None) -> argparse.Namespace:
     parser = argparse.ArgumentParser(prog="seek_benchmark.sh", description=__doc__.splitlines()[0])
     parser.add_argument("--count", type=int, default=50, help="random fields per class (default 50)")
     parser.add_argument("--out", type=Path, default=Path("runs/seek_benchmark"), help="output directory")
     parser.add_argument("--seed", type=int, default=1, help="seed of the fields (default 1)")
     parser.add_argument("--duration", type=float, default=150.0, help="simulated seconds per run (default 150)")
-    parser.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="worker processes (default: one per core)")
+    parser.add_argument("--classes", default=",".join(CLASSES), help="comma-separated classes (default: all)")
     parser.add_argument("--base", default=BASE, help=f"the scenario whose mission flies every run (default {BASE})")
-    opts = parser.parse_args(argv)
-    if opts.count < 1 or opts.jobs < 1 or not 0 < opts.duration <= 3600 or opts.seed < 0:
-        print("error: --count and --jobs must be at least 1, --duration within (0, 3600] s, --seed not negative", file=sys.stderr)
+    cluster_runs.add_arguments(parser)
+    return parser.parse_args(argv)
+
+
+def main(argv: list[str] | None = None) -> int:
+    opts = parse_options(argv)
+    kinds = [k for k in opts.classes.split(",") if k]
+    unknown = [k for k in kinds if k not in CLASSES]
+    if opts.count < 1 or opts.jobs < 1 or not 0 < opts.duration <= 3600 or opts.seed < 0 or unknown or not kinds:
+        print(
+            "error: --count and --jobs must be at least 1, --duration within (0, 3600] s, --seed not negative, "
+            f"--classes among {', '.join(CLASSES)}" + (f" ({', '.join(unknown)}?)" if unknown else ""),
+            file=sys.stderr,
+        )
         return 2
     try:
         base = load_source_seeking_scenario(opts.base, "the benchmark seeks sources")
@@ -202,33 +264,50 @@ def main(argv: list[str] | None = None) -> int:
         )
         return 2
     opts.out.mkdir(parents=True, exist_ok=True)
-    jobs = [(k, i, m, opts.seed, opts.duration, str(opts.base)) for k in CLASSES for i in range(opts.count) for m in METHODS]
+    base_path = str(Path(opts.base).resolve())
+    jobs = [
+        (k, i, m, opts.seed, opts.duration, base_path)
+        for k in kinds
+        for i in range(opts.count)
+        for m in methods_of(k)
+        if m != "surge_cast_n"  # scored from the surge_cast run
+    ]
+    plume_kinds = [k for k in kinds if k in PLUME_CLASSES]
+    plumes = [(k, i, opts.seed) for k in plume_kinds for i in range(min(opts.count, INTERMITTENCY_FIELDS))]
     started = time.perf_counter()
-    rows = []
-    with ProcessPoolExecutor(max_workers=opts.jobs) as pool:
-        for n, row in enumerate(pool.map(run_one, jobs, chunksize=4), start=1):
-            rows.append(row)
-            if n % 20 == 0 or n == len(jobs):
-                print(f"{n}/{len(jobs)} runs, {time.perf_counter() - started:.0f} s", flush=True)
+    try:
+        with cluster_runs.cluster_client(opts.jobs, opts.scheduler) as client:
+            fractions = cluster_runs.run_all(measure_intermittency, plumes, client)
+            runs = cluster_runs.run_all(run_one, jobs, client, lambda line: print(line, flush=True))
+    except OSError as exc:  # a scheduler that cannot be reached
+        print(f"error: --scheduler {opts.scheduler}: {exc}", file=sys.stderr)
+        return 2
+    rows = [row for mine, _ in runs for row in mine]
+    of_class = [job[0] for job in plumes]
+    intermittency = {k: float(np.mean([f for c, f in zip(of_class, fractions, strict=True) if c == k])) for k in plume_kinds}
     with open(opts.out / "runs.csv", "w", newline="") as f:
         writer = csv.DictWriter(f, fieldnames=list(rows[0]))
         writer.writeheader()
         writer.writerows(rows)
     classes = summarise(rows)
-    config = {"count": opts.count, "seed": opts.seed, "duration_s": opts.duration, "base": str(opts.base)}
-    report = {"config": config, "success_radius_m": SUCCESS_RADIUS_M, "classes": classes}
+    config = {"count": opts.count, "seed": opts.seed, "duration_s": opts.duration, "base": str(opts.base), "classes": kinds}
+    report = {
+        "config": config,
+        "success_radius_m": SUCCESS_RADIUS_M,
+        "reference_speed_m_s": REFERENCE_SPEED,
+        "intermittency": intermittency,
+        "classes": classes,
+    }
     (opts.out / "beyond.json").write_text(json.dumps(report, indent=2) + "\n")
-    table = markdown_table(classes)
+    table = markdown_table(classes, intermittency)
     (opts.out / "table.md").write_text("\n".join(table) + "\n")
-    for kind in CLASSES:
-        field = draw_field(kind, opts.seed, 0)
-        plot_benchmark_class(
-            kind,
-            ScalarField(field),
-            example_runs(base, kind, opts.seed, opts.duration),
-            classes[kind],
-            opts.out / f"beyond_{kind}.png",
-        )
+    for kind in kinds:
+        paths = {}
+        for job, (_, figure) in zip(jobs, runs, strict=True):
+            if job[0] == kind and figure is not None:
+                paths.update(figure)
+        background = figure_background(kind, opts.seed, opts.duration, base.mission.control_period_s)
+        plot_benchmark_class(kind, background, paths, classes[kind], opts.out / f"beyond_{kind}.png")
     print("\n".join(table))
     print(f"wrote {opts.out}/beyond.json, runs.csv, table.md and beyond_<class>.png in {time.perf_counter() - started:.0f} s")
     return 0

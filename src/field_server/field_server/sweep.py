@@ -6,7 +6,8 @@ size) is validated and run; ``sweep.csv`` gets one row per run with the
 varied values, the summary.json numbers and two error measures, and
 ``sweep.png`` plots a metric against the first varied key, one line per
 combination of the others. Example: formation scale against gradient error,
-or the filters' beta against their tracking error.
+or the filters' beta against their tracking error. The runs go to a Dask cluster
+(field_server.cluster_runs): a local one of ``--jobs`` workers by default, or ``--scheduler ADDRESS``.
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from field_server import cluster_runs
 from field_server.batch import BatchResult, run_batch
 from field_server.fields import ScalarField
 from field_server.metrics import summarise
@@ -61,8 +63,16 @@ def parse_vary(items: list[str]) -> dict[str, list]:
     return grid
 
 
-def sweep(data: dict, source: str, grid: dict[str, list]) -> list[dict]:
-    """Validate every combination first (a bad one stops the sweep before anything runs), then run them."""
+def run_combination(job: tuple[dict, Scenario]) -> dict:
+    """One combination's row of sweep.csv: its varied values, the summary's metrics, the error measures."""
+    changes, s = job
+    r = run_batch(s)
+    summary = summarise(s, r.time, r.positions, r.velocities, r.wall_time_s)
+    return changes | {m: summary.get(m) for m in METRICS} | error_measures(s, r)
+
+
+def combinations(data: dict, source: str, grid: dict[str, list]) -> list[tuple[dict, Scenario]]:
+    """Every combination of the grid, validated (a bad one stops the sweep before anything runs)."""
     keys = list(grid)
     scenarios = []
     for values in itertools.product(*grid.values()):
@@ -72,12 +82,7 @@ def sweep(data: dict, source: str, grid: dict[str, list]) -> list[dict]:
             scenarios.append((changes, scenario_from_dict(apply_changes(data, changes), f"{source} [{label}]")))
         except ScenarioError as exc:
             raise ScenarioError(f"{exc}") from None
-    rows = []
-    for changes, s in scenarios:
-        r = run_batch(s)
-        summary = summarise(s, r.time, r.positions, r.velocities, r.wall_time_s)
-        rows.append(changes | {m: summary.get(m) for m in METRICS} | error_measures(s, r))
-    return rows
+    return scenarios
 
 
 def write_csv(rows: list[dict], path: Path) -> None:
@@ -93,6 +98,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--vary", action="append", required=True, help="KEY=V1,V2,... (repeat for a grid)")
     parser.add_argument("--metric", default="gradient_rms_error", choices=METRICS, help="what sweep.png plots")
     parser.add_argument("--out", required=True)
+    cluster_runs.add_arguments(parser)
     opts = parser.parse_args(argv)
     try:
         grid = parse_vary(opts.vary)
@@ -100,9 +106,14 @@ def main(argv: list[str] | None = None) -> int:
             data = yaml.safe_load(Path(opts.scenario).read_text())
         except (OSError, yaml.YAMLError) as exc:
             raise ScenarioError(f"{opts.scenario}: cannot read the scenario ({exc})") from None
-        rows = sweep(data, opts.scenario, grid)
+        scenarios = combinations(data, opts.scenario, grid)
+        with cluster_runs.cluster_client(opts.jobs, opts.scheduler) as client:
+            rows = cluster_runs.run_all(run_combination, scenarios, client)
     except ScenarioError as exc:
         print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:  # a scheduler that cannot be reached
+        print(f"error: --scheduler {opts.scheduler}: {exc}", file=sys.stderr)
         return 2
     out = Path(opts.out)
     out.mkdir(parents=True, exist_ok=True)

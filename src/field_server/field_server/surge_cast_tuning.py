@@ -1,0 +1,87 @@
+"""The surge-cast baseline's tuning: a grid of its parameters flown on plume fields the benchmark does not use
+(docs/beyond.md, section 7). ``python -m field_server.surge_cast_tuning [--count N] [--seed S] [--out DIR]``
+
+Every combination of GRID flies ``--count`` fields of each of CLASSES, drawn with ``--seed`` (the benchmark
+uses seed 1; the tuning's default is TUNING_SEED), for the benchmark's time limit. Each combination is
+ranked by the success rate of one robot and of N robots together, then by the median arrival ratio. DIR
+gets tuning.csv (a row per combination); the table is printed, best first.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import dataclasses
+import itertools
+import sys
+from pathlib import Path
+
+from field_server import cluster_runs
+from field_server.benchmark_fields import draw_field
+from field_server.seek_benchmark import BASE, fly, quantile_of_arrivals, score
+from swarm_agent.core.scenario import load_scenario
+from swarm_agent.core.surge_cast import SurgeCastConfig
+
+TUNING_SEED = 1001
+CLASSES = ("filament_laminar", "filament_meandering", "filament_intermittent")
+GRID = {
+    "surge_time_s": (0.5, 1.0, 2.0, 4.0),
+    "first_leg_s": (1.0, 2.0, 4.0),
+    "leg_growth": (1.0, 1.2, 1.5, 2.0),
+}
+DURATION_S = 150.0
+
+
+def run_tuning(job: tuple[dict, str, int, int, str]) -> list[dict]:
+    """One combination on one field: the rows of one robot and of N robots."""
+    values, kind, index, seed, base_path = job
+    field = draw_field(kind, seed, index)
+    config = dataclasses.replace(SurgeCastConfig(), **values)
+    positions, times, _ = fly(kind, "surge_cast", field, load_scenario(base_path), DURATION_S, config)
+    rows, _ = score(kind, index, "surge_cast", field, positions, times, None)
+    return [values | row for row in rows]
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m field_server.surge_cast_tuning", description=__doc__.splitlines()[0])
+    parser.add_argument("--count", type=int, default=10, help="fields per class (default 10)")
+    parser.add_argument("--seed", type=int, default=TUNING_SEED, help=f"seed of the fields (default {TUNING_SEED})")
+    parser.add_argument("--out", type=Path, default=Path("runs/surge_cast_tuning"))
+    parser.add_argument("--base", default=BASE, help=f"the scenario whose bodies fly (default {BASE})")
+    cluster_runs.add_arguments(parser)
+    opts = parser.parse_args(argv)
+    if opts.count < 1 or opts.seed == 1:
+        print("error: --count must be at least 1 and --seed not the benchmark's (1)", file=sys.stderr)
+        return 2
+    combinations = [dict(zip(GRID, values, strict=True)) for values in itertools.product(*GRID.values())]
+    base_path = str(Path(opts.base).resolve())
+    jobs = [(values, kind, i, opts.seed, base_path) for values in combinations for kind in CLASSES for i in range(opts.count)]
+    with cluster_runs.cluster_client(opts.jobs, opts.scheduler) as client:
+        rows = [row for mine in cluster_runs.run_all(run_tuning, jobs, client) for row in mine]
+    table = []
+    for values in combinations:
+        line: dict[str, float | None] = dict(values)
+        for method in ("surge_cast", "surge_cast_n"):
+            mine = [r for r in rows if r["method"] == method and all(r[k] == v for k, v in values.items())]
+            line[f"{method}_success"] = sum(r["success"] for r in mine) / len(mine)
+            line[f"{method}_arrival_median"] = quantile_of_arrivals([r["arrival_ratio"] for r in mine], 0.5)
+        table.append(line)
+
+    def rank(r: dict) -> tuple[float, float, float]:
+        return -(r["surge_cast_success"] or 0.0), -(r["surge_cast_n_success"] or 0.0), r["surge_cast_arrival_median"] or 1e9
+
+    table.sort(key=rank)
+    opts.out.mkdir(parents=True, exist_ok=True)
+    with open(opts.out / "tuning.csv", "w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=list(table[0]))
+        writer.writeheader()
+        writer.writerows(table)
+    print(" ".join(f"{k:>22}" for k in table[0]))
+    for line in table:
+        print(" ".join(f"{v:>22.3g}" if isinstance(v, float) else f"{v!s:>22}" for v in line.values()))
+    print(f"wrote {opts.out}/tuning.csv ({len(jobs)} runs, {len(CLASSES)} classes x {opts.count} fields, seed {opts.seed})")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
