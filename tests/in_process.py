@@ -116,7 +116,8 @@ class InProcessSwarm:
         agent = next(a for a in self.agents if a.config.agent_id == agent_id)
         self.agents.remove(agent)
         self.executor.remove_node(agent)
-        for _ in range(20):  # the events it had queued (the executor would run them on a destroyed node)
+        drained = time.monotonic() + 0.3  # the events it had queued (the executor would run them on a destroyed node):
+        while time.monotonic() < drained:  # 20 spins were once too few under load (a publish on a destroyed handle)
             self.executor.spin_once(timeout_sec=0.0)
         agent.destroy_node()
 

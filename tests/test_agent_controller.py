@@ -23,7 +23,8 @@ def run_distributed(scenario: Scenario) -> np.ndarray:
         commands = []
         for i, a in enumerate(agents):
             nbrs = [shared[j - 1] for j in a.config.neighbour_ids]
-            commands.append(a.act(m.time, shared[i], m.headings[i], nbrs, nearby[i], m.attitudes[i]).command)
+            wind = m.winds[i] if m.winds is not None else None
+            commands.append(a.act(m.time, shared[i], m.headings[i], nbrs, nearby[i], m.attitudes[i], wind).command)
         truth.advance(np.array(commands))
         positions.append(truth.positions.copy())
     return np.array(positions)
@@ -40,11 +41,13 @@ def run_distributed(scenario: Scenario) -> np.ndarray:
         "thesis/ch5_quadrotor",
         pytest.param("beyond/spatial_noise_adaptive", marks=pytest.mark.long),
         "beyond/free_formation",
+        "beyond/plume_search",
     ],
 )
 def test_per_agent_controllers_equal_the_batch_run(scenario_named: Callable[[str], Scenario], name: str) -> None:
     sc = scenario_named(name)
-    long = {"combined": 200.0, "beyond/spatial_noise_adaptive": 150.0}  # the whole run: widening, travel, narrowing
+    # the whole run: widening, travel, narrowing; the plume search's first surges, returns and casts
+    long = {"combined": 200.0, "beyond/spatial_noise_adaptive": 150.0, "beyond/plume_search": 60.0}
     sc = sc.replaced(duration_s=min(sc.world.duration_s, long.get(name, 200 * sc.mission.control_period_s)))
     batch = run_batch(sc).positions
     distributed = run_distributed(sc)

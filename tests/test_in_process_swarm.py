@@ -68,11 +68,12 @@ def wind_velocity(m: Vector3Stamped) -> np.ndarray:
     return np.array([m.vector.x, m.vector.y])
 
 
-def test_a_plume_run_of_the_nodes_equals_the_batch_run_and_the_anemometers_publish_the_wind(tmp_path: Path) -> None:
-    """The filament plume read through MOX sensors, the swarm started 10 m downwind of the source (in the gas)."""
-    start = np.array(yaml.safe_load((SCENARIOS / "beyond/filament_meandering.yaml").read_text())["agents"]["initial_positions"])
+def test_a_plume_search_of_the_nodes_equals_the_batch_run_and_the_anemometers_publish_the_wind(tmp_path: Path) -> None:
+    """The filament plume read through MOX sensors and the swarm's plume search (its agents read their
+    anemometers and share their memory), started 10 m downwind of the source (in the gas)."""
+    start = np.array(yaml.safe_load((SCENARIOS / "beyond/plume_search.yaml").read_text())["agents"]["initial_positions"])
     start += [-16.0, 12.0]
-    scenario = shortened("beyond/filament_meandering", tmp_path, 10.0)
+    scenario = shortened("beyond/plume_search", tmp_path, 10.0)
     data = yaml.safe_load(scenario.read_text())
     data["agents"]["initial_positions"] = start.tolist()
     scenario.write_text(yaml.safe_dump(data))
@@ -84,10 +85,13 @@ def test_a_plume_run_of_the_nodes_equals_the_batch_run_and_the_anemometers_publi
         swarm.add(probe)
         assert swarm.run() == 0
         ros, readings = swarm.positions, swarm.listener.series("concentration_input")
+        detections, valid = swarm.listener.series("plume_detection_s"), swarm.listener.series("plume_anchor_valid")
     batch = run_batch(sc)
     assert np.max(np.abs(ros - batch.positions)) < 1e-9
     assert (readings > 0).mean() > 0.1 and (readings == 0).mean() > 0.1, "MOX detections and silences both"
     assert len(winds) == sc.steps and abs(np.linalg.norm(winds, axis=1).mean() - 1.0) < 0.05
+    assert valid[-1].all() and valid[0].sum() == 0, "every agent knows where gas rose (by consensus), none at first"
+    assert np.ptp(detections[-1]) < 0.5 and detections[-1].min() > 0, "they agree on the latest detection"
 
 
 def test_agents_run_from_a_mission_only_file_under_their_robots_names_and_equal_the_batch_run(tmp_path: Path) -> None:

@@ -9,10 +9,11 @@ import numpy as np
 import pytest
 import yaml
 
+from field_server.batch import run_batch
 from field_server.independent_robots import run_surge_cast
 from field_server.truth import TruthSimulator
 from swarm_agent.core.errors import ScenarioError
-from swarm_agent.core.scenario import Scenario, scenario_from_dict
+from swarm_agent.core.scenario import Scenario, load_scenario, scenario_from_dict
 from swarm_agent.core.surge_cast import SurgeCastConfig, SurgeCastState, wanted_velocities
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -91,3 +92,37 @@ def test_surge_cast_needs_anemometers() -> None:
     del data["sensors"]["anemometer"]
     with pytest.raises(ScenarioError, match="surge-cast flies double integrators with anemometers"):
         run_surge_cast(scenario_from_dict(data))
+
+
+def test_the_plume_search_finds_the_source_of_its_scenario_where_the_gradient_does_not() -> None:
+    """scenarios/beyond/plume_search.yaml: 30 m downwind in a meandering plume; the same formation steered by
+    its gradient estimate ends far off (docs/beyond.md, sections 6 and 7)."""
+    scenario = load_scenario(ROOT / "scenarios/beyond/plume_search.yaml")
+    search = run_batch(scenario, record_every=20)
+    gradient = run_batch(scenario.replaced(plume_search=None), record_every=20)
+    ends = [float(np.linalg.norm(r.positions[-1, :, :2].mean(axis=0) - SOURCE)) for r in (search, gradient)]
+    assert ends[0] < 2.0 < 20.0 < ends[1], ends
+    assert np.linalg.norm(search.velocities, axis=-1).max() <= 1.0 + 1e-9  # the bodies' limit
+
+
+@pytest.mark.parametrize(
+    ("changes", "message"),
+    [
+        (
+            {
+                "mode": {"kind": "level_curve", "psi_ref": 1.0},
+                "controller": {"k_f": 4, "theta": 1, "gamma": 1.5, "k_t": 2, "k_psi": 1},
+            },
+            "plume_search: the plume search steers a source-seeking formation",
+        ),
+        ({"formation_scale": {"max_scale": 2}}, "with formation_scale"),
+        ({"plume_search": {"rise": 0}}, "plume_search.rise: 0 must be positive"),
+        ({"plume_search": {"gust": 1}}, "plume_search.gust: unknown key"),
+        ({"sensors": {}}, "give them anemometers"),
+    ],
+)
+def test_a_bad_plume_search_is_refused_naming_the_key(changes: dict, message: str) -> None:
+    data = yaml.safe_load((ROOT / "scenarios/beyond/plume_search.yaml").read_text())
+    data.update(changes)
+    with pytest.raises(ScenarioError, match=message.replace("(", r"\(").replace(".", r"\.")):
+        scenario_from_dict(data)

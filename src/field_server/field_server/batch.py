@@ -28,6 +28,7 @@ from field_server.truth import TruthSimulator
 from swarm_agent.core import gradient
 from swarm_agent.core.errors import RankDeficientNeighbourhoodError
 from swarm_agent.core.graph import SwarmGraph
+from swarm_agent.core.plume_search import PlumeShared
 from swarm_agent.core.scenario import FIELD_DIMENSION, Scenario
 from swarm_agent.core.step import GradientOverride, OwnReadings, OwnState, StackInputs, advance
 from swarm_agent.core.swarm_command import CommandBook
@@ -102,6 +103,7 @@ def run_batch(scenario: Scenario, gradient_source: str = "distributed", record_e
     model = m.model
     state = OwnState.initial(m, n)
     unit_scales = np.ones(n)  # without the adaptive scale
+    plume = PlumeShared.none(n) if m.plume_search is not None else None  # the plume search's memory
     commands = CommandBook(m)  # the scenario's schedule, heard by every agent before it switches
     for command in s.world.commands:
         commands.add(command)
@@ -133,12 +135,12 @@ def run_batch(scenario: Scenario, gradient_source: str = "distributed", record_e
         if k == 0 and flt.enabled and flt.initial_state == "first_measurement":
             filt_pos, filt_psi = meas.positions.copy(), meas.concentrations.copy()
         scales = state.scale.scale if state.scale is not None else unit_scales
-        stack = StackInputs(meas.positions, filt_pos, meas.concentrations, filt_psi, meas.velocities, scales, offsets)
+        stack = StackInputs(meas.positions, filt_pos, meas.concentrations, filt_psi, meas.velocities, scales, offsets, plume)
         nearby = truth.nearby_agents() if model.senses_nearby_agents else []
-        readings = OwnReadings(meas.headings, meas.attitudes, nearby)
+        readings = OwnReadings(meas.headings, meas.attitudes, nearby, meas.winds)
         override = _override(gradient_source, truth)
         out = advance(m, graph, stack, readings, state, t, k, centred_offsets, override, commands.flying(t))
-        filt_pos, filt_psi, state = out.position_states, out.concentration_states, out.state
+        filt_pos, filt_psi, state, plume = out.position_states, out.concentration_states, out.state, out.plume
         truth.advance(out.commands)
         if row is not None:
             out_grad[row], out_status[row], out_cmd[row] = out.gradients, out.status, out.commands

@@ -16,7 +16,7 @@ from swarm_agent.core.errors import ScenarioError
 from swarm_agent.core.scenario import Scenario
 from swarm_agent.core.surge_cast import SurgeCastConfig, SurgeCastState, accelerations, wanted_velocities
 
-# The benchmark's surge-cast: core.surge_cast's defaults. field_server.surge_cast_tuning's grid (48 combinations, seed
+# The benchmark's surge-cast: core.surge_cast's defaults. field_server.plume_tuning's grid (48 combinations, seed
 # 1001) found none better beyond chance: 0-2 of 30 single-robot successes each (docs/beyond.md, section 7).
 SURGE_CAST = SurgeCastConfig()
 

@@ -222,6 +222,7 @@ METHOD_COLOURS = {
     "centralised": "tab:purple",
     "wide": "tab:orange",
     "free": "tab:cyan",
+    "plume_search": "tab:olive",
     "surge_cast": "tab:brown",
     "surge_cast_n": "tab:pink",
 }
@@ -253,7 +254,8 @@ def plot_benchmark_class(
     for method, centroid in paths.items():
         ax_xy.plot(centroid[:, 0], centroid[:, 1], color=METHOD_COLOURS[method], lw=1.4, label=method)
         ax_xy.plot(*centroid[-1], "o", color=METHOD_COLOURS[method], ms=5)
-    ax_xy.plot(*tops.T, "y*", ms=16, mec="k", ls="none", label="source" if isinstance(background, FilamentPlume) else "global maximum")
+    top_label = "source" if isinstance(background, FilamentPlume) else "global maximum"
+    ax_xy.plot(*tops.T, "y*", ms=16, mec="k", ls="none", label=top_label)
     ax_xy.plot(0, 0, "ks", ms=5, label="start")
     ax_xy.set(xlabel="x [m]", ylabel="y [m]", title=f"{kind}: paths on field 0", aspect="equal", xlim=(lo[0], hi[0]))
     ax_xy.legend(fontsize=7, loc="best")

@@ -16,7 +16,8 @@ methods of the smooth classes:
   formation's mean edge, with the distributed gradient estimate.
 
 In the plume classes every method flies the same limited bodies with MOX sensors and anemometers:
-``fixed``, ``adaptive``, ``true_gradient`` (of what the sensors read), ``surge_cast`` (one robot, at the
+``fixed``, ``adaptive``, ``true_gradient`` (of what the sensors read), ``plume_search`` (the fixed formation
+steered by the swarm's plume search, core.plume_search), ``surge_cast`` (one robot, at the
 swarm's start centroid, core.surge_cast) and ``surge_cast_n`` (as many independent surge-casters as the
 swarm has agents; scored by the one that does best).
 
@@ -53,11 +54,12 @@ from field_server.independent_robots import SURGE_CAST, run_surge_cast
 from field_server.plotting import plot_benchmark_class
 from swarm_agent.core.errors import ScenarioError
 from swarm_agent.core.scenario import FieldConfig, FormationScaleConfig, Scenario, load_scenario
+from swarm_agent.core.scenario.gas_schema import PlumeSearchConfig
 from swarm_agent.core.surge_cast import SurgeCastConfig
 
 BASE = "scenarios/beyond/spatial_noise_adaptive.yaml"
 SWARM_METHODS = ("fixed", "adaptive", "true_gradient", "centralised", "wide", "free")
-PLUME_METHODS = ("fixed", "adaptive", "true_gradient", "surge_cast", "surge_cast_n")
+PLUME_METHODS = ("fixed", "adaptive", "true_gradient", "plume_search", "surge_cast", "surge_cast_n")
 METHODS = tuple(dict.fromkeys(SWARM_METHODS + PLUME_METHODS))
 SUCCESS_RADIUS_M = 2.0
 REFERENCE_SPEED = 1.0  # [m/s] the straight line's speed: the plume classes' speed limit (benchmark_fields.PLUME_LIMITS)
@@ -78,6 +80,8 @@ def method_scenario(base: Scenario, method: str, field: FieldConfig, duration_s:
     if method == "wide":
         offsets = tuple(tuple(adaptive.max_scale * v for v in o) for o in base.mission.offsets)
         return sc.replaced(offsets=offsets), "distributed"
+    if method == "plume_search":
+        return sc.replaced(plume_search=PlumeSearchConfig()), "distributed"
     if method == "free":
         points, edges = np.array(base.mission.offsets), np.array(base.mission.edges) - 1
         spacing = float(np.linalg.norm(points[edges[:, 0]] - points[edges[:, 1]], axis=-1).mean())

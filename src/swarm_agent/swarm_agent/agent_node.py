@@ -1,7 +1,7 @@
 """The agent node: one swarm agent as a ROS 2 node (lockstep or real time).
 
-It subscribes only to its own measurement topics (odom, concentration, and
-for unicycles nearby_agents) and to its neighbours' consensus topics; it
+It subscribes only to its own measurement topics (odom, concentration, for
+unicycles nearby_agents, for a plume search wind) and to its neighbours' consensus topics; it
 publishes its consensus state and its command. Everything it computes comes
 from swarm_agent.core.agent.AgentController (the one step of core.step on
 its star); when it shares and acts is its schedule's (swarm_agent.schedules:
@@ -32,10 +32,9 @@ from collections import Counter
 from functools import partial
 from typing import Any
 
-import numpy as np
 import rclpy
 from builtin_interfaces.msg import Time
-from geometry_msgs.msg import PoseArray
+from geometry_msgs.msg import PoseArray, Vector3Stamped
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
 from rclpy.context import Context
@@ -57,7 +56,7 @@ from swarm_agent.core.scenario.checks import check_run_mode
 from swarm_agent.measurement_hold import HoldLastValid
 from swarm_agent.model_messages import OdometryReading
 from swarm_agent.publisher_watch import PublisherWatch
-from swarm_agent.schedules import LockstepSchedule, RealtimeSchedule, Schedule
+from swarm_agent.schedules import LockstepSchedule, RealtimeSchedule, Schedule, Sensed
 from swarm_agent.signing import KeyFileError, Signing
 from swarm_agent.spinning import init_without_signal_handlers, spin_until
 from swarm_msgs.msg import Concentration, ConsensusState, MissionCommand
@@ -176,6 +175,10 @@ class AgentNode(LifecycleNode):
         self._neighbour_nodes = {(f"agent_{j}", topics.namespace(mission, j)) for j in config.neighbour_ids}
         self._expected_cmd_subs = 1 + extra
         made = self._made
+        senses_wind = mission.plume_search is not None  # the plume search steers by the wind (core.plume_search)
+        # the own sensors beside odometry and concentration: (type, topic, callback)
+        self._own_sensors = [(PoseArray, topics.NEARBY_AGENTS, self.on_nearby)] if self.model.senses_nearby_agents else []
+        self._own_sensors += [(Vector3Stamped, topics.WIND, self.on_wind)] if senses_wind else []
         self.schedule: Schedule
         if options.realtime:
             self.schedule = realtime = RealtimeSchedule(
@@ -184,6 +187,7 @@ class AgentNode(LifecycleNode):
                 self.model.senses_nearby_agents,
                 self._share,
                 self._act,
+                senses_wind=senses_wind,
                 max_age_ns=int(options.max_age_s * 1e9),
                 receive_delay_ns=int(options.receive_delay_s * 1e9),
                 fallback=mission.estimator.fallback,
@@ -194,7 +198,7 @@ class AgentNode(LifecycleNode):
             made.append(self.create_subscription(Time, topics.MISSION_START, start, topics.MISSION_START_QOS))
         else:
             self.schedule = LockstepSchedule(
-                period_ns, config.neighbour_ids, self.model.senses_nearby_agents, self._share, self._act
+                period_ns, config.neighbour_ids, self.model.senses_nearby_agents, self._share, self._act, senses_wind=senses_wind
             )
 
         control = topics.control_subscription_qos(options.realtime)
@@ -214,7 +218,7 @@ class AgentNode(LifecycleNode):
         for j in config.neighbour_ids:
             on_state = partial(self.on_neighbour_state, j)
             made.append(self.create_subscription(ConsensusState, self._neighbour_topics[j], on_state, control, raw=True))
-        watched = [topics.ODOM, topics.CONCENTRATION] + ([topics.NEARBY_AGENTS] if self.model.senses_nearby_agents else [])
+        watched = [topics.ODOM, topics.CONCENTRATION] + [topic for _, topic, _ in self._own_sensors]
         watched += [topics.topic(mission, j, topics.CONSENSUS) for j in config.neighbour_ids]
         watched += [topics.CLOCK] if sim_time else []
         self.watch = PublisherWatch(self, [self.resolve_topic_name(t) for t in watched], self.on_intrusion)
@@ -245,10 +249,7 @@ class AgentNode(LifecycleNode):
             self.create_subscription(Odometry, topics.ODOM, self.on_odom, sensors, raw=True),
             self.create_subscription(Concentration, topics.CONCENTRATION, self.on_concentration, sensors, raw=True),
         ]
-        if self.model.senses_nearby_agents:
-            self._measurements.append(
-                self.create_subscription(PoseArray, topics.NEARBY_AGENTS, self.on_nearby, sensors, raw=True)
-            )
+        self._measurements += [self.create_subscription(*sensor, sensors, raw=True) for sensor in self._own_sensors]
         mode = "real time" if self.options.realtime else "lockstep"
         self.get_logger().info(f"ready: neighbours {list(self.config.neighbour_ids)}, {mode}")
 
@@ -290,6 +291,11 @@ class AgentNode(LifecycleNode):
         if fields is None:
             return
         self.schedule.nearby(conversions.header_ns(fields), conversions.nearby_offsets(fields))
+
+    def on_wind(self, data: bytes) -> None:
+        fields = self._decoded(conversions.WIND, data)
+        if fields is not None:
+            self.schedule.wind(conversions.header_ns(fields), conversions.wind_velocity(fields))
 
     def on_mission_command(self, data: bytes) -> None:
         """A swarm command (core.swarm_command): kept and relayed if the mission can fly it (and, with a key, it is
@@ -347,10 +353,8 @@ class AgentNode(LifecycleNode):
         self.consensus_pub.publish(self.signing.encode(self.consensus_pub.topic_name, conversions.CONSENSUS, fields))
         return own
 
-    def _act(
-        self, stamp: int, t: float, own: SharedState, neighbours: list[SharedState], odom: OdometryReading, nearby: np.ndarray
-    ) -> None:
-        out = self.controller.act(t, own, odom.heading, neighbours, nearby, odom.attitude)
+    def _act(self, stamp: int, t: float, own: SharedState, nbrs: list[SharedState], odom: OdometryReading, more: Sensed) -> None:
+        out = self.controller.act(t, own, odom.heading, nbrs, more.nearby, odom.attitude, more.wind)
         if out.status != GradientStatus.OK and not self._warned_fallback:
             self._warned_fallback = True
             self.get_logger().warning(f"gradient not determined at t = {t:.3f} s; fallback {out.status.name} (reported once)")

@@ -176,6 +176,10 @@ def consensus_state(stamp_ns: int, s: SharedState) -> Fields:
         "gradient_valid": bool(s.gradient_valid),
         "formation_scale": float(s.formation_scale),
         "command_sequence": int(s.command_sequence),
+        "plume_detection_s": float(s.plume_detection_s),
+        "plume_anchor.x": float(s.plume_anchor[0]),
+        "plume_anchor.y": float(s.plume_anchor[1]),
+        "plume_anchor_valid": bool(s.plume_anchor_valid),
     }
     for name, values in zip(_POINTS, (s.position_input, s.position_state, s.velocity), strict=True):
         for axis, v in zip("xyz", values.tolist(), strict=False):  # (planar: no z)
@@ -184,9 +188,16 @@ def consensus_state(stamp_ns: int, s: SharedState) -> Fields:
 
 
 # The numbers of a ConsensusState a neighbour's state is screened on (finite, of plausible size).
-CONSENSUS_NUMBERS = ("concentration_input", "concentration_state", "formation_scale", "gradient.x", "gradient.y") + tuple(
-    f"{name}.{axis}" for name in _POINTS for axis in "xyz"
-)
+CONSENSUS_NUMBERS = (
+    "concentration_input",
+    "concentration_state",
+    "formation_scale",
+    "gradient.x",
+    "gradient.y",
+    "plume_detection_s",
+    "plume_anchor.x",
+    "plume_anchor.y",
+) + tuple(f"{name}.{axis}" for name in _POINTS for axis in "xyz")
 
 
 def shared_state(m: Fields, dimension: int = 2) -> SharedState:
@@ -204,6 +215,9 @@ def shared_state(m: Fields, dimension: int = 2) -> SharedState:
         gradient_valid=m["gradient_valid"],
         formation_scale=m["formation_scale"],
         command_sequence=m["command_sequence"],
+        plume_detection_s=m["plume_detection_s"],
+        plume_anchor=(m["plume_anchor.x"], m["plume_anchor.y"]),
+        plume_anchor_valid=m["plume_anchor_valid"],
     )
 
 
@@ -245,6 +259,11 @@ def wind(stamp_ns: int, velocity: Vector) -> bytes:
     """An anemometer's reading: the wind's velocity in the world frame [m/s] (z = 0)."""
     x, y = (float(v) for v in velocity)
     return WIND.encode(header_fields(stamp_ns, WORLD_FRAME) | {"vector.x": x, "vector.y": y})
+
+
+def wind_velocity(m: Fields) -> np.ndarray:
+    """The wind (2,) [m/s] of an anemometer's Vector3Stamped fields."""
+    return np.array([m["vector.x"], m["vector.y"]])
 
 
 def nearby_offsets(m: Fields) -> np.ndarray:

@@ -6,16 +6,17 @@ step's command, published) when a step is complete. No rclpy calls here: time co
 the node passes (its clock, [ns]), logging through the node's logger.
 
 Lockstep: step k starts when its own odom and concentration stamped t_k arrive (and, for models with a
-proximity sensor, the nearby agents); it shares its state, waits for every neighbour's state of step k,
-then acts, stamped t_k. Real time, event-driven: the agent acts as soon as its own measurement is in (no
-timer), with the newest neighbour states; measurements and neighbour states older than the max age are
-left out (docs/robots.md).
+proximity sensor, the nearby agents; for a plume search, the wind); it shares its state, waits for every
+neighbour's state of step k, then acts, stamped t_k. Real time, event-driven: the agent acts as soon as
+its own measurement is in (no timer), with the newest neighbour states; measurements and neighbour states
+older than the max age are left out (docs/robots.md).
 """
 
 from __future__ import annotations
 
 from collections import deque
 from collections.abc import Callable
+from dataclasses import dataclass
 from typing import Any, Protocol
 
 import numpy as np
@@ -30,8 +31,18 @@ NO_NEARBY = np.zeros((0, FIELD_DIMENSION))
 
 # share(stamp [ns], step k, odometry, concentration) -> the own state of the step (the node publishes it)
 Share = Callable[[int, int, OdometryReading, float], SharedState]
-# act(stamp [ns], mission time [s], own state, neighbours' states, odometry, nearby offsets)
-Act = Callable[[int, float, SharedState, list[SharedState], OdometryReading, np.ndarray], None]
+
+
+@dataclass(frozen=True)
+class Sensed:
+    """A step's own sensors beside odometry and concentration."""
+
+    nearby: np.ndarray  # (m, 2) offsets r_i - r_j the proximity sensor sees; NO_NEARBY without one
+    wind: np.ndarray | None  # (2,) the anemometer [m/s] (a plume search's); None without one
+
+
+# act(stamp [ns], mission time [s], own state, neighbours' states, odometry, the other own sensors)
+Act = Callable[[int, float, SharedState, list[SharedState], OdometryReading, Sensed], None]
 
 
 class Schedule(Protocol):
@@ -40,6 +51,7 @@ class Schedule(Protocol):
     def odometry(self, stamp: int, reading: OdometryReading) -> None: ...
     def concentration(self, stamp: int, value: float) -> None: ...
     def nearby(self, stamp: int, offsets: np.ndarray) -> None: ...
+    def wind(self, stamp: int, velocity: np.ndarray) -> None: ...
     def neighbour_state(self, stamp: int, state: SharedState) -> None: ...
     def stamp_problem(self, stamp: int) -> str | None: ...
 
@@ -49,14 +61,18 @@ class LockstepSchedule:
 
     stops_on_intrusion = True
 
-    def __init__(self, period_ns: int, neighbour_ids: tuple[int, ...], senses_nearby: bool, share: Share, act: Act):
+    def __init__(
+        self, period_ns: int, neighbour_ids: tuple[int, ...], senses_nearby: bool, share: Share, act: Act, *, senses_wind: bool
+    ):
         self.period_ns, self.neighbour_ids, self.senses_nearby = period_ns, neighbour_ids, senses_nearby
+        self.senses_wind = senses_wind
         self._share, self._act = share, act
         self._last_acted = -period_ns  # stamp of the last step acted on
         # Keyed by stamp [ns]
         self._odom: dict[int, OdometryReading] = {}
         self._concentration: dict[int, float] = {}
         self._nearby: dict[int, np.ndarray] = {}
+        self._wind: dict[int, np.ndarray] = {}
         self._own: dict[int, SharedState] = {}
         self._neighbours: dict[int, dict[int, SharedState]] = {}
 
@@ -72,6 +88,10 @@ class LockstepSchedule:
         self._nearby[stamp] = offsets
         self._start(stamp)
 
+    def wind(self, stamp: int, velocity: np.ndarray) -> None:
+        self._wind[stamp] = velocity
+        self._start(stamp)
+
     def neighbour_state(self, stamp: int, state: SharedState) -> None:
         self._neighbours.setdefault(stamp, {})[state.agent_id] = state
         self._try_act(stamp)
@@ -85,7 +105,7 @@ class LockstepSchedule:
         """Share the own state of a step once all its measurements are in."""
         if stamp not in self._odom or stamp not in self._concentration or stamp in self._own:
             return
-        if self.senses_nearby and stamp not in self._nearby:
+        if (self.senses_nearby and stamp not in self._nearby) or (self.senses_wind and stamp not in self._wind):
             return
         self._own[stamp] = self._share(stamp, stamp // self.period_ns, self._odom[stamp], self._concentration[stamp])
         self._try_act(stamp)
@@ -95,9 +115,10 @@ class LockstepSchedule:
         if own is None or len(states) < len(self.neighbour_ids):
             return
         neighbours = [states[j] for j in self.neighbour_ids]
-        self._act(stamp, stamp / 1e9, own, neighbours, self._odom[stamp], self._nearby.get(stamp, NO_NEARBY))
+        sensed = Sensed(self._nearby.get(stamp, NO_NEARBY), self._wind.get(stamp))
+        self._act(stamp, stamp / 1e9, own, neighbours, self._odom[stamp], sensed)
         self._last_acted = stamp
-        for book in (self._odom, self._concentration, self._nearby, self._own, self._neighbours):
+        for book in (self._odom, self._concentration, self._nearby, self._wind, self._own, self._neighbours):
             for old in [s for s in book if s <= stamp]:
                 del book[old]
 
@@ -115,6 +136,7 @@ class RealtimeSchedule:
         share: Share,
         act: Act,
         *,
+        senses_wind: bool,
         max_age_ns: int,
         receive_delay_ns: int,
         fallback: str,
@@ -122,6 +144,7 @@ class RealtimeSchedule:
         logger: Any,
     ):
         self.period_ns, self.neighbour_ids, self.senses_nearby = period_ns, neighbour_ids, senses_nearby
+        self.senses_wind = senses_wind
         self._share, self._act = share, act
         self.max_age_ns, self.receive_delay_ns, self.fallback = max_age_ns, receive_delay_ns, fallback
         self._now, self._logger = now, logger
@@ -130,6 +153,7 @@ class RealtimeSchedule:
         self._odom: tuple[int, OdometryReading] | None = None  # the newest of each, with its stamp
         self._concentration: tuple[int, float] | None = None
         self._nearby: tuple[int, np.ndarray] | None = None
+        self._wind: tuple[int, np.ndarray] | None = None  # the newest anemometer reading (any rate; max age)
         self._latest_neighbour: dict[int, tuple[int, SharedState]] = {}
         # receive_delay (real time): a neighbour's state is used only this long after it arrived, the delay of a
         # link where the kernel cannot make one (no netem here); held meanwhile as (arrival, stamp, state).
@@ -162,6 +186,10 @@ class RealtimeSchedule:
             self._nearby = (stamp, offsets)
         self._step()
 
+    def wind(self, stamp: int, velocity: np.ndarray) -> None:
+        if self._wind is None or stamp >= self._wind[0]:
+            self._wind = (stamp, velocity)
+
     def neighbour_state(self, stamp: int, state: SharedState) -> None:
         if self.receive_delay_ns:
             self._arriving.append((self._now(), stamp, state))
@@ -173,7 +201,8 @@ class RealtimeSchedule:
 
     def _step(self) -> None:
         """The odometry and concentration (and, for models with a proximity sensor, the nearby agents) count as
-        one measurement when their stamps are within half a period; the step is stamped with the odometry's.
+        one measurement when their stamps are within half a period; the step is stamped with the odometry's. A
+        plume search takes the newest wind no older than the max age (an anemometer has a rate of its own).
         Measurements older than the max age (queued while the agent was paused, say) are dropped, never acted on."""
         if self._odom is None or self._concentration is None:
             return
@@ -183,6 +212,9 @@ class RealtimeSchedule:
             return
         if self.senses_nearby and (self._nearby is None or abs(self._nearby[0] - stamp) > window):
             return
+        if self.senses_wind and (self._wind is None or abs(self._wind[0] - stamp) > self.max_age_ns):
+            return
+        wind = self._wind[1] if self._wind is not None else None
         nearby = self._nearby[1] if self._nearby is not None else NO_NEARBY
         self._last_acted = max(stamp, psi_stamp)
         self._nearby = None
@@ -207,7 +239,7 @@ class RealtimeSchedule:
         fresh = [s for j, (t, s) in self._latest_neighbour.items() if now - t <= self.max_age_ns and j in self.neighbour_ids]
         fresh.sort(key=lambda s: s.agent_id)
         self._report_neighbours({s.agent_id for s in fresh})
-        self._act(stamp, (stamp - self._t0) / 1e9, own, fresh, odom, nearby)
+        self._act(stamp, (stamp - self._t0) / 1e9, own, fresh, odom, Sensed(nearby, wind))
 
     def _report_neighbours(self, usable: set[int]) -> None:
         """Say when neighbours are lost (heard from, but their newest state is older than the max age: silent, or

@@ -32,6 +32,14 @@ bool gradient_valid
 # this agent uses, agreed with its neighbours by consensus; 1 when the mission has no formation_scale.
 float64 formation_scale
 
+# The plume search's memory (docs/beyond.md, section 7; swarm_agent.core.plume_search), shared by
+# max-consensus: the mission time of the latest gas detection the agent knows of [s] (-1e6: none yet), and
+# the most upwind point where it knows gas rose [m] (valid: it knows one). Unused (those values) without
+# the mission's plume_search.
+float64 plume_detection_s
+geometry_msgs/Point plume_anchor
+bool plume_anchor_valid
+
 # The sequence of the swarm command (swarm_msgs/MissionCommand) the agent flew at its last step; 0: none
 # (the mission's own plan).
 uint32 command_sequence

@@ -26,6 +26,7 @@ from numpy.typing import ArrayLike
 from swarm_agent.core.errors import ScenarioError
 from swarm_agent.core.gradient import GradientStatus
 from swarm_agent.core.graph import SwarmGraph
+from swarm_agent.core.plume_search import NEVER, PlumeShared
 from swarm_agent.core.scenario import FIELD_DIMENSION, Mission
 from swarm_agent.core.step import OwnReadings, OwnState, StackInputs, advance
 from swarm_agent.core.swarm_command import CommandBook
@@ -72,6 +73,9 @@ class SharedState:
     gradient_valid: bool
     formation_scale: float = 1.0  # s_i[k] of the adaptive scale (eq. (B.5)); 1 without it
     command_sequence: int = 0  # the swarm command it flew last step (core.swarm_command); 0: the mission's plan
+    plume_detection_s: float = NEVER  # the plume search's memory (core.plume_search): its latest detection [s],
+    plume_anchor: tuple[float, float] = (0.0, 0.0)  # the most upwind point where gas rose [m] ...
+    plume_anchor_valid: bool = False  # ... if it knows one
 
 
 @dataclass(frozen=True)
@@ -101,6 +105,7 @@ class AgentController:
         self._stars: dict[tuple[int, ...], tuple[SwarmGraph, np.ndarray]] = {}
         self.commands = CommandBook(self.mission)  # the swarm commands heard (the node adds them)
         self._flown = 0  # the sequence of the command flown at the last step
+        self._plume = PlumeShared.none(1)  # what it shares of the plume search (core.plume_search)
 
     def share(self, step: int, position: ArrayLike, velocity: ArrayLike, concentration: float) -> SharedState:
         """Step 1: the own measurements of ``step`` and the current filter states."""
@@ -122,6 +127,9 @@ class AgentController:
             gradient_valid=self._last_valid,
             formation_scale=float(scale),
             command_sequence=self._flown,
+            plume_detection_s=float(self._plume.detections[0]),
+            plume_anchor=(float(self._plume.anchors[0, 0]), float(self._plume.anchors[0, 1])),
+            plume_anchor_valid=bool(self._plume.anchor_valid[0]),
         )
 
     def _star(self, neighbour_ids: tuple[int, ...]) -> tuple[SwarmGraph, np.ndarray]:
@@ -139,6 +147,7 @@ class AgentController:
         neighbours: list[SharedState],
         nearby_agents: ArrayLike,
         attitude: np.ndarray | None = None,
+        wind: ArrayLike | None = None,
     ) -> AgentOutput:
         """Step 2: the one step (core.step.advance) on this agent's star, from the step's shared states.
 
@@ -148,7 +157,7 @@ class AgentController:
         (m, 2) are the offsets r_i - r_j of agents the proximity sensor sees
         within the detection radius (unicycles; empty otherwise); ``attitude``
         (6,) = [roll, roll', pitch, pitch', yaw, yaw'] the measured attitude of
-        a quadrotor (Appendix A).
+        a quadrotor (Appendix A); ``wind`` (2,) its anemometer [m/s] (the plume search's).
         """
         n_attitude = self.model.attitude_size
         if n_attitude and attitude is None:
@@ -164,18 +173,29 @@ class AgentController:
             velocities=np.array([r.velocity for r in rows]).reshape(-1, dim),
             scales=np.array([r.formation_scale for r in rows]),
             offsets=offsets,
+            plume=PlumeShared(
+                np.array([r.plume_detection_s for r in rows]),
+                np.array([r.plume_anchor for r in rows]),
+                np.array([r.plume_anchor_valid for r in rows]),
+            )
+            if self.mission.plume_search is not None
+            else None,
         )
+        if self.mission.plume_search is not None and wind is None:
+            raise ValueError("a plume-searching agent needs its anemometer's wind")
         readings = OwnReadings(
             headings=np.array([heading], dtype=float),
             attitudes=np.asarray(attitude if n_attitude else np.zeros(0), dtype=float).reshape(1, n_attitude),
             nearby_agents=[np.asarray(nearby_agents, dtype=float).reshape(-1, FIELD_DIMENSION)]
             if self.model.senses_nearby_agents
             else [],
+            winds=np.asarray(wind, dtype=float).reshape(1, 2) if wind is not None else None,
         )
         flying = self.commands.flying(time)
         out = advance(self.mission, graph, stack, readings, self._state, time, own.step, self._centred_offset, flying=flying)
         self._flown = flying.sequence
         self._state = out.state
+        self._plume = out.plume if out.plume is not None else self._plume
         self._position_state, self._concentration_state = out.position_states[0], float(out.concentration_states[0])
         g, status = out.gradients[0], GradientStatus(int(out.status[0]))
         self._last_gradient, self._last_valid = g, status == GradientStatus.OK

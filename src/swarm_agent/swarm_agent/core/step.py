@@ -15,7 +15,8 @@ Per owned agent i, in this order (thesis Chs. 2-7; docs/design.md, "One step"):
 2. the filters step to x_i[k+1] from u[k] and x[k] (eqs. (3.22)/(3.23), an agent only has its
    neighbours' data of step k);
 3. the adaptive formation scale, eqs. (B.1)-(B.5) (docs/beyond.md), when the mission has it: the
-   scales of step k steer step k;
+   scales of step k steer step k; with ``plume_search``, the plume search's direction (core.plume_search)
+   takes the normalised gradient's place;
 4. the command of the active control law (the model's: eqs. (4.2), (4.28), (5.2), (6.2), (7.2),
    (7.17)), from the formation terms on the graph (eq. (4.3), (B.6) or (B.7)).
 """
@@ -29,10 +30,11 @@ from typing import Any
 
 import numpy as np
 
-from swarm_agent.core import consensus, control, flocking, formation_scale, gradient
+from swarm_agent.core import consensus, control, flocking, formation_scale, gradient, plume_search
 from swarm_agent.core.formation_scale import ScaleState
 from swarm_agent.core.graph import SwarmGraph
 from swarm_agent.core.models import ControlStep, Sensing
+from swarm_agent.core.plume_search import PlumeShared, PlumeState
 from swarm_agent.core.scenario import FIELD_DIMENSION, Mission
 from swarm_agent.core.swarm_command import Flying
 
@@ -48,6 +50,7 @@ class StackInputs:
     velocities: np.ndarray  # (n, p) measured velocities [m/s]
     scales: np.ndarray  # (n,) s[k], the adaptive formation scales (ones without it)
     offsets: np.ndarray  # (n, p) formation offsets r_F
+    plume: PlumeShared | None = None  # the plume search's memory (mission.plume_search); None without it
 
 
 @dataclass(frozen=True)
@@ -57,6 +60,7 @@ class OwnReadings:
     headings: np.ndarray  # (owned,) [rad] (unicycles; zeros otherwise)
     attitudes: np.ndarray  # (owned, attitude_size) (quadrotors; (owned, 0) otherwise)
     nearby_agents: list[np.ndarray]  # per owned agent, offsets r_i - r_j (m, 2) it senses; [] without the sensor
+    winds: np.ndarray | None = None  # (owned, 2) the anemometers [m/s] (the plume search's); None without them
 
 
 @dataclass(frozen=True)
@@ -66,12 +70,15 @@ class OwnState:
     scale: ScaleState | None  # None without the adaptive scale
     control: Any  # the model's controller state (Model.initial_control_state)
     held: tuple[int, np.ndarray] | None = None  # holding: (the hold command's sequence, the positions held (owned, p))
+    plume: PlumeState | None = None  # the plume search's own state; None without it
 
     @staticmethod
     def initial(mission: Mission, owned: int) -> OwnState:
-        dimension = mission.model.position_dimension
+        dimension, period = mission.model.position_dimension, mission.control_period_s
         scale = ScaleState.initial(owned, dimension) if mission.formation_scale.enabled else None
-        return OwnState(scale, mission.model.initial_control_state(owned, mission.controller, mission.control_period_s))
+        search = mission.plume_search
+        plume = PlumeState.initial(search, owned, period) if search is not None else None
+        return OwnState(scale, mission.model.initial_control_state(owned, mission.controller, period), plume=plume)
 
 
 @dataclass(frozen=True)
@@ -85,6 +92,7 @@ class StepOutput:
     position_states: np.ndarray  # (owned, p) nu_i[k+1]
     concentration_states: np.ndarray  # (owned,) phi_i[k+1]
     state: OwnState  # after this step
+    plume: PlumeShared | None = None  # what the owned agents share of the plume search at step k+1
 
 
 # A baseline's gradient in place of the estimate: (position estimates (n, 2), concentration estimates (n,))
@@ -152,8 +160,26 @@ def advance(
         g = gradient_override(est_pos[:, :planar], est_psi)
     g_used = control.normalised(g) if est.normalise else g
 
+    plume = stack.plume
+    if mission.plume_search is not None and plume is not None and readings.winds is not None and state.plume is not None:
+        direction, plume, plume_state = plume_search.search_step(
+            mission.plume_search,
+            period,
+            time,
+            graph,
+            plume,
+            state.plume,
+            stack.concentration_inputs[:own],
+            readings.winds,
+            stack.position_inputs[:own, :planar],
+            centred_offsets[:, :planar],
+        )
+        g_used = control.normalised(direction)  # in place of the gradient (core.plume_search)
+        state = dataclasses.replace(state, plume=plume_state)
+    owned_plume = plume if plume is None or len(plume.detections) == own else _owned(plume, own)
+
     def output(commands: np.ndarray, after: OwnState) -> StepOutput:
-        return StepOutput(commands, g, status, est_psi[:own], next_pos, next_psi, after)
+        return StepOutput(commands, g, status, est_psi[:own], next_pos, next_psi, after, owned_plume)
 
     if mission.mode.velocity is not None:  # prescribed motion (Secs. 2.3, 3.3): the estimators run, do not steer
         return output(np.tile(np.array(mission.mode.velocity, dtype=float), (own, 1)), state)
@@ -164,7 +190,7 @@ def advance(
         held = state.held if state.held is not None and state.held[0] == flying.sequence else None
         held = held or (flying.sequence, est_pos[:own].copy())  # the position estimate: filtered, if filters are on
         commands = mission.model.hold(sensing, held[1], period)
-        return output(np.asarray(commands, dtype=float), OwnState(state.scale, state.control, held))
+        return output(np.asarray(commands, dtype=float), dataclasses.replace(state, held=held))
     scale_state = state.scale
     if scale_state is not None:  # eqs. (B.1)-(B.5): the scales of step k steer step k
         agreement = -(graph.laplacian @ stack.scales)
@@ -191,4 +217,9 @@ def advance(
         period=period,
     )
     commands, control_state = mission.model.control(control_step, state.control)
-    return output(np.asarray(commands, dtype=float), OwnState(scale_state, control_state))
+    return output(np.asarray(commands, dtype=float), OwnState(scale_state, control_state, plume=state.plume))
+
+
+def _owned(plume: PlumeShared, own: int) -> PlumeShared:
+    """The owned rows of a stack's plume memory."""
+    return PlumeShared(plume.detections[:own], plume.anchors[:own], plume.anchor_valid[:own])

@@ -72,6 +72,12 @@ def _check_formation_scale(m: Mission) -> None:
             f"formation.shape: a free formation seeks sources (the level-curve laws need a shape to keep); "
             f"this mission is {m.mode.kind}: use formation.shape fixed"
         )
+    if m.plume_search is not None and (m.mode.kind != "source_seeking" or fs.enabled):
+        raise ScenarioError(
+            "plume_search: the plume search steers a source-seeking formation in place of the gradient "
+            f"(this mission is {m.mode.kind}{', with formation_scale' if fs.enabled else ''}); "
+            "use mode.kind source_seeking without formation_scale, or remove plume_search"
+        )
     if not fs.enabled:
         return
     if m.free_spacing is not None:
@@ -122,6 +128,8 @@ def check_world(s: Scenario) -> None:
             f"field.spread_rate: {w.field.spread_rate} shrinks the field to nothing within duration_s = {w.duration_s}; "
             f"use a rate above {-0.9 / w.duration_s:.3g}"
         )
+    if m.plume_search is not None and not w.sensors.has_anemometer:
+        raise ScenarioError("plume_search: the agents steer by the wind; give them anemometers (sensors.anemometer)")
     for k, d in enumerate(w.disturbances):
         if d.time_s > w.duration_s:
             raise ScenarioError(f"disturbances[{k}].time_s: {d.time_s} is after the end of the run (duration_s = {w.duration_s})")

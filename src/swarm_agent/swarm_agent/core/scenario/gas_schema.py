@@ -62,3 +62,18 @@ class Sensors:
     @property
     def has_anemometer(self) -> bool:
         return self.anemometer_noise_std is not None
+
+
+@dataclass(frozen=True)
+class PlumeSearchConfig:
+    """plume_search: the swarm seeks a gas plume's source upwind, remembering where gas rose furthest upwind
+    (core.plume_search; docs/beyond.md, section 7)."""
+
+    surge_time_s: float = 1.0  # the formation surges upwind this long after the last detection anyone shared [s]
+    wind_average_s: float = 20.0  # each agent's anemometer, low-passed with this time constant: "upwind" [s]
+    rise: float = 0.3  # a detection: the reading rose by more than this within rise_window_s
+    rise_window_s: float = 0.5  # [s]
+    wait_s: float = 10.0  # back at the remembered point, it waits this long for gas before it casts [s]
+    first_leg_s: float = 2.0  # casting: crosswind legs, the first this long [s] ...
+    leg_growth: float = 1.5  # ... each next one this many times longer
+    arrive_m: float = 0.2  # the formation is at the remembered point within this distance [m]

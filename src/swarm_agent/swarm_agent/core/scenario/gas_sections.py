@@ -6,7 +6,15 @@ from __future__ import annotations
 import math
 
 from swarm_agent.core.errors import ScenarioError
-from swarm_agent.core.scenario.gas_schema import MAX_FILAMENTS, MAX_WIND_SAMPLES, Filaments, MoxSensor, Sensors, Wind
+from swarm_agent.core.scenario.gas_schema import (
+    MAX_FILAMENTS,
+    MAX_WIND_SAMPLES,
+    Filaments,
+    MoxSensor,
+    PlumeSearchConfig,
+    Sensors,
+    Wind,
+)
 from swarm_agent.core.scenario.schema import MAX_SEED, MIN_SIGMA_M
 from swarm_agent.core.scenario.sections import Section, read_number, read_vector, short
 
@@ -97,3 +105,20 @@ def read_sensors(sec: Section) -> Sensors:
         a.finish()
     sec.finish()
     return Sensors(mox, anemometer)
+
+
+def read_plume_search(sec: Section) -> PlumeSearchConfig:
+    """plume_search: the swarm's search of a gas plume's source (core.plume_search)."""
+    d = PlumeSearchConfig()
+    config = PlumeSearchConfig(
+        surge_time_s=sec.number("surge_time_s", d.surge_time_s, positive=True),
+        wind_average_s=sec.number("wind_average_s", d.wind_average_s, positive=True),
+        rise=sec.number("rise", d.rise, positive=True),
+        rise_window_s=sec.number("rise_window_s", d.rise_window_s, positive=True),
+        wait_s=sec.number("wait_s", d.wait_s, minimum=0.0),
+        first_leg_s=sec.number("first_leg_s", d.first_leg_s, positive=True),
+        leg_growth=sec.number("leg_growth", d.leg_growth, minimum=1.0),
+        arrive_m=sec.number("arrive_m", d.arrive_m, positive=True),
+    )
+    sec.finish()
+    return config

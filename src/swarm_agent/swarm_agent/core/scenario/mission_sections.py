@@ -1,5 +1,5 @@
 """The mission sections of a scenario or mission file (what every agent needs): agents.model, formation, graph,
-filters, estimator, controller, mode, obstacles, robots, formation_scale -> schema.Mission, every error naming its
+filters, estimator, controller, mode, obstacles, robots, formation_scale, plume_search -> schema.Mission, every error naming its
 key (docs/scenarios.md)."""
 
 from __future__ import annotations
@@ -13,6 +13,7 @@ from swarm_agent.core import consensus
 from swarm_agent.core.errors import ScenarioError
 from swarm_agent.core.gradient import FALLBACKS, METHODS
 from swarm_agent.core.models import REGISTRY, Model
+from swarm_agent.core.scenario.gas_sections import read_plume_search
 from swarm_agent.core.scenario.presets import GRAPH_PRESETS
 from swarm_agent.core.scenario.schema import (
     COMMAND_TIMEOUT_PERIODS,
@@ -304,5 +305,6 @@ def read_mission(top: Section, ag: Section, n: int, counted_by: str, source: str
         formation_scale=read_formation_scale(top.section("formation_scale"))
         if top.has("formation_scale")
         else FormationScaleConfig(),
+        plume_search=read_plume_search(top.section("plume_search")) if top.has("plume_search") else None,
         source=source,
     )
