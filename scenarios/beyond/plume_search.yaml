@@ -23,7 +23,7 @@ field:
     growth_rate: 0.05
     turbulence: 0.3
     lifetime_s: 60.0
-    seed: 1
+    seed: 2
 sensors:
   mox: {rise_time_s: 0.8, decay_time_s: 3.0, saturation: 10.0, threshold: 0.2}
   anemometer: {noise_std: 0.1}
@@ -48,7 +48,7 @@ controller:
 mode:
   kind: source_seeking
 plume_search:
-  surge_time_s: 1.0
+  surge_time_s: 0.5
   wind_average_s: 20.0
   rise: 0.3
   rise_window_s: 0.5

@@ -69,7 +69,7 @@ class PlumeSearchConfig:
     """plume_search: the swarm seeks a gas plume's source upwind, remembering where gas rose furthest upwind
     (core.plume_search; docs/beyond.md, section 7)."""
 
-    surge_time_s: float = 1.0  # the formation surges upwind this long after the last detection anyone shared [s]
+    surge_time_s: float = 0.5  # the formation surges upwind this long after the last detection anyone shared [s]
     wind_average_s: float = 20.0  # each agent's anemometer, low-passed with this time constant: "upwind" [s]
     rise: float = 0.3  # a detection: the reading rose by more than this within rise_window_s
     rise_window_s: float = 0.5  # [s]
