@@ -18,8 +18,9 @@ nearest filament, which the wind carries away. Three things do, each measured on
 
 The formation's direction (the normalised gradient's place in the control law): upwind while a detection
 is younger than ``surge_time_s``; otherwise back to the anchor (agent i steers to a_i + r_Fi - rbar_F, so the
-formation's centre goes there; it stops within ``arrive_m``), where it waits ``wait_s`` for gas; then, or
-before any anchor, it casts: crosswind legs of growing length (core.surge_cast) until gas rises again.
+formation's centre goes there; it stops within ``arrive_m``) and waits there until ``wait_s`` after the
+surge; then, or before any anchor, it casts: crosswind legs of growing length (core.surge_cast) until gas
+rises again.
 Vectorised over the owned rows of a stack (core.step), as everything the step runs.
 """
 

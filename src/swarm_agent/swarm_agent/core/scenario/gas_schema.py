@@ -73,7 +73,7 @@ class PlumeSearchConfig:
     wind_average_s: float = 20.0  # each agent's anemometer, low-passed with this time constant: "upwind" [s]
     rise: float = 0.3  # a detection: the reading rose by more than this within rise_window_s
     rise_window_s: float = 0.5  # [s]
-    wait_s: float = 10.0  # back at the remembered point, it waits this long for gas before it casts [s]
+    wait_s: float = 10.0  # after a surge it goes back to the remembered point and waits there until this long after [s]
     first_leg_s: float = 2.0  # casting: crosswind legs, the first this long [s] ...
     leg_growth: float = 1.5  # ... each next one this many times longer
     arrive_m: float = 0.2  # the formation is at the remembered point within this distance [m]
