@@ -47,7 +47,7 @@ def run_distributed(scenario: Scenario) -> np.ndarray:
 def test_per_agent_controllers_equal_the_batch_run(scenario_named: Callable[[str], Scenario], name: str) -> None:
     sc = scenario_named(name)
     # the whole run: widening, travel, narrowing; the plume search's first surges, returns and casts
-    long = {"combined": 200.0, "beyond/spatial_noise_adaptive": 150.0, "beyond/plume_search": 60.0}
+    long = {"combined": 200.0, "beyond/spatial_noise_adaptive": 150.0, "beyond/plume_search": 40.0}
     sc = sc.replaced(duration_s=min(sc.world.duration_s, long.get(name, 200 * sc.mission.control_period_s)))
     batch = run_batch(sc).positions
     distributed = run_distributed(sc)

@@ -69,7 +69,8 @@ def test_agents_brought_up_down_and_up_again_through_lifecycle_services(
 
         life.transition(Transition.TRANSITION_CONFIGURE, everyone)
         assert life.state(3) == "inactive"
-        swarm.spin_until(lambda: "/agent_3/cmd_accel" in life.endpoints_of_3()[0], 10.0)
+        # (beside the suite's real-time process runs the graph has shown it after more than 10 s)
+        swarm.spin_until(lambda: "/agent_3/cmd_accel" in life.endpoints_of_3()[0], 40.0)
         published, subscribed = life.endpoints_of_3()
         assert {"/agent_3/consensus", "/agent_3/cmd_accel"} <= published and "/agent_3/odom" not in subscribed
         end = time.monotonic() + 1.0  # inactive agents take no measurements: the simulator waits for them

@@ -108,10 +108,11 @@ def test_seek_pause_resume_track_and_cancel_through_the_mission_action(tmp_path:
         # seek; paused while it flies (scripts/swarm_cmd.sh: the service), its feedback shown, then resumed
         seek = client.send(kind=Mission.Goal.SEEK, radius_m=0.5, hold_s=5.0, time_limit_s=60.0)
         spin_for(1.0)
+        moving = fastest()  # (measured before the CLI: under load the pause may be flown before it returns)
         paused = swarm.run_process(SWARM_CMD + ["pause"])
         assert paused.returncode == 0 and "/swarm/pause: swarm command 2: pause" in paused.stdout, paused.stderr
         pause_at = server.mission_time() or 0.0
-        assert fastest() > 0.2, "the swarm was moving when paused"
+        assert moving > 0.2, "the swarm was moving when paused"
         shown = swarm.run_process(SWARM_CMD + ["status", "--for", "2.5"])
         assert shown.returncode == 0 and shown.stdout.count("agents 7   command 2") >= 3, shown.stdout + shown.stderr
         spin_for(max(1.5, pause_at + 4.0 - (server.mission_time() or 0.0)))  # held at least 4 s, 1.5 s of it watched

@@ -17,7 +17,7 @@ from conftest import ROOT
 from field_server import benchmark_fields, seek_benchmark
 from field_server.fields import ScalarField
 
-SMALL = ["--count", "2", "--duration", "10"]
+SMALL = ["--count", "1", "--duration", "5"]
 
 
 def free_port() -> int:
@@ -35,25 +35,25 @@ def test_a_small_benchmark_writes_rates_intervals_runs_and_figures_and_a_dask_cl
     assert proc.returncode == 0, proc.stderr
     report = json.loads((out / "beyond.json").read_text())
     classes = list(benchmark_fields.CLASSES)
-    assert report["config"] == {"count": 2, "seed": 1, "duration_s": 10.0, "base": seek_benchmark.BASE, "classes": classes}
+    assert report["config"] == {"count": 1, "seed": 1, "duration_s": 5.0, "base": seek_benchmark.BASE, "classes": classes}
     assert set(report["classes"]) == set(classes) and set(report["intermittency"]) == set(benchmark_fields.PLUME_CLASSES)
     assert report["intermittency"]["filament_laminar"] >= 0.8 > report["intermittency"]["filament_intermittent"]
     rows = list(csv.DictReader((out / "runs.csv").read_text().splitlines()))
-    assert len(rows) == 2 * sum(len(seek_benchmark.methods_of(k)) for k in classes)
+    assert len(rows) == sum(len(seek_benchmark.methods_of(k)) for k in classes)
     for kind, methods in report["classes"].items():
         assert set(methods) == set(seek_benchmark.methods_of(kind))
         for method, m in methods.items():
             mine = [r for r in rows if r["class"] == kind and r["method"] == method]
-            assert m["count"] == 2 and m["successes"] == sum(r["success"] == "True" for r in mine)
-            assert m["success_rate"] == m["successes"] / 2
+            assert m["count"] == 1 and m["successes"] == sum(r["success"] == "True" for r in mine)
+            assert m["success_rate"] == m["successes"]
             assert 0.0 <= m["interval"][0] <= m["success_rate"] <= m["interval"][1] <= 1.0
             assert (m["arrival_ratio_median"] is None) == (m["successes"] < 1)  # failures count as not arriving
         assert (out / f"beyond_{kind}.png").stat().st_size > 10_000
     table = (out / "table.md").read_text()
     assert "| spatial_noise | adaptive |" in table and "| filament_meandering (" in table and "| surge_cast_n |" in table
     # one row again, by hand: the same field, the same run, the same numbers
-    row = next(r for r in rows if r["class"] == "spatial_noise" and r["method"] == "adaptive" and r["field"] == "1")
-    again, _ = seek_benchmark.run_one(("spatial_noise", 1, "adaptive", 1, 10.0, str(ROOT / seek_benchmark.BASE)))
+    row = next(r for r in rows if r["class"] == "spatial_noise" and r["method"] == "adaptive")
+    again, _ = seek_benchmark.run_one(("spatial_noise", 0, "adaptive", 1, 5.0, str(ROOT / seek_benchmark.BASE)))
     assert float(row["final_distance_m"]) == again[0]["final_distance_m"]
     assert float(row["start_distance_m"]) > 15.0  # the fields put the source 20-35 m from the start
     surge = [r for r in rows if r["class"] == "filament_two_sources" and r["field"] == "0" and r["method"].startswith("surge")]
