@@ -56,7 +56,8 @@ class Lifecycle:
         self.swarm.spin_until(lambda: self.swarm.simulator.truth.time >= end, 30.0)
 
 
-@pytest.mark.wall_clock
+# Not wall_clock: beside the suite's real-time process runs the graph showed the agents' endpoints more than
+# 10 s late in two CI runs (their commands flowed; the graph lagged), so it runs on its own.
 def test_agents_brought_up_down_and_up_again_through_lifecycle_services(
     tmp_path: Path, capfd: pytest.CaptureFixture[str]
 ) -> None:
@@ -69,7 +70,6 @@ def test_agents_brought_up_down_and_up_again_through_lifecycle_services(
 
         life.transition(Transition.TRANSITION_CONFIGURE, everyone)
         assert life.state(3) == "inactive"
-        # (beside the suite's real-time process runs the graph has shown it after more than 10 s)
         swarm.spin_until(lambda: "/agent_3/cmd_accel" in life.endpoints_of_3()[0], 40.0)
         published, subscribed = life.endpoints_of_3()
         assert {"/agent_3/consensus", "/agent_3/cmd_accel"} <= published and "/agent_3/odom" not in subscribed
@@ -80,7 +80,8 @@ def test_agents_brought_up_down_and_up_again_through_lifecycle_services(
         life.transition(Transition.TRANSITION_ACTIVATE, everyone)
         assert life.state(3) == "active"
         life.settle(2.0)
-        assert life.commands_of_3 > 20 and "/agent_3/odom" in life.endpoints_of_3()[1]
+        assert life.commands_of_3 > 20
+        swarm.spin_until(lambda: "/agent_3/odom" in life.endpoints_of_3()[1], 40.0)
 
         life.transition(Transition.TRANSITION_DEACTIVATE, [3])
         assert life.state(3) == "inactive"
@@ -95,7 +96,7 @@ def test_agents_brought_up_down_and_up_again_through_lifecycle_services(
         life.transition(Transition.TRANSITION_DEACTIVATE, [3])
         life.transition(Transition.TRANSITION_CLEANUP, [3])
         assert life.state(3) == "unconfigured"
-        swarm.spin_until(lambda: "/agent_3/cmd_accel" not in life.endpoints_of_3()[0], 10.0)
+        swarm.spin_until(lambda: "/agent_3/cmd_accel" not in life.endpoints_of_3()[0], 40.0)
         life.transition(Transition.TRANSITION_UNCONFIGURED_SHUTDOWN, [3])
         assert life.state(3) == "finalized"
     err = capfd.readouterr().err
