@@ -52,7 +52,13 @@ def cluster_client(jobs: int, scheduler: str | None) -> Iterator[Client]:
         yield client
 
 
-def run_all(run: Callable[[Job], Any], jobs: Sequence[Job], client: Client, progress: Callable[[str], None] = print) -> list[Any]:
+def print_progress(line: str) -> None:
+    print(line, flush=True)
+
+
+def run_all(
+    run: Callable[[Job], Any], jobs: Sequence[Job], client: Client, progress: Callable[[str], None] = print_progress
+) -> list[Any]:
     """``run(job)`` for every job on the cluster; the results in the order of ``jobs``, progress every
     PROGRESS_EVERY runs. A run that raises raises here (the others are cancelled)."""
     started = time.perf_counter()

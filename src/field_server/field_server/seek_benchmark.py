@@ -282,7 +282,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         with cluster_runs.cluster_client(opts.jobs, opts.scheduler) as client:
             fractions = cluster_runs.run_all(measure_intermittency, plumes, client)
-            runs = cluster_runs.run_all(run_one, jobs, client, lambda line: print(line, flush=True))
+            runs = cluster_runs.run_all(run_one, jobs, client)
     except OSError as exc:  # a scheduler that cannot be reached
         print(f"error: --scheduler {opts.scheduler}: {exc}", file=sys.stderr)
         return 2

@@ -181,8 +181,6 @@ class AgentController:
             if self.mission.plume_search is not None
             else None,
         )
-        if self.mission.plume_search is not None and wind is None:
-            raise ValueError("a plume-searching agent needs its anemometer's wind")
         readings = OwnReadings(
             headings=np.array([heading], dtype=float),
             attitudes=np.asarray(attitude if n_attitude else np.zeros(0), dtype=float).reshape(1, n_attitude),

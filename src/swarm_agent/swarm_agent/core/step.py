@@ -161,7 +161,9 @@ def advance(
     g_used = control.normalised(g) if est.normalise else g
 
     plume = stack.plume
-    if mission.plume_search is not None and plume is not None and readings.winds is not None and state.plume is not None:
+    if mission.plume_search is not None:
+        if plume is None or readings.winds is None or state.plume is None:
+            raise ValueError("a plume search steps with the stack's shared memory, the owned agents' winds and its own state")
         direction, plume, plume_state = plume_search.search_step(
             mission.plume_search,
             period,
