@@ -1,5 +1,7 @@
 """Managed agents (rclpy.lifecycle): the agent nodes of a real-time swarm in process brought up and down through
-the standard lifecycle_msgs/ChangeState services, each state checked by what the graph shows and what is sent."""
+the standard lifecycle_msgs/ChangeState services, each state checked by the endpoints the node holds and what is
+sent. (Not by the DDS graph: in three CI runs the graph showed a configured agent's publishers more than 40 s
+late, while the same test on its own sees them within a second.)"""
 
 from __future__ import annotations
 
@@ -46,18 +48,15 @@ class Lifecycle:
         return str(future.result().current_state.label)
 
     def endpoints_of_3(self) -> tuple[set[str], set[str]]:
-        """(published, subscribed) topics of agent 3, as the graph shows them."""
-        pubs = self.node.get_publisher_names_and_types_by_node("agent_3", "/agent_3")
-        subs = self.node.get_subscriber_names_and_types_by_node("agent_3", "/agent_3")
-        return {t for t, _ in pubs}, {t for t, _ in subs}
+        """(published, subscribed) topics of agent 3: the publishers and subscriptions its node holds."""
+        agent = next(a for a in self.swarm.agents if a.config.agent_id == 3)
+        return {p.topic_name for p in agent.publishers}, {s.topic_name for s in agent.subscriptions}
 
     def settle(self, seconds: float) -> None:
         end = self.swarm.simulator.truth.time + seconds
         self.swarm.spin_until(lambda: self.swarm.simulator.truth.time >= end, 30.0)
 
 
-# Not wall_clock: beside the suite's real-time process runs the graph showed the agents' endpoints more than
-# 10 s late in two CI runs (their commands flowed; the graph lagged), so it runs on its own.
 def test_agents_brought_up_down_and_up_again_through_lifecycle_services(
     tmp_path: Path, capfd: pytest.CaptureFixture[str]
 ) -> None:
@@ -70,7 +69,6 @@ def test_agents_brought_up_down_and_up_again_through_lifecycle_services(
 
         life.transition(Transition.TRANSITION_CONFIGURE, everyone)
         assert life.state(3) == "inactive"
-        swarm.spin_until(lambda: "/agent_3/cmd_accel" in life.endpoints_of_3()[0], 40.0)
         published, subscribed = life.endpoints_of_3()
         assert {"/agent_3/consensus", "/agent_3/cmd_accel"} <= published and "/agent_3/odom" not in subscribed
         end = time.monotonic() + 1.0  # inactive agents take no measurements: the simulator waits for them
@@ -80,8 +78,7 @@ def test_agents_brought_up_down_and_up_again_through_lifecycle_services(
         life.transition(Transition.TRANSITION_ACTIVATE, everyone)
         assert life.state(3) == "active"
         life.settle(2.0)
-        assert life.commands_of_3 > 20
-        swarm.spin_until(lambda: "/agent_3/odom" in life.endpoints_of_3()[1], 40.0)
+        assert life.commands_of_3 > 20 and "/agent_3/odom" in life.endpoints_of_3()[1]
 
         life.transition(Transition.TRANSITION_DEACTIVATE, [3])
         assert life.state(3) == "inactive"
@@ -96,7 +93,8 @@ def test_agents_brought_up_down_and_up_again_through_lifecycle_services(
         life.transition(Transition.TRANSITION_DEACTIVATE, [3])
         life.transition(Transition.TRANSITION_CLEANUP, [3])
         assert life.state(3) == "unconfigured"
-        swarm.spin_until(lambda: "/agent_3/cmd_accel" not in life.endpoints_of_3()[0], 40.0)
+        published, subscribed = life.endpoints_of_3()
+        assert not {"/agent_3/consensus", "/agent_3/cmd_accel"} & published and "/agent_3/odom" not in subscribed
         life.transition(Transition.TRANSITION_UNCONFIGURED_SHUTDOWN, [3])
         assert life.state(3) == "finalized"
     err = capfd.readouterr().err

@@ -10,7 +10,7 @@ import pytest
 import yaml
 
 from field_server.batch import run_batch
-from field_server.independent_robots import run_surge_cast
+from field_server.plume_searchers import run_surge_cast
 from field_server.truth import TruthSimulator
 from swarm_agent.core.errors import ScenarioError
 from swarm_agent.core.scenario import Scenario, load_scenario, scenario_from_dict

@@ -231,8 +231,16 @@ def test_a_minimal_driver_replaces_the_simulator_without_touching_the_agents(tmp
     finally:
         for a in [*agents, starter]:
             a.send_signal(signal.SIGINT)
-        errors = [a.communicate(timeout=30)[1] for a in agents]
-        starter.communicate(timeout=30)
+        errors, hung = [], []
+        for number, a in enumerate([*agents, starter], start=1):
+            try:
+                errors.append(a.communicate(timeout=30)[1])
+            except subprocess.TimeoutExpired:  # killed, so that it is not left behind for the next tests
+                a.kill()
+                errors.append(a.communicate()[1])
+                hung.append(number)
+        errors.pop()  # the starter's
+    assert not hung, f"processes {hung} (8: the starter) did not stop within 30 s of SIGINT: {errors}"
     assert driver.returncode == 0, driver.stderr
     assert all(a.returncode == 0 for a in [*agents, starter]), errors
     assert "non-finite concentration: holding the last valid one" in errors[1]
@@ -296,7 +304,7 @@ def test_quick_thesis_reproduction_holds_every_claim(tmp_path: Path) -> None:
     for exp in EXPERIMENTS:
         assert (tmp_path / "batch" / "figures" / f"{exp.name}.png").exists()
     ros = subprocess.run(
-        [script, "--quick", "--only", "ch3_sensor_network", "--out", str(tmp_path / "ros")], capture_output=True, text=True
+        [script, "--quick", "--only", "ch4_single_integrator", "--out", str(tmp_path / "ros")], capture_output=True, text=True
     )
     assert ros.returncode == 0, ros.stdout[-4000:] + ros.stderr[-2000:]
     report = (tmp_path / "ros" / "results.md").read_text()

@@ -32,7 +32,7 @@ def test_agents_grouped_in_processes_still_equal_the_batch_run(tmp_path: Path, d
 
 
 def test_bench_quick_writes_the_figures_the_issue_names(tmp_path: Path) -> None:
-    out = tmp_path / "bench.json"
+    out = tmp_path / "not_yet" / "bench.json"  # its directory is made
     proc = subprocess.run(
         [str(ROOT / "scripts" / "bench.sh"), "--quick", "--out", str(out)], capture_output=True, text=True, timeout=600
     )

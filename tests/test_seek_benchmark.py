@@ -1,5 +1,6 @@
 """scripts/seek_benchmark.sh: a small run writes what docs/beyond.md is made from, its numbers are the runs'
-(re-run one and compare), and a Dask scheduler and worker started as processes give the same results."""
+(re-run one and compare), and a Dask scheduler and worker started as processes give the same results (on two
+of its classes)."""
 
 from __future__ import annotations
 
@@ -50,7 +51,8 @@ def test_a_small_benchmark_writes_rates_intervals_runs_and_figures_and_a_dask_cl
             assert (m["arrival_ratio_median"] is None) == (m["successes"] < 1)  # failures count as not arriving
         assert (out / f"beyond_{kind}.png").stat().st_size > 10_000
     table = (out / "table.md").read_text()
-    assert "| spatial_noise | adaptive |" in table and "| filament_meandering (" in table and "| surge_cast_n |" in table
+    assert "| spatial_noise | adaptive |" in table and "| filament_meandering (" in table
+    assert "| surge_cast_n |" in table and "| infotaxis_swarm |" in table
     # one row again, by hand: the same field, the same run, the same numbers
     row = next(r for r in rows if r["class"] == "spatial_noise" and r["method"] == "adaptive")
     again, _ = seek_benchmark.run_one(("spatial_noise", 0, "adaptive", 1, 5.0, str(ROOT / seek_benchmark.BASE)))
@@ -73,11 +75,14 @@ def test_a_small_benchmark_writes_rates_intervals_runs_and_figures_and_a_dask_cl
     try:
         time.sleep(1.0)
         cluster = tmp_path / "cluster"
+        some = ["spatial_noise", "filament_meandering"]  # a smooth class and a plume: every kind of run
         args = [str(ROOT / "scripts" / "seek_benchmark.sh"), *SMALL, "--out", str(cluster), "--scheduler", address]
-        proc = subprocess.run(args, capture_output=True, text=True, timeout=900)
+        proc = subprocess.run([*args, "--classes", ",".join(some)], capture_output=True, text=True, timeout=900)
         assert proc.returncode == 0, proc.stderr
-        assert (cluster / "beyond.json").read_text() == (out / "beyond.json").read_text()
-        assert (cluster / "runs.csv").read_text() == (out / "runs.csv").read_text()
+        there = json.loads((cluster / "beyond.json").read_text())
+        assert there["classes"] == {k: report["classes"][k] for k in some}
+        assert there["intermittency"] == {"filament_meandering": report["intermittency"]["filament_meandering"]}
+        assert list(csv.DictReader((cluster / "runs.csv").read_text().splitlines())) == [r for r in rows if r["class"] in some]
     finally:
         for p in (worker, scheduler):
             p.terminate()

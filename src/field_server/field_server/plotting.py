@@ -225,6 +225,9 @@ METHOD_COLOURS = {
     "plume_search": "tab:olive",
     "surge_cast": "tab:brown",
     "surge_cast_n": "tab:pink",
+    "infotaxis": "tab:gray",
+    "infotaxis_n": "gold",
+    "infotaxis_swarm": "black",
 }
 
 

@@ -1,10 +1,10 @@
 """The tuning of the plume classes' methods: a grid of each one's parameters flown on plume fields the benchmark
 does not use (docs/beyond.md, section 7).
-``python -m field_server.plume_tuning --method surge_cast|plume_search [--count N] [--seed S] [--out DIR]``
+``python -m field_server.plume_tuning --method METHOD [--count N] [--seed S] [--out DIR]`` (METHOD: a key of GRIDS)
 
 Every combination of the method's GRIDS flies ``--count`` fields of each of CLASSES, drawn with ``--seed``
 (the benchmark uses seed 1; the tuning's default is TUNING_SEED), for the benchmark's time limit. Each
-combination is ranked by its success rate (surge-cast: of one robot, then of N robots together), then by
+combination is ranked by its success rate (surge-cast, infotaxis: of one robot, then of N robots together), then by
 the median arrival ratio. DIR gets tuning_<method>.csv (a row per combination); the table is printed, best first.
 """
 
@@ -20,6 +20,7 @@ from pathlib import Path
 from field_server import cluster_runs
 from field_server.benchmark_fields import draw_field
 from field_server.seek_benchmark import BASE, fly, quantile_of_arrivals, score
+from swarm_agent.core.infotaxis import InfotaxisConfig
 from swarm_agent.core.scenario import load_scenario
 from swarm_agent.core.scenario.gas_schema import PlumeSearchConfig
 from swarm_agent.core.surge_cast import SurgeCastConfig
@@ -29,18 +30,30 @@ CLASSES = ("filament_laminar", "filament_meandering", "filament_intermittent")
 GRIDS: dict[str, dict[str, tuple[float, ...]]] = {
     "surge_cast": {"surge_time_s": (0.5, 1.0, 2.0, 4.0), "first_leg_s": (1.0, 2.0, 4.0), "leg_growth": (1.0, 1.2, 1.5, 2.0)},
     "plume_search": {"surge_time_s": (0.5, 1.0, 2.0), "rise": (0.2, 0.3, 0.4), "wait_s": (5.0, 10.0, 20.0)},
+    "infotaxis": {"diffusivity": (0.25, 0.5, 1.0), "lifetime_s": (50.0, 100.0, 200.0), "hit_rate": (3.0, 10.0, 30.0)},
 }
-SCORED = {"surge_cast": ("surge_cast", "surge_cast_n"), "plume_search": ("plume_search",)}
+GRIDS["infotaxis_swarm"] = GRIDS["infotaxis"]
+SCORED = {
+    "surge_cast": ("surge_cast", "surge_cast_n"),
+    "plume_search": ("plume_search",),
+    "infotaxis": ("infotaxis", "infotaxis_n"),
+    "infotaxis_swarm": ("infotaxis_swarm",),
+}
+SEARCHERS: dict[str, SurgeCastConfig | InfotaxisConfig] = {
+    "surge_cast": SurgeCastConfig(),
+    "infotaxis": InfotaxisConfig(),
+    "infotaxis_swarm": InfotaxisConfig(),
+}
 DURATION_S = 150.0
 
 
 def run_tuning(job: tuple[str, dict, str, int, int, str]) -> list[dict]:
-    """One combination on one field: its rows (surge-cast: of one robot and of N robots)."""
+    """One combination on one field: its rows (surge-cast, infotaxis: of one robot and of N robots)."""
     method, values, kind, index, seed, base_path = job
     field = draw_field(kind, seed, index)
     base = load_scenario(base_path)
-    if method == "surge_cast":
-        config = dataclasses.replace(SurgeCastConfig(), **values)
+    if method in SEARCHERS:
+        config = dataclasses.replace(SEARCHERS[method], **values)
         positions, times, _ = fly(kind, method, field, base, DURATION_S, config)
     else:
         search = base.replaced(plume_search=dataclasses.replace(PlumeSearchConfig(), **values))

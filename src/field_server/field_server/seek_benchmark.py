@@ -19,7 +19,9 @@ In the plume classes every method flies the same limited bodies with MOX sensors
 ``fixed``, ``adaptive``, ``true_gradient`` (of what the sensors read), ``plume_search`` (the fixed formation
 steered by the swarm's plume search, core.plume_search), ``surge_cast`` (one robot, at the
 swarm's start centroid, core.surge_cast) and ``surge_cast_n`` (as many independent surge-casters as the
-swarm has agents; scored by the one that does best).
+swarm has agents; scored by the one that does best), ``infotaxis`` and ``infotaxis_n`` (the same for
+core.infotaxis) and ``infotaxis_swarm`` (the swarm's agents searching by infotaxis, each pooling its
+graph neighbours' hits; scored by the centroid).
 
 A run succeeds when the formation's centroid (a robot) ends within 2 m of a source (the global maximum of
 a smooth field). Its arrival ratio is the time it first came within 2 m over the straight-line time at
@@ -50,16 +52,21 @@ from field_server.batch import run_batch
 from field_server.benchmark_fields import CLASSES, PLUME_CLASSES, draw_field, plume_world, sources
 from field_server.fields import ScalarField
 from field_server.filament_plume import FilamentPlume
-from field_server.independent_robots import SURGE_CAST, run_surge_cast
 from field_server.plotting import plot_benchmark_class
+from field_server.plume_searchers import INFOTAXIS, INFOTAXIS_SWARM, SURGE_CAST, run_infotaxis, run_surge_cast
 from swarm_agent.core.errors import ScenarioError
+from swarm_agent.core.infotaxis import InfotaxisConfig
 from swarm_agent.core.scenario import FieldConfig, FormationScaleConfig, Scenario, load_scenario
 from swarm_agent.core.scenario.gas_schema import PlumeSearchConfig
 from swarm_agent.core.surge_cast import SurgeCastConfig
 
 BASE = "scenarios/beyond/spatial_noise_adaptive.yaml"
 SWARM_METHODS = ("fixed", "adaptive", "true_gradient", "centralised", "wide", "free")
-PLUME_METHODS = ("fixed", "adaptive", "true_gradient", "plume_search", "surge_cast", "surge_cast_n")
+PLUME_METHODS = (
+    *("fixed", "adaptive", "true_gradient", "plume_search"),
+    *("surge_cast", "surge_cast_n", "infotaxis", "infotaxis_n", "infotaxis_swarm"),
+)
+SCORED_WITH = {"surge_cast_n": "surge_cast", "infotaxis_n": "infotaxis"}  # scored from the other's run
 METHODS = tuple(dict.fromkeys(SWARM_METHODS + PLUME_METHODS))
 SUCCESS_RADIUS_M = 2.0
 REFERENCE_SPEED = 1.0  # [m/s] the straight line's speed: the plume classes' speed limit (benchmark_fields.PLUME_LIMITS)
@@ -93,20 +100,33 @@ Job = tuple[str, int, str, int, float, str]  # class, field number, method, seed
 
 
 def scored_paths(method: str, positions: np.ndarray) -> dict[str, np.ndarray]:
-    """The paths (T, 2) a run is scored by: the swarm's centroid; for surge-cast, robot 0 alone
-    (``surge_cast``) and every robot (``surge_cast_n``: (T, N, 2), any one may arrive)."""
-    if method == "surge_cast":
-        return {"surge_cast": positions[:, :1, :2], "surge_cast_n": positions[:, :, :2]}
+    """The paths (T, 2) a run is scored by: the swarm's centroid; for the single-robot methods (surge-cast,
+    infotaxis), robot 0 alone (``surge_cast``) and every robot (``surge_cast_n``: (T, N, 2), any one may arrive)."""
+    if method in ("surge_cast", "infotaxis"):
+        return {method: positions[:, :1, :2], f"{method}_n": positions[:, :, :2]}
     return {method: positions[:, :, :2].mean(axis=1, keepdims=True)}
 
 
 def fly(
-    kind: str, method: str, field: FieldConfig, base: Scenario, duration_s: float, surge_cast: SurgeCastConfig = SURGE_CAST
+    kind: str,
+    method: str,
+    field: FieldConfig,
+    base: Scenario,
+    duration_s: float,
+    searcher: SurgeCastConfig | InfotaxisConfig | None = None,
 ) -> tuple[np.ndarray, np.ndarray, float | None]:
-    """One method's run in ``field``: the recorded positions (T, N, 3 or 2), their times, the largest formation scale."""
-    if method == "surge_cast":
+    """One method's run in ``field``: the recorded positions (T, N, 3 or 2), their times, the largest formation
+    scale. ``searcher``: surge-cast's or infotaxis' parameters instead of the benchmark's (SURGE_CAST, INFOTAXIS)."""
+    if method in ("surge_cast", "infotaxis", "infotaxis_swarm"):
         sc = plume_world(base.replaced(field=field, duration_s=duration_s), kind)
-        robots = run_surge_cast(sc, surge_cast, record_every=RECORD_EVERY)
+        if method == "surge_cast":
+            assert searcher is None or isinstance(searcher, SurgeCastConfig)
+            robots = run_surge_cast(sc, searcher or SURGE_CAST, record_every=RECORD_EVERY)
+        else:
+            assert searcher is None or isinstance(searcher, InfotaxisConfig)
+            pooled = method == "infotaxis_swarm"
+            config = searcher or (INFOTAXIS_SWARM if pooled else INFOTAXIS)
+            robots = run_infotaxis(sc, config, pooled=pooled, record_every=RECORD_EVERY)
         return robots.positions, robots.time, None
     sc, source = method_scenario(base, method, field, duration_s)
     swarm = run_batch(plume_world(sc, kind), gradient_source=source, record_every=RECORD_EVERY)
@@ -274,7 +294,7 @@ def main(argv: list[str] | None = None) -> int:
         for k in kinds
         for i in range(opts.count)
         for m in methods_of(k)
-        if m != "surge_cast_n"  # scored from the surge_cast run
+        if m not in SCORED_WITH
     ]
     plume_kinds = [k for k in kinds if k in PLUME_CLASSES]
     plumes = [(k, i, opts.seed) for k in plume_kinds for i in range(min(opts.count, INTERMITTENCY_FIELDS))]

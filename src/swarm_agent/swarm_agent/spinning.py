@@ -3,12 +3,19 @@
 rclpy's own signal handling is replaced (``init_without_signal_handlers``):
 SIGINT and SIGTERM only set a flag, the spin loop returns, and the caller
 destroys its node and shuts down cleanly, with no KeyboardInterrupt landing
-in the middle of cleanup.
+in the middle of cleanup. A process still there STOP_GRACE_S after its first
+stop signal (its spin or its cleanup hung in the middle layers: seen once in
+a suite run, an agent that did not stop within 30 s of SIGINT) says so and
+exits with 128 + N: a watcher thread, woken by the interpreter's wakeup file
+descriptor, which the C-level handler writes whatever the main thread is doing.
 """
 
 from __future__ import annotations
 
+import os
 import signal
+import sys
+import threading
 import time
 from collections.abc import Callable
 from typing import Any
@@ -19,6 +26,8 @@ from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
 STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
+# Beyond the launcher's 10-s grace before SIGKILL and the recorder's drain (DRAIN_LIMIT_S).
+STOP_GRACE_S = 20.0
 
 
 class StopFlag:
@@ -28,6 +37,10 @@ class StopFlag:
         self.signal_number: int | None = None
         for sig in STOP_SIGNALS:
             signal.signal(sig, self._handle)
+        woken, wake = os.pipe()
+        os.set_blocking(wake, False)
+        signal.set_wakeup_fd(wake)
+        threading.Thread(target=_exit_if_stuck, args=(woken,), name="stop_watch", daemon=True).start()
 
     def _handle(self, number: int, _frame: Any) -> None:
         self.signal_number = number
@@ -35,6 +48,15 @@ class StopFlag:
     @property
     def stopped(self) -> bool:
         return self.signal_number is not None
+
+
+def _exit_if_stuck(woken: int) -> None:
+    """Wait for a stop signal's byte on the wakeup pipe; STOP_GRACE_S later, if still running, exit 128 + N."""
+    while (number := os.read(woken, 1)[0]) not in STOP_SIGNALS:
+        pass
+    time.sleep(STOP_GRACE_S)
+    os.write(2, f"{sys.argv[0]}: still running {STOP_GRACE_S:g} s after signal {number}: exiting\n".encode())
+    os._exit(128 + number)
 
 
 def init_without_signal_handlers(argv: list[str] | None = None) -> StopFlag:

@@ -286,6 +286,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--only", choices=("runtime", "batch", "summary"), help="run one part (default: all)")
     parser.add_argument("--quick", action="store_true", help="a subset in about a minute (the test suite's check)")
     opts = parser.parse_args(argv)
+    Path(opts.out).parent.mkdir(parents=True, exist_ok=True)  # before the runs, not after them
     results: dict = {"machine": {"cpus": os.cpu_count()}, "quick": opts.quick}
     with tempfile.TemporaryDirectory() as tmp:
         work = Path(tmp)

@@ -58,6 +58,6 @@ def wanted_velocities(
     return wanted, replace(state, last_detection=last, leg_end=leg_end, leg_length=length, side=side), surging
 
 
-def accelerations(config: SurgeCastConfig, wanted: np.ndarray, velocities: np.ndarray) -> np.ndarray:
-    """The double integrator's velocity loop: a = k_v (v_wanted - v), (N, 2)."""
-    return config.velocity_gain * (wanted - velocities)
+def accelerations(velocity_gain: float, wanted: np.ndarray, velocities: np.ndarray) -> np.ndarray:
+    """The double integrator's velocity loop: a = k_v (v_wanted - v), (N, 2) (also infotaxis')."""
+    return velocity_gain * (wanted - velocities[:, :2])

@@ -1,0 +1,174 @@
+"""Infotaxis: a search that moves where it expects to learn most about where the source is (Vergassola,
+Villermaux & Shraiman, Nature 445, 2007; docs/beyond.md, section 8).
+
+Each searcher holds a posterior over the source's position on a square grid around its start. Every
+``decision_s`` it closes an observation: a *hit* if its reading rose above ``threshold`` at any step of the
+period (with a MOX sensor, its gate already zeroes the rest), else a *miss*, at its mean position over the
+period. The hit probability of a period at r for a source at r0 follows the paper's encounter rate for
+particles of diffusivity D, lifetime tau, carried by the mean wind u:
+
+    mu(r | r0) = R exp(u . (r - r0) / (2 D)) K0(|r - r0| / lambda),   lambda = sqrt(D tau / (1 + |u|^2 tau / (4 D)))
+    P(hit) = 1 - exp(-mu dt)                                            (Vergassola et al., eq. 1 and Methods)
+
+with R folding the emission rate and the sensor's size (|r - r0| is floored at ``sensor_radius_m``, where
+K0 diverges), u the searcher's anemometer averaged over ``wind_time_s``. Bayes' rule multiplies the
+posterior by P(hit) or 1 - P(hit) (kept as a log). The move: of five legs of ``decision_s`` at ``speed``
+(stay, upwind, downwind, the two crosswinds), the one whose end gives the least expected entropy of the
+posterior after its next observation, sum over hit/miss of P(outcome) S(posterior | outcome) (the paper's
+eq. 2 without its "found" term: a robot here has no source detector, so a source is never confirmed by
+standing on it). Once ``settle_mass`` of the posterior lies within ``settle_radius_m`` of its mode, the
+searcher flies to the mode and stays there while that holds (our stopping rule: the benchmark scores where
+a run ends).
+
+Swarm infotaxis pools hits: searcher i multiplies in the observations of every j with ``pooling[i, j]``
+(itself and its graph neighbours: what an agent hears anyway, their pose and concentration), so
+neighbouring posteriors agree more and each move is chosen on a posterior fed by several sensors. With the
+identity for ``pooling`` the searchers are independent single robots. Vectorised over searchers (row i).
+The wanted velocity is flown by surge-cast's velocity loop (core.surge_cast.accelerations).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+from scipy.special import k0e
+
+
+@dataclass(frozen=True)
+class InfotaxisConfig:
+    speed: float = 1.0  # the wanted speed of a leg [m/s]
+    decision_s: float = 1.0  # one observation and one leg [s]
+    velocity_gain: float = 2.0  # k_v [1/s]
+    threshold: float = 0.0  # a reading above this is a detection
+    grid_radius_m: float = 40.0  # the grid: a square of this half-width around the start centroid
+    cell_m: float = 1.0  # its spacing
+    diffusivity: float = 1.0  # D [m^2/s]
+    lifetime_s: float = 20.0  # tau [s]
+    hit_rate: float = 3.0  # R [1/s]
+    sensor_radius_m: float = 0.5  # |r - r0| floor
+    wind_time_s: float = 20.0  # the anemometer's averaging time [s]
+    settle_mass: float = 0.5
+    settle_radius_m: float = 2.0
+    upwind_prior: bool = True  # the prior: uniform over the cells upwind of the searcher at its first reading
+
+
+@dataclass(frozen=True)
+class InfotaxisState:
+    log_posterior: np.ndarray  # (N, G) unnormalised log posterior of each searcher over the grid's cells
+    hit: np.ndarray  # (N,) bool: a detection in the current period
+    position_sum: np.ndarray  # (N, 2) sum of the period's positions
+    samples: int  # steps in the current period
+    wind: np.ndarray  # (N, 2) the averaged anemometer [m/s]; NaN before the first reading
+    wanted: np.ndarray  # (N, 2) the current leg's velocity [m/s]
+    settled: np.ndarray  # (N,) bool: flying to / holding the posterior's mode
+
+    @staticmethod
+    def initial(n: int, cells: int) -> InfotaxisState:
+        z = np.zeros((n, 2))
+        return InfotaxisState(np.zeros((n, cells)), np.zeros(n, bool), z, 0, np.full((n, 2), np.nan), z.copy(), np.zeros(n, bool))
+
+
+def grid(config: InfotaxisConfig, centre: np.ndarray) -> np.ndarray:
+    """The cells' centres (G, 2): a square of half-width grid_radius_m around ``centre``."""
+    axis = np.arange(-config.grid_radius_m, config.grid_radius_m + 1e-9, config.cell_m)
+    xs, ys = np.meshgrid(centre[0] + axis, centre[1] + axis, indexing="ij")
+    return np.stack([xs.ravel(), ys.ravel()], axis=1)
+
+
+def hit_rates(config: InfotaxisConfig, at: np.ndarray, winds: np.ndarray, cells: np.ndarray) -> np.ndarray:
+    """mu dt: the expected encounters of one period at ``at`` from a source in each cell, (..., G) for ``at``
+    (..., 2) and ``winds`` (..., 2)."""
+    d, tau = config.diffusivity, config.lifetime_s
+    speed2 = np.sum(winds**2, axis=-1)[..., None]
+    length = np.sqrt(d * tau / (1.0 + speed2 * tau / (4.0 * d)))  # lambda
+    offset = at[..., None, :] - cells  # r - r0
+    distance = np.maximum(np.linalg.norm(offset, axis=-1), config.sensor_radius_m)
+    x = distance / length
+    log_mu = np.log(config.hit_rate) + np.einsum("...gk,...k->...g", offset, winds) / (2.0 * d) + np.log(k0e(x)) - x
+    return np.exp(np.minimum(log_mu, 30.0)) * config.decision_s
+
+
+def hit_probabilities(config: InfotaxisConfig, at: np.ndarray, winds: np.ndarray, cells: np.ndarray) -> np.ndarray:
+    """P(hit in one period at ``at`` | source in each cell) = 1 - exp(-mu dt), (..., G)."""
+    return -np.expm1(-hit_rates(config, at, winds, cells))
+
+
+def normalised(log_posterior: np.ndarray) -> np.ndarray:
+    p = np.exp(log_posterior - log_posterior.max(axis=-1, keepdims=True))
+    return p / p.sum(axis=-1, keepdims=True)
+
+
+def legs(winds: np.ndarray) -> np.ndarray:
+    """The five leg directions of each searcher (N, 5, 2): stay, upwind, the two crosswinds, downwind."""
+    speed = np.linalg.norm(winds, axis=1, keepdims=True)
+    up = np.where(speed > 1e-9, -winds / np.maximum(speed, 1e-9), np.array([[1.0, 0.0]]))
+    left = np.stack([-up[:, 1], up[:, 0]], axis=1)
+    return np.stack([np.zeros_like(up), up, left, -left, -up], axis=1)
+
+
+def step(
+    config: InfotaxisConfig,
+    state: InfotaxisState,
+    cells: np.ndarray,
+    pooling: np.ndarray,
+    period: float,
+    positions: np.ndarray,
+    readings: np.ndarray,
+    winds: np.ndarray,
+) -> tuple[np.ndarray, InfotaxisState]:
+    """One control period of every searcher: its wanted velocity (N, 2) and the next state."""
+    gain = min(period / config.wind_time_s, 1.0)
+    first = np.isnan(state.wind[:, 0])
+    wind = np.where(first[:, None], winds, state.wind + gain * (winds - state.wind))
+    if config.upwind_prior and first.any():
+        downwind = np.einsum("ngk,nk->ng", cells[None, :, :] - positions[:, None, :2], winds) > 0.0
+        state = replace(state, log_posterior=np.where(first[:, None] & downwind, -1e9, state.log_posterior))
+    state = replace(
+        state,
+        hit=state.hit | (readings > config.threshold),
+        position_sum=state.position_sum + positions[:, :2],
+        samples=state.samples + 1,
+        wind=wind,
+    )
+    if state.samples * period < config.decision_s - 1e-9:
+        return state.wanted, state
+    where = state.position_sum / state.samples
+    mu = hit_rates(config, where, wind, cells)  # (N, G): each searcher's own observation
+    own = np.where(state.hit[:, None], np.log(np.maximum(-np.expm1(-mu), 1e-300)), -mu)
+    log_posterior = state.log_posterior + pooling @ own  # Bayes' rule over the pooled observations
+    wanted, settled = choose_legs(config, normalised(log_posterior), cells, positions[:, :2], wind)
+    n = len(positions)
+    cleared = InfotaxisState(log_posterior, np.zeros(n, bool), np.zeros((n, 2)), 0, wind, wanted, settled)
+    return wanted, cleared
+
+
+def choose_legs(
+    config: InfotaxisConfig, posterior: np.ndarray, cells: np.ndarray, positions: np.ndarray, winds: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Each searcher's next leg velocity (N, 2): the least expected entropy (eq. 2 of the paper), or the mode.
+
+    Over the cells any searcher still gives weight (the rest add nothing to either outcome), the entropy of
+    the posterior after outcome o, w = P P(o | cell) normalised by rho_o = sum w, is
+    log rho_o - sum w (log P + log P(o | cell)) / rho_o."""
+    alive = np.flatnonzero(posterior.max(axis=0) > 1e-12)
+    prior, kept = posterior[:, None, alive], cells[alive]  # (N, 1, A)
+    log_prior = np.log(np.maximum(prior, 1e-300))
+    directions = legs(winds)  # (N, 5, 2)
+    ends = positions[:, None, :] + config.speed * config.decision_s * directions
+    mu = hit_rates(config, ends, np.repeat(winds[:, None, :], 5, axis=1), kept)  # (N, 5, A)
+    p = -np.expm1(-mu)
+    expected = np.zeros(directions.shape[:2])
+    for weight, log_likelihood in ((prior * p, np.log(np.maximum(p, 1e-300))), (prior * (1.0 - p), -mu)):
+        rho = np.maximum(weight.sum(axis=-1), 1e-300)  # P(outcome), (N, 5)
+        entropy = np.log(rho) - np.sum(weight * (log_prior + log_likelihood), axis=-1) / rho
+        expected += rho * entropy
+    choice = np.argmin(expected, axis=1)
+    wanted = config.speed * directions[np.arange(len(positions)), choice]
+    mode = cells[np.argmax(posterior, axis=1)]  # (N, 2)
+    near = np.linalg.norm(cells[None, :, :] - mode[:, None, :], axis=-1) <= config.settle_radius_m
+    settled = np.sum(np.where(near, posterior, 0.0), axis=1) >= config.settle_mass
+    to_mode = mode - positions
+    distance = np.linalg.norm(to_mode, axis=1, keepdims=True)
+    homing = to_mode / np.maximum(distance, 1e-9) * np.minimum(config.speed, distance / config.decision_s)
+    return np.where(settled[:, None], homing, wanted), settled

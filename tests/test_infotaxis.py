@@ -1,0 +1,86 @@
+"""Infotaxis (core.infotaxis; docs/beyond.md, section 8): the posterior's Bayes update, the choice of the leg
+that is expected to teach most, the stopping rule, and pooled searchers in a filament plume."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+from test_plume_methods import LIMITS, SOURCE, plume_scenario
+
+from field_server.plume_searchers import INFOTAXIS_SWARM, run_infotaxis
+from swarm_agent.core import infotaxis
+from swarm_agent.core.errors import ScenarioError
+
+CONFIG = infotaxis.InfotaxisConfig(grid_radius_m=10.0, decision_s=1.0)
+CELLS = infotaxis.grid(CONFIG, np.zeros(2))
+WIND = np.array([[1.0, 0.0]])  # blowing towards +x
+
+
+def test_the_hit_probability_is_the_papers_encounter_rate_and_largest_downwind() -> None:
+    c = dataclasses.replace(CONFIG, diffusivity=1.0, lifetime_s=20.0, hit_rate=2.0)
+    source = np.array([[0.0, 0.0]])
+    at = np.array([[4.0, 0.0], [-4.0, 0.0], [0.0, 4.0]])  # downwind, upwind, crosswind of it
+    p = infotaxis.hit_probabilities(c, at, np.repeat(WIND, 3, axis=0), source)[:, 0]
+    length = np.sqrt(20.0 / (1.0 + 20.0 / 4.0))  # lambda
+    from scipy.special import k0
+
+    mu = 2.0 * np.exp(np.array([4.0, -4.0, 0.0]) / 2.0) * k0(4.0 / length)
+    assert p == pytest.approx(1.0 - np.exp(-mu), rel=1e-9)
+    assert p[0] > p[2] > p[1]
+
+
+def test_a_miss_lowers_the_cells_upwind_and_a_hit_raises_them() -> None:
+    n = 1
+    state = infotaxis.InfotaxisState.initial(n, len(CELLS))
+    here, reading = np.array([[0.0, 0.0]]), np.array([0.0])
+    upwind = np.flatnonzero(np.all(np.isclose(CELLS, [-3.0, 0.0]), axis=1))[0]
+    downwind = np.flatnonzero(np.all(np.isclose(CELLS, [3.0, 0.0]), axis=1))[0]
+    c = dataclasses.replace(CONFIG, upwind_prior=False)
+    for reading_value, sign in ((0.0, -1), (1.0, 1)):
+        s = state
+        for _ in range(20):  # one period of 1 s at 20 Hz
+            _, s = infotaxis.step(c, s, CELLS, np.eye(n), 0.05, here, reading + reading_value, WIND)
+        p = infotaxis.normalised(s.log_posterior[0])
+        assert sign * (p[upwind] - p[downwind]) > 0.0
+        assert s.samples == 0 and not s.hit.any()  # the period was closed
+    with_prior = infotaxis.step(CONFIG, state, CELLS, np.eye(n), 0.05, here, reading, WIND)[1]
+    assert np.all(with_prior.log_posterior[0, CELLS[:, 0] > 0.0] < -1e8)  # the prior: only upwind cells
+
+
+def entropy(weights: np.ndarray) -> np.ndarray:
+    q = weights / weights.sum(axis=-1, keepdims=True)
+    return -np.sum(q * np.log(q), axis=-1)
+
+
+def test_the_chosen_leg_is_the_least_expected_entropy_and_a_sure_posterior_is_homed_on() -> None:
+    posterior = np.full((1, len(CELLS)), 1.0 / len(CELLS))
+    wanted, settled = infotaxis.choose_legs(CONFIG, posterior, CELLS, np.zeros((1, 2)), WIND)
+    directions = infotaxis.legs(WIND)[0]
+    ends = CONFIG.speed * CONFIG.decision_s * directions
+    p = infotaxis.hit_probabilities(CONFIG, ends, np.repeat(WIND, 5, axis=0), CELLS)
+    rho = p @ posterior[0]
+    expected = rho * entropy(posterior * p) + (1 - rho) * entropy(posterior * (1 - p))
+    assert np.allclose(wanted[0], directions[np.argmin(expected)]) and not settled[0]
+    sure = np.zeros((1, len(CELLS)))
+    sure[0, np.flatnonzero(np.all(np.isclose(CELLS, [-5.0, 2.0]), axis=1))[0]] = 1.0
+    wanted, settled = infotaxis.choose_legs(CONFIG, sure, CELLS, np.zeros((1, 2)), WIND)
+    assert settled[0] and np.allclose(wanted[0], np.array([-5.0, 2.0]) / np.hypot(5.0, 2.0))
+
+
+def test_pooled_infotaxis_finds_a_meandering_plumes_source_and_stays_there_within_the_limits() -> None:
+    """Seven robots 30 m downwind of scenarios/beyond/filament_meandering.yaml's plume, each pooling its graph
+    neighbours' hits (the benchmark's INFOTAXIS_SWARM): the centroid ends within 1 m, in the last 5 s (measured:
+    1.7 m after 60 s, 3.4 m at 100 s, 0.04 m at 120 s)."""
+    run = run_infotaxis(plume_scenario(120.0, limits=LIMITS), INFOTAXIS_SWARM, pooled=True, record_every=20)
+    centroid = np.linalg.norm(run.positions[:, :, :2].mean(axis=1) - SOURCE, axis=-1)
+    assert centroid[0] > 25.0 and centroid[-5:].max() < 1.0, centroid[::10]  # in, and still there at the end
+    assert np.linalg.norm(run.velocities, axis=-1).max() <= 1.0 + 1e-9
+
+
+def test_infotaxis_needs_anemometers() -> None:
+    scenario = plume_scenario(5.0)
+    bare = scenario.replaced(sensors=dataclasses.replace(scenario.world.sensors, anemometer_noise_std=None))
+    with pytest.raises(ScenarioError, match="infotaxis flies double integrators with anemometers"):
+        run_infotaxis(bare)
