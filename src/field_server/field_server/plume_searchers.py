@@ -28,7 +28,7 @@ SURGE_CAST = SurgeCastConfig()
 
 # The benchmark's infotaxis, single and pooled: the best of field_server.plume_tuning's grid of the model's
 # diffusivity, lifetime and rate (27 combinations, seed 1001; docs/beyond.md, section 8).
-INFOTAXIS = infotaxis.InfotaxisConfig()
+INFOTAXIS = infotaxis.InfotaxisConfig(diffusivity=0.25, lifetime_s=50.0, hit_rate=10.0)
 INFOTAXIS_SWARM = infotaxis.InfotaxisConfig(diffusivity=0.25, lifetime_s=100.0, hit_rate=10.0)
 
 

@@ -148,21 +148,22 @@ def choose_legs(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Each searcher's next leg velocity (N, 2): the least expected entropy (eq. 2 of the paper), or the mode.
 
-    Over the cells any searcher still gives weight (the rest add nothing to either outcome), the entropy of
+    Over the cells a searcher still gives weight (the rest add nothing to either outcome), the entropy of
     the posterior after outcome o, w = P P(o | cell) normalised by rho_o = sum w, is
     log rho_o - sum w (log P + log P(o | cell)) / rho_o."""
-    alive = np.flatnonzero(posterior.max(axis=0) > 1e-12)
-    prior, kept = posterior[:, None, alive], cells[alive]  # (N, 1, A)
-    log_prior = np.log(np.maximum(prior, 1e-300))
     directions = legs(winds)  # (N, 5, 2)
     ends = positions[:, None, :] + config.speed * config.decision_s * directions
-    mu = hit_rates(config, ends, np.repeat(winds[:, None, :], 5, axis=1), kept)  # (N, 5, A)
-    p = -np.expm1(-mu)
     expected = np.zeros(directions.shape[:2])
-    for weight, log_likelihood in ((prior * p, np.log(np.maximum(p, 1e-300))), (prior * (1.0 - p), -mu)):
-        rho = np.maximum(weight.sum(axis=-1), 1e-300)  # P(outcome), (N, 5)
-        entropy = np.log(rho) - np.sum(weight * (log_prior + log_likelihood), axis=-1) / rho
-        expected += rho * entropy
+    for i in range(len(positions)):  # each over its own cells: independent searchers' posteriors differ
+        alive = np.flatnonzero(posterior[i] > 1e-12)
+        prior = posterior[i, alive]
+        log_prior = np.log(prior)
+        mu = hit_rates(config, ends[i], np.repeat(winds[i : i + 1], 5, axis=0), cells[alive])  # (5, A)
+        p = -np.expm1(-mu)
+        for weight, log_likelihood in ((prior * p, np.log(np.maximum(p, 1e-300))), (prior * (1.0 - p), -mu)):
+            rho = np.maximum(weight.sum(axis=-1), 1e-300)  # P(outcome), (5,)
+            entropy = np.log(rho) - np.sum(weight * (log_prior + log_likelihood), axis=-1) / rho
+            expected[i] += rho * entropy
     choice = np.argmin(expected, axis=1)
     wanted = config.speed * directions[np.arange(len(positions)), choice]
     mode = cells[np.argmax(posterior, axis=1)]  # (N, 2)
