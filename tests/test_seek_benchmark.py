@@ -36,7 +36,8 @@ def test_a_small_benchmark_writes_rates_intervals_runs_and_figures_and_a_dask_cl
     assert proc.returncode == 0, proc.stderr
     report = json.loads((out / "beyond.json").read_text())
     classes = list(benchmark_fields.CLASSES)
-    assert report["config"] == {"count": 1, "seed": 1, "duration_s": 5.0, "base": seek_benchmark.BASE, "classes": classes}
+    config = {"count": 1, "seed": 1, "duration_s": 5.0, "base": seek_benchmark.BASE, "classes": classes}
+    assert report["config"] == config | {"methods": list(seek_benchmark.METHODS)}
     assert set(report["classes"]) == set(classes) and set(report["intermittency"]) == set(benchmark_fields.PLUME_CLASSES)
     assert report["intermittency"]["filament_laminar"] >= 0.8 > report["intermittency"]["filament_intermittent"]
     rows = list(csv.DictReader((out / "runs.csv").read_text().splitlines()))
@@ -119,18 +120,21 @@ def test_the_smooth_classes_draw_the_fields_of_the_first_benchmark() -> None:
 
 
 @pytest.mark.ros
-def test_bad_options_are_refused_with_exit_2(tmp_path: Path) -> None:
-    for args in (
-        ["--count", "0"],
-        ["--duration", "20.01"],
-        ["--classes", "filament_laminar,smoke"],
-        ["--base", str(ROOT / "scenarios" / "level_curve.yaml")],
+def test_bad_options_are_refused_with_exit_2(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    proc = subprocess.run(  # the script passes its exit code on
+        [str(ROOT / "scripts" / "seek_benchmark.sh"), "--count", "0", "--out", str(tmp_path / "x")],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert proc.returncode == 2 and "error:" in proc.stderr and "Traceback" not in proc.stderr, proc.stderr
+    for args, named in (
+        (["--duration", "20.01"], "a whole number of control periods"),
+        (["--classes", "filament_laminar,smoke"], "(smoke?)"),
+        (["--methods", "infotaxis,moth"], "(moth?)"),
+        (["--classes", "one_source", "--methods", "infotaxis"], "none of the methods flies in one_source"),
+        (["--base", str(ROOT / "scenarios" / "level_curve.yaml")], "seeks sources"),
     ):
-        proc = subprocess.run(
-            [str(ROOT / "scripts" / "seek_benchmark.sh"), *args, "--out", str(tmp_path / "x")],
-            capture_output=True,
-            text=True,
-            timeout=300,
-        )
-        assert proc.returncode == 2 and "error:" in proc.stderr and "Traceback" not in proc.stderr, proc.stderr
-        assert not (tmp_path / "x" / "beyond.json").exists()
+        assert seek_benchmark.main([*args, "--out", str(tmp_path / "x")]) == 2, args
+        assert named in capsys.readouterr().err, args
+    assert not (tmp_path / "x" / "beyond.json").exists()

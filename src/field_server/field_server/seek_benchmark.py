@@ -1,5 +1,6 @@
 """How often each method finds the source, on random fields of eight classes:
-``scripts/seek_benchmark.sh [--count N] [--out DIR] [--classes ...] [--jobs J | --scheduler ADDRESS]`` (docs/beyond.md).
+``scripts/seek_benchmark.sh [--count N] [--out DIR] [--classes ...] [--methods ...] [--jobs J | --scheduler ADDRESS]``
+(docs/beyond.md).
 
 Every run is the batch simulator (which the ROS swarm equals) flying the mission of ``--base`` (by default
 scenarios/beyond/spatial_noise_adaptive.yaml: seven double integrators, the thesis' shape at a quarter of
@@ -259,6 +260,7 @@ def parse_options(argv: list[str] | None) -> argparse.Namespace:
     parser.add_argument("--seed", type=int, default=1, help="seed of the fields (default 1)")
     parser.add_argument("--duration", type=float, default=150.0, help="simulated seconds per run (default 150)")
     parser.add_argument("--classes", default=",".join(CLASSES), help="comma-separated classes (default: all)")
+    parser.add_argument("--methods", default=",".join(METHODS), help="comma-separated methods (default: each class's all)")
     parser.add_argument("--base", default=BASE, help=f"the scenario whose mission flies every run (default {BASE})")
     cluster_runs.add_arguments(parser)
     return parser.parse_args(argv)
@@ -267,11 +269,15 @@ def parse_options(argv: list[str] | None) -> argparse.Namespace:
 def main(argv: list[str] | None = None) -> int:
     opts = parse_options(argv)
     kinds = [k for k in opts.classes.split(",") if k]
-    unknown = [k for k in kinds if k not in CLASSES]
-    if opts.count < 1 or opts.jobs < 1 or not 0 < opts.duration <= 3600 or opts.seed < 0 or unknown or not kinds:
+    methods = [m for m in opts.methods.split(",") if m]
+    unknown = [k for k in kinds if k not in CLASSES] + [m for m in methods if m not in METHODS]
+    unflown = [k for k in kinds if not set(methods) & set(methods_of(k))]
+    if opts.count < 1 or opts.jobs < 1 or not 0 < opts.duration <= 3600 or opts.seed < 0 or unknown or not kinds or unflown:
         print(
             "error: --count and --jobs must be at least 1, --duration within (0, 3600] s, --seed not negative, "
-            f"--classes among {', '.join(CLASSES)}" + (f" ({', '.join(unknown)}?)" if unknown else ""),
+            f"--classes among {', '.join(CLASSES)}, --methods among {', '.join(METHODS)}, a method for every class"
+            + (f" ({', '.join(unknown)}?)" if unknown else "")
+            + (f" (none of the methods flies in {', '.join(unflown)})" if unflown else ""),
             file=sys.stderr,
         )
         return 2
@@ -294,7 +300,7 @@ def main(argv: list[str] | None = None) -> int:
         for k in kinds
         for i in range(opts.count)
         for m in methods_of(k)
-        if m not in SCORED_WITH
+        if m not in SCORED_WITH and (m in methods or any(SCORED_WITH.get(other) == m for other in methods))
     ]
     plume_kinds = [k for k in kinds if k in PLUME_CLASSES]
     plumes = [(k, i, opts.seed) for k in plume_kinds for i in range(min(opts.count, INTERMITTENCY_FIELDS))]
@@ -315,6 +321,7 @@ def main(argv: list[str] | None = None) -> int:
         writer.writerows(rows)
     classes = summarise(rows)
     config = {"count": opts.count, "seed": opts.seed, "duration_s": opts.duration, "base": str(opts.base), "classes": kinds}
+    config["methods"] = methods
     report = {
         "config": config,
         "success_radius_m": SUCCESS_RADIUS_M,
