@@ -41,7 +41,7 @@ def run_distributed(scenario: Scenario) -> np.ndarray:
         "thesis/ch5_quadrotor",
         pytest.param("beyond/spatial_noise_adaptive", marks=pytest.mark.long),
         "beyond/free_formation",
-        "beyond/plume_search",
+        pytest.param("beyond/plume_search", marks=pytest.mark.long),
     ],
 )
 def test_per_agent_controllers_equal_the_batch_run(scenario_named: Callable[[str], Scenario], name: str) -> None:

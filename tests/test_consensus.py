@@ -51,6 +51,7 @@ def test_euler_limit_matches_the_bandwidth() -> None:
     assert limit == pytest.approx(2.0 / consensus.modified_filter_bandwidth(ADJ, 1.4))
 
 
+@pytest.mark.long  # the three signals of Sec. 3.3 for their whole length: 15-25 s here
 @pytest.mark.parametrize("signal", ["r_a", "r_b", "r_c"])
 def test_modified_filter_beats_olfati_saber_on_the_section_3_3_signals(signal: str) -> None:
     period = 0.001
