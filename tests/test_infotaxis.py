@@ -22,7 +22,7 @@ def test_the_hit_probability_is_the_papers_encounter_rate_and_largest_downwind()
     c = dataclasses.replace(CONFIG, diffusivity=1.0, lifetime_s=20.0, hit_rate=2.0)
     source = np.array([[0.0, 0.0]])
     at = np.array([[4.0, 0.0], [-4.0, 0.0], [0.0, 4.0]])  # downwind, upwind, crosswind of it
-    p = infotaxis.hit_probabilities(c, at, np.repeat(WIND, 3, axis=0), source)[:, 0]
+    p = -np.expm1(-infotaxis.hit_rates(c, at, np.repeat(WIND, 3, axis=0), source)[:, 0])
     length = np.sqrt(20.0 / (1.0 + 20.0 / 4.0))  # lambda
     from scipy.special import k0
 
@@ -59,7 +59,7 @@ def test_the_chosen_leg_is_the_least_expected_entropy_and_a_sure_posterior_is_ho
     wanted, settled = infotaxis.choose_legs(CONFIG, posterior, CELLS, np.zeros((1, 2)), WIND)
     directions = infotaxis.legs(WIND)[0]
     ends = CONFIG.speed * CONFIG.decision_s * directions
-    p = infotaxis.hit_probabilities(CONFIG, ends, np.repeat(WIND, 5, axis=0), CELLS)
+    p = -np.expm1(-infotaxis.hit_rates(CONFIG, ends, np.repeat(WIND, 5, axis=0), CELLS))
     rho = p @ posterior[0]
     expected = rho * entropy(posterior * p) + (1 - rho) * entropy(posterior * (1 - p))
     assert np.allclose(wanted[0], directions[np.argmin(expected)]) and not settled[0]

@@ -4,10 +4,12 @@ rclpy's own signal handling is replaced (``init_without_signal_handlers``):
 SIGINT and SIGTERM only set a flag, the spin loop returns, and the caller
 destroys its node and shuts down cleanly, with no KeyboardInterrupt landing
 in the middle of cleanup. A process still there STOP_GRACE_S after its first
-stop signal (its spin or its cleanup hung in the middle layers: seen once in
-a suite run, an agent that did not stop within 30 s of SIGINT) says so and
-exits with 128 + N: a watcher thread, woken by the interpreter's wakeup file
-descriptor, which the C-level handler writes whatever the main thread is doing.
+stop signal says so and exits with 128 + N: a watcher thread, woken by the
+interpreter's wakeup file descriptor, which the C-level handler writes whatever
+the main thread is doing. (Seen once in a suite run: an agent stopped by SIGINT
+beside six others spun for 1.5 h in destroy_node -> rmw_destroy_node ->
+destroy_participant -> Fast DDS 2.14's DomainParticipant::set_listener, which
+waits for the participant's listener to be free.)
 """
 
 from __future__ import annotations

@@ -13,7 +13,7 @@ particles of diffusivity D, lifetime tau, carried by the mean wind u:
 with R folding the emission rate and the sensor's size (|r - r0| is floored at ``sensor_radius_m``, where
 K0 diverges), u the searcher's anemometer averaged over ``wind_time_s``. Bayes' rule multiplies the
 posterior by P(hit) or 1 - P(hit) (kept as a log). The move: of five legs of ``decision_s`` at ``speed``
-(stay, upwind, downwind, the two crosswinds), the one whose end gives the least expected entropy of the
+(stay, upwind, the two crosswinds, downwind), the one whose end gives the least expected entropy of the
 posterior after its next observation, sum over hit/miss of P(outcome) S(posterior | outcome) (the paper's
 eq. 2 without its "found" term: a robot here has no source detector, so a source is never confirmed by
 standing on it). Once ``settle_mass`` of the posterior lies within ``settle_radius_m`` of its mode, the
@@ -23,7 +23,7 @@ a run ends).
 Swarm infotaxis pools hits: searcher i multiplies in the observations of every j with ``pooling[i, j]``
 (itself and its graph neighbours: what an agent hears anyway, their pose and concentration), so
 neighbouring posteriors agree more and each move is chosen on a posterior fed by several sensors. With the
-identity for ``pooling`` the searchers are independent single robots. Vectorised over searchers (row i).
+identity for ``pooling`` the searchers are independent single robots. Row i is searcher i.
 The wanted velocity is flown by surge-cast's velocity loop (core.surge_cast.accelerations).
 """
 
@@ -78,7 +78,7 @@ def grid(config: InfotaxisConfig, centre: np.ndarray) -> np.ndarray:
 
 def hit_rates(config: InfotaxisConfig, at: np.ndarray, winds: np.ndarray, cells: np.ndarray) -> np.ndarray:
     """mu dt: the expected encounters of one period at ``at`` from a source in each cell, (..., G) for ``at``
-    (..., 2) and ``winds`` (..., 2)."""
+    (..., 2) and ``winds`` (..., 2); a period's hit probability is 1 - exp(-mu dt)."""
     d, tau = config.diffusivity, config.lifetime_s
     speed2 = np.sum(winds**2, axis=-1)[..., None]
     length = np.sqrt(d * tau / (1.0 + speed2 * tau / (4.0 * d)))  # lambda
@@ -87,11 +87,6 @@ def hit_rates(config: InfotaxisConfig, at: np.ndarray, winds: np.ndarray, cells:
     x = distance / length
     log_mu = np.log(config.hit_rate) + np.einsum("...gk,...k->...g", offset, winds) / (2.0 * d) + np.log(k0e(x)) - x
     return np.exp(np.minimum(log_mu, 30.0)) * config.decision_s
-
-
-def hit_probabilities(config: InfotaxisConfig, at: np.ndarray, winds: np.ndarray, cells: np.ndarray) -> np.ndarray:
-    """P(hit in one period at ``at`` | source in each cell) = 1 - exp(-mu dt), (..., G)."""
-    return -np.expm1(-hit_rates(config, at, winds, cells))
 
 
 def normalised(log_posterior: np.ndarray) -> np.ndarray:
