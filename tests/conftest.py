@@ -9,8 +9,7 @@ import re
 import shutil
 import subprocess
 import sys
-from collections.abc import Callable, Iterator
-from dataclasses import dataclass
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -26,7 +25,6 @@ RUN_SWARM = str(ROOT / "scripts" / "run_swarm.sh")
 MULTIHOST = str(ROOT / "scripts" / "multihost.sh")
 FAULTS = ["stop:3@1+2", "kill:3@5", "kill:5@5", "restart:3@12"]
 CAN_MAKE_HOSTS = os.geteuid() == 0 and bool(shutil.which("ip") and shutil.which("nft"))
-RUNS_WANTED = pytest.StashKey[bool]()
 NODE_PROCESSES = re.compile(
     r"swarm_agent\.(agent_node|viz_node)|field_server\.simulator_node|swarm_runtime\.(recorder_node|live_view)"
 )
@@ -145,66 +143,29 @@ def scenario_named() -> Callable[[str], Scenario]:
     return load
 
 
-# -- the tests that wait for the wall clock ----------------------------------------------------------------
-def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
-    """The tests marked wall_clock (real time: they wait, hardly computing) run last and together: first the
-    in-process ones, beside the real-time process runs (realtime_process_runs, started with the first of them),
-    then the tests that wait for those runs, which are done by then."""
-    waiting = [i for i in items if i.get_closest_marker("wall_clock")]
-    on_runs = [i for i in waiting if "realtime_process_runs" in getattr(i, "fixturenames", ())]
-    items[:] = [i for i in items if i not in waiting] + [i for i in waiting if i not in on_runs] + on_runs
-    config.stash[RUNS_WANTED] = bool(on_runs)
-
-
-@pytest.fixture(autouse=True)
-def _beside_the_realtime_runs(request: pytest.FixtureRequest) -> None:
-    """A wall-clock test starts the real-time process runs if this session has tests for them."""
-    if request.node.get_closest_marker("wall_clock") and request.config.stash.get(RUNS_WANTED, False):
-        request.getfixturevalue("realtime_process_runs")
-
-
-@dataclass
-class Run:
-    proc: subprocess.Popen
-    out: Path
-    timeout_s: float
-
-    def wait(self) -> tuple[int, str, str]:
-        """(exit code, stdout, stderr) once the run has ended."""
-        stdout, stderr = self.proc.communicate(timeout=self.timeout_s)
-        return self.proc.returncode, stdout, stderr
-
-
+# -- the real-time process runs ----------------------------------------------------------------------------
+# A real-time run of the default swarm as processes takes about 1.5 of this machine's 2 cores (measured: each agent
+# 16 % at 20 Hz, the simulator 27 %, the recorder 23 %), so the tests that wait for the wall clock (marker
+# wall_clock) run one at a time like the rest: two of them side by side could not keep real time.
 def namespaces() -> str:
     return subprocess.run(["ip", "netns", "list"], capture_output=True, text=True).stdout
 
 
-@pytest.fixture(scope="session")
-def realtime_process_runs(tmp_path_factory: pytest.TempPathFactory) -> Iterator[dict[str, Run]]:
-    """tests/test_realtime_runs.py's runs as processes: one with faults (70 s of wall clock) and, where namespaces
-    can be made, one across 4 "hosts" with 5 % loss (100 s: the loss slows the approach; measured 2.0 m from the
-    source after 70 s beside the suite's other wall-clock tests); started together, beside those tests."""
-    where = tmp_path_factory.mktemp("realtime")
-    started: dict[str, Run] = {}
-
-    def start(name: str, script: str, duration_s: float, options: list[str]) -> None:
-        """Start a run of the default scenario, its formation 8 m from the source, in a directory of its own."""
-        (where / name).mkdir()
-        scenario, out = near_source(where / name, 8.0, duration_s), where / name / "run"
-        argv = [script, str(scenario), *options, "--out", str(out)]
-        started[name] = Run(subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True), out, 300.0)
-
-    start("faults", RUN_SWARM, 70.0, ["--realtime", *(arg for label in FAULTS for arg in ("--fault", label)), "--no-figures"])
-    if CAN_MAKE_HOSTS:
-        before = namespaces()
-        start("multihost", MULTIHOST, 100.0, ["--hosts", "4", "--loss", "5", "--discovery-server", "--no-figures"])
+def realtime_run(where: Path, script: str, duration_s: float, options: list[str]) -> tuple[int, str, str]:
+    """A real-time run of the default scenario, its formation 8 m from the source, through ``script`` into
+    ``where``/run: (exit code, stdout, stderr). Nothing of it is left behind (processes, namespaces)."""
+    scenario, out = near_source(where, 8.0, duration_s), where / "run"
+    before = namespaces() if CAN_MAKE_HOSTS else ""
+    proc = subprocess.Popen(
+        [script, str(scenario), *options, "--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
     try:
-        yield started
+        stdout, stderr = proc.communicate(timeout=duration_s + 200.0)
     finally:
-        for run in started.values():
-            if run.proc.poll() is None:
-                run.proc.terminate()
-                run.proc.communicate(timeout=60)
+        if proc.poll() is None:
+            proc.terminate()
+            proc.communicate(timeout=60)
     if CAN_MAKE_HOSTS:
-        assert namespaces() == before  # every namespace multihost made is gone
+        assert namespaces() == before  # every namespace a run made is gone
     assert stray_node_processes() == []
+    return proc.returncode, stdout, stderr

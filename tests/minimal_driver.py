@@ -6,7 +6,9 @@ odometry and concentration with system-time stamps, best effort (sensor
 data, as drivers do), in a field of its own (one Gaussian at SOURCE). Robot
 1's odometry is on /tb3_1/odom_filtered (its agent remaps it). It does not
 import the simulator. After RUN_S seconds it prints the start and end
-positions as JSON. With NAN_AGENT, that agent's concentration is NaN every
+positions as JSON; the RUN_S seconds are its robots' time (ticks of PERIOD) from the first command it
+receives, so that the agents' start-up and a busy machine do not shorten the run (it gives up after
+four times RUN_S of wall clock plus a minute). With NAN_AGENT, that agent's concentration is NaN every
 tenth tick (a faulty sensor). Usage: python minimal_driver.py RUN_S [NAN_AGENT]
 """
 
@@ -36,6 +38,7 @@ def main() -> None:
     run_s = float(sys.argv[1])
     nan_agent = int(sys.argv[2]) if len(sys.argv) > 2 else None
     ticks = [0]
+    commanded = [0]  # ticks since the first command
     rclpy.init()
     node = rclpy.create_node("minimal_driver")
     qos = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
@@ -48,12 +51,15 @@ def main() -> None:
 
     def on_cmd(i: int, msg: Any) -> None:
         cmd[i] = [msg.linear.x, msg.linear.y]
+        commanded[0] = max(commanded[0], 1)
 
     for i in range(N):
         node.create_subscription(Twist, f"/tb3_{i + 1}/cmd_vel", partial(on_cmd, i), qos)
 
     def tick() -> None:
         ticks[0] += 1
+        if commanded[0]:
+            commanded[0] += 1
         stamp = node.get_clock().now().to_msg()
         for i in range(N):
             pos[i][0] += PERIOD * cmd[i][0]
@@ -72,9 +78,11 @@ def main() -> None:
 
     start = [p[:] for p in pos]
     node.create_timer(PERIOD, tick)
-    deadline = time.monotonic() + run_s
-    while time.monotonic() < deadline:
+    deadline = time.monotonic() + 4 * run_s + 60
+    while commanded[0] <= round(run_s / PERIOD) and time.monotonic() < deadline:
         rclpy.spin_once(node, timeout_sec=0.05)
+    if commanded[0] <= round(run_s / PERIOD):
+        sys.exit(f"minimal_driver: {commanded[0] and commanded[0] - 1} of {round(run_s / PERIOD)} ticks commanded in time")
     print(json.dumps({"start": start, "end": pos}))
     node.destroy_node()
     rclpy.shutdown()

@@ -3,6 +3,7 @@ message for message what a launched run does, without starting processes."""
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -218,16 +219,19 @@ def test_a_cut_graph_leaves_the_isolated_agent_holding_and_the_connected_part_go
     part {1, 5, 6, 7} goes on to the source (measured: 6.2 m at the cut, 1.3 m after 40 s)."""
     scenario = near_source(tmp_path, 8.0, 40.0)
     with in_process_swarm(scenario, realtime=True) as swarm:
+        started = time.monotonic()
         swarm.spin_until(lambda: swarm.simulator.truth.time >= 5.0, 30.0)
         swarm.kill(2)
         swarm.kill(4)
         assert swarm.run(timeout_s=90.0) == 0
+        realtime_factor = swarm.simulator.truth.time / (time.monotonic() - started)
         positions, dt = swarm.positions, swarm.simulator.scenario.mission.control_period_s
     err = capfd.readouterr().err
     source = np.array([40.0, 80.0])
     connected = positions[:, [0, 4, 5, 6]].mean(axis=1)
     at_cut = float(np.linalg.norm(connected[round(5.0 / dt)] - source))
-    assert float(np.linalg.norm(connected[-1] - source)) < min(3.0, at_cut - 2.0), (at_cut, connected[-1])
+    end = float(np.linalg.norm(connected[-1] - source))
+    assert end < min(3.0, at_cut - 2.0), f"{at_cut=:.2f} m, {end=:.2f} m, real-time factor {realtime_factor:.2f}"
     isolated = positions[round(12.0 / dt) :, 2]
     assert np.max(np.linalg.norm(isolated - isolated[0], axis=1)) < 0.05  # at rest from a few seconds after the cut
     agent_3 = "\n".join(line for line in err.splitlines() if "[agent_3.agent_3]" in line)

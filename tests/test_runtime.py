@@ -194,7 +194,7 @@ def test_a_minimal_driver_replaces_the_simulator_without_touching_the_agents(tmp
     Agents 1-3 are configured by the old command line, 4-5 by ROS parameters (--ros-args -p), 6-7 by a params
     file; agent 1 remaps its odometry to the driver's odom_filtered. scripts/start_mission.sh's node gives the
     swarm its mission start. Agent 2's concentration sensor returns NaN every tenth reading: it must log, hold,
-    and keep going."""
+    and keep going. The driver's robots fly 15 s of their own time (20 Hz ticks) from the first command."""
     data = yaml.safe_load((SCENARIOS / "single_integrator.yaml").read_text())
     data.pop("noise"), data.pop("filters")
     data["robots"] = {"namespace": "/tb3_{id}", "unstamped_commands": True}
@@ -226,7 +226,7 @@ def test_a_minimal_driver_replaces_the_simulator_without_touching_the_agents(tmp
             env=env,
             capture_output=True,
             text=True,
-            timeout=120,
+            timeout=150,
         )
     finally:
         for a in [*agents, starter]:
