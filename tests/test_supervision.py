@@ -1,5 +1,6 @@
 """The launcher's supervision with stand-in processes (small interpreters, no ROS): a process that dies is named
-with its signal and its last error line, a stopped or deaf one is stopped all the same, and the domain locks
+with its signal and its last error line, a stopped or deaf one is stopped all the same, a child of a launcher
+deaf to SIGINT hears it, and the domain locks
 stay in a directory only the user can write. (The launched swarm whose agent dies: tests/test_runtime.py.)"""
 
 from __future__ import annotations
@@ -78,6 +79,20 @@ def test_a_stopped_process_and_one_deaf_to_sigint_are_stopped_all_the_same(
     procs.stop_all()
     assert stopped.process.returncode == -signal.SIGINT  # continued, then interrupted
     assert killed == [deaf] and deaf.process.returncode == -signal.SIGKILL
+
+
+@pytest.mark.ros
+def test_a_child_stops_on_sigint_even_when_the_launcher_was_started_deaf_to_it(procs: ProcessSet) -> None:
+    """A script's background job starts with SIGINT ignored (POSIX shells do so), and children inherit it: the
+    supervisor's children get it back at its default (before: each sat out the 10 s grace and was killed)."""
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        child = procs.start(spec("agent_1", IDLE))
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    killed = procs.stop([child])
+    procs.stop_all()
+    assert killed == [] and child.process.returncode == -signal.SIGINT
 
 
 def test_domain_locks_live_in_a_directory_only_the_user_can_write(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:

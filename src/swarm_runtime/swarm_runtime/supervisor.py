@@ -38,8 +38,13 @@ class ProcessSpec:
     ready_timeout_s: float = READY_TIMEOUT_S  # how long its ready line may take
 
 
-def _die_with_parent() -> None:
-    """In the child, before exec: get SIGTERM when the launcher dies (Linux)."""
+def _prepare_child() -> None:
+    """In the child, before exec: SIGINT and SIGTERM at their defaults, and SIGTERM when the launcher dies (Linux).
+
+    A launcher started in the background of a script inherits SIGINT ignored, and so would every child it
+    starts: a child without handlers of its own would then sit out the stop (measured in CI: each 10 s)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
     try:
         ctypes.CDLL("libc.so.6", use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGTERM)
     except OSError:
@@ -90,7 +95,7 @@ class ProcessSet:
             stderr=log,
             stdin=subprocess.DEVNULL,
             text=True,
-            preexec_fn=_die_with_parent,
+            preexec_fn=_prepare_child,
         )
         child = Child(spec.name, process, log, log_path)
         self.children.append(child)
