@@ -4,7 +4,7 @@
 #   scripts/test.sh          everything (CI): every test, ROS processes included
 #   scripts/test.sh --fast   ruff, ruff format --check, mypy and the quick tests: none of the markers `ros`
 #                            (processes), `nodes` (ROS nodes in the test process), `long` (long batch runs)
-# Other arguments go to pytest (e.g. -k gradient).
+# Other arguments go to pytest, in each phase (e.g. -k gradient).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
@@ -19,4 +19,17 @@ echo "== ruff"
 echo "== mypy"
 .venv/bin/mypy --no-error-summary
 echo "== pytest"
-.venv/bin/python -m pytest "${selection[@]}" "$@"
+# Phases: the tests that start no process and keep no real time (batch runs, nodes in process: one core each) on
+# two workers; then, one at a time, those that start processes (a lockstep swarm fills both cores) or keep real
+# time (a real-time swarm takes 1.5 of them). Every phase runs; the first failing one's code is the result.
+status=0
+phase() {
+  .venv/bin/python -m pytest "$@" || { code=$?; if ((code != 5 && status == 0)); then status=$code; fi; } # 5: none selected
+}
+if ((${#selection[@]})); then
+  phase -n 2 "${selection[@]}" "$@"
+else
+  phase -n 2 -m "not ros and not wall_clock" "$@"
+  phase -m "ros or wall_clock" "$@"
+fi
+exit $status
