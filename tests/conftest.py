@@ -24,6 +24,7 @@ SCENARIOS = ROOT / "scenarios"
 RUN_SWARM = str(ROOT / "scripts" / "run_swarm.sh")
 MULTIHOST = str(ROOT / "scripts" / "multihost.sh")
 FAULTS = ["stop:3@1+2", "kill:3@5", "kill:5@5", "restart:3@12"]
+DEFAULT_SOURCE = np.array([40.0, 80.0])  # the source of the default scenario's field (eq. 1.8)
 CAN_MAKE_HOSTS = os.geteuid() == 0 and bool(shutil.which("ip") and shutil.which("nft"))
 NODE_PROCESSES = re.compile(
     r"swarm_agent\.(agent_node|viz_node)|field_server\.simulator_node|swarm_runtime\.(recorder_node|live_view)"
@@ -92,9 +93,8 @@ def near_source(tmp_path: Path, start_m: float, duration_s: float) -> Path:
     """The default scenario with the formation started ``start_m`` from the source (a short real-time run)."""
     data = yaml.safe_load((SCENARIOS / "default.yaml").read_text())
     start = np.array(data["agents"]["initial_positions"], dtype=float)
-    source = np.array([40.0, 80.0])
     centroid = start.mean(axis=0)
-    shift = (source - centroid) * (1.0 - start_m / np.linalg.norm(source - centroid))
+    shift = (DEFAULT_SOURCE - centroid) * (1.0 - start_m / np.linalg.norm(DEFAULT_SOURCE - centroid))
     data["agents"]["initial_positions"] = (start + shift).tolist()
     data["duration_s"] = duration_s
     path = tmp_path / "near.yaml"

@@ -38,7 +38,8 @@ def main() -> None:
     run_s = float(sys.argv[1])
     nan_agent = int(sys.argv[2]) if len(sys.argv) > 2 else None
     ticks = [0]
-    commanded = [0]  # ticks since the first command
+    first_command_tick: list[int | None] = [None]
+    wanted = round(run_s / PERIOD)  # ticks to fly from the first command
     rclpy.init()
     node = rclpy.create_node("minimal_driver")
     qos = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
@@ -51,15 +52,17 @@ def main() -> None:
 
     def on_cmd(i: int, msg: Any) -> None:
         cmd[i] = [msg.linear.x, msg.linear.y]
-        commanded[0] = max(commanded[0], 1)
+        if first_command_tick[0] is None:
+            first_command_tick[0] = ticks[0]
+
+    def flown() -> int:
+        return 0 if first_command_tick[0] is None else ticks[0] - first_command_tick[0]
 
     for i in range(N):
         node.create_subscription(Twist, f"/tb3_{i + 1}/cmd_vel", partial(on_cmd, i), qos)
 
     def tick() -> None:
         ticks[0] += 1
-        if commanded[0]:
-            commanded[0] += 1
         stamp = node.get_clock().now().to_msg()
         for i in range(N):
             pos[i][0] += PERIOD * cmd[i][0]
@@ -79,10 +82,10 @@ def main() -> None:
     start = [p[:] for p in pos]
     node.create_timer(PERIOD, tick)
     deadline = time.monotonic() + 4 * run_s + 60
-    while commanded[0] <= round(run_s / PERIOD) and time.monotonic() < deadline:
+    while flown() < wanted and time.monotonic() < deadline:
         rclpy.spin_once(node, timeout_sec=0.05)
-    if commanded[0] <= round(run_s / PERIOD):
-        sys.exit(f"minimal_driver: {commanded[0] and commanded[0] - 1} of {round(run_s / PERIOD)} ticks commanded in time")
+    if flown() < wanted:
+        sys.exit(f"minimal_driver: {flown()} of {wanted} ticks flown in time")
     print(json.dumps({"start": start, "end": pos}))
     node.destroy_node()
     rclpy.shutdown()

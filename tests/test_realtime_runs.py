@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 from swarm_runtime.bag_reader import run_metadata
 
-from conftest import CAN_MAKE_HOSTS, FAULTS, MULTIHOST, RUN_SWARM, check_bag, realtime_run
+from conftest import CAN_MAKE_HOSTS, DEFAULT_SOURCE, FAULTS, MULTIHOST, RUN_SWARM, check_bag, realtime_run
 
 pytestmark = [pytest.mark.ros, pytest.mark.wall_clock]
 
@@ -70,7 +70,7 @@ def test_the_swarm_reaches_the_source_across_hosts_with_packet_loss(tmp_path: Pa
     # average distance over the last 20 s
     trajectories = np.load(out / "trajectories.npz")
     last = trajectories["time"] >= 80.0
-    wander = np.linalg.norm(trajectories["positions"][last].mean(axis=1)[:, :2] - [40.0, 80.0], axis=1)
+    wander = np.linalg.norm(trajectories["positions"][last].mean(axis=1)[:, :2] - DEFAULT_SOURCE, axis=1)
     assert float(wander.mean()) < 1.5, (wander.mean(), summary["final_distance_to_source"])
     assert network["missed_fraction"] > 0.01  # the bridge does drop frames: steps go unanswered
     assert network["discovery"] == "server at 10.77.0.1:11811" and network["startup_s"] > 0, network
