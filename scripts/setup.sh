@@ -46,12 +46,15 @@ PY="$VENV/bin/python"
 "$PY" -c 'import sys; sys.exit(sys.version_info[:2] != (3, 11))' ||
   fail "venv" "The ROS 2 Jazzy wheels are built for CPython 3.11; $VENV uses $("$PY" -V). Remove .venv and run with python3.11 as python3."
 
-# 3. Pinned Python dependencies.
+# 3. Pinned Python dependencies, installed by uv (its own pin is in requirements.txt; pip takes about a minute
+#    for what uv installs in ten seconds).
 req_hash=$(inputs_hash requirements.txt)
 if ! is_current requirements "$req_hash"; then
   say "installing pinned Python dependencies from requirements.txt"
-  "$PY" -m pip install --disable-pip-version-check -q -r requirements.txt 2> >(grep -v "^WARNING: Location 'file:" >&2) ||
-    fail "pip-install" "pip could not install requirements.txt; check the package index is reachable and re-run."
+  uv_pin=$(grep -E '^uv==' requirements.txt) || fail "pip-install" "requirements.txt pins no uv (a line uv==VERSION)."
+  { "$PY" -m pip install --disable-pip-version-check -q "$uv_pin" 2> >(grep -v "^WARNING: Location 'file:" >&2) &&
+    "$VENV/bin/uv" pip install -q --python "$PY" --compile-bytecode -r requirements.txt; } ||
+    fail "pip-install" "could not install requirements.txt; check the package index is reachable and re-run."
   mark_done requirements "$req_hash"
 fi
 
@@ -95,7 +98,7 @@ build_interfaces swarm_msgs src/swarm_msgs 'from swarm_msgs.msg import Concentra
 pkg_hash=$(inputs_hash src/swarm_agent/setup.py src/field_server/setup.py src/swarm_runtime/setup.py)
 if ! is_current python_packages "$pkg_hash"; then
   say "installing src/swarm_agent, src/field_server and src/swarm_runtime (editable)"
-  "$PY" -m pip install --disable-pip-version-check -q --no-deps --no-build-isolation \
+  "$VENV/bin/uv" pip install -q --python "$PY" --no-deps --no-build-isolation \
     -e src/swarm_agent -e src/field_server -e src/swarm_runtime ||
     fail "install-packages" "pip could not install the project's packages; check src/*/setup.py."
   mark_done python_packages "$pkg_hash"
