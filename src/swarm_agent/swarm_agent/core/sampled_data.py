@@ -16,6 +16,7 @@ unicycle heading loop (e_phi[k+1] = (1 - k_phi T) e_phi[k]) are checked too.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
@@ -48,14 +49,23 @@ def single_integrator_radius(lam: float, k_f: float, period: float) -> float:
     return abs(1.0 - period * k_f * lam)
 
 
+@functools.cache
+def sampled_double_integrator(period: float) -> tuple[np.ndarray, np.ndarray]:
+    """The ZOH-sampled one-axis double integrator (A_d, B_d) at ``period``: the same for every mode and every
+    agent, computed once (a 100-agent mission has 100 modes, checked by each of its agents)."""
+    model = double_integrator(1)
+    a_d, b_d = zero_order_hold(model.a, model.b, period)
+    a_d.flags.writeable = b_d.flags.writeable = False
+    return a_d, b_d
+
+
 def double_integrator_radius(lam: float, k_f: float, theta: float, damping: float, period: float) -> float:
     """Spectral radius of the ZOH-sampled mode of eq. (4.29)/(7.3) for eigenvalue lambda.
 
     ``damping`` is the velocity feedback besides the graph (k_T gamma or gamma).
     For lambda = 0 the eigenvalue 1 of the centroid position is excluded.
     """
-    model = double_integrator(1)
-    a_d, b_d = zero_order_hold(model.a, model.b, period)
+    a_d, b_d = sampled_double_integrator(period)
     gain = np.array([[k_f * lam, k_f * theta * lam + damping]])
     eig = np.linalg.eigvals(a_d - b_d @ gain)
     if lam == 0.0:
