@@ -19,9 +19,10 @@ echo "== ruff"
 echo "== mypy"
 .venv/bin/mypy --no-error-summary
 echo "== pytest"
-# Phases: the tests that start no process and keep no real time (batch runs, nodes in process: one core each) on
-# two workers; then, one at a time, those that start processes (a lockstep swarm fills both cores) or keep real
-# time (a real-time swarm takes 1.5 of them). Every phase runs; the first failing one's code is the result.
+# Phases: the tests that keep no real time and start no whole swarm as processes (batch runs, nodes in process, short
+# scripts) on two workers; then those with a swarm in process in real time, two at a time (each takes under one
+# core); last, one at a time, those that start a whole swarm as processes (a lockstep one fills both cores, a
+# real-time one takes 1.5 of them). Every phase runs; the first failing one's code is the result.
 status=0
 phase() {
   .venv/bin/python -m pytest "$@" || { code=$?; if ((code != 5 && status == 0)); then status=$code; fi; } # 5: none selected
@@ -29,7 +30,8 @@ phase() {
 if ((${#selection[@]})); then
   phase -n 2 "${selection[@]}" "$@"
 else
-  phase -n 2 -m "not ros and not wall_clock" "$@"
-  phase -m "ros or wall_clock" "$@"
+  phase -n 2 -m "not swarm_processes and not wall_clock" "$@"
+  phase -n 2 -m "wall_clock and not swarm_processes" "$@"
+  phase -m "swarm_processes" "$@"
 fi
 exit $status

@@ -25,6 +25,7 @@ RUN_SWARM = str(ROOT / "scripts" / "run_swarm.sh")
 MULTIHOST = str(ROOT / "scripts" / "multihost.sh")
 FAULTS = ["stop:3@1+2", "kill:3@5", "kill:5@5", "restart:3@12"]
 DEFAULT_SOURCE = np.array([40.0, 80.0])  # the source of the default scenario's field (eq. 1.8)
+FORMATION_OFFSETS = yaml.safe_load((SCENARIOS / "default.yaml").read_text())["formation"]["offsets"]  # (Table 4.1)
 CAN_MAKE_HOSTS = os.geteuid() == 0 and bool(shutil.which("ip") and shutil.which("nft"))
 NODE_PROCESSES = re.compile(
     r"swarm_agent\.(agent_node|viz_node)|field_server\.simulator_node|swarm_runtime\.(recorder_node|live_view)"
@@ -123,6 +124,21 @@ def start_run(scenario: Path, out: Path, *args: str) -> tuple[subprocess.Popen, 
     raise AssertionError(f"the run never started: {proc.stderr.read()}")
 
 
+def realtime_seconds(item: pytest.Item) -> float:
+    """How long a wall_clock test keeps real time, as its marker says (``wall_clock(40)``; 0 if it does not say)."""
+    marker = item.get_closest_marker("wall_clock")
+    return float(marker.args[0]) if marker is not None and marker.args else 0.0
+
+
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    """A test that reads the session's default run depends on a whole swarm's processes (scripts/test.sh's phases);
+    the longest real-time tests go first, so that two workers running them end together."""
+    for item in items:
+        if "default_run" in getattr(item, "fixturenames", ()):
+            item.add_marker(pytest.mark.swarm_processes)
+    items.sort(key=lambda item: -realtime_seconds(item))
+
+
 @pytest.fixture(scope="session")
 def default_run(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path]:
     """One short lockstep run of the default scenario (5 s) through run_swarm.sh with the agents' view, its agents
@@ -151,10 +167,10 @@ def namespaces() -> str:
     return subprocess.run(["ip", "netns", "list"], capture_output=True, text=True).stdout
 
 
-def realtime_run(where: Path, script: str, duration_s: float, options: list[str]) -> tuple[int, str, str]:
-    """A real-time run of the default scenario, its formation 8 m from the source, through ``script`` into
+def realtime_run(where: Path, script: str, start_m: float, duration_s: float, options: list[str]) -> tuple[int, str, str]:
+    """A real-time run of the default scenario, its formation ``start_m`` from the source, through ``script`` into
     ``where``/run: (exit code, stdout, stderr). Nothing of it is left behind (processes, namespaces)."""
-    scenario, out = near_source(where, 8.0, duration_s), where / "run"
+    scenario, out = near_source(where, start_m, duration_s), where / "run"
     before = namespaces() if CAN_MAKE_HOSTS else ""
     proc = subprocess.Popen(
         [script, str(scenario), *options, "--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True

@@ -208,7 +208,7 @@ def test_an_agent_that_stops_answering_ends_a_lockstep_run_by_name(tmp_path: Pat
     assert f"agent(s) [5] sent no command for t = {step * 0.05:.3f} s within 2 s" in err, err[-2000:]
 
 
-@pytest.mark.wall_clock
+@pytest.mark.wall_clock(40)
 def test_a_cut_graph_leaves_the_isolated_agent_holding_and_the_connected_part_going_on(
     tmp_path: Path, capfd: pytest.CaptureFixture[str]
 ) -> None:

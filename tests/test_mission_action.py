@@ -84,7 +84,7 @@ class Client:
         return response
 
 
-@pytest.mark.wall_clock
+@pytest.mark.wall_clock(55)
 def test_seek_pause_resume_track_and_cancel_through_the_mission_action(tmp_path: Path) -> None:
     scenario = level_curve_near_source(tmp_path, 6.0, 120.0)
     with in_process_swarm(scenario, realtime=True) as swarm:

@@ -15,19 +15,19 @@ import numpy as np
 import pytest
 from swarm_runtime.bag_reader import run_metadata
 
-from conftest import CAN_MAKE_HOSTS, DEFAULT_SOURCE, FAULTS, MULTIHOST, RUN_SWARM, check_bag, realtime_run
+from conftest import CAN_MAKE_HOSTS, DEFAULT_SOURCE, FAULTS, FORMATION_OFFSETS, MULTIHOST, RUN_SWARM, check_bag, realtime_run
 
-pytestmark = [pytest.mark.ros, pytest.mark.wall_clock]
+pytestmark = [pytest.mark.ros, pytest.mark.swarm_processes, pytest.mark.wall_clock]
 
 
 def test_the_swarm_goes_on_when_an_agent_stalls_agents_die_and_a_restarted_one_rejoins(tmp_path: Path) -> None:
-    """The formation started 8 m from the source. Agent 3 is stopped (SIGSTOP) for 2 s while the formation
+    """The formation started 4 m from the source. Agent 3 is stopped (SIGSTOP) for 2 s while the formation
     still forms (large commands): its body brakes instead of flying on with its last command. Agents 3 and 5
     are then killed at t = 5 s and agent 3 restarted at 12 s: the run completes, the losses are reported with
-    their times, and the survivors (all but 5) reach the source in their formation (undisturbed, the batch run
-    ends 0.65 m from it after 70 s)."""
+    their times, and the survivors (all but 5) reach the source in their formation (undisturbed, the batch runs
+    of seeds 1-3 are 0.6-0.9 m from it at 40 s)."""
     faults = [arg for label in FAULTS for arg in ("--fault", label)]
-    code, stdout, stderr = realtime_run(tmp_path, RUN_SWARM, 70.0, ["--realtime", *faults, "--no-figures"])
+    code, stdout, stderr = realtime_run(tmp_path, RUN_SWARM, 4.0, 60.0, ["--realtime", *faults, "--no-figures"])
     out = tmp_path / "run"
     assert code == 0, stderr
     assert "agent_5 lost at t = " in stdout and "the swarm goes on" in stdout
@@ -36,7 +36,13 @@ def test_the_swarm_goes_on_when_an_agent_stalls_agents_die_and_a_restarted_one_r
     lost = {a["id"]: a["time_s"] for a in summary["agents_lost"]}
     assert set(lost) == {3, 5} and all(4.5 < t < 7.0 for t in lost.values()), summary["agents_lost"]
     assert summary["agents_rejoined"] == [{"id": 3, "time_s": 12.0}] and summary["survivors"] == [1, 2, 3, 4, 6, 7]
-    assert summary["survivors_final_distance_to_source"] < 1.5, summary
+    # where the survivors hold the formation: each one's position less its offset, averaged (their centroid lies
+    # about 1 m beside it without agent 5's offset); measured: 1.7-2.2 m from 20 s to 35 s, 0.8 m on average from 50 s
+    trajectories, offsets = np.load(out / "trajectories.npz"), np.array(FORMATION_OFFSETS)
+    survivors = [i - 1 for i in summary["survivors"]]
+    centre = (trajectories["positions"][:, survivors, :2] - offsets[survivors]).mean(axis=1)
+    last = np.linalg.norm(centre[trajectories["time"] >= 50.0] - DEFAULT_SOURCE, axis=1)
+    assert float(last.mean()) < 1.5 and summary["survivors_final_distance_to_source"] < 2.5, (last.mean(), summary)
     assert summary["survivors_formation_rms_error"] < 0.5, summary
     # the run's timing is in its summary: agent 5 answers nothing from 5 s of the 70, agent 3 from 5 s to 12 s and
     # while stopped: about 15 % of the (agent, measurement) pairs missed
@@ -57,7 +63,7 @@ def test_the_swarm_reaches_the_source_across_hosts_with_packet_loss(tmp_path: Pa
     with no rule), discovery through a Fast DDS discovery server on host 1 (simple discovery is every other run's,
     on loopback); the bridge's counters see discovery, user data and every host's traffic."""
     options = ["--hosts", "4", "--loss", "5", "--discovery-server", "--no-figures"]
-    code, stdout, stderr = realtime_run(tmp_path, MULTIHOST, 100.0, options)
+    code, stdout, stderr = realtime_run(tmp_path, MULTIHOST, 4.0, 60.0, options)
     out = tmp_path / "run"
     assert code == 0, stderr
     assert "multihost: 4 hosts" in stdout
@@ -65,11 +71,11 @@ def test_the_swarm_reaches_the_source_across_hosts_with_packet_loss(tmp_path: Pa
     network = summary["network"]
     print(json.dumps(network | {"final_distance_to_source": summary["final_distance_to_source"]}))
     assert network["hosts"] == 4 and network["loss_percent"] == 5.0 and network["latency_p50_ms"] is not None
-    # the loss slows the approach (measured alone: 1.3-1.8 m from the source at 50 s, 0.2-1.7 m at 70 s; the batch
-    # run without loss: 0.65 m at 70 s), and near the source the centroid wanders with the noise: judged on its
-    # average distance over the last 20 s
+    # the loss slows the approach (the batch runs without loss, seeds 1-3: 0.6-0.9 m from the source at 40 s), and
+    # near the source the centroid wanders with the noise: judged on its average distance over the last 20 s
+    # (measured: 0.76 m)
     trajectories = np.load(out / "trajectories.npz")
-    last = trajectories["time"] >= 80.0
+    last = trajectories["time"] >= 40.0
     wander = np.linalg.norm(trajectories["positions"][last].mean(axis=1)[:, :2] - DEFAULT_SOURCE, axis=1)
     assert float(wander.mean()) < 1.5, (wander.mean(), summary["final_distance_to_source"])
     assert network["missed_fraction"] > 0.01  # the bridge does drop frames: steps go unanswered

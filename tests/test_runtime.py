@@ -81,6 +81,7 @@ print(json.dumps(endpoints()))
     return {int(k): (set(v[0]), set(v[1])) for k, v in json.loads(proc.stdout).items()}
 
 
+@pytest.mark.swarm_processes
 def test_agents_subscribe_only_to_their_own_and_their_neighbours_topics_and_ctrl_c_stops_everything(tmp_path: Path) -> None:
     scenario = shortened("default", tmp_path, 300.0)
     sc = load_scenario(scenario)
@@ -121,6 +122,7 @@ def agent_pid(agent_id: int, scenario: Path) -> int:
     raise AssertionError(f"agent {agent_id} is not running")
 
 
+@pytest.mark.swarm_processes
 def test_an_agent_that_dies_stops_the_run_and_is_named(tmp_path: Path) -> None:
     scenario = shortened("default", tmp_path, 300.0)
     proc, _ = start_run(scenario, tmp_path / "run", "--agents-per-process", "1")
@@ -187,6 +189,7 @@ def test_plot_run_makes_the_figures_from_the_bag_alone(tmp_path: Path, default_r
         assert (tmp_path / "fig" / name).read_bytes()[:4] == b"\x89PNG"
 
 
+@pytest.mark.swarm_processes
 def test_a_minimal_driver_replaces_the_simulator_without_touching_the_agents(tmp_path: Path) -> None:
     """Agents in real-time mode, driven by tests/minimal_driver.py, which only uses the documented topics, names its
     robots /tb3_<i>, publishes its sensor data best effort and takes plain Twist commands (the mission says so).
@@ -275,6 +278,7 @@ def test_an_agent_refuses_sim_time_in_real_time_and_a_bad_parameter(tmp_path: Pa
         assert proc.returncode == 2 and message in proc.stderr and "Traceback" not in proc.stderr, proc.stderr
 
 
+@pytest.mark.swarm_processes
 def test_the_default_run_reaches_the_source_in_formation(tmp_path: Path) -> None:
     """The README's main job, as shipped: scripts/run_swarm.sh with no scenario argument."""
     proc = subprocess.run([RUN_SWARM, "--out", str(tmp_path / "run")], capture_output=True, text=True, timeout=600)
@@ -289,6 +293,7 @@ def test_the_default_run_reaches_the_source_in_formation(tmp_path: Path) -> None
     assert summary["steps"] == 6000 and (tmp_path / "run" / "trajectories.npz").exists()
 
 
+@pytest.mark.swarm_processes
 def test_quick_thesis_reproduction_holds_every_claim(tmp_path: Path) -> None:
     """scripts/reproduce_thesis.sh --quick: the shortened thesis experiments, all in the batch simulator (which
     the lockstep ROS run equals: tests/test_agent_controller.py, test_lockstep_run_equals_the_batch_run) and one

@@ -31,6 +31,7 @@ def test_agents_grouped_in_processes_still_equal_the_batch_run(tmp_path: Path, d
     assert refused.returncode == 2 and "--fault acts on one agent's process" in refused.stderr
 
 
+@pytest.mark.swarm_processes
 def test_bench_quick_writes_the_figures_the_issue_names(tmp_path: Path) -> None:
     out = tmp_path / "not_yet" / "bench.json"  # its directory is made
     proc = subprocess.run(
