@@ -31,7 +31,7 @@ if ((${#selection[@]})); then
   phase -n 2 "${selection[@]}" "$@"
 else
   phase -n 2 -m "not swarm_processes and not wall_clock" "$@"
-  phase -n 2 -m "wall_clock and not swarm_processes" "$@"
+  phase -n 2 --dist loadgroup -m "wall_clock and not swarm_processes" "$@" # one test at a time to each, alternating
   phase -m "swarm_processes" "$@"
 fi
 exit $status

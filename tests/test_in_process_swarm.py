@@ -69,6 +69,25 @@ def wind_velocity(m: Vector3Stamped) -> np.ndarray:
     return np.array([m.vector.x, m.vector.y])
 
 
+def test_swarm_infotaxis_of_the_nodes_equals_the_batch_run(tmp_path: Path) -> None:
+    """scenarios/beyond/infotaxis_swarm.yaml started 10 m downwind of the source (in the gas), 12 s: each agent
+    pools the hits of the neighbours it hears through their shared states, as the batch run pools its graph's."""
+    start = np.array(yaml.safe_load((SCENARIOS / "beyond/infotaxis_swarm.yaml").read_text())["agents"]["initial_positions"])
+    scenario = shortened("beyond/infotaxis_swarm", tmp_path, 12.0)
+    data = yaml.safe_load(scenario.read_text())
+    data["agents"]["initial_positions"] = (start + [-16.0, 12.0]).tolist()
+    scenario.write_text(yaml.safe_dump(data))
+    sc = load_scenario(scenario)
+    with in_process_swarm(scenario) as swarm:
+        assert swarm.run() == 0
+        ros, readings = swarm.positions, swarm.listener.series("concentration_input")
+    batch = run_batch(sc)
+    assert np.max(np.abs(ros - batch.positions)) < 1e-9
+    assert (readings > 0).mean() > 0.1, "hits to pool"
+    legs = np.diff(ros[::20, :, :2], axis=0)  # each agent's displacement per decision (1 s)
+    assert np.linalg.norm(legs - legs.mean(axis=1, keepdims=True), axis=-1).max() > 0.5, "legs of their own, no formation"
+
+
 def test_a_plume_search_of_the_nodes_equals_the_batch_run_and_the_anemometers_publish_the_wind(tmp_path: Path) -> None:
     """The filament plume read through MOX sensors and the swarm's plume search (its agents read their
     anemometers and share their memory), started 10 m downwind of the source (in the gas)."""

@@ -4,17 +4,23 @@ that is expected to teach most, the stopping rule, and pooled searchers in a fil
 from __future__ import annotations
 
 import dataclasses
+import re
 
 import numpy as np
 import pytest
+import yaml
 from test_plume_methods import LIMITS, SOURCE, plume_scenario
 
+from conftest import SCENARIOS
+from field_server.batch import run_batch
 from field_server.plume_searchers import INFOTAXIS_SWARM, run_infotaxis
 from swarm_agent.core import infotaxis
 from swarm_agent.core.errors import ScenarioError
+from swarm_agent.core.scenario import load_scenario, scenario_from_dict
+from swarm_agent.core.scenario.gas_schema import InfotaxisConfig
 
-CONFIG = infotaxis.InfotaxisConfig(grid_radius_m=10.0, decision_s=1.0)
-CELLS = infotaxis.grid(CONFIG, np.zeros(2))
+CONFIG = InfotaxisConfig(grid_radius_m=10.0, decision_s=1.0)
+CELLS = infotaxis.grid(CONFIG)
 WIND = np.array([[1.0, 0.0]])  # blowing towards +x
 
 
@@ -33,7 +39,8 @@ def test_the_hit_probability_is_the_papers_encounter_rate_and_largest_downwind()
 
 def test_a_miss_lowers_the_cells_upwind_and_a_hit_raises_them() -> None:
     n = 1
-    state = infotaxis.InfotaxisState.initial(n, len(CELLS))
+    state = infotaxis.InfotaxisState.initial(n, n, len(CELLS))
+    alone = [np.array([0])]
     here, reading = np.array([[0.0, 0.0]]), np.array([0.0])
     upwind = np.flatnonzero(np.all(np.isclose(CELLS, [-3.0, 0.0]), axis=1))[0]
     downwind = np.flatnonzero(np.all(np.isclose(CELLS, [3.0, 0.0]), axis=1))[0]
@@ -41,11 +48,11 @@ def test_a_miss_lowers_the_cells_upwind_and_a_hit_raises_them() -> None:
     for reading_value, sign in ((0.0, -1), (1.0, 1)):
         s = state
         for _ in range(20):  # one period of 1 s at 20 Hz
-            _, s = infotaxis.step(c, s, CELLS, np.eye(n), 0.05, here, reading + reading_value, WIND)
+            _, s = infotaxis.step(c, s, 0.05, np.arange(n), alone, here, reading + reading_value, WIND)
         p = infotaxis.normalised(s.log_posterior[0])
         assert sign * (p[upwind] - p[downwind]) > 0.0
-        assert s.samples == 0 and not s.hit.any()  # the period was closed
-    with_prior = infotaxis.step(CONFIG, state, CELLS, np.eye(n), 0.05, here, reading, WIND)[1]
+        assert s.steps == 0 and not s.samples.any() and not s.hit.any()  # the period was closed
+    with_prior = infotaxis.step(CONFIG, state, 0.05, np.arange(n), alone, here, reading, WIND)[1]
     assert np.all(with_prior.log_posterior[0, CELLS[:, 0] > 0.0] < -1e8)  # the prior: only upwind cells
 
 
@@ -72,8 +79,8 @@ def test_the_chosen_leg_is_the_least_expected_entropy_and_a_sure_posterior_is_ho
 def test_pooled_infotaxis_finds_a_meandering_plumes_source_and_stays_there_within_the_limits() -> None:
     """Seven robots 30 m downwind of scenarios/beyond/filament_meandering.yaml's plume, each pooling its graph
     neighbours' hits (the benchmark's INFOTAXIS_SWARM): the centroid ends within 1 m, in the last 5 s (measured:
-    1.7 m after 60 s, 3.4 m at 100 s, 0.04 m at 120 s)."""
-    run = run_infotaxis(plume_scenario(120.0, limits=LIMITS), INFOTAXIS_SWARM, pooled=True, record_every=20)
+    1.5 m after 70 s, 3.9 m at 110 s, 0.3 m at 130 s, 0.03 m at 150 s)."""
+    run = run_infotaxis(plume_scenario(150.0, limits=LIMITS), INFOTAXIS_SWARM, pooled=True, record_every=20)
     centroid = np.linalg.norm(run.positions[:, :, :2].mean(axis=1) - SOURCE, axis=-1)
     assert centroid[0] > 25.0 and centroid[-5:].max() < 1.0, centroid[::10]  # in, and still there at the end
     assert np.linalg.norm(run.velocities, axis=-1).max() <= 1.0 + 1e-9
@@ -84,3 +91,33 @@ def test_infotaxis_needs_anemometers() -> None:
     bare = scenario.replaced(sensors=dataclasses.replace(scenario.world.sensors, anemometer_noise_std=None))
     with pytest.raises(ScenarioError, match="infotaxis flies double integrators with anemometers"):
         run_infotaxis(bare)
+
+
+def test_a_missions_infotaxis_flown_by_the_one_step_is_the_benchmarks_swarm_infotaxis() -> None:
+    """scenarios/beyond/infotaxis_swarm.yaml through run_batch (the one step, as the agents run it) and through
+    the benchmark's searcher (field_server.plume_searchers, INFOTAXIS_SWARM pooled): the same flight."""
+    sc = load_scenario(SCENARIOS / "beyond/infotaxis_swarm.yaml").replaced(duration_s=20.0)
+    info = sc.mission.infotaxis
+    assert info is not None and dataclasses.replace(info, grid_centre=(0.0, 0.0)) == dataclasses.replace(
+        INFOTAXIS_SWARM, grid_centre=(0.0, 0.0)
+    )
+    searched = run_infotaxis(sc, INFOTAXIS_SWARM, pooled=True)
+    assert np.array_equal(run_batch(sc).positions, searched.positions)
+
+
+def test_bad_infotaxis_sections_name_the_key() -> None:
+    data = yaml.safe_load((SCENARIOS / "beyond/infotaxis_swarm.yaml").read_text())
+    for change, message in (
+        ({"cell_m": 0.1}, "infotaxis.cell_m: a grid of half-width 40.0 m at 0.1 m has 641601 cells"),
+        ({"grid_centre": [1.0]}, "infotaxis.grid_centre: expected a list of 2 numbers"),
+        ({"settle_mass": 2.0}, "infotaxis.settle_mass: 2.0 is a share of the posterior"),
+        ({"pool": True}, "infotaxis.pool: unknown key"),
+    ):
+        bad = dict(data, infotaxis=dict(data["infotaxis"], **change))
+        with pytest.raises(ScenarioError, match=re.escape(message)):
+            scenario_from_dict(bad)
+    with pytest.raises(ScenarioError, match="infotaxis: each agent flies its own search"):
+        scenario_from_dict(dict(data, plume_search={}))
+    no_wind = dict(data, sensors={k: v for k, v in data["sensors"].items() if k != "anemometer"})
+    with pytest.raises(ScenarioError, match=re.escape("infotaxis: the agents steer by the wind")):
+        scenario_from_dict(no_wind)

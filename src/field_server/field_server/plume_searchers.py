@@ -10,6 +10,7 @@ same ``TruthSimulator`` the swarm's runs use, so every method meets the same plu
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import replace
 
 import numpy as np
 
@@ -17,8 +18,9 @@ from field_server.trajectories import Trajectories
 from field_server.truth import Measurements, TruthSimulator
 from swarm_agent.core import infotaxis
 from swarm_agent.core.errors import ScenarioError
-from swarm_agent.core.graph import adjacency
+from swarm_agent.core.graph import SwarmGraph, adjacency
 from swarm_agent.core.scenario import Scenario
+from swarm_agent.core.scenario.gas_schema import InfotaxisConfig
 from swarm_agent.core.surge_cast import SurgeCastConfig, SurgeCastState, accelerations, wanted_velocities
 
 # The benchmark's surge-cast: core.surge_cast's defaults. field_server.plume_tuning's grid (48 combinations, seed
@@ -28,8 +30,8 @@ SURGE_CAST = SurgeCastConfig()
 
 # The benchmark's infotaxis, single and pooled: the best of field_server.plume_tuning's grid of the model's
 # diffusivity, lifetime and rate (27 combinations, seed 1001; docs/beyond.md, section 8).
-INFOTAXIS = infotaxis.InfotaxisConfig(diffusivity=0.25, lifetime_s=50.0, hit_rate=10.0)
-INFOTAXIS_SWARM = infotaxis.InfotaxisConfig(diffusivity=0.25, lifetime_s=100.0, hit_rate=10.0)
+INFOTAXIS = InfotaxisConfig(diffusivity=0.25, lifetime_s=50.0, hit_rate=10.0)
+INFOTAXIS_SWARM = InfotaxisConfig(diffusivity=0.25, lifetime_s=100.0, hit_rate=10.0)
 
 
 def run_surge_cast(scenario: Scenario, config: SurgeCastConfig = SURGE_CAST, record_every: int = 1) -> Trajectories:
@@ -48,22 +50,24 @@ def run_surge_cast(scenario: Scenario, config: SurgeCastConfig = SURGE_CAST, rec
 
 
 def run_infotaxis(
-    scenario: Scenario, config: infotaxis.InfotaxisConfig = INFOTAXIS, pooled: bool = False, record_every: int = 1
+    scenario: Scenario, config: InfotaxisConfig = INFOTAXIS, pooled: bool = False, record_every: int = 1
 ) -> Trajectories:
     """Every robot of ``scenario`` searching by infotaxis: alone, or ``pooled`` with its graph neighbours' hits.
 
     The grid is centred on the robots' start centroid. Steps 0, K, 2K, ... (K = ``record_every``) and the final
-    state are kept."""
+    state are kept. (The same search as a mission's ``infotaxis`` section flown by run_batch and the agents.)"""
     n = scenario.n_agents
-    pooling = np.eye(n) + (adjacency(n, scenario.mission.edges) if pooled else 0.0)
-    cells = infotaxis.grid(config, np.asarray(scenario.world.initial_positions, float)[:, :2].mean(axis=0))
-    state = infotaxis.InfotaxisState.initial(n, len(cells))
-    period = scenario.mission.control_period_s
+    centre = np.asarray(scenario.world.initial_positions, float)[:, :2].mean(axis=0)
+    config = replace(config, grid_centre=(float(centre[0]), float(centre[1])), pool_neighbours=pooled)
+    graph = SwarmGraph.from_adjacency(adjacency(n, scenario.mission.edges))
+    pools = [np.array([i, *graph.neighbours(i)]) if pooled else np.array([i]) for i in range(n)]
+    state = infotaxis.InfotaxisState.initial(n, n, len(infotaxis.grid(config)))
+    period, agents = scenario.mission.control_period_s, np.arange(n)
 
     def velocity(m: Measurements) -> np.ndarray:
         nonlocal state
         assert m.winds is not None  # with anemometers
-        wanted, state = infotaxis.step(config, state, cells, pooling, period, m.positions, m.concentrations, m.winds)
+        wanted, state = infotaxis.step(config, state, period, agents, pools, m.positions[:, :2], m.concentrations, m.winds)
         return accelerations(config.velocity_gain, wanted, m.velocities)
 
     return fly_searchers(scenario, "infotaxis", velocity, record_every)

@@ -20,9 +20,8 @@ from pathlib import Path
 from field_server import cluster_runs
 from field_server.benchmark_fields import draw_field
 from field_server.seek_benchmark import BASE, fly, quantile_of_arrivals, score
-from swarm_agent.core.infotaxis import InfotaxisConfig
 from swarm_agent.core.scenario import load_scenario
-from swarm_agent.core.scenario.gas_schema import PlumeSearchConfig
+from swarm_agent.core.scenario.gas_schema import InfotaxisConfig, PlumeSearchConfig
 from swarm_agent.core.surge_cast import SurgeCastConfig
 
 TUNING_SEED = 1001

@@ -56,9 +56,8 @@ from field_server.filament_plume import FilamentPlume
 from field_server.plotting import plot_benchmark_class
 from field_server.plume_searchers import INFOTAXIS, INFOTAXIS_SWARM, SURGE_CAST, run_infotaxis, run_surge_cast
 from swarm_agent.core.errors import ScenarioError
-from swarm_agent.core.infotaxis import InfotaxisConfig
 from swarm_agent.core.scenario import FieldConfig, FormationScaleConfig, Scenario, load_scenario
-from swarm_agent.core.scenario.gas_schema import PlumeSearchConfig
+from swarm_agent.core.scenario.gas_schema import InfotaxisConfig, PlumeSearchConfig
 from swarm_agent.core.surge_cast import SurgeCastConfig
 
 BASE = "scenarios/beyond/spatial_noise_adaptive.yaml"

@@ -157,7 +157,7 @@ class AgentController:
         (m, 2) are the offsets r_i - r_j of agents the proximity sensor sees
         within the detection radius (unicycles; empty otherwise); ``attitude``
         (6,) = [roll, roll', pitch, pitch', yaw, yaw'] the measured attitude of
-        a quadrotor (Appendix A); ``wind`` (2,) its anemometer [m/s] (the plume search's).
+        a quadrotor (Appendix A); ``wind`` (2,) its anemometer [m/s] (the plume search's and infotaxis').
         """
         n_attitude = self.model.attitude_size
         if n_attitude and attitude is None:
@@ -180,6 +180,7 @@ class AgentController:
             )
             if self.mission.plume_search is not None
             else None,
+            agents=np.array([r.agent_id - 1 for r in rows]),
         )
         readings = OwnReadings(
             headings=np.array([heading], dtype=float),

@@ -1,7 +1,7 @@
 """Infotaxis: a search that moves where it expects to learn most about where the source is (Vergassola,
 Villermaux & Shraiman, Nature 445, 2007; docs/beyond.md, section 8).
 
-Each searcher holds a posterior over the source's position on a square grid around its start. Every
+Each searcher holds a posterior over the source's position on a square grid (the search area). Every
 ``decision_s`` it closes an observation: a *hit* if its reading rose above ``threshold`` at any step of the
 period (with a MOX sensor, its gate already zeroes the rest), else a *miss*, at its mean position over the
 period. The hit probability of a period at r for a source at r0 follows the paper's encounter rate for
@@ -20,60 +20,55 @@ standing on it). Once ``settle_mass`` of the posterior lies within ``settle_radi
 searcher flies to the mode and stays there while that holds (our stopping rule: the benchmark scores where
 a run ends).
 
-Swarm infotaxis pools hits: searcher i multiplies in the observations of every j with ``pooling[i, j]``
-(itself and its graph neighbours: what an agent hears anyway, their pose and concentration), so
-neighbouring posteriors agree more and each move is chosen on a posterior fed by several sensors. With the
-identity for ``pooling`` the searchers are independent single robots. Row i is searcher i.
+Swarm infotaxis pools hits (``pool_neighbours``): agent i multiplies in the observations of itself and of its
+graph neighbours j, each at j's mean position over the period, from what j shares every step anyway (its
+measured position and concentration, swarm_msgs/ConsensusState), under i's own averaged wind (the neighbours'
+are not shared; a formation spans metres, and the benchmark's wind is uniform in space). Neighbouring posteriors
+then agree more and each move is chosen on a posterior fed by several sensors. Without pooling each agent is a
+single robot. Like every part of the one step (core.step), ``step`` advances the owned rows of a stack: an
+agent its star (itself and the neighbours it heard), the batch simulator the whole swarm.
 The wanted velocity is flown by surge-cast's velocity loop (core.surge_cast.accelerations).
 """
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy.special import k0e
 
-
-@dataclass(frozen=True)
-class InfotaxisConfig:
-    speed: float = 1.0  # the wanted speed of a leg [m/s]
-    decision_s: float = 1.0  # one observation and one leg [s]
-    velocity_gain: float = 2.0  # k_v [1/s]
-    threshold: float = 0.0  # a reading above this is a detection
-    grid_radius_m: float = 40.0  # the grid: a square of this half-width around the start centroid
-    cell_m: float = 1.0  # its spacing
-    diffusivity: float = 1.0  # D [m^2/s]
-    lifetime_s: float = 20.0  # tau [s]
-    hit_rate: float = 3.0  # R [1/s]
-    sensor_radius_m: float = 0.5  # |r - r0| floor
-    wind_time_s: float = 20.0  # the anemometer's averaging time [s]
-    settle_mass: float = 0.5
-    settle_radius_m: float = 2.0
-    upwind_prior: bool = True  # the prior: uniform over the cells upwind of the searcher at its first reading
+from swarm_agent.core.scenario.gas_schema import InfotaxisConfig
 
 
 @dataclass(frozen=True)
 class InfotaxisState:
-    log_posterior: np.ndarray  # (N, G) unnormalised log posterior of each searcher over the grid's cells
-    hit: np.ndarray  # (N,) bool: a detection in the current period
-    position_sum: np.ndarray  # (N, 2) sum of the period's positions
-    samples: int  # steps in the current period
-    wind: np.ndarray  # (N, 2) the averaged anemometer [m/s]; NaN before the first reading
-    wanted: np.ndarray  # (N, 2) the current leg's velocity [m/s]
-    settled: np.ndarray  # (N,) bool: flying to / holding the posterior's mode
+    """The owned agents' searches, and the current period's observations of every agent they hear."""
+
+    log_posterior: np.ndarray  # (owned, G) unnormalised log posterior of each owned agent over the grid's cells
+    hit: np.ndarray  # (N,) bool, per agent of the swarm: a detection in the current period
+    position_sum: np.ndarray  # (N, 2) sum of the period's measured positions, per agent
+    samples: np.ndarray  # (N,) int: steps of the period heard from each agent
+    steps: int  # steps of the current period
+    wind: np.ndarray  # (owned, 2) the averaged anemometer [m/s]; NaN before the first reading
+    wanted: np.ndarray  # (owned, 2) the current leg's velocity [m/s]
+    settled: np.ndarray  # (owned,) bool: flying to / holding the posterior's mode
 
     @staticmethod
-    def initial(n: int, cells: int) -> InfotaxisState:
-        z = np.zeros((n, 2))
-        return InfotaxisState(np.zeros((n, cells)), np.zeros(n, bool), z, 0, np.full((n, 2), np.nan), z.copy(), np.zeros(n, bool))
+    def initial(owned: int, agents: int, cells: int) -> InfotaxisState:
+        z = np.zeros((owned, 2))
+        period = (np.zeros(agents, bool), np.zeros((agents, 2)), np.zeros(agents, int), 0)
+        return InfotaxisState(np.zeros((owned, cells)), *period, np.full((owned, 2), np.nan), z.copy(), np.zeros(owned, bool))
 
 
-def grid(config: InfotaxisConfig, centre: np.ndarray) -> np.ndarray:
-    """The cells' centres (G, 2): a square of half-width grid_radius_m around ``centre``."""
+@functools.cache
+def grid(config: InfotaxisConfig) -> np.ndarray:
+    """The cells' centres (G, 2): a square of half-width grid_radius_m around grid_centre (read-only)."""
     axis = np.arange(-config.grid_radius_m, config.grid_radius_m + 1e-9, config.cell_m)
-    xs, ys = np.meshgrid(centre[0] + axis, centre[1] + axis, indexing="ij")
-    return np.stack([xs.ravel(), ys.ravel()], axis=1)
+    xs, ys = np.meshgrid(config.grid_centre[0] + axis, config.grid_centre[1] + axis, indexing="ij")
+    cells = np.stack([xs.ravel(), ys.ravel()], axis=1)
+    cells.flags.writeable = False
+    return cells
 
 
 def hit_rates(config: InfotaxisConfig, at: np.ndarray, winds: np.ndarray, cells: np.ndarray) -> np.ndarray:
@@ -105,37 +100,47 @@ def legs(winds: np.ndarray) -> np.ndarray:
 def step(
     config: InfotaxisConfig,
     state: InfotaxisState,
-    cells: np.ndarray,
-    pooling: np.ndarray,
     period: float,
+    agents: np.ndarray,
+    pools: list[np.ndarray],
     positions: np.ndarray,
     readings: np.ndarray,
     winds: np.ndarray,
 ) -> tuple[np.ndarray, InfotaxisState]:
-    """One control period of every searcher: its wanted velocity (N, 2) and the next state."""
+    """One control period of the owned rows of a stack: their wanted velocities (owned, 2) and the next state.
+
+    ``agents`` (n,): the rows' agents (indices into the swarm); ``pools``: per owned row, the rows whose
+    observations it multiplies in (itself first; then its neighbours, ascending, when pooling); ``positions``
+    (n, 2) and ``readings`` (n,): the rows' measured positions and concentrations; ``winds`` (owned, 2): the
+    owned agents' anemometers."""
+    cells = grid(config)
+    owned = len(winds)
     gain = min(period / config.wind_time_s, 1.0)
     first = np.isnan(state.wind[:, 0])
     wind = np.where(first[:, None], winds, state.wind + gain * (winds - state.wind))
+    log_posterior = state.log_posterior
     if config.upwind_prior and first.any():
-        downwind = np.einsum("ngk,nk->ng", cells[None, :, :] - positions[:, None, :2], winds) > 0.0
-        state = replace(state, log_posterior=np.where(first[:, None] & downwind, -1e9, state.log_posterior))
-    state = replace(
-        state,
-        hit=state.hit | (readings > config.threshold),
-        position_sum=state.position_sum + positions[:, :2],
-        samples=state.samples + 1,
-        wind=wind,
-    )
-    if state.samples * period < config.decision_s - 1e-9:
+        downwind = np.einsum("ngk,nk->ng", cells[None, :, :] - positions[:owned, None, :], winds) > 0.0
+        log_posterior = np.where(first[:, None] & downwind, -1e9, log_posterior)
+    hit, position_sum, samples = state.hit.copy(), state.position_sum.copy(), state.samples.copy()
+    hit[agents] |= readings > config.threshold
+    position_sum[agents] += positions
+    samples[agents] += 1
+    state = replace(state, log_posterior=log_posterior, hit=hit, position_sum=position_sum, samples=samples)
+    state = replace(state, steps=state.steps + 1, wind=wind)
+    if state.steps * period < config.decision_s - 1e-9:
         return state.wanted, state
-    where = state.position_sum / state.samples
-    mu = hit_rates(config, where, wind, cells)  # (N, G): each searcher's own observation
-    own = np.where(state.hit[:, None], np.log(np.maximum(-np.expm1(-mu), 1e-300)), -mu)
-    log_posterior = state.log_posterior + pooling @ own  # Bayes' rule over the pooled observations
-    wanted, settled = choose_legs(config, normalised(log_posterior), cells, positions[:, :2], wind)
-    n = len(positions)
-    cleared = InfotaxisState(log_posterior, np.zeros(n, bool), np.zeros((n, 2)), 0, wind, wanted, settled)
-    return wanted, cleared
+    log_posterior = log_posterior.copy()
+    for i, pool in enumerate(pools):  # Bayes' rule over the pooled observations, each under i's wind
+        heard = agents[pool][samples[agents[pool]] > 0]
+        where = position_sum[heard] / samples[heard, None]
+        mu = hit_rates(config, where, np.repeat(wind[i : i + 1], len(heard), axis=0), cells)  # (heard, G)
+        likelihood = np.where(hit[heard, None], np.log(np.maximum(-np.expm1(-mu), 1e-300)), -mu)
+        for row in likelihood:  # in the pool's order: an agent and the batch add the same terms alike
+            log_posterior[i] += row
+    wanted, settled = choose_legs(config, normalised(log_posterior), cells, positions[:owned], wind)
+    cleared = InfotaxisState.initial(owned, len(hit), cells.shape[0])
+    return wanted, replace(cleared, log_posterior=log_posterior, wind=wind, wanted=wanted, settled=settled)
 
 
 def choose_legs(

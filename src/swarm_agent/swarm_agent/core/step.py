@@ -30,9 +30,10 @@ from typing import Any
 
 import numpy as np
 
-from swarm_agent.core import consensus, control, flocking, formation_scale, gradient, plume_search
+from swarm_agent.core import consensus, control, flocking, formation_scale, gradient, infotaxis, plume_search, surge_cast
 from swarm_agent.core.formation_scale import ScaleState
 from swarm_agent.core.graph import SwarmGraph
+from swarm_agent.core.infotaxis import InfotaxisState
 from swarm_agent.core.models import ControlStep, Sensing
 from swarm_agent.core.plume_search import PlumeShared, PlumeState
 from swarm_agent.core.scenario import FIELD_DIMENSION, Mission
@@ -51,6 +52,7 @@ class StackInputs:
     scales: np.ndarray  # (n,) s[k], the adaptive formation scales (ones without it)
     offsets: np.ndarray  # (n, p) formation offsets r_F
     plume: PlumeShared | None = None  # the plume search's memory (mission.plume_search); None without it
+    agents: np.ndarray | None = None  # (n,) the rows' agents, 0-based (infotaxis' bookkeeping); None: rows 0..n-1
 
 
 @dataclass(frozen=True)
@@ -71,6 +73,7 @@ class OwnState:
     control: Any  # the model's controller state (Model.initial_control_state)
     held: tuple[int, np.ndarray] | None = None  # holding: (the hold command's sequence, the positions held (owned, p))
     plume: PlumeState | None = None  # the plume search's own state; None without it
+    infotaxis: InfotaxisState | None = None  # the infotaxis searches' state (mission.infotaxis); None without it
 
     @staticmethod
     def initial(mission: Mission, owned: int) -> OwnState:
@@ -78,7 +81,11 @@ class OwnState:
         scale = ScaleState.initial(owned, dimension) if mission.formation_scale.enabled else None
         search = mission.plume_search
         plume = PlumeState.initial(search, owned, period) if search is not None else None
-        return OwnState(scale, mission.model.initial_control_state(owned, mission.controller, period), plume=plume)
+        info = mission.infotaxis
+        cells = len(infotaxis.grid(info)) if info is not None else 0
+        searches = InfotaxisState.initial(owned, mission.n_agents, cells) if info is not None else None
+        control_state = mission.model.initial_control_state(owned, mission.controller, period)
+        return OwnState(scale, control_state, plume=plume, infotaxis=searches)
 
 
 @dataclass(frozen=True)
@@ -193,6 +200,17 @@ def advance(
         held = held or (flying.sequence, est_pos[:own].copy())  # the position estimate: filtered, if filters are on
         commands = mission.model.hold(sensing, held[1], period)
         return output(np.asarray(commands, dtype=float), dataclasses.replace(state, held=held))
+    if mission.infotaxis is not None:  # each agent's own search, no formation (core.infotaxis)
+        if readings.winds is None or state.infotaxis is None:
+            raise ValueError("infotaxis steps with the owned agents' winds and its own state")
+        info, agents = mission.infotaxis, stack.agents if stack.agents is not None else np.arange(graph.n)
+        pools = [np.array([i, *graph.neighbours(i)]) if info.pool_neighbours else np.array([i]) for i in range(own)]
+        positions = stack.position_inputs[:, :planar]
+        wanted, searches = infotaxis.step(
+            info, state.infotaxis, period, agents, pools, positions, stack.concentration_inputs, readings.winds
+        )
+        commands = surge_cast.accelerations(info.velocity_gain, wanted, stack.velocities[:own])
+        return output(commands, dataclasses.replace(state, infotaxis=searches))
     scale_state = state.scale
     if scale_state is not None:  # eqs. (B.1)-(B.5): the scales of step k steer step k
         agreement = -(graph.laplacian @ stack.scales)

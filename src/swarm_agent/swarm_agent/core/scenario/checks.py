@@ -78,6 +78,15 @@ def _check_formation_scale(m: Mission) -> None:
             f"(this mission is {m.mode.kind}{', with formation_scale' if fs.enabled else ''}); "
             "use mode.kind source_seeking without formation_scale, or remove plume_search"
         )
+    if m.infotaxis is not None and (m.mode.kind != "source_seeking" or fs.enabled or m.plume_search is not None):
+        raise ScenarioError(
+            "infotaxis: each agent flies its own search, in place of the formation's laws (this mission has "
+            f"mode.kind {m.mode.kind}{', formation_scale' if fs.enabled else ''}"
+            f"{', plume_search' if m.plume_search is not None else ''}); use mode.kind source_seeking without "
+            "formation_scale and plume_search, or remove infotaxis"
+        )
+    if m.infotaxis is not None and m.model.name != "double_integrator":
+        raise ScenarioError(f"infotaxis: its velocity loop flies double integrators; agents.model is {m.model.name}")
     if not fs.enabled:
         return
     if m.free_spacing is not None:
@@ -128,8 +137,9 @@ def check_world(s: Scenario) -> None:
             f"field.spread_rate: {w.field.spread_rate} shrinks the field to nothing within duration_s = {w.duration_s}; "
             f"use a rate above {-0.9 / w.duration_s:.3g}"
         )
-    if m.plume_search is not None and not w.sensors.has_anemometer:
-        raise ScenarioError("plume_search: the agents steer by the wind; give them anemometers (sensors.anemometer)")
+    for search in ("plume_search", "infotaxis"):
+        if getattr(m, search) is not None and not w.sensors.has_anemometer:
+            raise ScenarioError(f"{search}: the agents steer by the wind; give them anemometers (sensors.anemometer)")
     for k, d in enumerate(w.disturbances):
         if d.time_s > w.duration_s:
             raise ScenarioError(f"disturbances[{k}].time_s: {d.time_s} is after the end of the run (duration_s = {w.duration_s})")

@@ -77,3 +77,27 @@ class PlumeSearchConfig:
     first_leg_s: float = 2.0  # casting: crosswind legs, the first this long [s] ...
     leg_growth: float = 1.5  # ... each next one this many times longer
     arrive_m: float = 0.2  # the formation is at the remembered point within this distance [m]
+
+
+@dataclass(frozen=True)
+class InfotaxisConfig:
+    """infotaxis: each agent moves where it expects to learn most about where the source is, on a posterior
+    over a grid fed by its own hits and misses and, pooled, its graph neighbours' (core.infotaxis;
+    docs/beyond.md, section 8)."""
+
+    speed: float = 1.0  # the wanted speed of a leg [m/s]
+    decision_s: float = 1.0  # one observation and one leg [s]
+    velocity_gain: float = 2.0  # k_v [1/s]
+    threshold: float = 0.0  # a reading above this is a detection
+    grid_centre: tuple[float, float] = (0.0, 0.0)  # the search area: a square around this point [m] ...
+    grid_radius_m: float = 40.0  # ... of this half-width
+    cell_m: float = 1.0  # its cells' spacing [m]
+    diffusivity: float = 1.0  # D [m^2/s]
+    lifetime_s: float = 20.0  # tau [s]
+    hit_rate: float = 3.0  # R [1/s]
+    sensor_radius_m: float = 0.5  # |r - r0| floor [m]
+    wind_time_s: float = 20.0  # the anemometer's averaging time [s]
+    settle_mass: float = 0.5
+    settle_radius_m: float = 2.0
+    upwind_prior: bool = True  # the prior: uniform over the cells upwind of the agent at its first reading
+    pool_neighbours: bool = True  # pool the graph neighbours' hits and misses (False: each agent alone)

@@ -1,5 +1,6 @@
-"""The gas sections of a scenario file: ``field.filaments`` (a turbulent filament plume) and ``sensors`` (a MOX
-response, an anemometer) -> gas_schema, every error naming its key (docs/scenarios.md)."""
+"""The gas sections of a scenario file: ``field.filaments`` (a turbulent filament plume), ``sensors`` (a MOX
+response, an anemometer) and the plume searches ``plume_search`` and ``infotaxis`` -> gas_schema, every error
+naming its key (docs/scenarios.md)."""
 
 from __future__ import annotations
 
@@ -10,6 +11,7 @@ from swarm_agent.core.scenario.gas_schema import (
     MAX_FILAMENTS,
     MAX_WIND_SAMPLES,
     Filaments,
+    InfotaxisConfig,
     MoxSensor,
     PlumeSearchConfig,
     Sensors,
@@ -19,6 +21,7 @@ from swarm_agent.core.scenario.schema import MAX_SEED, MIN_SIGMA_M
 from swarm_agent.core.scenario.sections import Section, read_number, read_vector, short
 
 MAX_SOURCES = 10
+MAX_INFOTAXIS_CELLS = 40_000  # an agent's posterior: each decision weighs it five times
 
 
 def read_wind(sec: Section) -> Wind:
@@ -121,4 +124,38 @@ def read_plume_search(sec: Section) -> PlumeSearchConfig:
         arrive_m=sec.number("arrive_m", d.arrive_m, positive=True),
     )
     sec.finish()
+    return config
+
+
+def read_infotaxis(sec: Section) -> InfotaxisConfig:
+    """infotaxis: each agent's search by infotaxis, pooling its neighbours' hits (core.infotaxis)."""
+    d = InfotaxisConfig()
+    centre = read_vector(sec.raw("grid_centre"), sec.where("grid_centre"))
+    config = InfotaxisConfig(
+        speed=sec.number("speed", d.speed, positive=True),
+        decision_s=sec.number("decision_s", d.decision_s, positive=True),
+        velocity_gain=sec.number("velocity_gain", d.velocity_gain, positive=True),
+        threshold=sec.number("threshold", d.threshold, minimum=0.0),
+        grid_centre=(centre[0], centre[1]),
+        grid_radius_m=sec.number("grid_radius_m", d.grid_radius_m, positive=True),
+        cell_m=sec.number("cell_m", d.cell_m, positive=True),
+        diffusivity=sec.number("diffusivity", d.diffusivity, positive=True),
+        lifetime_s=sec.number("lifetime_s", d.lifetime_s, positive=True),
+        hit_rate=sec.number("hit_rate", d.hit_rate, positive=True),
+        sensor_radius_m=sec.number("sensor_radius_m", d.sensor_radius_m, positive=True),
+        wind_time_s=sec.number("wind_time_s", d.wind_time_s, positive=True),
+        settle_mass=sec.number("settle_mass", d.settle_mass, positive=True),
+        settle_radius_m=sec.number("settle_radius_m", d.settle_radius_m, positive=True),
+        upwind_prior=sec.flag("upwind_prior", d.upwind_prior),
+        pool_neighbours=sec.flag("pool_neighbours", d.pool_neighbours),
+    )
+    sec.finish()
+    cells = (2.0 * config.grid_radius_m / config.cell_m + 1.0) ** 2
+    if cells > MAX_INFOTAXIS_CELLS:
+        raise ScenarioError(
+            f"{sec.where('cell_m')}: a grid of half-width {config.grid_radius_m} m at {config.cell_m} m has {cells:.0f} "
+            f"cells; at most {MAX_INFOTAXIS_CELLS}: use larger cells or a smaller grid_radius_m"
+        )
+    if config.settle_mass > 1.0:
+        raise ScenarioError(f"{sec.where('settle_mass')}: {config.settle_mass} is a share of the posterior: at most 1")
     return config

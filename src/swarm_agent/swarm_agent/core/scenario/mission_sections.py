@@ -13,7 +13,7 @@ from swarm_agent.core import consensus
 from swarm_agent.core.errors import ScenarioError
 from swarm_agent.core.gradient import FALLBACKS, METHODS
 from swarm_agent.core.models import REGISTRY, Model
-from swarm_agent.core.scenario.gas_sections import read_plume_search
+from swarm_agent.core.scenario.gas_sections import read_infotaxis, read_plume_search
 from swarm_agent.core.scenario.presets import GRAPH_PRESETS
 from swarm_agent.core.scenario.schema import (
     COMMAND_TIMEOUT_PERIODS,
@@ -306,5 +306,6 @@ def read_mission(top: Section, ag: Section, n: int, counted_by: str, source: str
         if top.has("formation_scale")
         else FormationScaleConfig(),
         plume_search=read_plume_search(top.section("plume_search")) if top.has("plume_search") else None,
+        infotaxis=read_infotaxis(top.section("infotaxis")) if top.has("infotaxis") else None,
         source=source,
     )

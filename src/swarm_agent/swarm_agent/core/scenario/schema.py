@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from swarm_agent.core import graph
-from swarm_agent.core.scenario.gas_schema import Filaments, PlumeSearchConfig, Sensors
+from swarm_agent.core.scenario.gas_schema import Filaments, InfotaxisConfig, PlumeSearchConfig, Sensors
 
 if TYPE_CHECKING:  # the schema is a leaf: a mission holds its model, the models read the schema
     from swarm_agent.core.models import Model
@@ -249,6 +249,7 @@ class Mission:
     free_spacing: float | None = None  # formation.shape free: no offsets, springs of this rest length (eq. (B.7)) [m]
     formation_scale: FormationScaleConfig = FormationScaleConfig()
     plume_search: PlumeSearchConfig | None = None  # seek a gas plume's source upwind (core.plume_search); None: the gradient
+    infotaxis: InfotaxisConfig | None = None  # each agent searches by infotaxis (core.infotaxis), no formation
     source: str = dataclasses.field(default="<memory>", compare=False)
 
     @property
