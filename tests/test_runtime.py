@@ -20,6 +20,7 @@ from swarm_agent.core import graph
 from swarm_agent.core.scenario import load_scenario
 
 pytestmark = pytest.mark.ros
+REPRODUCE = str(ROOT / "scripts" / "reproduce_thesis.sh")
 
 
 def test_a_mission_that_is_not_the_scenarios_is_refused_before_anything_starts(tmp_path: Path) -> None:
@@ -293,23 +294,25 @@ def test_the_default_run_reaches_the_source_in_formation(tmp_path: Path) -> None
     assert summary["steps"] == 6000 and (tmp_path / "run" / "trajectories.npz").exists()
 
 
-@pytest.mark.swarm_processes
-def test_quick_thesis_reproduction_holds_every_claim(tmp_path: Path) -> None:
-    """scripts/reproduce_thesis.sh --quick: the shortened thesis experiments, all in the batch simulator (which
-    the lockstep ROS run equals: tests/test_agent_controller.py, test_lockstep_run_equals_the_batch_run) and one
-    through the swarm."""
+def test_quick_thesis_reproduction_in_the_batch_simulator_holds_every_claim(tmp_path: Path) -> None:
+    """scripts/reproduce_thesis.sh --quick --batch: the shortened thesis experiments, all in the batch simulator
+    (which the lockstep ROS run equals: tests/test_agent_controller.py, tests/test_in_process_swarm.py)."""
     from swarm_runtime.reproduction.experiments import EXPERIMENTS
 
-    script = str(ROOT / "scripts" / "reproduce_thesis.sh")
-    batch = subprocess.run([script, "--quick", "--batch", "--out", str(tmp_path / "batch")], capture_output=True, text=True)
+    batch = subprocess.run([REPRODUCE, "--quick", "--batch", "--out", str(tmp_path / "batch")], capture_output=True, text=True)
     assert batch.returncode == 0, batch.stdout[-4000:] + batch.stderr[-2000:]
     report = (tmp_path / "batch" / "results.md").read_text()
     assert report.count("| yes |") == len(EXPERIMENTS) and "| NO |" not in report and "batch simulator" in report
     assert "| beta 1.4 | 13.3 | 12.97 |" in report and (tmp_path / "batch" / "figures" / "ch3_singular_values.png").exists()
     for exp in EXPERIMENTS:
         assert (tmp_path / "batch" / "figures" / f"{exp.name}.png").exists()
+
+
+@pytest.mark.swarm_processes
+def test_a_quick_thesis_experiment_through_the_ros_swarm_holds_its_claim(tmp_path: Path) -> None:
+    """scripts/reproduce_thesis.sh --quick --only ch4_single_integrator: one experiment through the swarm."""
     ros = subprocess.run(
-        [script, "--quick", "--only", "ch4_single_integrator", "--out", str(tmp_path / "ros")], capture_output=True, text=True
+        [REPRODUCE, "--quick", "--only", "ch4_single_integrator", "--out", str(tmp_path / "ros")], capture_output=True, text=True
     )
     assert ros.returncode == 0, ros.stdout[-4000:] + ros.stderr[-2000:]
     report = (tmp_path / "ros" / "results.md").read_text()
