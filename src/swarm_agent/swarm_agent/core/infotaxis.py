@@ -61,7 +61,7 @@ class InfotaxisState:
         return InfotaxisState(np.zeros((owned, cells)), *period, np.full((owned, 2), np.nan), z.copy(), np.zeros(owned, bool))
 
 
-@functools.cache
+@functools.lru_cache(maxsize=16)  # (a benchmark flies many fields, each search area once)
 def grid(config: InfotaxisConfig) -> np.ndarray:
     """The cells' centres (G, 2): a square of half-width grid_radius_m around grid_centre (read-only)."""
     axis = np.arange(-config.grid_radius_m, config.grid_radius_m + 1e-9, config.cell_m)

@@ -18,7 +18,8 @@ Per owned agent i, in this order (thesis Chs. 2-7; docs/design.md, "One step"):
    scales of step k steer step k; with ``plume_search``, the plume search's direction (core.plume_search)
    takes the normalised gradient's place;
 4. the command of the active control law (the model's: eqs. (4.2), (4.28), (5.2), (6.2), (7.2),
-   (7.17)), from the formation terms on the graph (eq. (4.3), (B.6) or (B.7)).
+   (7.17)), from the formation terms on the graph (eq. (4.3), (B.6) or (B.7)); with ``infotaxis``,
+   each agent's own leg of its search (core.infotaxis) in place of the formation's laws.
 """
 
 from __future__ import annotations
