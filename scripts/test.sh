@@ -21,8 +21,9 @@ echo "== mypy"
 echo "== pytest"
 # Phases: the tests that keep no real time and start no whole swarm as processes (batch runs, nodes in process, short
 # scripts) on two workers; then those with a swarm in process in real time, two at a time (each takes under one
-# core); last, one at a time, those that start a whole swarm as processes (a lockstep one fills both cores, a
-# real-time one takes 1.5 of them). Every phase runs; the first failing one's code is the result.
+# core); then the whole swarms as processes in lockstep, two at a time; last, one at a time, the real-time swarms as
+# processes (each takes 1.5 of the 2 cores). Every phase runs; the first failing one's code is the result.
+# (--dist loadgroup hands each worker one test, or one group, at a time: the longest first where they say so.)
 status=0
 phase() {
   .venv/bin/python -m pytest "$@" || { code=$?; if ((code != 5 && status == 0)); then status=$code; fi; } # 5: none selected
@@ -31,7 +32,8 @@ if ((${#selection[@]})); then
   phase -n 2 "${selection[@]}" "$@"
 else
   phase -n 2 -m "not swarm_processes and not wall_clock" "$@"
-  phase -n 2 --dist loadgroup -m "wall_clock and not swarm_processes" "$@" # one test at a time to each, alternating
-  phase -m "swarm_processes" "$@"
+  phase -n 2 --dist loadgroup -m "wall_clock and not swarm_processes" "$@"
+  phase -n 2 --dist loadgroup -m "swarm_processes and not wall_clock" "$@"
+  phase -m "swarm_processes and wall_clock" "$@"
 fi
 exit $status

@@ -131,11 +131,13 @@ def realtime_seconds(item: pytest.Item) -> float:
 
 
 def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
-    """A test that reads the session's default run depends on a whole swarm's processes (scripts/test.sh's phases);
-    the longest real-time tests go first, so that two workers running them end together."""
+    """A test that reads the session's default run depends on a whole swarm's processes (scripts/test.sh's phases),
+    and they go to one pytest worker together (with ``--dist loadgroup``), which makes that run once; the longest
+    real-time tests go first, so that two workers running them end together."""
     for item in items:
         if "default_run" in getattr(item, "fixturenames", ()):
             item.add_marker(pytest.mark.swarm_processes)
+            item.add_marker(pytest.mark.xdist_group("default_run"))
     items.sort(key=lambda item: -realtime_seconds(item))
 
 

@@ -191,6 +191,7 @@ def test_plot_run_makes_the_figures_from_the_bag_alone(tmp_path: Path, default_r
 
 
 @pytest.mark.swarm_processes
+@pytest.mark.wall_clock
 def test_a_minimal_driver_replaces_the_simulator_without_touching_the_agents(tmp_path: Path) -> None:
     """Agents in real-time mode, driven by tests/minimal_driver.py, which only uses the documented topics, names its
     robots /tb3_<i>, publishes its sensor data best effort and takes plain Twist commands (the mission says so).

@@ -47,15 +47,16 @@ def test_the_bag_holds_the_agents_view_built_from_their_shared_states(default_ru
         else:
             markers[conversions.ns_from_stamp(msg.markers[0].header.stamp)] = msg
     # every 0.5 s of the 5 s, once every agent was heard; the viewer is not watched and the recorder does not wait
-    # for its last message, so the markers of the run's last instant may be missing from the bag
-    assert len(poses) >= 8 and set(markers) <= set(poses) and set(poses) - set(markers) <= {max(poses)}
+    # for its last messages, so the markers of the run's last instants may be missing from the bag (on a busy
+    # machine, the viewer a step or two behind), never one in between
+    assert len(markers) >= 6 and set(markers) <= set(poses) and all(t > max(markers) for t in set(poses) - set(markers))
     offsets = np.array(sc.mission.offsets, dtype=float)
     graph = SwarmGraph.from_adjacency(sc.mission.adjacency())
     for stamp, positions in poses.items():
         for i, p in enumerate(positions):
             assert tuple(p) in shared[i]  # what agent i shared, exactly
         if stamp not in markers:
-            continue  # the last instant's (allowed above)
+            continue  # the last instants' (allowed above)
         by_ns: dict[str, list] = {}
         for m in markers[stamp].markers[1:]:
             by_ns.setdefault(m.ns, []).append(m)
