@@ -100,7 +100,7 @@ if ! is_current python_packages "$pkg_hash"; then
   say "installing src/swarm_agent, src/field_server and src/swarm_runtime (editable)"
   "$VENV/bin/uv" pip install -q --python "$PY" --no-deps --no-build-isolation \
     -e src/swarm_agent -e src/field_server -e src/swarm_runtime ||
-    fail "install-packages" "pip could not install the project's packages; check src/*/setup.py."
+    fail "install-packages" "uv could not install the project's packages; check src/*/setup.py."
   mark_done python_packages "$pkg_hash"
 fi
 [[ -n "${did_work:-}" ]] && say "ready ($VENV)"

@@ -16,6 +16,7 @@ from field_server.batch import run_batch
 from field_server.plume_searchers import INFOTAXIS_SWARM, run_infotaxis
 from swarm_agent.core import infotaxis
 from swarm_agent.core.errors import ScenarioError
+from swarm_agent.core.graph import SwarmGraph
 from swarm_agent.core.scenario import load_scenario, scenario_from_dict
 from swarm_agent.core.scenario.gas_schema import InfotaxisConfig
 
@@ -40,7 +41,7 @@ def test_the_hit_probability_is_the_papers_encounter_rate_and_largest_downwind()
 def test_a_miss_lowers_the_cells_upwind_and_a_hit_raises_them() -> None:
     n = 1
     state = infotaxis.InfotaxisState.initial(n, n, len(CELLS))
-    alone = [np.array([0])]
+    alone = SwarmGraph.star(0)  # one robot, nobody to pool
     here, reading = np.array([[0.0, 0.0]]), np.array([0.0])
     upwind = np.flatnonzero(np.all(np.isclose(CELLS, [-3.0, 0.0]), axis=1))[0]
     downwind = np.flatnonzero(np.all(np.isclose(CELLS, [3.0, 0.0]), axis=1))[0]
@@ -48,11 +49,11 @@ def test_a_miss_lowers_the_cells_upwind_and_a_hit_raises_them() -> None:
     for reading_value, sign in ((0.0, -1), (1.0, 1)):
         s = state
         for _ in range(20):  # one period of 1 s at 20 Hz
-            _, s = infotaxis.step(c, s, 0.05, np.arange(n), alone, here, reading + reading_value, WIND)
+            _, s = infotaxis.step(c, s, 0.05, alone, np.arange(n), here, reading + reading_value, WIND)
         p = infotaxis.normalised(s.log_posterior[0])
         assert sign * (p[upwind] - p[downwind]) > 0.0
         assert s.steps == 0 and not s.samples.any() and not s.hit.any()  # the period was closed
-    with_prior = infotaxis.step(CONFIG, state, 0.05, np.arange(n), alone, here, reading, WIND)[1]
+    with_prior = infotaxis.step(CONFIG, state, 0.05, alone, np.arange(n), here, reading, WIND)[1]
     assert np.all(with_prior.log_posterior[0, CELLS[:, 0] > 0.0] < -1e8)  # the prior: only upwind cells
 
 

@@ -60,14 +60,13 @@ def run_infotaxis(
     centre = np.asarray(scenario.world.initial_positions, float)[:, :2].mean(axis=0)
     config = replace(config, grid_centre=(float(centre[0]), float(centre[1])), pool_neighbours=pooled)
     graph = SwarmGraph.from_adjacency(adjacency(n, scenario.mission.edges))
-    pools = [np.array([i, *graph.neighbours(i)]) if pooled else np.array([i]) for i in range(n)]
     state = infotaxis.InfotaxisState.initial(n, n, len(infotaxis.grid(config)))
     period, agents = scenario.mission.control_period_s, np.arange(n)
 
     def velocity(m: Measurements) -> np.ndarray:
         nonlocal state
         assert m.winds is not None  # with anemometers
-        wanted, state = infotaxis.step(config, state, period, agents, pools, m.positions[:, :2], m.concentrations, m.winds)
+        wanted, state = infotaxis.step(config, state, period, graph, agents, m.positions[:, :2], m.concentrations, m.winds)
         return accelerations(config.velocity_gain, wanted, m.velocities)
 
     return fly_searchers(scenario, "infotaxis", velocity, record_every)

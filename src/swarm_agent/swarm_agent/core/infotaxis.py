@@ -38,6 +38,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 from scipy.special import k0e
 
+from swarm_agent.core.graph import SwarmGraph
 from swarm_agent.core.scenario.gas_schema import InfotaxisConfig
 
 
@@ -101,18 +102,18 @@ def step(
     config: InfotaxisConfig,
     state: InfotaxisState,
     period: float,
+    graph: SwarmGraph,
     agents: np.ndarray,
-    pools: list[np.ndarray],
     positions: np.ndarray,
     readings: np.ndarray,
     winds: np.ndarray,
 ) -> tuple[np.ndarray, InfotaxisState]:
     """One control period of the owned rows of a stack: their wanted velocities (owned, 2) and the next state.
 
-    ``agents`` (n,): the rows' agents (indices into the swarm); ``pools``: per owned row, the rows whose
-    observations it multiplies in (itself first; then its neighbours, ascending, when pooling); ``positions``
-    (n, 2) and ``readings`` (n,): the rows' measured positions and concentrations; ``winds`` (owned, 2): the
-    owned agents' anemometers."""
+    ``graph``: the stack's links (an owned row pools itself, then its neighbours in ascending order, with
+    ``pool_neighbours``); ``agents`` (n,): the rows' agents (indices into the swarm); ``positions`` (n, 2) and
+    ``readings`` (n,): the rows' measured positions and concentrations; ``winds`` (owned, 2): the owned agents'
+    anemometers."""
     cells = grid(config)
     owned = len(winds)
     gain = min(period / config.wind_time_s, 1.0)
@@ -126,13 +127,15 @@ def step(
     hit[agents] |= readings > config.threshold
     position_sum[agents] += positions
     samples[agents] += 1
-    state = replace(state, log_posterior=log_posterior, hit=hit, position_sum=position_sum, samples=samples)
-    state = replace(state, steps=state.steps + 1, wind=wind)
+    state = replace(
+        state, log_posterior=log_posterior, hit=hit, position_sum=position_sum, samples=samples, steps=state.steps + 1, wind=wind
+    )
     if state.steps * period < config.decision_s - 1e-9:
         return state.wanted, state
     log_posterior = log_posterior.copy()
-    for i, pool in enumerate(pools):  # Bayes' rule over the pooled observations, each under i's wind
-        heard = agents[pool][samples[agents[pool]] > 0]
+    for i in range(owned):  # Bayes' rule over the pooled observations, each under i's wind
+        pool = agents[np.array([i, *graph.neighbours(i)]) if config.pool_neighbours else np.array([i])]
+        heard = pool[samples[pool] > 0]
         where = position_sum[heard] / samples[heard, None]
         mu = hit_rates(config, where, np.repeat(wind[i : i + 1], len(heard), axis=0), cells)  # (heard, G)
         likelihood = np.where(hit[heard, None], np.log(np.maximum(-np.expm1(-mu), 1e-300)), -mu)

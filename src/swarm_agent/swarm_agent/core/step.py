@@ -205,10 +205,9 @@ def advance(
         if readings.winds is None or state.infotaxis is None:
             raise ValueError("infotaxis steps with the owned agents' winds and its own state")
         info, agents = mission.infotaxis, stack.agents if stack.agents is not None else np.arange(graph.n)
-        pools = [np.array([i, *graph.neighbours(i)]) if info.pool_neighbours else np.array([i]) for i in range(own)]
         positions = stack.position_inputs[:, :planar]
         wanted, searches = infotaxis.step(
-            info, state.infotaxis, period, agents, pools, positions, stack.concentration_inputs, readings.winds
+            info, state.infotaxis, period, graph, agents, positions, stack.concentration_inputs, readings.winds
         )
         commands = surge_cast.accelerations(info.velocity_gain, wanted, stack.velocities[:own])
         return output(commands, dataclasses.replace(state, infotaxis=searches))
