@@ -163,8 +163,8 @@ def scenario_named() -> Callable[[str], Scenario]:
 
 # -- the real-time process runs ----------------------------------------------------------------------------
 # A real-time run of the default swarm as processes takes about 1.5 of this machine's 2 cores (measured: each agent
-# 16 % at 20 Hz, the simulator 27 %, the recorder 23 %), so the tests that wait for the wall clock (marker
-# wall_clock) run one at a time, in scripts/test.sh's serial phase: two of them side by side could not keep real time.
+# 16 % at 20 Hz, the simulator 27 %, the recorder 23 %), so these (markers swarm_processes and wall_clock) run one at
+# a time, in scripts/test.sh's last phase: two of them side by side could not keep real time.
 def namespaces() -> str:
     return subprocess.run(["ip", "netns", "list"], capture_output=True, text=True).stdout
 
