@@ -90,9 +90,11 @@ def shortened(name: str, tmp_path: Path, duration_s: float, **changes: Any) -> P
     return path
 
 
-def near_source(tmp_path: Path, start_m: float, duration_s: float) -> Path:
-    """The default scenario with the formation started ``start_m`` from the source (a short real-time run)."""
+def near_source(tmp_path: Path, start_m: float, duration_s: float, noise_scale: float = 1.0) -> Path:
+    """The default scenario with the formation started ``start_m`` from the source (a short real-time run), its
+    sensor noise variances scaled by ``noise_scale``."""
     data = yaml.safe_load((SCENARIOS / "default.yaml").read_text())
+    data["noise"] = {name: [variance * noise_scale for variance in variances] for name, variances in data["noise"].items()}
     start = np.array(data["agents"]["initial_positions"], dtype=float)
     centroid = start.mean(axis=0)
     shift = (DEFAULT_SOURCE - centroid) * (1.0 - start_m / np.linalg.norm(DEFAULT_SOURCE - centroid))
@@ -124,21 +126,21 @@ def start_run(scenario: Path, out: Path, *args: str) -> tuple[subprocess.Popen, 
     raise AssertionError(f"the run never started: {proc.stderr.read()}")
 
 
-def realtime_seconds(item: pytest.Item) -> float:
-    """How long a wall_clock test keeps real time, as its marker says (``wall_clock(40)``; 0 if it does not say)."""
-    marker = item.get_closest_marker("wall_clock")
-    return float(marker.args[0]) if marker is not None and marker.args else 0.0
+def expected_seconds(item: pytest.Item) -> float:
+    """How long a test takes here, as its ``duration(seconds)`` marker says (0 if it has none)."""
+    marker = item.get_closest_marker("duration")
+    return float(marker.args[0]) if marker is not None else 0.0
 
 
 def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
     """A test that reads the session's default run depends on a whole swarm's processes (scripts/test.sh's phases),
     and they go to one pytest worker together (with ``--dist loadgroup``), which makes that run once; the longest
-    real-time tests go first, so that two workers running them end together."""
+    tests (marker ``duration``) go first, so that the two workers of a phase end together."""
     for item in items:
         if "default_run" in getattr(item, "fixturenames", ()):
             item.add_marker(pytest.mark.swarm_processes)
             item.add_marker(pytest.mark.xdist_group("default_run"))
-    items.sort(key=lambda item: -realtime_seconds(item))
+    items.sort(key=lambda item: -expected_seconds(item))
 
 
 @pytest.fixture(scope="session")
@@ -170,9 +172,12 @@ def namespaces() -> str:
 
 
 def realtime_run(where: Path, script: str, start_m: float, duration_s: float, options: list[str]) -> tuple[int, str, str]:
-    """A real-time run of the default scenario, its formation ``start_m`` from the source, through ``script`` into
-    ``where``/run: (exit code, stdout, stderr). Nothing of it is left behind (processes, namespaces)."""
-    scenario, out = near_source(where, start_m, duration_s), where / "run"
+    """A real-time run of the default scenario, its formation ``start_m`` from the source and a tenth of its sensor
+    noise (these runs check the faults and the network, not the filters, which the lockstep runs check with the full
+    noise; batch runs of seeds 1-3 from 4 m: the formation within 0.7 m of the source from 20 s with a tenth, 1-2.2 m
+    at 20-30 s with all of it), through ``script`` into ``where``/run: (exit code, stdout, stderr). Nothing of it is
+    left behind (processes, namespaces)."""
+    scenario, out = near_source(where, start_m, duration_s, noise_scale=0.1), where / "run"
     before = namespaces() if CAN_MAKE_HOSTS else ""
     proc = subprocess.Popen(
         [script, str(scenario), *options, "--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True

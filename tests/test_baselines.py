@@ -28,6 +28,7 @@ def rows(request: pytest.FixtureRequest) -> dict:
 
 
 @pytest.mark.long
+@pytest.mark.duration(13)
 def test_the_ideal_and_the_centralised_gradient_lead_and_raw_distributed_estimates_trail(rows: dict) -> None:
     true = rows[("true gradient (ideal)", "n/a")]["final_distance_to_source"]
     central = rows[("centralised least squares", "on")]["final_distance_to_source"]
@@ -39,6 +40,7 @@ def test_the_ideal_and_the_centralised_gradient_lead_and_raw_distributed_estimat
 
 
 @pytest.mark.ros
+@pytest.mark.duration(10)
 def test_sweep_writes_a_csv_and_a_plot_and_the_gradient_error_grows_with_the_formation(tmp_path: Path) -> None:
     proc = subprocess.run(
         [

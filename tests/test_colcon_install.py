@@ -34,6 +34,7 @@ def colcon_env() -> dict[str, str]:
 
 
 @pytest.mark.swarm_processes
+@pytest.mark.duration(80)
 def test_ros2_ws_builds_with_colcon_and_a_swarm_runs_from_the_install_space(tmp_path: Path) -> None:
     install = tmp_path / "install"
     build = subprocess.run(

@@ -102,6 +102,7 @@ def test_a_mox_sensor_rises_and_decays_with_its_time_constants_saturates_and_gat
 
 
 @pytest.mark.long  # 900 s of plume
+@pytest.mark.duration(12)
 def test_the_benchmark_classes_have_the_intermittency_they_are_named_for() -> None:
     """Three plumes of each class, 300 s each, a sensor 10 m downwind (the benchmark prints every class's mean)."""
     fractions = {kind: [intermittency(plume(kind, ((0.0, 0.0),), 30.0, seed)) for seed in (11, 12, 13)] for kind in CLASSES}

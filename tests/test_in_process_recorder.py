@@ -61,6 +61,7 @@ def test_a_clock_flood_in_lockstep_is_named_by_the_recorder_which_finishes_its_b
 
 
 @pytest.mark.wall_clock
+@pytest.mark.duration(7)
 def test_a_clock_flood_in_real_time_reaches_no_node_and_is_not_recorded(tmp_path: Path) -> None:
     scenario = shortened("default", tmp_path, 4.0)
     with in_process_swarm(scenario, realtime=True) as swarm:

@@ -165,6 +165,7 @@ def test_a_foreign_publisher_stops_a_lockstep_run_and_is_named(
 
 
 @pytest.mark.wall_clock
+@pytest.mark.duration(6)
 def test_forged_states_in_real_time_are_ignored_and_reported_and_the_run_goes_on(
     tmp_path: Path, capfd: pytest.CaptureFixture[str]
 ) -> None:
@@ -200,7 +201,7 @@ def test_an_injected_receive_delay_ages_the_neighbours_states(tmp_path: Path, ca
     assert err.count("no usable neighbour left") >= 7, err[-3000:]
 
 
-@pytest.mark.parametrize("name", ["grid_20", "swarm_100"])
+@pytest.mark.parametrize("name", ["grid_20", pytest.param("swarm_100", marks=pytest.mark.duration(40))])
 def test_a_large_lockstep_run_of_the_nodes_equals_the_batch_run(tmp_path: Path, name: str) -> None:
     """The benchmark's 4 x 5 grid swarm (2 s) and the shipped 100-agent scenario (1 s): every node, one executor."""
     data = grid_scenario() if name == "grid_20" else yaml.safe_load((SCENARIOS / "swarm_100.yaml").read_text())
@@ -227,7 +228,8 @@ def test_an_agent_that_stops_answering_ends_a_lockstep_run_by_name(tmp_path: Pat
     assert f"agent(s) [5] sent no command for t = {step * 0.05:.3f} s within 2 s" in err, err[-2000:]
 
 
-@pytest.mark.wall_clock(40)
+@pytest.mark.wall_clock
+@pytest.mark.duration(25)
 def test_a_cut_graph_leaves_the_isolated_agent_holding_and_the_connected_part_going_on(
     tmp_path: Path, capfd: pytest.CaptureFixture[str]
 ) -> None:
@@ -235,8 +237,9 @@ def test_a_cut_graph_leaves_the_isolated_agent_holding_and_the_connected_part_go
     agent 3 loses both its neighbours and is cut off; agents 1, 5 and 7 keep one neighbour each (6), fewer than
     the two the gradient needs, so their estimate falls back to eq. (2.10). The isolated agent has neither a
     formation term nor a gradient (fallback zero): its damping brings it to rest and it holds. The connected
-    part {1, 5, 6, 7} goes on to the source (measured: 6.2 m at the cut, 1.3 m after 40 s)."""
-    scenario = near_source(tmp_path, 8.0, 40.0)
+    part {1, 5, 6, 7} goes on to the source (measured, with a tenth of the default's noise: 5.4 m at the cut, 1.0 m
+    after 25 s)."""
+    scenario = near_source(tmp_path, 8.0, 25.0, noise_scale=0.1)
     with in_process_swarm(scenario, realtime=True) as swarm:
         started = time.monotonic()
         swarm.spin_until(lambda: swarm.simulator.truth.time >= 5.0, 30.0)

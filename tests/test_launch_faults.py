@@ -29,6 +29,7 @@ def refused_in_one_line(proc: subprocess.CompletedProcess) -> str:
 
 
 @pytest.mark.swarm_processes
+@pytest.mark.duration(25)
 def test_three_launches_at_once_two_with_one_out_give_two_runs_on_two_domains_and_one_refusal(tmp_path: Path) -> None:
     """Two launches claim one --out (one runs, one is refused before anything starts); a third, another scenario,
     runs at the same time on a domain of its own: neither run sees the other (each equals its batch run)."""

@@ -50,6 +50,7 @@ def truth_positions(bag: Path) -> dict[int, np.ndarray]:
 
 
 @pytest.mark.swarm_processes
+@pytest.mark.duration(40)
 def test_a_client_sees_the_run_live_and_it_equals_the_truth_beside_clients_that_never_read_or_vanish(tmp_path: Path) -> None:
     """Three clients of one run: one reads everything; one subscribes and never reads again; one goes without a
     close handshake. The run and the reading client go on as if alone."""

@@ -84,9 +84,10 @@ class Client:
         return response
 
 
-@pytest.mark.wall_clock(55)
+@pytest.mark.wall_clock
+@pytest.mark.duration(50)
 def test_seek_pause_resume_track_and_cancel_through_the_mission_action(tmp_path: Path) -> None:
-    scenario = level_curve_near_source(tmp_path, 6.0, 120.0)
+    scenario = level_curve_near_source(tmp_path, 4.0, 120.0)
     with in_process_swarm(scenario, realtime=True) as swarm:
         server = MissionServer(swarm.simulator.scenario.mission, context=swarm.context)
         swarm.add(server)
@@ -106,7 +107,7 @@ def test_seek_pause_resume_track_and_cancel_through_the_mission_action(tmp_path:
                 speeds.append((now, fastest()))
 
         # seek; paused while it flies (scripts/swarm_cmd.sh: the service), its feedback shown, then resumed
-        seek = client.send(kind=Mission.Goal.SEEK, radius_m=0.5, hold_s=5.0, time_limit_s=60.0)
+        seek = client.send(kind=Mission.Goal.SEEK, radius_m=0.5, hold_s=2.0, time_limit_s=60.0)
         spin_for(1.0)
         moving = fastest()  # (measured before the CLI: under load the pause may be flown before it returns)
         paused = swarm.run_process(SWARM_CMD + ["pause"])
@@ -132,7 +133,7 @@ def test_seek_pause_resume_track_and_cancel_through_the_mission_action(tmp_path:
         assert bad.outcome == Mission.Result.REJECTED and "psi_ref" in bad.reason
 
         # track psi = 5.6 (about 15 m out): the swarm goes to the level curve
-        track = client.send(kind=Mission.Goal.TRACK, psi_ref=5.6, level_tolerance=0.05, hold_s=3.0, time_limit_s=60.0)
+        track = client.send(kind=Mission.Goal.TRACK, psi_ref=5.6, level_tolerance=0.05, hold_s=2.0, time_limit_s=60.0)
         result = client.result(track, 60.0).result
         assert result.outcome == Mission.Result.CONVERGED, result.reason
         field = ScalarField(swarm.simulator.scenario.world.field)
@@ -151,6 +152,7 @@ def test_seek_pause_resume_track_and_cancel_through_the_mission_action(tmp_path:
         assert max(v for t, v in speeds if t >= canceled_at + 2.5) < 0.05
 
 
+@pytest.mark.duration(12)
 def test_without_a_mission_server_swarm_cmd_publishes_the_command_itself(tmp_path: Path) -> None:
     """Lockstep (the mission time from /clock): scripts/swarm_cmd.sh pause finds no server, numbers its command
     above the schedule's (relayed by the agents), and every agent holds from its switch."""

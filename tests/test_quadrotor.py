@@ -52,6 +52,7 @@ def digest(d: quadrotor_synthesis.QuadrotorDesign) -> str:
 
 
 @pytest.mark.ros
+@pytest.mark.duration(13)
 def test_synthesis_is_bit_for_bit_reproducible_across_processes_and_through_the_cache(tmp_path: Path) -> None:
     """Processes synthesise or load K_FT themselves: they must agree exactly (the ROS == batch equality needs it)."""
     code = "from test_quadrotor import digest; from swarm_agent.core import quadrotor_synthesis as q; "

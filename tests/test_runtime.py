@@ -83,6 +83,7 @@ print(json.dumps(endpoints()))
 
 
 @pytest.mark.swarm_processes
+@pytest.mark.duration(13)
 def test_agents_subscribe_only_to_their_own_and_their_neighbours_topics_and_ctrl_c_stops_everything(tmp_path: Path) -> None:
     scenario = shortened("default", tmp_path, 300.0)
     sc = load_scenario(scenario)
@@ -124,6 +125,7 @@ def agent_pid(agent_id: int, scenario: Path) -> int:
 
 
 @pytest.mark.swarm_processes
+@pytest.mark.duration(15)
 def test_an_agent_that_dies_stops_the_run_and_is_named(tmp_path: Path) -> None:
     scenario = shortened("default", tmp_path, 300.0)
     proc, _ = start_run(scenario, tmp_path / "run", "--agents-per-process", "1")
@@ -192,6 +194,7 @@ def test_plot_run_makes_the_figures_from_the_bag_alone(tmp_path: Path, default_r
 
 @pytest.mark.swarm_processes
 @pytest.mark.wall_clock
+@pytest.mark.duration(20)
 def test_a_minimal_driver_replaces_the_simulator_without_touching_the_agents(tmp_path: Path) -> None:
     """Agents in real-time mode, driven by tests/minimal_driver.py, which only uses the documented topics, names its
     robots /tb3_<i>, publishes its sensor data best effort and takes plain Twist commands (the mission says so).
@@ -281,6 +284,7 @@ def test_an_agent_refuses_sim_time_in_real_time_and_a_bad_parameter(tmp_path: Pa
 
 
 @pytest.mark.swarm_processes
+@pytest.mark.duration(100)
 def test_the_default_run_reaches_the_source_in_formation(tmp_path: Path) -> None:
     """The README's main job, as shipped: scripts/run_swarm.sh with no scenario argument."""
     proc = subprocess.run([RUN_SWARM, "--out", str(tmp_path / "run")], capture_output=True, text=True, timeout=600)
@@ -295,6 +299,7 @@ def test_the_default_run_reaches_the_source_in_formation(tmp_path: Path) -> None
     assert summary["steps"] == 6000 and (tmp_path / "run" / "trajectories.npz").exists()
 
 
+@pytest.mark.duration(30)
 def test_quick_thesis_reproduction_in_the_batch_simulator_holds_every_claim(tmp_path: Path) -> None:
     """scripts/reproduce_thesis.sh --quick --batch: the shortened thesis experiments, all in the batch simulator
     (which the lockstep ROS run equals: tests/test_agent_controller.py, tests/test_in_process_swarm.py)."""
@@ -310,6 +315,7 @@ def test_quick_thesis_reproduction_in_the_batch_simulator_holds_every_claim(tmp_
 
 
 @pytest.mark.swarm_processes
+@pytest.mark.duration(45)
 def test_a_quick_thesis_experiment_through_the_ros_swarm_holds_its_claim(tmp_path: Path) -> None:
     """scripts/reproduce_thesis.sh --quick --only ch4_single_integrator: one experiment through the swarm."""
     ros = subprocess.run(

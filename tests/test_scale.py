@@ -32,6 +32,7 @@ def test_agents_grouped_in_processes_still_equal_the_batch_run(tmp_path: Path, d
 
 
 @pytest.mark.swarm_processes
+@pytest.mark.duration(50)
 def test_bench_quick_writes_the_figures_the_issue_names(tmp_path: Path) -> None:
     out = tmp_path / "not_yet" / "bench.json"  # its directory is made
     proc = subprocess.run(

@@ -147,7 +147,9 @@ QUADROTOR_BAD = {
 }
 
 
-@pytest.mark.parametrize("case", list(QUADROTOR_BAD))
+@pytest.mark.parametrize(
+    "case", [pytest.param(case, marks=pytest.mark.duration(15)) if case == "unstable_period" else case for case in QUADROTOR_BAD]
+)
 def test_bad_quadrotor_scenarios_name_the_field(case: str) -> None:
     change, message = QUADROTOR_BAD[case]
     data = quadrotor_dict()

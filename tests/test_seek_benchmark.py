@@ -28,6 +28,7 @@ def free_port() -> int:
 
 
 @pytest.mark.ros
+@pytest.mark.duration(45)
 def test_a_small_benchmark_writes_rates_intervals_runs_and_figures_and_a_dask_cluster_gives_the_same(tmp_path: Path) -> None:
     out = tmp_path / "local"
     proc = subprocess.run(

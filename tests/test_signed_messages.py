@@ -113,7 +113,8 @@ def forged_run(tmp_path: Path, key: Path | None) -> tuple[float, dict[int, dict[
 
 
 @pytest.mark.nodes
-@pytest.mark.wall_clock(15)
+@pytest.mark.wall_clock
+@pytest.mark.duration(15)
 def test_with_the_key_every_forged_or_replayed_state_is_ignored_and_the_swarm_goes_on_as_without_the_peer(
     tmp_path: Path,
 ) -> None:
@@ -130,7 +131,8 @@ def test_with_the_key_every_forged_or_replayed_state_is_ignored_and_the_swarm_go
 
 
 @pytest.mark.nodes
-@pytest.mark.wall_clock(15)
+@pytest.mark.wall_clock
+@pytest.mark.duration(15)
 def test_without_the_key_the_forged_states_are_used_and_lead_the_swarm_astray(tmp_path: Path) -> None:
     batch = run_batch(load_scenario(near_source(tmp_path, 8.0, DURATION_S)))
     undisturbed = float(np.linalg.norm(batch.positions[-1].mean(axis=0) - SOURCE))
