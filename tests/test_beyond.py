@@ -109,6 +109,24 @@ def test_a_stalled_agent_widens_an_escaping_one_keeps_its_scale_a_checked_one_na
     assert list(escaped.phase) == [ARMED] * 3  # moved on more than the re-arm distance
 
 
+def test_a_formation_started_wide_travels_wide_and_its_first_stall_checks_at_the_widest_then_narrows() -> None:
+    """s_0 = S (the benchmark's coarse_to_fine): armed at the widest, it keeps S while it travels; its first stall
+    starts the check where S is on the ramp (tau = P), so it concludes T_h later, not P + T_h, and narrows."""
+    cfg, period = scale_config(hold_time_s=1.0), 0.1
+    offsets, positions = np.zeros((2, 2)), np.zeros((2, 2))
+    state = ScaleState.initial(2, 2, cfg.max_scale)
+    for k in range(40):  # 4 s travelling
+        state = formation_scale.scale_step(state, np.zeros(2), np.ones((2, 2)), positions, offsets, k, cfg, period)
+    assert list(state.phase) == [ARMED, ARMED] and list(state.scale) == [cfg.max_scale] * 2
+    phases = []
+    for k in range(40, 100):  # then standing
+        state = formation_scale.scale_step(state, np.zeros(2), np.zeros((2, 2)), positions, offsets, k, cfg, period)
+        phases.append(int(state.phase[0]))
+    expanding, checked = phases.index(EXPANDING), phases.index(CHECKED)
+    assert (checked - expanding) * period == pytest.approx(cfg.hold_time_s, abs=period + 1e-9)
+    assert list(state.phase) == [CHECKED] * 2 and np.all(state.scale < cfg.max_scale)
+
+
 def test_the_vectorised_scale_step_equals_it_agent_by_agent() -> None:
     cfg, period, rng = scale_config(), 0.05, np.random.default_rng(3)
     graph = SwarmGraph.from_adjacency(np.array([[0, 1, 1, 0], [1, 0, 1, 1], [1, 1, 0, 1], [0, 1, 1, 0]], dtype=float))

@@ -33,23 +33,34 @@ pytestmark = pytest.mark.nodes
 QUADROTOR_TOLERANCE_M = 1e-7
 
 
+VARIANTS = {  # name+variant: a shipped scenario with changes
+    # disturbance steps (thesis Sec. 7.5.1) on the level-curve run, to cover them too
+    "disturbed": {"disturbances": [{"time_s": 5.0, "agents": [1, 3, 4], "displacement": [3.0, -2.0]}]},
+    # the benchmark's coarse_to_fine: the adaptive scale started at its widest
+    "wide_first": {
+        "formation_scale": yaml.safe_load((SCENARIOS / "beyond" / "spatial_noise_adaptive.yaml").read_text())["formation_scale"]
+        | {"initial_scale": 4.0}
+    },
+}
+
+
 @pytest.mark.parametrize(
     "name, duration",
     [
         ("default", 15.0),
         ("single_integrator", 10.0),
         ("unicycle", 4.0),
-        ("level_curve", 10.0),
+        ("level_curve+disturbed", 10.0),
         ("thesis/ch5_quadrotor", 2.0),
         ("thesis/ch3_sensor_network", 1.0),
         ("beyond/spatial_noise_adaptive", 30.0),
+        ("beyond/spatial_noise_adaptive+wide_first", 10.0),
         ("beyond/free_formation", 10.0),
     ],
 )
 def test_a_lockstep_run_of_the_nodes_equals_the_batch_run(tmp_path: Path, name: str, duration: float) -> None:
-    # Disturbance steps (thesis Sec. 7.5.1) on the level-curve run, to cover them too.
-    extra = {"disturbances": [{"time_s": 5.0, "agents": [1, 3, 4], "displacement": [3.0, -2.0]}]} if name == "level_curve" else {}
-    scenario = shortened(name, tmp_path, duration, **extra)
+    shipped, _, variant = name.partition("+")
+    scenario = shortened(shipped, tmp_path, duration, **VARIANTS.get(variant, {}))
     sc = load_scenario(scenario)
     with in_process_swarm(scenario) as swarm:
         assert swarm.run() == 0

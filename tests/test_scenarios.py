@@ -118,6 +118,10 @@ BAD = {
         r"formation_scale: a free formation has no offsets to scale",
     ),
     "scale_below_one": (lambda d: d.update(formation_scale={"max_scale": 0.5}), r"formation_scale\.max_scale: 0\.5"),
+    "initial_scale_beyond_max": (
+        lambda d: d.update(formation_scale={"max_scale": 4.0, "initial_scale": 6.0}),
+        r"formation_scale\.initial_scale: 6 is beyond max_scale 4; start at most at the widest scale",
+    ),
     "scale_on_level_curves": (
         lambda d: (d.update(formation_scale={}, mode={"kind": "level_curve", "psi_ref": 1.0}), d["controller"].update(k_psi=1.0)),
         r"formation_scale: the adaptive scale takes a stall for a maximum, so it needs mode\.kind source_seeking",

@@ -218,6 +218,7 @@ class AnimationError(Exception):
 METHOD_COLOURS = {
     "fixed": "tab:blue",
     "adaptive": "tab:red",
+    "coarse_to_fine": "darkred",
     "true_gradient": "tab:green",
     "centralised": "tab:purple",
     "wide": "tab:orange",

@@ -61,7 +61,10 @@ from swarm_agent.core.scenario.gas_schema import InfotaxisConfig, PlumeSearchCon
 from swarm_agent.core.surge_cast import SurgeCastConfig
 
 BASE = "scenarios/beyond/spatial_noise_adaptive.yaml"
-SWARM_METHODS = ("fixed", "adaptive", "true_gradient", "centralised", "wide", "free")
+SWARM_METHODS = ("fixed", "adaptive", "coarse_to_fine", "true_gradient", "centralised", "wide", "free")
+# coarse_to_fine: the adaptive scale started at its widest, S = 6 (docs/beyond.md; swept on seed 1001, 30 fields
+# of multi_source: S = 4, 6, 8 succeeded in 22, 24 and 23; the adaptive scale from 1 in 19, 20 and 23)
+COARSE_SCALE = 6.0
 PLUME_METHODS = (
     *("fixed", "adaptive", "true_gradient", "plume_search"),
     *("surge_cast", "surge_cast_n", "infotaxis", "infotaxis_n", "infotaxis_swarm"),
@@ -84,6 +87,9 @@ def method_scenario(base: Scenario, method: str, field: FieldConfig, duration_s:
     sc = base.replaced(field=field, duration_s=duration_s, formation_scale=FormationScaleConfig())
     if method == "adaptive":
         return sc.replaced(formation_scale=adaptive), "distributed"
+    if method == "coarse_to_fine":
+        wide_first = dataclasses.replace(adaptive, max_scale=COARSE_SCALE, initial_scale=COARSE_SCALE)
+        return sc.replaced(formation_scale=wide_first), "distributed"
     if method == "wide":
         offsets = tuple(tuple(adaptive.max_scale * v for v in o) for o in base.mission.offsets)
         return sc.replaced(offsets=offsets), "distributed"

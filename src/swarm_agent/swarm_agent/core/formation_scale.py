@@ -51,10 +51,11 @@ class ScaleState:
     anchor: np.ndarray  # (N, p) where the last check ended (NaN before one)
 
     @staticmethod
-    def initial(n: int, dimension: int) -> ScaleState:
-        """At rest, unit scale, armed."""
+    def initial(n: int, dimension: int, scale: float = 1.0) -> ScaleState:
+        """At rest, armed, at the scale s_0 (1: the shape's own size; S: the formation seeks wide first, and its
+        first stall starts a check at the widest, which contracts it once done (B.3))."""
         return ScaleState(
-            np.ones(n),
+            np.full(n, scale),
             np.zeros(n),
             np.zeros((n, dimension)),
             np.full(n, ARMED, dtype=np.int8),

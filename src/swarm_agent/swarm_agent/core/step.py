@@ -79,7 +79,8 @@ class OwnState:
     @staticmethod
     def initial(mission: Mission, owned: int) -> OwnState:
         dimension, period = mission.model.position_dimension, mission.control_period_s
-        scale = ScaleState.initial(owned, dimension) if mission.formation_scale.enabled else None
+        fs = mission.formation_scale
+        scale = ScaleState.initial(owned, dimension, fs.initial_scale) if fs.enabled else None
         search = mission.plume_search
         plume = PlumeState.initial(search, owned, period) if search is not None else None
         info = mission.infotaxis

@@ -198,6 +198,7 @@ def read_formation_scale(sec: Section) -> FormationScaleConfig:
     scale = FormationScaleConfig(
         enabled=sec.flag("enabled", True),
         max_scale=sec.number("max_scale", d.max_scale, minimum=1.0),
+        initial_scale=sec.number("initial_scale", d.initial_scale, minimum=1.0),
         stall_speed=sec.number("stall_speed", d.stall_speed, positive=True),
         velocity_window_s=sec.number("velocity_window_s", d.velocity_window_s, positive=True),
         expand_time_s=sec.number("expand_time_s", d.expand_time_s, positive=True),
@@ -207,6 +208,11 @@ def read_formation_scale(sec: Section) -> FormationScaleConfig:
         agreement_gain=sec.number("agreement_gain", d.agreement_gain, minimum=0.0),
     )
     sec.finish()
+    if scale.initial_scale > scale.max_scale:
+        raise ScenarioError(
+            f"{sec.where('initial_scale')}: {scale.initial_scale:g} is beyond max_scale {scale.max_scale:g}; "
+            "start at most at the widest scale (1 to start at the shape's own size)"
+        )
     return scale
 
 

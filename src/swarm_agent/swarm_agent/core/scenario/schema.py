@@ -146,6 +146,7 @@ class FormationScaleConfig:
 
     enabled: bool = False
     max_scale: float = 4.0  # S: the largest factor on the offsets
+    initial_scale: float = 1.0  # s_0: the scale the formation starts at, armed (1..S; S: it seeks wide first) (B.5)
     stall_speed: float = 0.15  # v_s: an averaged speed below this is a stall [m/s]
     velocity_window_s: float = 4.0  # T_v: time constant of the velocity average [s]
     expand_time_s: float = 20.0  # P: a stall expands the formation from 1 to S over this time [s]
