@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The test command: installs what is missing (scripts/setup.sh), then lint,
-# format, types and the test suite.
+# format, types and the test suite (in full, the types are checked beside the suite's second phase).
 #   scripts/test.sh          everything (CI): every test, ROS processes included
 #   scripts/test.sh --fast   ruff, ruff format --check, mypy and the quick tests: none of the markers `ros`
 #                            (processes), `nodes` (ROS nodes in the test process), `long` (long batch runs)
@@ -16,9 +16,6 @@ export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
 echo "== ruff"
 .venv/bin/ruff check src tests
 .venv/bin/ruff format --check src tests
-echo "== mypy"
-.venv/bin/mypy --no-error-summary
-echo "== pytest"
 # Phases: the tests that keep no real time and start no whole swarm as processes (batch runs, nodes in process, short
 # scripts) on two workers; then those with a swarm in process in real time, two at a time (each takes under one
 # core); then the whole swarms as processes in lockstep, two at a time; last, one at a time, the real-time swarms as
@@ -29,10 +26,24 @@ phase() {
   .venv/bin/python -m pytest "$@" || { code=$?; if ((code != 5 && status == 0)); then status=$code; fi; } # 5: none selected
 }
 if ((${#selection[@]})); then
+  echo "== mypy"
+  .venv/bin/mypy --no-error-summary
+  echo "== pytest"
   phase -n 2 "${selection[@]}" "$@"
 else
+  echo "== pytest"
   phase -n 2 -m "not swarm_processes and not wall_clock" "$@"
+  # mypy runs beside the second phase, whose swarms in real time leave most of a core idle (niced: they come first)
+  types_out=$(mktemp)
+  nice -n 19 .venv/bin/mypy --no-error-summary >"$types_out" 2>&1 &
+  types_pid=$!
   phase -n 2 --dist loadgroup -m "wall_clock and not swarm_processes" "$@"
+  echo "== mypy (beside the second phase)"
+  types_code=0
+  wait $types_pid || types_code=$?
+  cat "$types_out"
+  rm -f "$types_out"
+  if ((types_code != 0 && status == 0)); then status=$types_code; fi
   phase -n 2 --dist loadgroup -m "swarm_processes and not wall_clock" "$@"
   phase -m "swarm_processes and wall_clock" "$@"
 fi
