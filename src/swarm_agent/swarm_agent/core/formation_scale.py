@@ -19,6 +19,7 @@ estimate r_i (the consensus filter state, or the raw measurement without filters
 (B.4) drive               u_i = (S - 1) / P while its check expands, -(s_i - 1) / T_c once checked,
                           0 while armed (a swarm that had to widen to escape travels wide)
 (B.5) scale               s_i[k+1] = clip(s_i[k] + T (u_i + k_s sum_j (s_j[k] - s_i[k])), 1, S)
+                          from s_i[0] = s_0 (formation_scale.initial_scale, 1 unless set)
 (B.6) formation term      e_i = s_i sum_j (r_Fi - r_Fj) - sum_j (r_i - r_j), eq. (4.2) with scaled offsets
 
 Only s_i is shared (swarm_msgs/ConsensusState.formation_scale); vbar, the check's phase, clock and
