@@ -38,7 +38,7 @@ def test_the_swarm_goes_on_when_an_agent_stalls_agents_die_and_a_restarted_one_r
     assert set(lost) == {3, 5} and all(4.5 < t < 7.0 for t in lost.values()), summary["agents_lost"]
     assert summary["agents_rejoined"] == [{"id": 3, "time_s": 12.0}] and summary["survivors"] == [1, 2, 3, 4, 6, 7]
     # where the survivors hold the formation: each one's position less its offset, averaged (their centroid lies
-    # about 1 m beside it without agent 5's offset); measured: 0.84-0.87 m on average from 20 s (three runs)
+    # about 1 m beside it without agent 5's offset); measured: 0.84-0.89 m on average from 20 s (five runs)
     trajectories, offsets = np.load(out / "trajectories.npz"), np.array(FORMATION_OFFSETS)
     survivors = [i - 1 for i in summary["survivors"]]
     centre = (trajectories["positions"][:, survivors, :2] - offsets[survivors]).mean(axis=1)
@@ -75,7 +75,7 @@ def test_the_swarm_reaches_the_source_across_hosts_with_packet_loss(tmp_path: Pa
     print(json.dumps(network | {"final_distance_to_source": summary["final_distance_to_source"]}))
     assert network["hosts"] == 4 and network["loss_percent"] == 5.0 and network["latency_p50_ms"] is not None
     # near the source the centroid wanders with the noise: judged on its average distance over the last 10 s (batch
-    # runs without loss, seeds 1-3: 0.29-0.65 m; measured with the loss: 0.40 and 0.45 m)
+    # runs without loss, seeds 1-3: 0.29-0.65 m; measured with the loss: 0.35-0.50 m in four runs)
     trajectories = np.load(out / "trajectories.npz")
     last = trajectories["time"] >= 20.0
     wander = np.linalg.norm(trajectories["positions"][last].mean(axis=1)[:, :2] - DEFAULT_SOURCE, axis=1)
