@@ -3,6 +3,7 @@ bodies' limits every method flies with (agents.limits)."""
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -105,6 +106,20 @@ def test_the_plume_search_finds_the_source_of_its_scenario_where_the_gradient_do
     assert np.linalg.norm(search.velocities, axis=-1).max() <= 1.0 + 1e-9  # the bodies' limit
 
 
+def test_the_plume_search_travels_at_its_speed_factor_times_the_source_seeking_speed() -> None:
+    """plume_search.speed_factor scales the direction in place of the normalised gradient: the formation's top speed
+    over 40 s of the shipped scenario (surges, the way back to the anchor, casting) is speed_factor / gamma."""
+    scenario = load_scenario(ROOT / "scenarios/beyond/plume_search.yaml").replaced(duration_s=40.0)
+    assert scenario.mission.plume_search is not None and scenario.mission.plume_search.speed_factor == 1.0
+    gamma = scenario.mission.controller.gamma
+    for factor in (1.0, 1.4):
+        search = dataclasses.replace(scenario.mission.plume_search, speed_factor=factor)
+        run = run_batch(scenario.replaced(plume_search=search))
+        top = float(np.linalg.norm(run.velocities[:, :, :2].mean(axis=1), axis=-1).max())
+        assert abs(top - factor / gamma) < 0.03, (factor, top)
+        assert np.linalg.norm(run.velocities, axis=-1).max() <= 1.0 + 1e-9  # the bodies' limit
+
+
 @pytest.mark.parametrize(
     ("changes", "message"),
     [
@@ -118,6 +133,7 @@ def test_the_plume_search_finds_the_source_of_its_scenario_where_the_gradient_do
         ({"formation_scale": {"max_scale": 2}}, "with formation_scale"),
         ({"plume_search": {"rise": 0}}, "plume_search.rise: 0 must be positive"),
         ({"plume_search": {"gust": 1}}, "plume_search.gust: unknown key"),
+        ({"plume_search": {"speed_factor": -1}}, "plume_search.speed_factor: -1 must be positive"),
         ({"sensors": {}}, "give them anemometers"),
     ],
 )

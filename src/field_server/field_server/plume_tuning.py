@@ -30,11 +30,14 @@ GRIDS: dict[str, dict[str, tuple[float, ...]]] = {
     "surge_cast": {"surge_time_s": (0.5, 1.0, 2.0, 4.0), "first_leg_s": (1.0, 2.0, 4.0), "leg_growth": (1.0, 1.2, 1.5, 2.0)},
     "plume_search": {"surge_time_s": (0.5, 1.0, 2.0), "rise": (0.2, 0.3, 0.4), "wait_s": (5.0, 10.0, 20.0)},
     "infotaxis": {"diffusivity": (0.25, 0.5, 1.0), "lifetime_s": (50.0, 100.0, 200.0), "hit_rate": (3.0, 10.0, 30.0)},
+    # the plume search's travel speed, its other parameters as tuned by the grid above (1.5 = 1 m/s, the speed limit)
+    "plume_search_speed": {"speed_factor": (1.0, 1.2, 1.4, 1.5)},
 }
 GRIDS["infotaxis_swarm"] = GRIDS["infotaxis"]
 SCORED = {
     "surge_cast": ("surge_cast", "surge_cast_n"),
     "plume_search": ("plume_search",),
+    "plume_search_speed": ("plume_search_speed",),
     "infotaxis": ("infotaxis", "infotaxis_n"),
     "infotaxis_swarm": ("infotaxis_swarm",),
 }

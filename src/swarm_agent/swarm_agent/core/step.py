@@ -185,7 +185,7 @@ def advance(
             stack.position_inputs[:own, :planar],
             centred_offsets[:, :planar],
         )
-        g_used = control.normalised(direction)  # in place of the gradient (core.plume_search)
+        g_used = mission.plume_search.speed_factor * control.normalised(direction)  # in place of the gradient (core.plume_search)
         state = dataclasses.replace(state, plume=plume_state)
     owned_plume = plume if plume is None or len(plume.detections) == own else _owned(plume, own)
 

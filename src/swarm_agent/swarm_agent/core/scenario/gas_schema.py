@@ -77,6 +77,8 @@ class PlumeSearchConfig:
     first_leg_s: float = 2.0  # casting: crosswind legs, the first this long [s] ...
     leg_growth: float = 1.5  # ... each next one this many times longer
     arrive_m: float = 0.2  # the formation is at the remembered point within this distance [m]
+    speed_factor: float = 1.0  # the direction's length, in place of the normalised gradient's 1: the formation
+    # travels this many times the source-seeking speed (1/gamma with the double integrator)
 
 
 @dataclass(frozen=True)

@@ -122,6 +122,7 @@ def read_plume_search(sec: Section) -> PlumeSearchConfig:
         first_leg_s=sec.number("first_leg_s", d.first_leg_s, positive=True),
         leg_growth=sec.number("leg_growth", d.leg_growth, minimum=1.0),
         arrive_m=sec.number("arrive_m", d.arrive_m, positive=True),
+        speed_factor=sec.number("speed_factor", d.speed_factor, positive=True),
     )
     sec.finish()
     return config
