@@ -20,7 +20,7 @@ The formation's direction (the normalised gradient's place in the control law): 
 is younger than ``surge_time_s``; otherwise back to the anchor (agent i steers to a_i + r_Fi - rbar_F, so the
 formation's centre goes there; it stops within ``arrive_m``) and waits there until ``wait_s`` after the
 surge; then, or before any anchor, it casts: crosswind legs of growing length (core.surge_cast) until gas
-rises again.
+rises again. The step (core.step) steers by this direction times ``speed_factor``.
 Vectorised over the owned rows of a stack (core.step), as everything the step runs.
 """
 
