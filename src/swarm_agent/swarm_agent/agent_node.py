@@ -53,6 +53,7 @@ from swarm_agent.core.errors import ScenarioError
 from swarm_agent.core.gradient import GradientStatus
 from swarm_agent.core.scenario import load_mission
 from swarm_agent.core.scenario.checks import check_run_mode
+from swarm_agent.lifecycle_guard import guard_change_state
 from swarm_agent.measurement_hold import HoldLastValid
 from swarm_agent.model_messages import OdometryReading
 from swarm_agent.publisher_watch import PublisherWatch
@@ -76,6 +77,7 @@ class AgentNode(LifecycleNode):
     subscriptions; activate starts the handshake, after which it subscribes to its measurements and commands;
     deactivate drops those subscriptions (no more commands: the driver's command timeout brakes the base);
     cleanup and shutdown destroy what configure made (lifecycle_msgs services; main's autostart does the two).
+    A ChangeState request the state does not allow answers success=false (swarm_agent.lifecycle_guard).
     """
 
     def __init__(
@@ -91,6 +93,7 @@ class AgentNode(LifecycleNode):
             parameter_overrides=overrides,
             context=context,
         )
+        self.lifecycle_guard = guard_change_state(self)  # a transition the state does not allow is refused, not raised
         # The mission file and the id name the node and its namespace, so they come from the command line only.
         for name, given in (("mission_file", mission_file), ("agent_id", agent_id)):
             if self.declare_parameter(name, given).value != given:

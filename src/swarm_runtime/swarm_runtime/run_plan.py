@@ -18,6 +18,7 @@ from swarm_agent.core.scenario import Scenario, load_mission, load_scenario
 from swarm_agent.core.scenario.checks import check_run_mode, mission_differences
 from swarm_agent.signing import KeyFileError, read_key
 from swarm_runtime import live_address
+from swarm_runtime.bringup import wait_limit_s as bringup_limit_s
 from swarm_runtime.faults import Fault, FaultError, parse_fault
 from swarm_runtime.live_address import LiveAddress
 from swarm_runtime.supervisor import ProcessSpec
@@ -98,8 +99,7 @@ class RunPlan:
         per = self.agents_per_process
         specs += [self.agent_spec(ids[k : k + per], placement) for k in range(0, len(ids), per)]
         bringup = (*placement("bringup"), py, "-m", "swarm_runtime.bringup", str(self.agent_source))
-        # at most swarm_runtime.bringup's own limits: 30 s + 0.5 s per agent for the services, 30 s per transition
-        wait_s = 90.0 + 0.5 * self.scenario.n_agents
+        wait_s = bringup_limit_s(self.scenario.n_agents) + 10.0  # its own limits, and its start
         specs.append(
             ProcessSpec("bringup", bringup, "bringup.log", "ready", stdout_pipe=True, watched=False, ready_timeout_s=wait_s)
         )
