@@ -15,6 +15,7 @@ from field_server.batch import run_batch
 from field_server.fields import ScalarField
 from swarm_agent.core.errors import ScenarioError
 from swarm_agent.core.scenario import SwarmCommand, load_scenario, scenario_from_dict
+from swarm_agent.core.models.double_integrator import HOLD_DAMPING
 from swarm_agent.core.swarm_command import CommandBook, problem
 
 
@@ -104,6 +105,23 @@ def test_a_pause_brings_the_swarm_to_rest_where_it_was_and_resume_goes_on_to_the
     # resumed, it arrives as the unpaused swarm does (20 s later; the filters ran through the pause)
     unpaused = float(np.linalg.norm(plain.positions[-1].mean(0) - source))
     assert float(np.linalg.norm(centroid[-1] - source)) < max(1.0, 1.5 * unpaused)
+
+
+@pytest.mark.parametrize("pause_at", [0.0, 1.0])
+def test_a_pause_at_the_start_holds_the_robots_where_they_are_far_from_the_filters_start(pause_at: float) -> None:
+    """The default scenario started 56 m from the origin (its filters start at zero, initial_state: zero) and paused
+    at t = 0 or 1 s: after 2 s for braking no agent moves more than 0.5 m from where it was (issue 32: it flew
+    22.6 m towards the origin when the hold held the filter's estimate), and braking took no more than the hold
+    law's braking distance v / HOLD_DAMPING (measured: 0.06 m from the start at t = 0; at 1 s, the fastest at 3.1
+    m/s, 0.69 m braking, then 0.12 m)."""
+    data = with_commands("default", pause_at + 20.0, [{"time_s": pause_at, "kind": "pause"}])
+    start = np.array(data["agents"]["initial_positions"], dtype=float) + [25.0, 50.0]
+    run = run_batch(scenario_from_dict(data | {"agents": data["agents"] | {"initial_positions": start.tolist()}}))
+    began, braked = np.searchsorted(run.time, [pause_at - 1e-9, pause_at + 2.0 - 1e-9])
+    speed = np.linalg.norm(run.velocities[began], axis=1).max()
+    moved = np.linalg.norm(run.positions[began:] - run.positions[began], axis=2).max()
+    assert moved < 0.5 + speed / HOLD_DAMPING, (moved, speed)
+    assert np.linalg.norm(run.positions[braked:] - run.positions[braked], axis=2).max() < 0.5
 
 
 @pytest.mark.long  # whole scenarios in the batch simulator

@@ -38,7 +38,7 @@ from swarm_agent.core.infotaxis import InfotaxisState
 from swarm_agent.core.models import ControlStep, Sensing
 from swarm_agent.core.plume_search import PlumeShared, PlumeState
 from swarm_agent.core.scenario import FIELD_DIMENSION, Mission
-from swarm_agent.core.swarm_command import Flying
+from swarm_agent.core.swarm_command import Flying, HeldPlace
 
 
 @dataclass(frozen=True)
@@ -72,7 +72,7 @@ class OwnState:
 
     scale: ScaleState | None  # None without the adaptive scale
     control: Any  # the model's controller state (Model.initial_control_state)
-    held: tuple[int, np.ndarray] | None = None  # holding: (the hold command's sequence, the positions held (owned, p))
+    held: HeldPlace | None = None  # holding: where (core.swarm_command)
     plume: PlumeState | None = None  # the plume search's own state; None without it
     infotaxis: InfotaxisState | None = None  # the infotaxis searches' state (mission.infotaxis); None without it
 
@@ -148,7 +148,8 @@ def advance(
     ``centred_offsets`` (owned, p) are the owned agents' offsets less the swarm's mean offset, r_Fi - rbar_F
     (eq. (B.1)). ``flying``: what a swarm command says to fly (core.swarm_command), None: the mission's plan.
     Holding (pause, abort), the filters and the gradient estimate run and the command is the model's hold law
-    about the position estimates of the hold's first step; the adaptive scale stays as it was. A command's
+    about each agent's own measured position where the hold began (swarm_command.HeldPlace); the adaptive scale
+    stays as it was. A command's
     formation scale multiplies the offsets r_F of eq. (4.3) (a free formation: the springs' rest length, (B.7)).
     """
     factor = flying.formation_scale if flying is not None else 1.0
@@ -198,9 +199,13 @@ def advance(
         stack.position_inputs[:own], stack.velocities[:own], readings.headings, readings.attitudes, readings.nearby_agents
     )
     if flying is not None and flying.holding:
-        held = state.held if state.held is not None and state.held[0] == flying.sequence else None
-        held = held or (flying.sequence, est_pos[:own].copy())  # the position estimate: filtered, if filters are on
-        commands = mission.model.hold(sensing, held[1], period)
+        measured = stack.position_inputs[:own]  # not the filter's estimate (swarm_command.HeldPlace)
+        held = state.held
+        if held is None or held.sequence != flying.sequence:
+            held = HeldPlace.begin(flying.sequence, measured)
+        else:
+            held = held.measured(measured, period)
+        commands = mission.model.hold(sensing, held.positions, period)
         return output(np.asarray(commands, dtype=float), dataclasses.replace(state, held=held))
     if mission.infotaxis is not None:  # each agent's own search, no formation (core.infotaxis)
         if readings.winds is None or state.infotaxis is None:

@@ -4,7 +4,7 @@ Beyond the thesis (docs/robots.md, "Commanding a swarm"). A command carries a se
 wins) and the mission time at which every agent switches to it; whoever issues it is not in the control
 loop. Each agent keeps a ``CommandBook`` of the commands it heard and asks it, every step, what to fly
 (``Flying``): a phase of a control law (seek: eq. (4.2)/(4.28)/(5.2)/(6.2); track: eq. (7.2)/(7.17)), or its
-model's hold law (pause, abort: come to rest and hold the position where the hold began). The batch simulator
+model's hold law (pause, abort: come to rest and hold the place where the hold began, ``HeldPlace``). The batch simulator
 keeps one book for the swarm, filled from the scenario's schedule (``commands:``), so a lockstep run with
 commands equals its batch run.
 """
@@ -14,12 +14,15 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
 from swarm_agent.core.scenario.schema import COMMAND_KINDS, Mission, Phase, SwarmCommand
 
 HOLDS = ("pause", "abort")  # the kinds flown with the model's hold law
 FORMATION_SCALES = (0.1, 10.0)  # the factors a command may put on the formation offsets
 MAX_SEQUENCE = 2**32 - 1  # swarm_msgs/MissionCommand.sequence is a uint32
 SWITCH_TOLERANCE_S = 1e-9  # a command switching at t is flown from the step at t on (mission times are sums of periods)
+HOLD_AVERAGING_S = 1.0  # the place held is the mean of each agent's measured positions over the hold's first second
 
 
 @dataclass(frozen=True)
@@ -33,6 +36,32 @@ class Flying:
     @property
     def holding(self) -> bool:
         return self.phase is None
+
+
+@dataclass(frozen=True)
+class HeldPlace:
+    """Where the agents of a hold (pause, abort) hold: each one's own measured position where the hold began.
+
+    Not the consensus filter's estimate, which starts at zero or wherever ``initial_state`` puts it and may not have
+    converged (a pause at t = 0 would fly the robots to the filter's start). One measurement carries its noise
+    (the default scenario's: 0.48 m a sample), so the place is the running mean of the measured positions over the
+    hold's first HOLD_AVERAGING_S, then fixed: the noise of n samples shrinks by sqrt(n), and a body braking in
+    that second moves the mean by less than it moves."""
+
+    sequence: int  # of the hold command
+    positions: np.ndarray  # (owned, p) the place held
+    samples: int  # measurements averaged so far
+
+    @staticmethod
+    def begin(sequence: int, measured: np.ndarray) -> HeldPlace:
+        return HeldPlace(sequence, measured.copy(), 1)
+
+    def measured(self, positions: np.ndarray, period: float) -> HeldPlace:
+        """The place after one more step's measured positions (unchanged once the averaging time is over)."""
+        if self.samples * period >= HOLD_AVERAGING_S - SWITCH_TOLERANCE_S:
+            return self
+        n = self.samples + 1
+        return HeldPlace(self.sequence, self.positions + (positions - self.positions) / n, n)
 
 
 def problem(command: SwarmCommand, mission: Mission) -> str | None:
