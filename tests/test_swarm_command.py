@@ -14,8 +14,8 @@ from conftest import SCENARIOS
 from field_server.batch import run_batch
 from field_server.fields import ScalarField
 from swarm_agent.core.errors import ScenarioError
-from swarm_agent.core.scenario import SwarmCommand, load_scenario, scenario_from_dict
 from swarm_agent.core.models.double_integrator import HOLD_DAMPING
+from swarm_agent.core.scenario import SwarmCommand, load_scenario, scenario_from_dict
 from swarm_agent.core.swarm_command import CommandBook, problem
 
 
