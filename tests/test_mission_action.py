@@ -71,6 +71,12 @@ class Client:
         assert handle.accepted
         return handle
 
+    def rejected(self, **goal: Any) -> bool:
+        """Whether a goal is rejected in the goal response (its handle not accepted)."""
+        future = self.action.send_goal_async(Mission.Goal(**goal))
+        self.swarm.spin_until(future.done, 5.0)
+        return not future.result().accepted
+
     def result(self, handle: Any, timeout_s: float) -> Any:
         future = handle.get_result_async()
         self.swarm.spin_until(future.done, timeout_s)
@@ -128,9 +134,21 @@ def test_seek_pause_resume_track_and_cancel_through_the_mission_action(tmp_path:
         assert len(client.feedback) > 20 and client.feedback[-1].agents_heard == 7
         assert {f.command_sequence for f in client.feedback} >= {1, 2, 3}  # what the agents fly: seek, pause, resume
 
-        # a goal the mission cannot fly ends at once with the reason, and preempts nothing
-        bad = client.result(client.send(kind=Mission.Goal.TRACK, psi_ref=math.nan), 5.0).result
-        assert bad.outcome == Mission.Result.REJECTED and "psi_ref" in bad.reason
+        assert result.gradient_coherence < 0.25 and math.hypot(result.gradient_estimate.x, result.gradient_estimate.y) > 0.0
+        # a goal with an invalid field, or one the mission cannot fly, is rejected in the goal response
+        seek = {"kind": Mission.Goal.SEEK}
+        for bad in (
+            {"kind": Mission.Goal.TRACK, "psi_ref": math.nan},
+            {"kind": 9},
+            seek | {"radius_m": -1.0},
+            seek | {"radius_m": math.nan},
+            seek | {"time_limit_s": -5.0},
+            seek | {"hold_s": -1.0},
+            seek | {"level_tolerance": math.inf},
+            seek | {"formation_scale": 50.0},
+            seek | {"max_coherence": 2.0},
+        ):
+            assert client.rejected(**bad), bad
 
         # track psi = 5.6 (about 15 m out): the swarm goes to the level curve
         track = client.send(kind=Mission.Goal.TRACK, psi_ref=5.6, level_tolerance=0.05, hold_s=2.0, time_limit_s=60.0)

@@ -17,6 +17,7 @@ from swarm_agent.core.errors import ScenarioError
 from swarm_agent.core.models.double_integrator import HOLD_DAMPING
 from swarm_agent.core.scenario import SwarmCommand, load_scenario, scenario_from_dict
 from swarm_agent.core.swarm_command import CommandBook, problem
+from swarm_agent.core.swarm_view import DEFAULT_HOLD_S, DEFAULT_MAX_COHERENCE, DEFAULT_RADIUS_M, Convergence, SwarmView
 
 
 def with_commands(name: str, duration_s: float, commands: list[dict[str, Any]], **changes: Any) -> dict[str, Any]:
@@ -163,3 +164,28 @@ def test_a_free_formation_commanded_wider_keeps_its_neighbours_that_much_further
 
     ratio = mean_link([{"time_s": 0.0, "kind": "seek", "formation_scale": 1.5}]) / mean_link([])
     assert abs(ratio - 1.5) < 0.1, ratio
+
+
+@pytest.mark.long  # whole scenarios in the batch simulator
+def test_seek_converges_at_the_source_and_not_on_a_stall_4_m_out() -> None:
+    """core.swarm_view.Convergence on the views of batch runs of the default scenario (every 0.2 s, as the mission
+    server's): flown on, the swarm converges near the source; paused 4-5 m out (a stall, as under load), the
+    centroid stays put but its gradient estimates still agree uphill, so it does not converge."""
+
+    def converged_at(run: Any, start_s: float) -> tuple[float | None, float]:
+        convergence = Convergence(None, DEFAULT_RADIUS_M, 0.0, DEFAULT_HOLD_S)
+        for k in range(np.searchsorted(run.time, start_s), len(run.gradients), 4):
+            g = run.gradients[k]
+            centroid = run.positions[k].mean(axis=0)
+            view = SwarmView(centroid, 0.0, float(np.linalg.norm(g, axis=1).mean()), g.mean(axis=0), 7, 0)
+            if convergence.update(float(run.time[k]), view):
+                return float(np.linalg.norm(centroid - [40.0, 80.0])), convergence.evidence()[1]
+        return None, convergence.evidence()[1]
+
+    flown = run_batch(scenario_from_dict(with_commands("default", 320.0, [])))
+    distance, coherence = converged_at(flown, 230.0)
+    assert distance is not None and distance < 1.5 and coherence < DEFAULT_MAX_COHERENCE, (distance, coherence)
+    stalled = run_batch(scenario_from_dict(with_commands("default", 290.0, [{"time_s": 238.0, "kind": "pause"}])))
+    out = float(np.linalg.norm(stalled.positions[-1].mean(axis=0) - [40.0, 80.0]))
+    distance, coherence = converged_at(stalled, 240.0)
+    assert 3.0 < out < 6.0 and distance is None and coherence > DEFAULT_MAX_COHERENCE, (out, coherence)

@@ -6,20 +6,23 @@ It serves ``/swarm/mission`` (swarm_msgs/action/Mission) and ``/swarm/pause``, `
 the agents as a swarm command (swarm_runtime.commander.Commander: the next sequence, a lead time ahead); the
 feedback is the swarm's own view from the agents' shared states (core.swarm_view), read best effort so that
 it never holds an agent back. The server is not in the control loop: if it dies the agents fly on with the
-last command. The newest goal preempts the old one, also one issued by another commander; a goal the mission
-cannot fly ends at once, aborted, outcome REJECTED with the reason, and preempts nothing.
+last command. The newest goal preempts the old one, also one issued by another commander. A goal with an
+invalid field, or one the mission cannot fly, is rejected in the goal response (GoalResponse.REJECT, the reason
+logged): it starts nothing and preempts nothing. ``/swarm/abort`` ends the goal being flown with status ABORTED
+and outcome CANCELED; a client's cancel ends it with status CANCELED, outcome CANCELED (the swarm holds in both).
 """
 
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 import time
 from functools import partial
 
 import rclpy
-from geometry_msgs.msg import Point
-from rclpy.action import ActionServer, CancelResponse
+from geometry_msgs.msg import Point, Vector3
+from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.action.server import ServerGoalHandle
 from rclpy.context import Context
 from rclpy.task import Future
@@ -30,7 +33,15 @@ from swarm_agent.core.agent import SharedState
 from swarm_agent.core.errors import ScenarioError
 from swarm_agent.core.scenario import Mission, SwarmCommand, load_mission
 from swarm_agent.core.swarm_command import problem
-from swarm_agent.core.swarm_view import DEFAULT_HOLD_S, DEFAULT_RADIUS_M, Convergence, SwarmView, level_tolerance, swarm_view
+from swarm_agent.core.swarm_view import (
+    DEFAULT_HOLD_S,
+    DEFAULT_MAX_COHERENCE,
+    DEFAULT_RADIUS_M,
+    Convergence,
+    SwarmView,
+    level_tolerance,
+    swarm_view,
+)
 from swarm_agent.signing import KeyFileError, Signing
 from swarm_agent.spinning import init_without_signal_handlers, spin_until
 from swarm_msgs.action import Mission as MissionAction
@@ -50,6 +61,23 @@ FRESH_S = 1.0  # an agent counts as heard while its newest state is this recent 
 FEW_AGENTS_GRACE_S = 2.0
 DEFAULT_MIN_AGENTS = 2
 Result = MissionAction.Result
+KINDS = {MissionAction.Goal.SEEK: "seek", MissionAction.Goal.TRACK: "track"}
+
+
+def goal_problem(goal: MissionAction.Goal, mission: Mission) -> str | None:
+    """Why ``goal`` is not a goal ``mission`` can fly (the field named), or None. Zero means "the default" in every
+    optional field; a negative or non-finite one is refused."""
+    kind = KINDS.get(goal.kind)
+    if kind is None:
+        return f"kind {goal.kind} is not SEEK (1) or TRACK (2)"
+    for name in ("radius_m", "level_tolerance", "hold_s", "time_limit_s", "formation_scale", "max_coherence"):
+        value = getattr(goal, name)
+        if not math.isfinite(value) or value < 0.0:
+            return f"{name} {value} must be a finite number >= 0 (0: the default)"
+    if goal.max_coherence > 1.0:
+        return f"max_coherence {goal.max_coherence} must be in (0, 1] (0: {DEFAULT_MAX_COHERENCE})"
+    psi_ref = goal.psi_ref if kind == "track" else None
+    return problem(SwarmCommand(1, kind, 0.0, psi_ref, goal.formation_scale or 1.0), mission)
 
 
 class Goal:
@@ -78,12 +106,12 @@ class MissionServer(Commander):
         self.goal: Goal | None = None
         self.paused = False
         self._issued: set[int] = set()
-        self._rejections: dict[bytes, str] = {}  # goal id -> why the mission cannot fly it
         self._action = ActionServer(
             self,
             MissionAction,
             ACTION,
             execute_callback=self._execute,
+            goal_callback=self._goal_response,
             handle_accepted_callback=self._accepted,
             cancel_callback=lambda _handle: CancelResponse.ACCEPT,
         )
@@ -142,36 +170,35 @@ class MissionServer(Commander):
         return response
 
     # -- goals --------------------------------------------------------------------------------
-    def _accepted(self, handle: ServerGoalHandle) -> None:
-        request = handle.request
-        kind = {MissionAction.Goal.SEEK: "seek", MissionAction.Goal.TRACK: "track"}.get(request.kind)
-        psi_ref = request.psi_ref if kind == "track" else None
-        scale = request.formation_scale or 1.0
-        reason = f"kind {request.kind} is not SEEK (1) or TRACK (2)" if kind is None else None
-        reason = reason or problem(SwarmCommand(1, kind or "seek", 0.0, psi_ref, scale), self.mission)
+    def _goal_response(self, goal: MissionAction.Goal) -> GoalResponse:
+        reason = goal_problem(goal, self.mission)
         if reason is None and self.mission_time() is None:
             reason = "no swarm heard yet (neither /mission_start nor /clock)"
-        if reason is not None or kind is None:
-            self._rejections[bytes(handle.goal_id.uuid)] = f"the mission cannot fly this goal: {reason}"
-            handle.execute()
-            return
+        if reason is not None:
+            self.get_logger().warning(f"goal rejected: {reason}")
+            return GoalResponse.REJECT
+        return GoalResponse.ACCEPT
+
+    def _accepted(self, handle: ServerGoalHandle) -> None:
+        request = handle.request  # (valid: _goal_response checked it)
+        kind = KINDS[request.kind]
+        psi_ref = request.psi_ref if kind == "track" else None
+        scale = request.formation_scale or 1.0
         if self.goal is not None:
             self._end(Result.PREEMPTED, "a newer goal")
         command = self.send(kind, psi_ref, scale)
         tolerance = level_tolerance(psi_ref, request.level_tolerance) if psi_ref is not None else 0.0
         hold = request.hold_s or DEFAULT_HOLD_S
-        convergence = Convergence(psi_ref, request.radius_m or DEFAULT_RADIUS_M, tolerance, hold)
+        coherence = request.max_coherence or DEFAULT_MAX_COHERENCE
+        convergence = Convergence(psi_ref, request.radius_m or DEFAULT_RADIUS_M, tolerance, hold, coherence)
         self.goal = Goal(handle, command, convergence, self.mission_time() or 0.0)
         handle.execute()
 
     async def _execute(self, handle: ServerGoalHandle) -> MissionAction.Result:
-        rejected = self._rejections.pop(bytes(handle.goal_id.uuid), None)
-        if rejected is not None:
-            handle.abort()
-            self.get_logger().warning(f"goal rejected: {rejected}")
-            return Result(outcome=Result.REJECTED, reason=rejected, mission_time_s=self.mission_time() or 0.0)
         goal = self.goal
-        assert goal is not None and goal.handle is handle
+        if goal is None or goal.handle is not handle:  # preempted between its acceptance and its execution
+            handle.abort()
+            return Result(outcome=Result.PREEMPTED, reason="a newer goal", mission_time_s=self.mission_time() or 0.0)
         result = await goal.done
         return result
 
@@ -180,6 +207,9 @@ class MissionServer(Commander):
         result = Result(outcome=outcome, reason=reason, mission_time_s=self.mission_time() or 0.0)
         if goal is not None:
             result.command_sequence = goal.command.sequence
+            if goal.command.kind == "seek":
+                mean, result.gradient_coherence = goal.convergence.evidence()
+                result.gradient_estimate = Vector3(x=float(mean[0]), y=float(mean[1]))
         if view is not None:
             result.source_estimate = Point(x=float(view.centroid[0]), y=float(view.centroid[1]))
             result.level_reached = view.concentration
