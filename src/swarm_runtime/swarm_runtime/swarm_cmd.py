@@ -58,7 +58,7 @@ def by_goal(node: Commander, opts: argparse.Namespace, client: ActionClient) -> 
     goal.formation_scale = opts.formation_scale
     sent = client.send_goal_async(goal, feedback_callback=lambda f: print(progress(f.feedback), flush=True))
     if not spin_until(node, sent.done, 10.0) or not sent.result().accepted:
-        print("error: the mission server did not accept the goal", file=sys.stderr)
+        print("error: the mission server rejected the goal (its log says why) or did not answer", file=sys.stderr)
         return 1
     print(f"goal accepted by {ACTION}", flush=True)
     if opts.no_wait:
@@ -67,7 +67,8 @@ def by_goal(node: Commander, opts: argparse.Namespace, client: ActionClient) -> 
     spin_until(node, result.done, math.inf)
     r = result.result().result
     print(f"{OUTCOMES.get(r.outcome, r.outcome)}: {r.reason}; centroid estimate ({r.source_estimate.x:.2f}, "
-          f"{r.source_estimate.y:.2f}), level {r.level_reached:.4f}, t = {r.mission_time_s:.1f} s", flush=True)  # fmt: skip
+          f"{r.source_estimate.y:.2f}), level {r.level_reached:.4f}, t = {r.mission_time_s:.1f} s"
+          + (f", gradient coherence {r.gradient_coherence:.2f}" if kind == Mission.Goal.SEEK else ""), flush=True)  # fmt: skip
     return 0 if r.outcome == Mission.Result.CONVERGED else 1
 
 
