@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
+from swarm_runtime.bag_reader import ground_truth
 
 from conftest import ROOT, RUN_SWARM, SCENARIOS, check_bag, run_swarm, shortened, start_run, stray_node_processes
 from swarm_agent.core import graph
@@ -109,6 +110,12 @@ def test_agents_subscribe_only_to_their_own_and_their_neighbours_topics_and_ctrl
     assert "interrupted" in err
     assert stray_node_processes() == []
     check_bag(tmp_path / "run" / "run.mcap")
+    # summary.json covers what ran: every step the bag holds, and says the run was interrupted
+    summary = json.loads((tmp_path / "run" / "summary.json").read_text())
+    recorded = len(ground_truth(tmp_path / "run" / "run.mcap", sc.mission).time) - 1
+    assert summary["interrupted"] is True and summary["steps_planned"] == sc.steps
+    assert summary["steps_recorded"] == recorded and 0 < recorded < sc.steps, (summary, recorded)
+    assert f"{recorded} of {sc.steps} steps in summary.json (interrupted: true)" in err
 
 
 def agent_pid(agent_id: int, scenario: Path) -> int:

@@ -13,7 +13,7 @@ DIR/metadata.yaml, DIR/summary.json, DIR/trajectories.png and DIR/states.png fro
 summary (swarm_runtime.run_results).
 
 Every process it started is stopped, by PID, on every exit path: normal end,
-Ctrl-C / SIGTERM (exit 130 / 143), an agent or the recorder that dies
+Ctrl-C / SIGTERM (exit 130 / 143; summary.json then covers what ran, ``interrupted: true``), an agent or the recorder that dies
 (reported by name, exit 1), a simulator error (its message, exit 1). Children
 also get SIGTERM if the launcher itself is killed (PR_SET_PDEATHSIG).
 """
@@ -31,8 +31,8 @@ from pathlib import Path
 from swarm_agent import exit_codes
 from swarm_runtime.run_plan import Placement, PlanRefused, RunPlan, plan_from_arguments
 from swarm_runtime.run_resources import DomainLock, LaunchRefused, bag_note, claim_output, disk_note
-from swarm_runtime.run_results import print_summary, write_results
-from swarm_runtime.run_watch import RunFaults, agent_name, watch
+from swarm_runtime.run_results import print_summary, write_interrupted_summary, write_results
+from swarm_runtime.run_watch import Interrupted, RunFaults, agent_name, watch
 from swarm_runtime.supervisor import STOP_GRACE_S, Child, ProcessSet, RunError, exit_reason, last_error
 
 
@@ -159,8 +159,11 @@ def launch(argv: list[str] | None = None, placement: Placement | None = None) ->
     started = time.monotonic()
     try:
         final, lost = run(plan, interrupted, placement)
-    except KeyboardInterrupt:
-        print(f"\ninterrupted: every process stopped; {bag_note(bag)}", file=sys.stderr)
+    except KeyboardInterrupt as stop:  # every process is stopped (the recorder finished the bag): what ran
+        progress = stop.progress if isinstance(stop, Interrupted) else {}
+        summary = write_interrupted_summary(plan.scenario, out, progress)
+        recorded = f"{summary['steps_recorded']} of {summary['steps_planned']} steps in summary.json (interrupted: true)"
+        print(f"\ninterrupted: every process stopped; {recorded}; {bag_note(bag)}", file=sys.stderr)
         return 128 + interrupted[0], out
     except LaunchRefused as exc:
         bag_note(bag)

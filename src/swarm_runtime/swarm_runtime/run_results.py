@@ -47,6 +47,29 @@ def write_results(
     return summary
 
 
+def write_interrupted_summary(scenario: Scenario, out: Path, final: dict) -> dict:
+    """summary.json of a run stopped before its end (Ctrl-C, SIGTERM): ``interrupted: true``, the steps the bag holds
+    and, if it holds any, the figures of what ran (and trajectories.npz); no figures. Never raises for a bag that
+    could not be read: the summary then says why."""
+    from field_server.metrics import summarise
+    from swarm_runtime.bag_reader import ground_truth
+
+    summary: dict = {"scenario": scenario.name, "interrupted": True, "steps_planned": scenario.steps, "steps_recorded": 0}
+    try:
+        traj = ground_truth(out / "run.mcap", scenario.mission)
+    except Exception as exc:  # a bag the recorder could not finish: what the user can still read is the reason
+        summary["bag_problem"] = f"{type(exc).__name__}: {exc}"
+        traj = None
+    if traj is not None and len(traj.time) > 0:
+        summary |= summarise(scenario, traj.time, traj.positions, traj.velocities, float(final.get("wall_time_s") or 0.0))
+        summary |= {"interrupted": True, "steps_planned": scenario.steps, "steps_recorded": len(traj.time) - 1}
+        traj.save(out / "trajectories.npz")
+    if "missed_fraction" in final:
+        summary |= {key: final.get(key) for key in REALTIME_KEYS}
+    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    return summary
+
+
 def print_summary(scenario: Scenario, out: Path, summary: dict, final: dict, seconds: float, figures: bool) -> None:
     from field_server.metrics import summary_table
 

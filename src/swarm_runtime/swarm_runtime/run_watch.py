@@ -94,6 +94,14 @@ class RunFaults:
             print(f"\nagent_{agent} lost at t = {t:.1f} s ({why}); the swarm goes on without it", flush=True)
 
 
+class Interrupted(KeyboardInterrupt):
+    """The launcher got SIGINT or SIGTERM while the run went on; ``progress``: the simulator's last progress record."""
+
+    def __init__(self, progress: dict):
+        super().__init__()
+        self.progress = progress
+
+
 def watch(sim: Child, procs: ProcessSet, faults: RunFaults | None = None, launched: float | None = None) -> dict:
     """Show progress until the simulator reports its final step; fail fast if any process dies.
 
@@ -113,7 +121,7 @@ def watch(sim: Child, procs: ProcessSet, faults: RunFaults | None = None, launch
     try:
         while True:
             if procs.interrupted:
-                raise KeyboardInterrupt
+                raise Interrupted(last)
             for _ in sel.select(timeout=0.05 if faults else 0.2):
                 line = sim.stdout.readline()
                 if line.startswith("{"):
