@@ -28,6 +28,7 @@ from swarm_runtime.run_resources import DomainLock
 
 from field_server.simulator_node import SimulatorNode
 from swarm_agent import model_messages, topics
+from swarm_agent.agent_group import FaultControl
 from swarm_agent.agent_node import AgentNode
 from swarm_agent.core.scenario import Mission
 from swarm_msgs.msg import ConsensusState
@@ -97,6 +98,7 @@ class InProcessSwarm:
         self.executor = rclpy.experimental.EventsExecutor(context=context)
         for node in [self.simulator, self.listener, *self.agents]:
             self.executor.add_node(node)
+        self.faults = FaultControl({a.config.agent_id: a for a in self.agents}, self.agents, stream=None)
         self._extra: list[Node] = []
 
     def add(self, node: Node) -> None:
@@ -112,18 +114,17 @@ class InProcessSwarm:
         return subprocess.CompletedProcess(argv, proc.returncode, out, err)
 
     def kill(self, agent_id: int) -> None:
-        """Agent ``agent_id`` is gone from the graph at once, as a killed process (its node destroyed)."""
-        agent = next(a for a in self.agents if a.config.agent_id == agent_id)
-        self.agents.remove(agent)
-        self.executor.remove_node(agent)
-        drained = time.monotonic() + 0.3  # the events it had queued (the executor would run them on a destroyed node):
-        while time.monotonic() < drained:  # 20 spins were once too few under load (a publish on a destroyed handle)
-            self.executor.spin_once(timeout_sec=0.0)
-        agent.destroy_node()
+        """Agent ``agent_id`` is gone from the graph at once (its node destroyed), as the launcher's fault kills one
+        agent of a composed process (swarm_agent.agent_group)."""
+        self.faults.apply(f"kill {agent_id}", self.executor)
 
     def silence(self, agent_id: int) -> None:
-        """Agent ``agent_id`` stops answering, as a stopped process (on the graph, its callbacks no longer run)."""
-        self.executor.remove_node(next(a for a in self.agents if a.config.agent_id == agent_id))
+        """Agent ``agent_id`` stops answering (on the graph, its callbacks no longer run), as a fault stops one agent
+        of a composed process; ``resume`` continues it."""
+        self.faults.apply(f"stop {agent_id}", self.executor)
+
+    def resume(self, agent_id: int) -> None:
+        self.faults.apply(f"continue {agent_id}", self.executor)
 
     def spin_until(self, done: Callable[[], bool], timeout_s: float) -> None:
         limit = time.monotonic() + timeout_s

@@ -129,6 +129,17 @@ def test_agents_brought_up_down_and_up_again_through_lifecycle_services(
         life.settle(2.0)
         assert life.commands_of_3 > sent + 20
 
+        # a fault on one agent of a composed process (swarm_agent.agent_group): stopped, it sends nothing; continued,
+        # it commands again
+        swarm.silence(3)
+        life.settle(0.5)
+        sent = life.commands_of_3
+        life.settle(1.5)
+        assert life.commands_of_3 == sent
+        swarm.resume(3)
+        life.settle(2.0)
+        assert life.commands_of_3 > sent + 20
+
         life.transition(Transition.TRANSITION_DEACTIVATE, [3])
         life.transition(Transition.TRANSITION_CLEANUP, [3])
         assert life.state(3) == "unconfigured"

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from swarm_runtime.bag_reader import ground_truth
 
-from conftest import ROOT, run_swarm
+from conftest import ROOT
 from field_server.batch import run_batch
 from swarm_agent.core.scenario import load_scenario
 
@@ -27,8 +27,6 @@ def test_agents_grouped_in_processes_still_equal_the_batch_run(tmp_path: Path, d
     assert all(f"[agent_{i}.agent_{i}]: ready" in log for i in (4, 5, 6))
     sc = load_scenario(scenario)
     assert np.max(np.abs(ground_truth(out / "run.mcap", sc.mission).positions - run_batch(sc).positions)) < 1e-9
-    refused = run_swarm(scenario, tmp_path / "refused", "--agents-per-process", "3", "--realtime", "--fault", "kill:3@1")
-    assert refused.returncode == 2 and "--fault acts on one agent's process" in refused.stderr
 
 
 @pytest.mark.swarm_processes

@@ -39,12 +39,12 @@ from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
 from rclpy.context import Context
 from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
-from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.publisher import Publisher
 from rclpy.subscription import Subscription
 
 from swarm_agent import conversions, exit_codes, model_messages, topics
+from swarm_agent.agent_group import FaultControl
 from swarm_agent.agent_options import AgentOptions, parse_command_line
 from swarm_agent.cdr_codec import Codec, DecodeError
 from swarm_agent.core import swarm_command
@@ -332,8 +332,9 @@ class AgentNode(LifecycleNode):
         """Why a neighbour's state (its ConsensusState's fields) cannot be used, or None."""
         if fields["agent_id"] != sender:
             return f"agent_id {fields['agent_id']} on agent {sender}'s topic"
-        # (a NaN compares false, an infinity is beyond any bound)
-        if not all(abs(fields[name]) <= PLAUSIBLE_MAGNITUDE for name in conversions.CONSENSUS_NUMBERS):
+        numbers = [fields[name] for name in conversions.CONSENSUS_NUMBERS]
+        # (a NaN or an infinity makes the sum non-finite; two C loops: the screen runs on every neighbour message)
+        if not math.isfinite(sum(numbers)) or max(map(abs, numbers)) > PLAUSIBLE_MAGNITUDE:
             return "non-finite or implausibly large values"
         return self.schedule.stamp_problem(stamp)
 
@@ -370,7 +371,7 @@ def main(argv: list[str] | None = None) -> int:
     if isinstance(command_line, str):
         print(f"agent_node: error: {command_line}", file=sys.stderr)
         return exit_codes.BAD_INPUT
-    mission_file, agent_ids, overrides = command_line
+    mission_file, agent_ids, overrides, fault_control = command_line
     stop = init_without_signal_handlers(argv)
     nodes: list[AgentNode] = []
     for agent_id in agent_ids:  # one node per agent, as in ROS composition: own name, namespace and topics
@@ -392,8 +393,9 @@ def main(argv: list[str] | None = None) -> int:
     def first_exit_code() -> int | None:
         return next((n.exit_code for n in nodes if n.exit_code is not None), None)
 
-    group: list[Node] = [*nodes]
-    spin_until(group, stop, done=lambda: first_exit_code() is not None)
+    group: list[AgentNode] = [*nodes]
+    control = FaultControl({n.config.agent_id: n for n in nodes}, group) if fault_control else None
+    spin_until(group, stop, done=lambda: first_exit_code() is not None, between=control)
     return first_exit_code() or 0
 
 

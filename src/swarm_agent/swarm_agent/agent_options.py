@@ -32,8 +32,8 @@ class AgentOptions:
         return None
 
 
-def parse_command_line(args: list[str]) -> tuple[str, list[int], list[Parameter]] | str:
-    """(mission file, agent ids, the flags given as parameter overrides), or what is wrong with the line."""
+def parse_command_line(args: list[str]) -> tuple[str, list[int], list[Parameter], bool] | str:
+    """(mission file, agent ids, the flags given as parameter overrides, --fault-control), or what is wrong."""
     parser = argparse.ArgumentParser(prog="agent_node", description="One swarm-seek agent (or several, one node each).")
     parser.add_argument("mission_file", help="a mission file, or a scenario file (its mission is used)")
     parser.add_argument(
@@ -48,6 +48,11 @@ def parse_command_line(args: list[str]) -> tuple[str, list[int], list[Parameter]
     )
     parser.add_argument("--key", help="parameter key_file: the swarm key (signed messages)")
     parser.add_argument("--managed", action="store_true", help="parameter autostart:=false: a bring-up configures and activates")
+    parser.add_argument(
+        "--fault-control",
+        action="store_true",
+        help="read 'kill ID', 'stop ID', 'continue ID' lines on stdin: a fault on one agent of this process (the launcher's)",
+    )
     opts = parser.parse_args(args)
     if len(set(opts.agent_ids)) != len(opts.agent_ids):
         return f"agent ids {opts.agent_ids}: each id once"
@@ -64,4 +69,4 @@ def parse_command_line(args: list[str]) -> tuple[str, list[int], list[Parameter]
         )
         if value is not None
     ]
-    return opts.mission_file, opts.agent_ids, overrides
+    return opts.mission_file, opts.agent_ids, overrides, opts.fault_control

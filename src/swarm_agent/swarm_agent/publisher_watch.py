@@ -40,7 +40,9 @@ class PublisherWatch:
         """One line per topic with more than one publisher, naming them."""
         found = []
         for topic in self.topics:
-            names = publisher_names(self.node, topic)
+            # the count first: naming the publishers costs about 20 times as much (measured: 10 % of an agent's CPU
+            # in a 50-agent run when every check named them)
+            names = publisher_names(self.node, topic) if self.node.count_publishers(topic) > 1 else []
             if len(names) <= 1:
                 if topic in self._unnamed:  # gone before its name came: report it as it was seen
                     found.append(self._unnamed.pop(topic)[1])

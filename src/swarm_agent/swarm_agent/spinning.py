@@ -19,8 +19,8 @@ import signal
 import sys
 import threading
 import time
-from collections.abc import Callable
-from typing import Any
+from collections.abc import Callable, Sequence
+from typing import Any, Protocol
 
 import rclpy
 import rclpy.experimental
@@ -28,6 +28,16 @@ from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
 STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+
+class NodeExecutor(Protocol):
+    """What of an executor (rclpy's EventsExecutor) a spin loop and its ``between`` use."""
+
+    def add_node(self, node: Node) -> Any: ...
+    def remove_node(self, node: Node) -> None: ...
+    def spin_once(self, timeout_sec: float | None = None) -> None: ...
+
+
 # Beyond the launcher's 10-s grace before SIGKILL and the recorder's drain (DRAIN_LIMIT_S).
 STOP_GRACE_S = 20.0
 
@@ -72,12 +82,13 @@ DRAIN_LIMIT_S = 6.0
 
 
 def spin_until(
-    node: Node | list[Node],
+    node: Node | Sequence[Node],
     stop: StopFlag,
     done: Callable[[], bool] = lambda: False,
     activity: Callable[[], int] | None = None,
     drain_quiet_s: float = 0.5,
     drained: Callable[[], bool] = lambda: False,
+    between: Callable[[NodeExecutor], None] | None = None,
 ) -> None:
     """Spin ``node`` (or several nodes of one process) on an EventsExecutor until ``done()`` or a stop
     signal, then clean up.
@@ -89,15 +100,18 @@ def spin_until(
     recorder: the run's last step is in), or the counter stays unchanged for
     ``drain_quiet_s`` (an interrupted run), at most DRAIN_LIMIT_S; so a
     recorder stopped right after the run ends still writes its last messages,
-    even behind a peer flooding one of its topics.
+    even behind a peer flooding one of its topics. ``between`` runs between two spins with the executor (an agent
+    group's fault control: swarm_agent.agent_group); ``node``, a list, may lose nodes meanwhile (a node killed).
     """
-    nodes = node if isinstance(node, list) else [node]
+    nodes = [node] if isinstance(node, Node) else node
     executor = rclpy.experimental.EventsExecutor()
     for each in nodes:
         executor.add_node(each)
     try:
         while not stop.stopped and not done() and rclpy.ok():
             executor.spin_once(timeout_sec=0.05)
+            if between is not None:
+                between(executor)
         if activity is not None:
             limit = time.monotonic() + DRAIN_LIMIT_S
             last, quiet_since = activity(), time.monotonic()

@@ -68,12 +68,14 @@ class RunPlan:
         name = f"agent_{ids[0]}" if len(ids) == 1 else f"agents_{ids[0]}-{ids[-1]}"
         options = ["--realtime"] if self.realtime else []
         options += ["--managed"] if managed else []
+        control = bool(self.faults) and len(ids) > 1  # a fault acts on one agent of the group (swarm_agent.agent_group)
+        options += ["--fault-control"] if control else []
         options += ["--receive-delay", repr(self.receive_delay_s)] if self.receive_delay_s else []
         options += self.key_options
         # ROS convention: under a simulator's /clock the nodes run with use_sim_time (lockstep; agents only read stamps).
         options += ["--ros-args", "-p", "use_sim_time:=true"] if self.sim_time and not self.realtime else []
         argv = [sys.executable, "-m", "swarm_agent.agent_node", str(self.agent_source), *map(str, ids), *options]
-        return ProcessSpec(name, (*placement(name), *argv), log_name or f"{name}.log", agent_ids=tuple(ids))
+        return ProcessSpec(name, (*placement(name), *argv), log_name or f"{name}.log", agent_ids=tuple(ids), control_pipe=control)
 
     def process_specs(self, placement: Placement) -> list[ProcessSpec]:
         """The run's processes in start order: the recorder (ready once it subscribes), the viewers (not
@@ -111,12 +113,27 @@ class RunPlan:
         return specs
 
 
-def default_agents_per_process(n_agents: int, one_each: bool) -> int:
+# Real time: up to this many agents run one per process, as each robot runs its own; a larger swarm is composed into
+# REALTIME_PROCESSES_PER_CORE processes per core. Measured on 2 cores, 50 agents at 20 Hz: one per process (50
+# processes) took 198 s to start and kept a factor of 0.30; 5 per process (10 processes) 0.88-0.95, p99 162-249
+# ms; 10 (5 processes) 0.993-0.999, missed 0-0.1 %, p99 136-189 ms; 25 (2 processes) 0.94, missed 27 %.
+REALTIME_ONE_EACH_UP_TO = 10
+REALTIME_PROCESSES_PER_CORE = 2.5
+
+
+def default_agents_per_process(n_agents: int, realtime: bool, faults: bool) -> int:
     """Lockstep: the agents split evenly over the CPU cores, one process per core (measured on 2 cores, 7 agents:
     60-75 steps/s one per process, 116-131 four per process, 95 all seven in one; 20 agents: 23, 39 with four,
-    53 with ten, 33 with twenty; docs/design.md). ``one_each`` (real time, as each robot runs its own, or a
-    run with faults, which act on one agent's process): one per process."""
-    return 1 if one_each else math.ceil(n_agents / (os.cpu_count() or 1))
+    53 with ten, 33 with twenty; docs/design.md); with faults one per process (a lost agent ends a lockstep run
+    anyway). Real time: one per process up to REALTIME_ONE_EACH_UP_TO agents, else split evenly over
+    REALTIME_PROCESSES_PER_CORE processes per core (a fault then acts on one agent of its process,
+    swarm_agent.agent_group)."""
+    cores = os.cpu_count() or 1
+    if realtime:
+        if n_agents <= REALTIME_ONE_EACH_UP_TO:
+            return 1
+        return math.ceil(n_agents / max(1, round(REALTIME_PROCESSES_PER_CORE * cores)))
+    return 1 if faults else math.ceil(n_agents / cores)
 
 
 def argument_parser() -> argparse.ArgumentParser:
@@ -187,11 +204,9 @@ def plan_from_arguments(argv: list[str] | None) -> RunPlan:
                     "the simulator and the recorder describe the scenario's mission, so the agents must fly the same"
                 )
         faults = tuple(parse_fault(text, scenario.n_agents, scenario.world.duration_s) for text in opts.fault)
-        per_process = opts.agents_per_process or default_agents_per_process(scenario.n_agents, opts.realtime or bool(faults))
+        per_process = opts.agents_per_process or default_agents_per_process(scenario.n_agents, opts.realtime, bool(faults))
         if not 1 <= per_process <= scenario.n_agents:
             raise ScenarioError(f"--agents-per-process {per_process}: between 1 and the {scenario.n_agents} agents")
-        if per_process > 1 and faults:
-            raise ScenarioError(f"--fault acts on one agent's process: use --agents-per-process 1 (not {per_process})")
         if opts.delay and not (opts.realtime and 0.0 < opts.delay <= 10.0):
             raise ScenarioError(f"--delay {opts.delay:g}: a delay of 0..10 s, in real time only (--realtime)")
         live = live_address.from_arguments(opts)

@@ -58,17 +58,25 @@ class RunFaults:
     actions: list[Action] = field(init=False)
     dead: list[Child] = field(default_factory=list)  # exited agent processes already noted
     restarts: int = 0
+    gone: list[int] = field(default_factory=list)  # agents killed inside a composed process that lives on
     survive: bool = True  # real time: the swarm goes on; lockstep: a dead agent ends the run
 
     def __post_init__(self) -> None:
         self.actions = schedule(self.faults)
+
+    def composed(self, child: Child) -> bool:
+        """Whether ``child`` runs several live agents (a fault then acts on one of them through its control pipe)."""
+        return sum(c is child for i, c in self.agents.items() if i not in self.gone) > 1
 
     def inject(self, t: float) -> None:
         """Carry out the actions due at run time ``t``."""
         while self.actions and self.actions[0].at_s <= t:
             action = self.actions.pop(0)
             child = self.agents[action.agent]
-            alive = child.process.poll() is None
+            alive = child.process.poll() is None and action.agent not in self.gone
+            if alive and self.composed(child):
+                self._inject_into_group(action, child, t)
+                continue
             if action.what == "kill" and alive:
                 child.process.kill()
             elif action.what == "stop" and alive:
@@ -76,6 +84,7 @@ class RunFaults:
             elif action.what == "continue" and alive:
                 child.process.send_signal(signal.SIGCONT)
             elif action.what == "restart":
+                self.gone = [i for i in self.gone if i != action.agent]
                 if alive:
                     child.process.kill()
                     child.process.wait()
@@ -86,10 +95,30 @@ class RunFaults:
                 continue
             print(f"\nfault: {action.what} agent_{action.agent} at t = {t:.1f} s ({action.fault.label()})", flush=True)
 
+    def _inject_into_group(self, action: Action, child: Child, t: float) -> None:
+        """A fault on one agent of a composed process: a line on its control pipe (swarm_agent.agent_group); a
+        killed agent is lost at once, and a restart starts it in a process of its own."""
+        agent = action.agent
+        if action.what in ("kill", "restart"):
+            child.control(f"kill {agent}")
+            self.gone.append(agent)
+            why = "killed (fault)" if action.what == "kill" else "killed to restart"
+            self.lost.append({"id": agent, "time_s": round(t, 3), "why": why})
+            print(f"\nagent_{agent} lost at t = {t:.1f} s ({why}); the swarm goes on without it", flush=True)
+        else:
+            child.control(f"{action.what} {agent}")
+        if action.what == "restart":
+            self.gone.remove(agent)
+            self.restarts += 1
+            self.agents[agent] = self.start_agent(agent, f"agent_{agent}.restart{self.restarts}.log")
+            print(f"\nfault: agent_{agent} restarted at t = {t:.1f} s (in a process of its own)", flush=True)
+            return
+        print(f"\nfault: {action.what} agent_{agent} at t = {t:.1f} s, in {child.name} ({action.fault.label()})", flush=True)
+
     def note(self, child: Child, t: float, why: str) -> None:
         """An agent process exited: note its agents as lost (real time) once."""
         self.dead.append(child)
-        for agent in [i for i, c in self.agents.items() if c is child]:
+        for agent in [i for i, c in self.agents.items() if c is child and i not in self.gone]:
             self.lost.append({"id": agent, "time_s": round(t, 3), "why": why})
             print(f"\nagent_{agent} lost at t = {t:.1f} s ({why}); the swarm goes on without it", flush=True)
 

@@ -36,6 +36,7 @@ class ProcessSpec:
     watched: bool = True  # its death ends the run (viewers are not watched)
     agent_ids: tuple[int, ...] = ()  # the agents whose nodes it runs
     ready_timeout_s: float = READY_TIMEOUT_S  # how long its ready line may take
+    control_pipe: bool = False  # its stdin is a pipe the launcher writes fault lines to (swarm_agent.agent_group)
 
 
 def _prepare_child() -> None:
@@ -57,6 +58,13 @@ class Child:
     process: subprocess.Popen
     log: IO
     log_path: Path
+
+    def control(self, line: str) -> None:
+        """A line on its fault-control pipe (ProcessSpec.control_pipe)."""
+        if self.process.stdin is None:
+            raise RuntimeError(f"{self.name} was started without a control pipe")
+        self.process.stdin.write(line + "\n")
+        self.process.stdin.flush()
 
     @property
     def stdout(self) -> IO:
@@ -93,7 +101,7 @@ class ProcessSet:
             env=self.env,
             stdout=subprocess.PIPE if spec.stdout_pipe else log,
             stderr=log,
-            stdin=subprocess.DEVNULL,
+            stdin=subprocess.PIPE if spec.control_pipe else subprocess.DEVNULL,
             text=True,
             preexec_fn=_prepare_child,
         )
@@ -145,6 +153,7 @@ class ProcessSet:
     def stop_all(self) -> None:
         self.stop(self.children)
         for c in self.children:
-            if c.process.stdout:
-                c.process.stdout.close()
+            for pipe in (c.process.stdout, c.process.stdin):
+                if pipe:
+                    pipe.close()
             c.log.close()

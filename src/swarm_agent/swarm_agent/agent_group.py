@@ -1,0 +1,82 @@
+"""Faults on one agent of a composed process: several agent nodes share one process, one context and one
+executor (``agent_node MISSION 1 2 3 ...``, as ROS 2 composes nodes in a container), and a fault must still act on
+one of them, as it would on one robot.
+
+With ``--fault-control`` the process reads lines on its stdin (the launcher's pipe, swarm_runtime.run_watch):
+
+- ``kill ID``: agent ID's node leaves the executor and is destroyed (gone from the graph, as a killed process);
+- ``stop ID``: it leaves the executor and stays on the graph, its callbacks no longer run (a frozen computer);
+- ``continue ID``: it rejoins the executor and takes what queued meanwhile (SIGCONT).
+
+The other agents of the process fly on. A line that names no agent of the process, or no action, is logged
+and ignored.
+"""
+
+from __future__ import annotations
+
+import queue
+import sys
+import threading
+import time
+from typing import IO, Generic, TypeVar
+
+from rclpy.node import Node
+
+from swarm_agent.spinning import NodeExecutor
+
+ACTIONS = ("kill", "stop", "continue")
+DRAIN_S = 0.3  # after a node leaves the executor, the events it had queued are run before it is destroyed
+AgentNodeT = TypeVar("AgentNodeT", bound=Node)
+
+
+class FaultControl(Generic[AgentNodeT]):
+    """Fault lines from ``stream`` (stdin) applied between two spins to ``group``, the process's agent nodes by id.
+
+    ``nodes`` is the list the process spins (spinning.spin_until); a killed node is taken out of it. Without a
+    ``stream``, lines come only through ``apply`` (tests/in_process.py: the same kill and stop in one process)."""
+
+    def __init__(self, group: dict[int, AgentNodeT], nodes: list[AgentNodeT], stream: IO[str] | None = sys.stdin):
+        self.group, self.nodes = group, nodes
+        self.stopped: set[int] = set()
+        self.killed: set[int] = set()
+        self._lines: queue.SimpleQueue[str] = queue.SimpleQueue()
+        if stream is not None:
+            threading.Thread(target=self._read, args=(stream,), name="fault_control", daemon=True).start()
+
+    def _read(self, stream: IO[str]) -> None:
+        for line in stream:
+            self._lines.put(line)
+
+    def __call__(self, executor: NodeExecutor) -> None:
+        while not self._lines.empty():
+            self.apply(self._lines.get(), executor)
+
+    def apply(self, line: str, executor: NodeExecutor) -> None:
+        words = line.split()
+        agent = int(words[1]) if len(words) == 2 and words[1].isdigit() else -1
+        node = self.group.get(agent)
+        if node is None or words[0] not in ACTIONS or agent in self.killed:
+            print(f"fault control: ignored {line.strip()!r} (write kill|stop|continue ID of a live agent here)", file=sys.stderr)
+            return
+        action = words[0]
+        if action == "continue":
+            if agent in self.stopped:
+                self.stopped.discard(agent)
+                executor.add_node(node)
+        elif agent not in self.stopped:
+            executor.remove_node(node)
+            self.stopped.add(agent)
+            _run_queued(executor)
+        if action == "kill":
+            self.stopped.discard(agent)
+            self.killed.add(agent)
+            self.nodes.remove(node)
+            node.destroy_node()
+        print(f"fault control: {action} agent {agent}", file=sys.stderr, flush=True)
+
+
+def _run_queued(executor: NodeExecutor) -> None:
+    """Run what the executor has queued (a removed node's events would otherwise run on a destroyed node)."""
+    until = time.monotonic() + DRAIN_S
+    while time.monotonic() < until:
+        executor.spin_once(timeout_sec=0.0)
