@@ -111,6 +111,12 @@ def test_agents_brought_up_down_and_up_again_through_lifecycle_services(
         sent = life.commands_of_3
         life.settle(1.0)
         assert life.commands_of_3 > sent + 10  # still commanding
+        # agent 5 shut down while it flies: the events queued for its destroyed publishers do not raise (which would
+        # end the process and every agent in it); the others go on
+        life.transition(Transition.TRANSITION_ACTIVE_SHUTDOWN, [5])
+        sent = life.commands_of_3
+        life.settle(1.0)
+        assert life.state(5) == "finalized" and life.commands_of_3 > sent + 10
 
         life.transition(Transition.TRANSITION_DEACTIVATE, [3])
         assert life.state(3) == "inactive"
@@ -125,7 +131,8 @@ def test_agents_brought_up_down_and_up_again_through_lifecycle_services(
             swarm.spin_until(partial(bringup.progress, goal), 20.0)
         asked = {i: agent.sent for i, agent in bringup.agents.items()}
         assert asked == {i: {Transition.TRANSITION_ACTIVATE: 1} if i == 3 else {} for i in everyone}
-        assert {life.state(i) for i in everyone} == {"active"}
+        assert {life.state(i) for i in everyone} == {"active", "finalized"}  # (5: shut down above)
+        assert bringup.agents[5].problem is not None and "finalized" in bringup.agents[5].problem
         life.settle(2.0)
         assert life.commands_of_3 > sent + 20
 

@@ -4,7 +4,10 @@ one of them, as it would on one robot.
 
 With ``--fault-control`` the process reads lines on its stdin (the launcher's pipe, swarm_runtime.run_watch):
 
-- ``kill ID``: agent ID's node leaves the executor and is destroyed (gone from the graph, as a killed process);
+- ``kill ID``: agent ID's node shuts down (its lifecycle shutdown destroys its publishers, subscriptions and
+  timers while it is still spun, as a deactivate does), then leaves the executor and is destroyed: gone from the
+  graph, as a killed process. (Removed from the executor first and destroyed, its queued events ran on the
+  destroyed handles and the exception ended the whole process: seen in a 50-agent run.)
 - ``stop ID``: it leaves the executor and stays on the graph, its callbacks no longer run (a frozen computer);
 - ``continue ID``: it rejoins the executor and takes what queued meanwhile (SIGCONT).
 
@@ -20,13 +23,13 @@ import threading
 import time
 from typing import IO, Generic, TypeVar
 
-from rclpy.node import Node
+from rclpy.lifecycle import LifecycleNode
 
 from swarm_agent.spinning import NodeExecutor
 
 ACTIONS = ("kill", "stop", "continue")
 DRAIN_S = 0.3  # after a node leaves the executor, the events it had queued are run before it is destroyed
-AgentNodeT = TypeVar("AgentNodeT", bound=Node)
+AgentNodeT = TypeVar("AgentNodeT", bound=LifecycleNode)
 
 
 class FaultControl(Generic[AgentNodeT]):
@@ -63,12 +66,19 @@ class FaultControl(Generic[AgentNodeT]):
             if agent in self.stopped:
                 self.stopped.discard(agent)
                 executor.add_node(node)
-        elif agent not in self.stopped:
-            executor.remove_node(node)
-            self.stopped.add(agent)
+        elif action == "stop":
+            if agent not in self.stopped:
+                executor.remove_node(node)
+                self.stopped.add(agent)
+                _run_queued(executor)
+        else:  # kill
+            if agent in self.stopped:  # spun again for its shutdown
+                self.stopped.discard(agent)
+                executor.add_node(node)
+            node.trigger_shutdown()
             _run_queued(executor)
-        if action == "kill":
-            self.stopped.discard(agent)
+            executor.remove_node(node)
+            _run_queued(executor)
             self.killed.add(agent)
             self.nodes.remove(node)
             node.destroy_node()

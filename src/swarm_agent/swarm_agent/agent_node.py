@@ -110,6 +110,11 @@ class AgentNode(LifecycleNode):
         self._made: list[Any] = []  # what configure made (publishers, subscriptions, timers), for cleanup
         self._measurements: list[Any] = []  # the measurement subscriptions of the active state
         self._handshake: Any = None
+        # Events an executor queued before a transition destroyed their entities still run (rclpy's EventsExecutor):
+        # a measurement after a deactivate must not act, a message after a cleanup or shutdown must not publish on
+        # a destroyed publisher (the exception would end the process and every agent composed in it).
+        self._configured = False  # its publishers exist
+        self._acting = False  # it takes measurements and commands
 
     # -- lifecycle ---------------------------------------------------------------------------
     def on_configure(self, state: LifecycleState) -> TransitionCallbackReturn:
@@ -120,6 +125,7 @@ class AgentNode(LifecycleNode):
             self.get_logger().error(f"configure: {exc}")
             self._destroy(self._made)
             return TransitionCallbackReturn.FAILURE
+        self._configured = True
         return TransitionCallbackReturn.SUCCESS
 
     def on_activate(self, state: LifecycleState) -> TransitionCallbackReturn:
@@ -130,17 +136,20 @@ class AgentNode(LifecycleNode):
         return TransitionCallbackReturn.SUCCESS
 
     def on_deactivate(self, state: LifecycleState) -> TransitionCallbackReturn:
+        self._acting = False
         self._destroy([self._handshake, *self._measurements])
         self._handshake, self._measurements = None, []
         self.get_logger().info("inactive: no more commands (the driver's command timeout brakes the base)")
         return TransitionCallbackReturn.SUCCESS
 
     def on_cleanup(self, state: LifecycleState) -> TransitionCallbackReturn:
+        self._configured = False
         self._destroy(self._made)
         self._made = []
         return TransitionCallbackReturn.SUCCESS
 
     def on_shutdown(self, state: LifecycleState) -> TransitionCallbackReturn:
+        self._configured = self._acting = False
         self._destroy([self._handshake, *self._measurements, *self._made])
         self._handshake, self._measurements, self._made = None, [], []
         return TransitionCallbackReturn.SUCCESS
@@ -239,6 +248,8 @@ class AgentNode(LifecycleNode):
         subscription is matched, whose step-0 state would then be lost (lockstep would wait for it forever):
         every neighbour's node must be among the readers too.
         """
+        if self._handshake is None or not self._configured or self._acting:  # a late tick after a transition
+            return
         if self.consensus_pub.get_subscription_count() < self._expected_consensus_subs:
             return
         readers = {(r.node_name, r.node_namespace) for r in self.get_subscriptions_info_by_topic(self.consensus_pub.topic_name)}
@@ -253,6 +264,7 @@ class AgentNode(LifecycleNode):
             self.create_subscription(Concentration, topics.CONCENTRATION, self.on_concentration, sensors, raw=True),
         ]
         self._measurements += [self.create_subscription(*sensor, sensors, raw=True) for sensor in self._own_sensors]
+        self._acting = True
         mode = "real time" if self.options.realtime else "lockstep"
         self.get_logger().info(f"ready: neighbours {list(self.config.neighbour_ids)}, {mode}")
 
@@ -269,9 +281,12 @@ class AgentNode(LifecycleNode):
             return None
 
     def on_mission_start(self, schedule: RealtimeSchedule, msg: Time) -> None:
-        schedule.mission_start(conversions.ns_from_stamp(msg))
+        if self._configured:
+            schedule.mission_start(conversions.ns_from_stamp(msg))
 
     def on_odom(self, data: bytes) -> None:
+        if not self._acting:
+            return
         fields = self._decoded(conversions.ODOMETRY, data)
         if fields is None:
             return
@@ -281,6 +296,8 @@ class AgentNode(LifecycleNode):
             self.schedule.odometry(conversions.header_ns(fields), held)
 
     def on_concentration(self, data: bytes) -> None:
+        if not self._acting:
+            return
         fields = self._decoded(conversions.CONCENTRATION, data)
         if fields is None:
             return
@@ -290,12 +307,16 @@ class AgentNode(LifecycleNode):
             self.schedule.concentration(conversions.header_ns(fields), held)
 
     def on_nearby(self, data: bytes) -> None:
+        if not self._acting:
+            return
         fields = self._decoded(conversions.POSE_ARRAY, data)
         if fields is None:
             return
         self.schedule.nearby(conversions.header_ns(fields), conversions.nearby_offsets(fields))
 
     def on_wind(self, data: bytes) -> None:
+        if not self._acting:
+            return
         fields = self._decoded(conversions.WIND, data)
         if fields is not None:
             self.schedule.wind(conversions.header_ns(fields), conversions.wind_velocity(fields))
@@ -303,6 +324,8 @@ class AgentNode(LifecycleNode):
     def on_mission_command(self, data: bytes) -> None:
         """A swarm command (core.swarm_command): kept and relayed if the mission can fly it (and, with a key, it is
         signed), else ignored (said why)."""
+        if not self._configured:
+            return
         fields = self._decoded(conversions.COMMAND, data)
         if fields is None:
             return
@@ -339,6 +362,8 @@ class AgentNode(LifecycleNode):
         return self.schedule.stamp_problem(stamp)
 
     def on_neighbour_state(self, sender: int, data: bytes) -> None:
+        if not self._configured:
+            return
         msg = self._decoded(conversions.CONSENSUS, data)
         if msg is None:
             return
