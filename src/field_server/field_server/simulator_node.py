@@ -47,6 +47,7 @@ from rosgraph_msgs.msg import Clock
 from tf2_msgs.msg import TFMessage
 from visualization_msgs.msg import MarkerArray
 
+from field_server.realtime_pace import Pace
 from field_server.sensor_publishers import SensorPublishers
 from field_server.truth import TruthSimulator
 from field_server.truth_view import TruthView
@@ -128,6 +129,7 @@ class SimulatorNode(Node):
         self._braking = [False] * self.n
         self._command_timeout_ns = int(s.mission.command_timeout_s * 1e9)
         self._measured = 0
+        self.pace = Pace()  # real time: the pace over the last 5 s (started again at step 0)
         self._answered = 0  # commands that answered a measurement not answered before (newest stamp so far)
         # Per agent, the measurements published before its first command: its start-up, not missed steps.
         self._before_first_command: list[int | None] = [None] * self.n
@@ -176,6 +178,7 @@ class SimulatorNode(Node):
             return
         self._handshake.cancel()
         self._run_started = time.monotonic()
+        self.pace = Pace()
         self._last_step_wall = self._run_started
         if self.realtime:
             self.create_timer(self.scenario.mission.control_period_s, self.on_realtime_tick)
@@ -323,6 +326,13 @@ class SimulatorNode(Node):
             line |= {
                 "missed_fraction": self.missed_fraction(),
                 "agents_braking": [i + 1 for i, b in enumerate(self._braking) if b],
+            }
+        if self.realtime:  # (realtime_pace: the factor over the last 5 s, and the time spent below 0.9)
+            line |= {
+                "realtime_factor_5s": self.pace.sample(wall, self.truth.time),
+                "behind": self.pace.behind,
+                "behind_s": round(self.pace.behind_s, 2),
+                "realtime_factor_min_5s": self.pace.lowest,
             }
         print(json.dumps(line), flush=True)
 

@@ -11,7 +11,16 @@ from swarm_runtime.supervisor import RunError
 
 # A real-time run's timing in its summary.json: the measurement-to-command latency the simulator saw, the fraction
 # of (agent, measurement) pairs no command answered, and simulated over wall time.
-REALTIME_KEYS = ("latency_p50_ms", "latency_p99_ms", "latency_samples", "missed_fraction", "realtime_factor")
+# behind_s: the seconds its factor over 5 s was below 0.9 (field_server.realtime_pace), and the lowest such factor.
+REALTIME_KEYS = (
+    "latency_p50_ms",
+    "latency_p99_ms",
+    "latency_samples",
+    "missed_fraction",
+    "realtime_factor",
+    "behind_s",
+    "realtime_factor_min_5s",
+)
 
 
 def write_results(
@@ -79,6 +88,12 @@ def print_summary(scenario: Scenario, out: Path, summary: dict, final: dict, sec
         print(
             f"  measurement-to-command latency: p50 {final['latency_p50_ms']:.2f} ms, p99 {final['latency_p99_ms']:.2f} ms "
             f"({final['latency_samples']} commands)"
+        )
+    if summary.get("behind_s"):
+        print(
+            f"  real time: BEHIND the wall clock (below 0.9 over 5 s) for {summary['behind_s']:.1f} s, lowest "
+            f"{summary['realtime_factor_min_5s']:.2f}x: the agents acted on older measurements (a slower machine or more "
+            "load than this swarm needs; docs/design.md)"
         )
     written = "" if not figures else ", trajectories.png, states.png"
     print(f"wrote {out}/run.mcap, metadata.yaml, summary.json, trajectories.npz{written}")

@@ -34,6 +34,8 @@ class Progress:
             f"t = {p['t']:7.1f} / {p['duration']:.0f} s   {distance}   "
             f"{rtf:5.2f}x real time   {p.get('steps_per_s') or 0:6.1f} steps/s"
         )
+        if p.get("behind"):  # a real-time run below 0.9 of the wall clock over the last 5 s (field_server.realtime_pace)
+            text += f"   BEHIND: {p['realtime_factor_5s']:.2f}x over 5 s"
         if self.tty:
             self.stream.write("\r" + text)
             self.stream.flush()
