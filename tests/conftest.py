@@ -23,6 +23,7 @@ ROOT = Path(__file__).resolve().parents[1]
 SCENARIOS = ROOT / "scenarios"
 RUN_SWARM = str(ROOT / "scripts" / "run_swarm.sh")
 MULTIHOST = str(ROOT / "scripts" / "multihost.sh")
+ONE_CORE = ("taskset", "-c", "0")
 FAULTS = ["stop:3@1+2", "kill:3@5", "kill:5@5", "restart:3@12"]
 DEFAULT_SOURCE = np.array([40.0, 80.0])  # the source of the default scenario's field (eq. 1.8)
 FORMATION_OFFSETS = yaml.safe_load((SCENARIOS / "default.yaml").read_text())["formation"]["offsets"]  # (Table 4.1)
@@ -105,8 +106,12 @@ def near_source(tmp_path: Path, start_m: float, duration_s: float, noise_scale: 
     return path
 
 
-def run_swarm(scenario: Path, out: Path, *args: str, timeout: float = 240) -> subprocess.CompletedProcess:
-    proc = subprocess.run([RUN_SWARM, str(scenario), "--out", str(out), *args], capture_output=True, text=True, timeout=timeout)
+def run_swarm(
+    scenario: Path, out: Path, *args: str, timeout: float = 240, prefix: tuple[str, ...] = ()
+) -> subprocess.CompletedProcess:
+    """scripts/run_swarm.sh, under ``prefix`` if given (ONE_CORE: every process of the run on one core)."""
+    argv = [*prefix, RUN_SWARM, str(scenario), "--out", str(out), *args]
+    proc = subprocess.run(argv, capture_output=True, text=True, timeout=timeout)
     assert stray_node_processes() == [], "processes left behind"
     return proc
 
@@ -146,11 +151,13 @@ def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
 @pytest.fixture(scope="session")
 def default_run(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path]:
     """One short lockstep run of the default scenario (5 s) through run_swarm.sh with the agents' view, its agents
-    grouped three to a process, shared by the tests that read a run's bag and do not change it (bag tools, replay,
-    plots, viewers): (its scenario file, its run directory)."""
+    grouped three to a process and every process on one core (``taskset -c 0``: a slow machine is a supported
+    machine; tests/test_scale.py checks it equals the batch run), shared by the tests that read a run's bag and do
+    not change it (bag tools, replay, plots, viewers): (its scenario file, its run directory)."""
     where = tmp_path_factory.mktemp("default_run")
     scenario = shortened("default", where, 5.0)
-    proc = run_swarm(scenario, where / "run", "--no-figures", "--agent-view", "--agents-per-process", "3")
+    options = ("--no-figures", "--agent-view", "--agents-per-process", "3")
+    proc = run_swarm(scenario, where / "run", *options, prefix=ONE_CORE)
     assert proc.returncode == 0, proc.stderr
     return scenario, where / "run"
 

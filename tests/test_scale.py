@@ -20,13 +20,14 @@ pytestmark = pytest.mark.ros
 
 def test_agents_grouped_in_processes_still_equal_the_batch_run(tmp_path: Path, default_run: tuple[Path, Path]) -> None:
     """The shared run has --agents-per-process 3: processes of agents 1-3, 4-6 and 7 (one node each, own names
-    and topics)."""
+    and topics), all of them on one core (taskset -c 0, a slow machine); it still equals the batch run."""
     scenario, out = default_run
     assert sorted(p.name for p in (out / "logs").glob("agent*.log")) == ["agent_7.log", "agents_1-3.log", "agents_4-6.log"]
     log = (out / "logs" / "agents_4-6.log").read_text()
     assert all(f"[agent_{i}.agent_{i}]: ready" in log for i in (4, 5, 6))
     sc = load_scenario(scenario)
     assert np.max(np.abs(ground_truth(out / "run.mcap", sc.mission).positions - run_batch(sc).positions)) < 1e-9
+    assert json.loads((out / "summary.json").read_text())["cpus"] == 1
 
 
 @pytest.mark.swarm_processes

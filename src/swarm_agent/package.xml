@@ -15,6 +15,7 @@
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>tf2_msgs</exec_depend>
   <exec_depend>visualization_msgs</exec_depend>
+  <exec_depend>lifecycle_msgs</exec_depend>
   <exec_depend>swarm_msgs</exec_depend>
   <!-- the raw CDR codecs read each message type's IDL introspection (cdr_codec) -->
   <exec_depend>rosidl_parser</exec_depend>

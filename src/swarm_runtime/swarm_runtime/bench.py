@@ -4,18 +4,22 @@
 - ``lockstep``: through scripts/run_swarm.sh (recorder included, as in every
   run), control steps per second, start-up (launch to step 0), resident
   memory of all processes together and CPU seconds per step, for 7 agents
-  (the default scenario; also without /clock, --no-sim-time, and with
-  --live and a Foxglove-protocol client subscribed to all of it), 20
+  (the default scenario; also without /clock, --no-sim-time, with
+  --live and a Foxglove-protocol client subscribed to all of it, and with
+  every process on one core), 20
   (scenarios/bench/grid_20_50hz.yaml) and 50 and 100 (scenarios/swarm_100.yaml's triangular lattice and
   6-nearest graph); per process kind, CPU (% of one core) and resident
   memory;
 - ``floor``: what the run's own message types cost between two processes,
   typed and raw (bench_floor); every runtime figure below is also stated as
   a multiple of it (bench_costs);
-- ``realtime``: 7 agents at 100 Hz, 20 at 50 Hz and 50 at 20 Hz (the shipped
-  scenarios/bench/ files): the measurement-to-command latency (p50, p99) the
-  simulator sees, the fraction of measurements no command answered (missed
-  steps) and the realtime factor;
+- ``realtime``: 7 agents at 100 Hz, 7 at 20 Hz with every process on one core
+  (``taskset -c 0``: a slow machine), 20 at 50 Hz, 50 at 20 Hz (the shipped
+  scenarios/bench/ files) and 100 at 20 and 10 Hz (composed by default,
+  run_plan): start-up, per agent, memory, the measurement-to-command latency
+  (p50, p99, p99 in control periods) the simulator sees, the fraction of
+  measurements no command answered (missed steps), the realtime factor and the
+  seconds it fell behind (below 0.9 over 5 s);
 - cost keys of every lockstep and real-time case (bench_costs): agent CPU per
   step, simulator CPU per agent-step, recorder CPU per message;
 - ``batch``: scripts/simulate.sh's job (run, summary, outputs; no figures)
@@ -76,11 +80,14 @@ def grid_scenario() -> dict:
     return bench_scenario("grid_20_50hz")
 
 
-def _run_or_error(part: dict, name: str, scenario: dict, work: Path, *args: str) -> dict | None:
+ONE_CORE = ("taskset", "-c", "0")  # a slow machine: every process of the run on one core
+
+
+def _run_or_error(part: dict, name: str, scenario: dict, work: Path, *args: str, prefix: tuple[str, ...] = ()) -> dict | None:
     """measured_run of one case, or None with its error in ``part[name]``: a case failing (say, a start-up too
     slow here) keeps the others."""
     try:
-        return measured_run(scenario, work, *args)
+        return measured_run(scenario, work, *args, prefix=prefix)
     except RuntimeError as exc:
         part[name] = {"error": str(exc)}
         print(f"{name}: failed: {exc}", flush=True)
@@ -150,9 +157,10 @@ def large_scenario(n: int) -> dict:
     return dict(data, name=f"bench_lattice_{n}")
 
 
-def measured_run(scenario: dict, workdir: Path, *args: str) -> dict:
+def measured_run(scenario: dict, workdir: Path, *args: str, prefix: tuple[str, ...] = ()) -> dict:
     """Run a scenario through run_swarm.sh while sampling its processes' CPU and memory; a run with ``--live``
-    has a Foxglove-protocol client subscribed to every topic of the live view throughout.
+    has a Foxglove-protocol client subscribed to every topic of the live view throughout; ``prefix`` runs the
+    launcher (and so every process it starts) under a command (ONE_CORE: ``taskset -c 0``).
 
     Returns the simulator's final progress record (with the launcher's startup_s), per process kind CPU and
     memory, all processes' resident memory together (the sum of each one's largest) and their CPU seconds
@@ -161,7 +169,7 @@ def measured_run(scenario: dict, workdir: Path, *args: str) -> dict:
     path.write_text(yaml.safe_dump(scenario))
     out = workdir / scenario["name"]
     proc = subprocess.Popen(
-        [str(ROOT / "scripts" / "run_swarm.sh"), str(path), "--out", str(out), *args],
+        [*prefix, str(ROOT / "scripts" / "run_swarm.sh"), str(path), "--out", str(out), *args],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
@@ -242,11 +250,25 @@ def lockstep_figures(run: dict, scenario: dict, steps: int, floor: dict | None) 
     f = run["final"]
     return {
         "steps_per_s": f.get("steps_per_s"),
-        "startup_s": f.get("startup_s"),
+        **startup_figures(run, scenario),
         "rss_mb_total": run["rss_mb_total"],
         "cpu_s_per_step": round(run["cpu_s"] / steps, 4) if steps else None,
         **cost_keys(run, scenario, steps, floor, lockstep=True),
         "resources": run["resources"],
+    }
+
+
+def startup_figures(run: dict, scenario: dict) -> dict:
+    """Start-up (launch to step 0), per agent, and the memory of all processes with the agents' share per agent."""
+    offsets = scenario["formation"]["offsets"]
+    n = len(offsets) if isinstance(offsets, list) else int(offsets["count"])  # (a list, or a generator's count)
+    startup = run["final"].get("startup_s")
+    agents = run["resources"].get("agent", {})
+    return {
+        "startup_s": startup,
+        "startup_s_per_agent": round(startup / n, 3) if startup is not None else None,
+        "agents": n,
+        "agent_processes": agents.get("processes"),
     }
 
 
@@ -344,18 +366,19 @@ def runtime_benchmark(seconds: float, work: Path, quick: bool) -> dict:
     except RuntimeError as exc:  # the cases run without their multiples of the floor
         results["floor"] = {"error": str(exc)}
         print(f"floor: failed: {exc}", flush=True)
-    cases: list[tuple[str, dict, float, tuple[str, ...]]] = [("7_agents", default, seconds, ())]
+    cases: list[tuple[str, dict, float, tuple[str, ...], tuple[str, ...]]] = [("7_agents", default, seconds, (), ())]
     if not quick:
         cases += [
-            ("7_agents_no_sim_time", default, seconds, ("--no-sim-time",)),
-            ("7_agents_live", default, seconds, ("--live", "--live-port", str(LIVE_PORT))),
-            ("20_agents", grid_scenario(), 0.4 * seconds, ()),  # at its 50 Hz: as many steps as 7 agents at 20 Hz
-            ("50_agents", large_scenario(50), 10.0, ()),
-            ("100_agents", large_scenario(100), 5.0, ()),
+            ("7_agents_no_sim_time", default, seconds, ("--no-sim-time",), ()),
+            ("7_agents_live", default, seconds, ("--live", "--live-port", str(LIVE_PORT)), ()),
+            ("7_agents_one_core", default, seconds, (), ONE_CORE),  # a slow machine: the whole run on one core
+            ("20_agents", grid_scenario(), 0.4 * seconds, (), ()),  # at its 50 Hz: as many steps as 7 agents at 20 Hz
+            ("50_agents", large_scenario(50), 10.0, (), ()),
+            ("100_agents", large_scenario(100), 5.0, (), ()),
         ]
-    for name, scenario, duration, args in cases:
+    for name, scenario, duration, args, prefix in cases:
         case = dict(scenario, duration_s=duration, name=f"bench_{name}")
-        run = _run_or_error(results["lockstep"], name, case, work, *args)
+        run = _run_or_error(results["lockstep"], name, case, work, *args, prefix=prefix)
         if run is None:
             continue
         figures = lockstep_figures(run, case, round(duration / scenario["control_period_s"]), floor)
@@ -368,28 +391,44 @@ def runtime_benchmark(seconds: float, work: Path, quick: bool) -> dict:
             f"({figures.get('recorder_cpu_x_floor')} x)",
             flush=True,
         )
-    realtime = [("7_agents_100hz", dict(default, control_period_s=0.01)), ("20_agents_50hz", grid_scenario())]
-    realtime.append(("50_agents_20hz", bench_scenario("lattice_50_20hz")))
-    for label, base in [] if quick else realtime:
+    lattice_100 = dict(large_scenario(100), control_period_s=0.05)
+    realtime: list[tuple[str, dict, tuple[str, ...]]] = [
+        ("7_agents_100hz", dict(default, control_period_s=0.01), ()),
+        ("7_agents_20hz_one_core", default, ONE_CORE),  # a slow machine: the whole run on one core
+        ("20_agents_50hz", grid_scenario(), ()),
+        ("50_agents_20hz", bench_scenario("lattice_50_20hz"), ()),
+        ("100_agents_20hz", lattice_100, ()),  # 2000 agent-steps a second: more CPU than 2 cores have (docs/design.md)
+        ("100_agents_10hz", dict(lattice_100, control_period_s=0.1), ()),
+    ]
+    for label, base, prefix in [] if quick else realtime:
         rt = dict(base, duration_s=10.0, name=f"bench_realtime_{label}")
-        run = _run_or_error(results["realtime"], label, rt, work, "--realtime")
+        run = _run_or_error(results["realtime"], label, rt, work, "--realtime", prefix=prefix)
         if run is None:
             continue
         f = run["final"]
         results["realtime"][label] = figures = {
             "latency_p50_ms": f.get("latency_p50_ms"),
             "latency_p99_ms": f.get("latency_p99_ms"),
+            "latency_p99_periods": round(f["latency_p99_ms"] / (1e3 * rt["control_period_s"]), 2)
+            if f.get("latency_p99_ms") is not None
+            else None,
             "latency_samples": f.get("latency_samples"),
             "missed_fraction": f.get("missed_fraction"),
             "realtime_factor": f.get("realtime_factor"),
+            "behind_s": f.get("behind_s"),
+            "realtime_factor_min_5s": f.get("realtime_factor_min_5s"),
+            **startup_figures(run, rt),
+            "rss_mb_total": run["rss_mb_total"],
             **cost_keys(run, rt, round(10.0 / rt["control_period_s"]), floor, lockstep=False),
             "resources": run["resources"],
         }
         print(
-            f"real time {label}: latency p50 {f.get('latency_p50_ms', 0):.2f} ms ({figures.get('latency_p50_x_floor')} x "
-            f"floor), p99 {f.get('latency_p99_ms', 0):.2f} ms, missed {100 * (f.get('missed_fraction') or 0):.2f} % "
-            f"of the steps, realtime factor {f.get('realtime_factor') or 0:.3f}; agent {figures['agent_cpu_ms_per_step']} "
-            f"ms CPU/step ({figures.get('agent_cpu_x_floor')} x floor)",
+            f"real time {label}: start-up {figures['startup_s']} s ({figures['agent_processes']} agent processes), "
+            f"{figures['rss_mb_total']:.0f} MB; latency p50 {f.get('latency_p50_ms', 0):.2f} ms "
+            f"({figures.get('latency_p50_x_floor')} x floor), p99 {f.get('latency_p99_ms', 0):.2f} ms "
+            f"({figures['latency_p99_periods']} periods), missed {100 * (f.get('missed_fraction') or 0):.2f} % of the "
+            f"steps, realtime factor {f.get('realtime_factor') or 0:.3f} (behind {f.get('behind_s')} s); agent "
+            f"{figures['agent_cpu_ms_per_step']} ms CPU/step ({figures.get('agent_cpu_x_floor')} x floor)",
             flush=True,
         )
     return results

@@ -4,6 +4,7 @@ the launcher prints."""
 from __future__ import annotations
 
 import json
+import os
 from pathlib import Path
 
 from swarm_agent.core.scenario import Scenario
@@ -47,6 +48,7 @@ def write_results(
         summary |= faults | survivor_summary(scenario, traj.time, traj.positions, survivors)
     if "missed_fraction" in final:  # a real-time run is judged by its timing too (the simulator's final record)
         summary |= {key: final.get(key) for key in REALTIME_KEYS}
+    summary["cpus"] = len(os.sched_getaffinity(0))  # the cores the run's processes could use (taskset, cgroups)
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     traj.save(out / "trajectories.npz")
     if figures:
