@@ -41,7 +41,7 @@ def unit_floors(floor: dict, mean_degree: float, lockstep: bool) -> dict:
 
 
 def cost_keys(run: dict, scenario: dict, steps: int, floor: dict | None, lockstep: bool) -> dict:
-    """The cost keys of one measured run (bench.measured_run) of ``steps`` simulated steps, with their
+    """The cost keys of one measured run (bench_run.measured_run) of ``steps`` simulated steps, with their
     multiples of the floor when ``floor`` (bench_floor's figures) is given."""
     sc = scenario_from_dict(scenario)
     n = sc.n_agents
