@@ -216,6 +216,14 @@ def batch_benchmarks(work: Path, quick: bool) -> dict:
     return out
 
 
+def at_10hz(scenario: dict) -> dict:
+    """``scenario`` controlled at 10 Hz, its gains lowered to pass the sampled-data check there (swarm_100's k_f 2 and
+    filter gains 1.2 / 1.0 need T < 0.081 s on its 6-nearest graph): k_f 1.2, both filter gains 0.8."""
+    controller = dict(scenario["controller"], k_f=1.2)
+    filters = dict(scenario["filters"], beta_position=0.8, beta_concentration=0.8)
+    return dict(scenario, control_period_s=0.1, controller=controller, filters=filters)
+
+
 def runtime_benchmark(seconds: float, work: Path, quick: bool) -> dict:
     """The floor (bench_floor), lockstep (7, 20, 50, 100 agents; 7 also without /clock and with --live) and
     real time (7 agents at 100 Hz, the shipped 20 at 50 Hz and 50 at 20 Hz), with their cost keys."""
@@ -260,7 +268,7 @@ def runtime_benchmark(seconds: float, work: Path, quick: bool) -> dict:
         ("20_agents_50hz", grid_scenario(), ()),
         ("50_agents_20hz", bench_scenario("lattice_50_20hz"), ()),
         ("100_agents_20hz", lattice_100, ()),  # 2000 agent-steps a second: more CPU than 2 cores have (docs/design.md)
-        ("100_agents_10hz", dict(lattice_100, control_period_s=0.1), ()),
+        ("100_agents_10hz", at_10hz(lattice_100), ()),
     ]
     for label, base, prefix in [] if quick else realtime:
         rt = dict(base, duration_s=10.0, name=f"bench_realtime_{label}")

@@ -176,9 +176,8 @@ def launch(argv: list[str] | None = None, placement: Placement | None = None) ->
         restarted = [{"id": f.agent, "time_s": f.at_s} for f in plan.faults if f.kind == "restart"]
         fault_record: dict = {"faults": [f.as_dict() for f in plan.faults], "agents_lost": lost, "agents_rejoined": restarted}
         fault_record |= {"receive_delay_s": plan.receive_delay_s} if plan.receive_delay_s else {}
-        summary = write_results(
-            plan.scenario, out, final, figures=plan.figures, faults=fault_record if plan.records_faults else None
-        )
+        faults = fault_record if plan.records_faults else None
+        summary = write_results(plan.scenario, out, final, figures=plan.figures, faults=faults, realtime=plan.realtime)
     except RunError as exc:
         print(f"\nerror: {exc}; see {out / 'run.mcap'}", file=sys.stderr)
         return exit_codes.FAILED, out

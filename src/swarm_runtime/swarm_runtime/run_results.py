@@ -30,18 +30,24 @@ def write_results(
     final: dict,
     figures: bool = True,
     faults: dict | None = None,
+    realtime: bool = False,
 ) -> dict:
     """summary.json, trajectories.npz (the true states per step) and the figures, from the bag alone.
 
     ``faults`` (real-time runs and runs with --fault): {"faults": [...], "agents_lost": [...]}, added to
-    the summary with the survivors' figures (field_server.metrics.survivor_summary)."""
+    the summary with the survivors' figures (field_server.metrics.survivor_summary). A lockstep bag must hold
+    every step; a ``realtime`` one may miss steps whose ground truth the recorder did not keep up with (a swarm
+    larger than the machine: 100 agents at 20 Hz on 2 cores), and the summary then says how many it holds."""
     from field_server.metrics import summarise, survivor_summary
     from swarm_runtime.bag_reader import ground_truth
 
     traj = ground_truth(out / "run.mcap", scenario.mission)
-    if len(traj.time) != scenario.steps + 1:
-        raise RunError(f"the bag holds {len(traj.time)} ground-truth steps, expected {scenario.steps + 1}")
+    expected = scenario.steps + 1
+    if len(traj.time) != expected and not (realtime and len(traj.time) > 1):
+        raise RunError(f"the bag holds {len(traj.time)} ground-truth steps, expected {expected}")
     summary = summarise(scenario, traj.time, traj.positions, traj.velocities, float(final.get("wall_time_s") or 0.0))
+    if len(traj.time) != expected:
+        summary |= {"steps_recorded": len(traj.time) - 1, "recorder_behind": True}
     if faults is not None:
         lost_at_end = {a["id"] for a in faults["agents_lost"]} - {a["id"] for a in faults["agents_rejoined"]}
         survivors = [i for i in range(1, scenario.n_agents + 1) if i not in lost_at_end]
@@ -90,6 +96,11 @@ def print_summary(scenario: Scenario, out: Path, summary: dict, final: dict, sec
         print(
             f"  measurement-to-command latency: p50 {final['latency_p50_ms']:.2f} ms, p99 {final['latency_p99_ms']:.2f} ms "
             f"({final['latency_samples']} commands)"
+        )
+    if summary.get("recorder_behind"):
+        print(
+            f"  the bag holds the ground truth of {summary['steps_recorded']} of {scenario.steps} steps: the recorder fell "
+            "behind the run (more messages than this machine records in real time); the figures are of those steps"
         )
     if summary.get("behind_s"):
         print(
