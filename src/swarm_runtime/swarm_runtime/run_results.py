@@ -77,8 +77,12 @@ def write_interrupted_summary(scenario: Scenario, out: Path, final: dict) -> dic
     except Exception as exc:  # a bag the recorder could not finish: what the user can still read is the reason
         summary["bag_problem"] = f"{type(exc).__name__}: {exc}"
         traj = None
-    if traj is not None and len(traj.time) > 0:
-        summary |= summarise(scenario, traj.time, traj.positions, traj.velocities, float(final.get("wall_time_s") or 0.0))
+    if traj is not None and len(traj.time) > 1:  # (the metrics need a step after the start)
+        try:
+            wall = float(final.get("wall_time_s") or 0.0)
+            summary |= summarise(scenario, traj.time, traj.positions, traj.velocities, wall)
+        except (ValueError, IndexError) as exc:
+            summary["summary_problem"] = f"{type(exc).__name__}: {exc}"
         summary |= {"interrupted": True, "steps_planned": scenario.steps, "steps_recorded": len(traj.time) - 1}
         traj.save(out / "trajectories.npz")
     if "missed_fraction" in final:
