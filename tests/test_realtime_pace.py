@@ -1,11 +1,13 @@
-"""field_server.realtime_pace: a real-time run that falls behind the wall clock for a while is said to be, though
-its overall factor stays high."""
+"""Reporting an overloaded run: field_server.realtime_pace (a real-time run that falls behind the wall clock for a
+while is said to be, though its overall factor stays high) and swarm_agent.throttled_log (its lines cost nothing
+while throttled)."""
 
 from __future__ import annotations
 
 import pytest
 
 from field_server.realtime_pace import Pace
+from swarm_agent.throttled_log import ThrottledLog
 
 
 def test_a_stretch_below_the_wall_clock_is_behind_for_as_long_as_it_lasts() -> None:
@@ -21,3 +23,21 @@ def test_a_stretch_below_the_wall_clock_is_behind_for_as_long_as_it_lasts() -> N
     assert pace.behind_s == pytest.approx(12.5, abs=0.5), pace.behind_s
     overall = sim / 30.0
     assert overall > 0.85  # what the overall factor alone would have said
+
+
+def test_a_throttled_log_line_goes_out_once_a_period_per_key_and_costs_nothing_meanwhile() -> None:
+    """swarm_agent.throttled_log: rclpy's logger inspects its caller on every call, throttled or not (1.5 ms
+    here); ThrottledLog decides first, per key."""
+    lines: list[str] = []
+
+    class Logger:  # what of an rclpy logger it calls
+        def warning(self, line: str) -> None:
+            lines.append(line)
+
+    now = [0.0]
+    log = ThrottledLog(Logger(), 2.0, clock=lambda: now[0])
+    for k in range(100):  # 100 bad messages over 5 s, two reasons
+        now[0] = 0.05 * k
+        log.warning("a", f"a {k}")
+        log.warning("b", f"b {k}")
+    assert lines == ["a 0", "b 0", "a 40", "b 40", "a 80", "b 80"]

@@ -60,6 +60,7 @@ from swarm_agent.core.scenario.checks import check_run_mode
 from swarm_agent.publisher_watch import PublisherWatch
 from swarm_agent.signing import KeyFileError, Signing
 from swarm_agent.spinning import init_without_signal_handlers, spin_until
+from swarm_agent.throttled_log import ThrottledLog
 from swarm_msgs.msg import MissionCommand, SwarmMetrics
 
 # After the last step the node stays until every reliable reader (the recorder) has acknowledged every
@@ -128,6 +129,8 @@ class SimulatorNode(Node):
         self._command_stamps: list[int | None] = [None] * self.n
         self._braking = [False] * self.n
         self._command_timeout_ns = int(s.mission.command_timeout_s * 1e9)
+        self._errors = ThrottledLog(self.get_logger(), 2.0)  # (free while throttled: swarm_agent.throttled_log)
+        self._intrusions = ThrottledLog(self.get_logger(), 10.0)
         self._measured = 0
         self.pace = Pace()  # real time: the pace over the last 5 s (started again at step 0)
         self._answered = 0  # commands that answered a measurement not answered before (newest stamp so far)
@@ -230,12 +233,12 @@ class SimulatorNode(Node):
         try:
             msg = self._command_codec.decode(data)
         except DecodeError as exc:
-            self.get_logger().error(f"agent {agent_id}'s command ignored: {exc}", throttle_duration_sec=2.0)
+            self._errors.error(f"undecodable {agent_id}", f"agent {agent_id}'s command ignored: {exc}")
             return
         command = self.messages.command_array(msg)
         if not np.all(np.isfinite(command)):
-            self.get_logger().error(
-                f"agent {agent_id} sent a non-finite command {command.tolist()}; holding zero", throttle_duration_sec=2.0
+            self._errors.error(
+                f"non-finite {agent_id}", f"agent {agent_id} sent a non-finite command {command.tolist()}; holding zero"
             )
             command = np.zeros(self._command_size)
         if self.realtime:
@@ -276,16 +279,21 @@ class SimulatorNode(Node):
         if any(stale):
             brake = self.model.brake(self.truth.state(), self.scenario.mission.control_period_s)
             commands[stale] = brake[stale]
+        # the agents that start braking, and those that command again: one line each per step (an rclpy log call
+        # costs 1.5 ms: swarm_agent.throttled_log)
+        braking: list[int] = []
+        again: list[int] = []
         for i, (was, now_stale) in enumerate(zip(self._braking, stale, strict=True)):
             if now_stale != was and self._command_stamps[i] is not None:
-                if now_stale:
-                    self.get_logger().warning(
-                        f"agent {i + 1}: no command for {self.scenario.mission.command_timeout_s:g} s at "
-                        f"t = {self.truth.time:.2f} s: braking to a stop"
-                    )
-                else:
-                    self.get_logger().info(f"agent {i + 1}: commands again at t = {self.truth.time:.2f} s")
+                (braking if now_stale else again).append(i + 1)
                 self._braking[i] = now_stale
+        t, timeout = f"t = {self.truth.time:.2f} s", f"{self.scenario.mission.command_timeout_s:g} s"
+        if braking:
+            self.get_logger().warning(
+                "; ".join(f"agent {i}: no command for {timeout} at {t}: braking to a stop" for i in braking)
+            )
+        if again:
+            self.get_logger().info("; ".join(f"agent {i}: commands again at {t}" for i in again))
         return commands
 
     def advance(self, commands: np.ndarray) -> None:
@@ -354,7 +362,7 @@ class SimulatorNode(Node):
 
     def on_intrusion(self, line: str) -> None:
         if self.realtime:
-            self.get_logger().warning(f"intrusion: {line}", throttle_duration_sec=10.0)
+            self._intrusions.warning("intrusion", f"intrusion: {line}")
         elif self.exit_code is None:
             self.fail(exit_codes.INTRUSION, f"intrusion: {line}")
 

@@ -60,6 +60,7 @@ from swarm_agent.publisher_watch import PublisherWatch
 from swarm_agent.schedules import LockstepSchedule, RealtimeSchedule, Schedule, Sensed
 from swarm_agent.signing import KeyFileError, Signing
 from swarm_agent.spinning import init_without_signal_handlers, spin_until
+from swarm_agent.throttled_log import ThrottledLog
 from swarm_msgs.msg import Concentration, ConsensusState, MissionCommand
 
 HANDSHAKE_PERIOD_S = 0.02
@@ -107,6 +108,8 @@ class AgentNode(LifecycleNode):
         self.exit_code: int | None = None
         self.configure_error: str | None = None
         self._ignored: Counter[str] = Counter()  # reason -> messages ignored
+        self._warnings = ThrottledLog(self.get_logger(), 2.0)  # (a line per reason every 2 s; throttled ones are free)
+        self._intrusions = ThrottledLog(self.get_logger(), 10.0)
         self._made: list[Any] = []  # what configure made (publishers, subscriptions, timers), for cleanup
         self._measurements: list[Any] = []  # the measurement subscriptions of the active state
         self._handshake: Any = None
@@ -275,9 +278,7 @@ class AgentNode(LifecycleNode):
             return codec.decode(data)
         except DecodeError as exc:
             self._ignored["undecodable"] += 1
-            self.get_logger().warning(
-                f"ignored {self._ignored['undecodable']} message(s) so far: {exc}", throttle_duration_sec=2.0
-            )
+            self._warnings.warning("undecodable", f"ignored {self._ignored['undecodable']} message(s) so far: {exc}")
             return None
 
     def on_mission_start(self, schedule: RealtimeSchedule, msg: Time) -> None:
@@ -342,11 +343,11 @@ class AgentNode(LifecycleNode):
 
     def _ignore(self, reason: str) -> None:
         self._ignored[reason] += 1
-        self.get_logger().warning(f"ignored {self._ignored[reason]} message(s) so far: {reason}", throttle_duration_sec=2.0)
+        self._warnings.warning(reason, f"ignored {self._ignored[reason]} message(s) so far: {reason}")
 
     def on_intrusion(self, line: str) -> None:
         if not self.schedule.stops_on_intrusion:
-            self.get_logger().warning(f"intrusion: {line}", throttle_duration_sec=10.0)
+            self._intrusions.warning("intrusion", f"intrusion: {line}")
         elif self.exit_code is None:
             self.get_logger().error(f"intrusion: {line}; stopping this lockstep run")
             self.exit_code = exit_codes.INTRUSION

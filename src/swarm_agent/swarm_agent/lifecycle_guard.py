@@ -19,6 +19,8 @@ from typing import Any
 from lifecycle_msgs.srv import ChangeState
 from rclpy.lifecycle import LifecycleNode
 
+from swarm_agent.throttled_log import ThrottledLog
+
 Handler = Callable[[ChangeState.Request, ChangeState.Response], ChangeState.Response]
 LOG_THROTTLE_S = 5.0
 
@@ -29,6 +31,7 @@ class GuardedChangeState:
     def __init__(self, node: LifecycleNode, triggered: Handler):
         self._node, self._triggered = node, triggered
         self.refused = 0  # requests refused so far
+        self._log = ThrottledLog(node.get_logger(), LOG_THROTTLE_S)
 
     def allowed(self, request: ChangeState.Request) -> bool:
         """Whether the current state offers the transition ``request`` names (rclpy: a label wins over the id)."""
@@ -45,10 +48,10 @@ class GuardedChangeState:
         state_id, state = self._node._state_machine.current_state
         wanted = request.transition
         named = f"{wanted.label!r}" if wanted.label else f"id {wanted.id}"
-        self._node.get_logger().warning(
+        self._log.warning(
+            "refused",
             f"refused transition {named} in state {state!r} ({self.refused} refused so far): "
             "the state does not allow it; the state is unchanged",
-            throttle_duration_sec=LOG_THROTTLE_S,
         )
         response.success = False
         return response

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from typing import Any, Generic, TypeVar
 
+from swarm_agent.throttled_log import ThrottledLog
+
 T = TypeVar("T")
 
 
@@ -11,7 +13,7 @@ class HoldLastValid(Generic[T]):
     """The rule for a non-finite measurement (docs/topics.md): hold the last valid one; before any, skip the step."""
 
     def __init__(self, what: str, logger: Any):
-        self.what, self.logger = what, logger
+        self.what, self.log = what, ThrottledLog(logger, 2.0)
         self.last: T | None = None
 
     def hold(self, reading: T, finite: bool) -> T | None:
@@ -19,7 +21,7 @@ class HoldLastValid(Generic[T]):
         if finite:
             self.last = reading
         elif self.last is None:
-            self.logger.warning(f"non-finite {self.what} before any valid one: step skipped", throttle_duration_sec=2.0)
+            self.log.warning("skipped", f"non-finite {self.what} before any valid one: step skipped")
         else:
-            self.logger.warning(f"non-finite {self.what}: holding the last valid one", throttle_duration_sec=2.0)
+            self.log.warning("held", f"non-finite {self.what}: holding the last valid one")
         return self.last

@@ -24,6 +24,7 @@ import numpy as np
 from swarm_agent.core.agent import SharedState
 from swarm_agent.core.scenario import FIELD_DIMENSION
 from swarm_agent.model_messages import OdometryReading  # a plain record of the odometry's numbers
+from swarm_agent.throttled_log import ThrottledLog
 
 MISSION_START = "/mission_start"  # topics.MISSION_START, for the log lines
 LOCKSTEP_STAMP_WINDOW = 2  # lockstep: a neighbour's state is for the step being acted on (or the next)
@@ -148,6 +149,7 @@ class RealtimeSchedule:
         self._share, self._act = share, act
         self.max_age_ns, self.receive_delay_ns, self.fallback = max_age_ns, receive_delay_ns, fallback
         self._now, self._logger = now, logger
+        self._stale_log = ThrottledLog(logger, 2.0)
         self._last_acted = -period_ns
         self.stale_measurements = 0  # own measurements dropped as older than the max age
         self._odom: tuple[int, OdometryReading] | None = None  # the newest of each, with its stamp
@@ -221,10 +223,8 @@ class RealtimeSchedule:
         now = self._now()
         if now - stamp > self.max_age_ns:
             self.stale_measurements += 1
-            self._logger.warning(
-                f"dropped {self.stale_measurements} measurement(s) older than {self.max_age_ns / 1e9:g} s so far",
-                throttle_duration_sec=2.0,
-            )
+            line = f"dropped {self.stale_measurements} measurement(s) older than {self.max_age_ns / 1e9:g} s so far"
+            self._stale_log.warning("stale", line)
             return
         if self._t0 is None:
             self._t0 = stamp

@@ -41,6 +41,7 @@ from swarm_agent.core.errors import ScenarioError
 from swarm_agent.core.scenario import Scenario, load_scenario
 from swarm_agent.publisher_watch import PublisherWatch
 from swarm_agent.spinning import init_without_signal_handlers, spin_until
+from swarm_agent.throttled_log import ThrottledLog
 from swarm_runtime.bag_reader import SCENARIO_METADATA
 from swarm_runtime.bag_writer import BagWriter, QosDescription
 from swarm_runtime.ros2msg import clock_time_ns, full_type_name
@@ -102,6 +103,7 @@ class RecorderNode(Node):
         """``end``: the run's end, as the number of messages each of some topics holds then; ``any_qos``: topics
         recorded from reliable and best-effort publishers alike (RECORD_ANY_QOS)."""
         super().__init__("recorder", start_parameter_services=False, enable_rosout=False, context=context)
+        self._intrusions = ThrottledLog(self.get_logger(), 10.0)  # (free while throttled: swarm_agent.throttled_log)
         self.bag = bag
         self._end = dict(end or {})
         self.stop_on_intrusion = stop_on_intrusion
@@ -122,7 +124,7 @@ class RecorderNode(Node):
 
     def on_intrusion(self, line: str) -> None:
         if not self.stop_on_intrusion:
-            self.get_logger().warning(f"intrusion: {line}", throttle_duration_sec=10.0)
+            self._intrusions.warning("intrusion", f"intrusion: {line}")
         elif self.exit_code is None:
             report(f"recorder: error: intrusion: {line}; the bag is closed here")
             self.exit_code = exit_codes.INTRUSION
