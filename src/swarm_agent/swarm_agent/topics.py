@@ -24,9 +24,14 @@ CLOCK_QOS = QoSProfile(
 )
 
 # Real time: the measurement topics are sensor data (REP 2003's sensor QoS: best effort, a few samples):
-# a late measurement is worth nothing, and a best-effort subscription takes reliable publishers too.
+# a late measurement is worth nothing, and a best-effort subscription takes reliable publishers too. Two samples,
+# not REP 2003's five: an overloaded process then works through at most one old sample per topic before the
+# newest. Measured the same hour, interleaved (issue 32): 50 agents at 20 Hz on 2 cores, depth 5 kept 0.94-0.95
+# with 22-25 % missed, p50 237-247 ms, p99 343-413 ms; depth 2 0.97-0.98, 7-13 % missed, p50 75-76 ms, p99
+# 166-180 ms; 7 agents at 100 Hz alike (missed 0-0.04 % against 0.07-0.13 %, p99 27-30 against 25-26 ms).
+# Depth 1 skipped 2.3 % of the 7-agent steps.
 SENSOR = QoSProfile(
-    history=HistoryPolicy.KEEP_LAST, depth=5, reliability=ReliabilityPolicy.BEST_EFFORT, durability=DurabilityPolicy.VOLATILE
+    history=HistoryPolicy.KEEP_LAST, depth=2, reliability=ReliabilityPolicy.BEST_EFFORT, durability=DurabilityPolicy.VOLATILE
 )
 
 
