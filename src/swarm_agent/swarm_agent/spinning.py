@@ -120,7 +120,12 @@ def spin_until(
                 if activity() != last:
                     last, quiet_since = activity(), time.monotonic()
     finally:
+        # The clean-up can hang in Fast DDS holding the GIL (destroy_participant, above), where neither a Python
+        # signal handler nor the stop watch can run: the kernel's SIGALRM (default action: terminate) ends it then.
+        # Seen on a fresh clone's suite: an agent stopped by SIGINT still there 30 s later, no line from the watch.
+        signal.alarm(int(STOP_GRACE_S))
         executor.shutdown()
         for each in nodes:
             each.destroy_node()
         rclpy.try_shutdown()
+        signal.alarm(0)
