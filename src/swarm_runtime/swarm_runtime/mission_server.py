@@ -197,7 +197,8 @@ class MissionServer(Commander):
     async def _execute(self, handle: ServerGoalHandle) -> MissionAction.Result:
         goal = self.goal
         if goal is None or goal.handle is not handle:  # preempted between its acceptance and its execution
-            handle.abort()
+            if handle.is_active:  # (_end ended it already if it was the goal then)
+                handle.abort()
             return Result(outcome=Result.PREEMPTED, reason="a newer goal", mission_time_s=self.mission_time() or 0.0)
         result = await goal.done
         return result
