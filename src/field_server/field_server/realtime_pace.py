@@ -39,3 +39,14 @@ class Pace:
         self.behind = factor < self.behind_factor
         self.lowest = factor if self.lowest is None else min(self.lowest, factor)
         return factor
+
+    def report(self, wall_s: float, sim_s: float) -> dict[str, float | bool | None]:
+        """Sample, and the progress record's keys: the factor over the last window, whether behind, the seconds
+        behind so far and the lowest windowed factor."""
+        factor = self.sample(wall_s, sim_s)
+        return {
+            "realtime_factor_5s": factor,
+            "behind": self.behind,
+            "behind_s": round(self.behind_s, 2),
+            "realtime_factor_min_5s": self.lowest,
+        }

@@ -132,7 +132,7 @@ class SimulatorNode(Node):
         self._errors = ThrottledLog(self.get_logger(), 2.0)  # (free while throttled: swarm_agent.throttled_log)
         self._intrusions = ThrottledLog(self.get_logger(), 10.0)
         self._measured = 0
-        self.pace = Pace()  # real time: the pace over the last 5 s (started again at step 0)
+        self.pace = Pace()  # real time: the pace over the last 5 s (sampled from step 0 on)
         self._answered = 0  # commands that answered a measurement not answered before (newest stamp so far)
         # Per agent, the measurements published before its first command: its start-up, not missed steps.
         self._before_first_command: list[int | None] = [None] * self.n
@@ -181,7 +181,6 @@ class SimulatorNode(Node):
             return
         self._handshake.cancel()
         self._run_started = time.monotonic()
-        self.pace = Pace()
         self._last_step_wall = self._run_started
         if self.realtime:
             self.create_timer(self.scenario.mission.control_period_s, self.on_realtime_tick)
@@ -279,8 +278,7 @@ class SimulatorNode(Node):
         if any(stale):
             brake = self.model.brake(self.truth.state(), self.scenario.mission.control_period_s)
             commands[stale] = brake[stale]
-        # the agents that start braking, and those that command again: one line each per step (an rclpy log call
-        # costs 1.5 ms: swarm_agent.throttled_log)
+        # who starts braking, who commands again: a line each per step (a log call costs 1.5 ms: throttled_log)
         braking: list[int] = []
         again: list[int] = []
         for i, (was, now_stale) in enumerate(zip(self._braking, stale, strict=True)):
@@ -336,12 +334,7 @@ class SimulatorNode(Node):
                 "agents_braking": [i + 1 for i, b in enumerate(self._braking) if b],
             }
         if self.realtime:  # (realtime_pace: the factor over the last 5 s, and the time spent below 0.9)
-            line |= {
-                "realtime_factor_5s": self.pace.sample(wall, self.truth.time),
-                "behind": self.pace.behind,
-                "behind_s": round(self.pace.behind_s, 2),
-                "realtime_factor_min_5s": self.pace.lowest,
-            }
+            line |= self.pace.report(wall, self.truth.time)
         print(json.dumps(line), flush=True)
 
     def missed_fraction(self) -> float:

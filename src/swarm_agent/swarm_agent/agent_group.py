@@ -1,6 +1,6 @@
-"""Faults on one agent of a composed process: several agent nodes share one process, one context and one
-executor (``agent_node MISSION 1 2 3 ...``, as ROS 2 composes nodes in a container), and a fault must still act on
-one of them, as it would on one robot.
+"""Several agent nodes in one process (``agent_node MISSION 1 2 3 ...``, as ROS 2 composes nodes in a container: one
+context, one executor, each node its own name, namespace, topics and lifecycle), and faults on one of them, as on
+one robot (``run_group``).
 
 With ``--fault-control`` the process reads lines on its stdin (the launcher's pipe, swarm_runtime.run_watch):
 
@@ -21,11 +21,15 @@ import queue
 import sys
 import threading
 import time
-from typing import IO, Generic, TypeVar
+from collections.abc import Callable
+from typing import IO, Any, Generic, TypeVar
 
-from rclpy.lifecycle import LifecycleNode
+import rclpy
+from rclpy.lifecycle import LifecycleNode, TransitionCallbackReturn
 
-from swarm_agent.spinning import NodeExecutor
+from swarm_agent import exit_codes
+from swarm_agent.core.errors import ScenarioError
+from swarm_agent.spinning import NodeExecutor, StopFlag, spin_until
 
 ACTIONS = ("kill", "stop", "continue")
 DRAIN_S = 0.3  # after a node leaves the executor, the events it had queued are run before it is destroyed
@@ -90,3 +94,32 @@ def _run_queued(executor: NodeExecutor) -> None:
     until = time.monotonic() + DRAIN_S
     while time.monotonic() < until:
         executor.spin_once(timeout_sec=0.0)
+
+
+def run_group(make_node: Callable[[int], Any], agent_ids: list[int], stop: StopFlag, fault_control: bool) -> int:
+    """Make the agent nodes ``make_node(id)`` (swarm_agent.agent_node.AgentNode) of this process, configure and
+    activate those with ``autostart`` (the default; else a bring-up does, lifecycle_msgs), spin them until one
+    ends the run or a stop signal; the first exit code (exit_codes.BAD_INPUT for a node that cannot be made)."""
+    nodes: list[Any] = []
+    for agent_id in agent_ids:
+        try:
+            node = make_node(agent_id)
+            nodes.append(node)
+            if node.autostart and node.trigger_configure() != TransitionCallbackReturn.SUCCESS:
+                raise ScenarioError(node.configure_error or "configure failed")
+            if node.autostart:
+                node.trigger_activate()
+        except ScenarioError as exc:
+            print(f"agent {agent_id}: error: {exc}", file=sys.stderr)
+            for made in nodes:
+                made.destroy_node()
+            rclpy.try_shutdown()
+            return exit_codes.BAD_INPUT
+
+    def first_exit_code() -> int | None:
+        return next((n.exit_code for n in nodes if n.exit_code is not None), None)
+
+    spun = [*nodes]  # (a fault's kill takes a node out of it)
+    control = FaultControl({n.config.agent_id: n for n in nodes}, spun) if fault_control else None
+    spin_until(spun, stop, done=lambda: first_exit_code() is not None, between=control)
+    return first_exit_code() or 0

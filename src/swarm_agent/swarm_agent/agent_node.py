@@ -44,7 +44,7 @@ from rclpy.publisher import Publisher
 from rclpy.subscription import Subscription
 
 from swarm_agent import conversions, exit_codes, model_messages, topics
-from swarm_agent.agent_group import FaultControl
+from swarm_agent.agent_group import run_group
 from swarm_agent.agent_options import AgentOptions, parse_command_line
 from swarm_agent.cdr_codec import Codec, DecodeError
 from swarm_agent.core import swarm_command
@@ -59,12 +59,11 @@ from swarm_agent.model_messages import OdometryReading
 from swarm_agent.publisher_watch import PublisherWatch
 from swarm_agent.schedules import LockstepSchedule, RealtimeSchedule, Schedule, Sensed
 from swarm_agent.signing import KeyFileError, Signing
-from swarm_agent.spinning import init_without_signal_handlers, spin_until
+from swarm_agent.spinning import init_without_signal_handlers
 from swarm_agent.throttled_log import ThrottledLog
 from swarm_msgs.msg import Concentration, ConsensusState, MissionCommand
 
 HANDSHAKE_PERIOD_S = 0.02
-PLAUSIBLE_MAGNITUDE = 1e9  # a shared state component beyond this is not a measurement of this world
 
 
 class AgentNode(LifecycleNode):
@@ -352,16 +351,6 @@ class AgentNode(LifecycleNode):
             self.get_logger().error(f"intrusion: {line}; stopping this lockstep run")
             self.exit_code = exit_codes.INTRUSION
 
-    def _implausible(self, sender: int, fields: conversions.Fields, stamp: int) -> str | None:
-        """Why a neighbour's state (its ConsensusState's fields) cannot be used, or None."""
-        if fields["agent_id"] != sender:
-            return f"agent_id {fields['agent_id']} on agent {sender}'s topic"
-        numbers = [fields[name] for name in conversions.CONSENSUS_NUMBERS]
-        # (a NaN or an infinity makes the sum non-finite; two C loops: the screen runs on every neighbour message)
-        if not math.isfinite(sum(numbers)) or max(map(abs, numbers)) > PLAUSIBLE_MAGNITUDE:
-            return "non-finite or implausibly large values"
-        return self.schedule.stamp_problem(stamp)
-
     def on_neighbour_state(self, sender: int, data: bytes) -> None:
         if not self._configured:
             return
@@ -370,7 +359,7 @@ class AgentNode(LifecycleNode):
             return
         stamp = conversions.header_ns(msg)
         reason = self.signing.problem(self._neighbour_topics[sender], conversions.CONSENSUS, msg)
-        reason = reason or self._implausible(sender, msg, stamp)
+        reason = reason or conversions.implausible_state(sender, msg) or self.schedule.stamp_problem(stamp)
         if reason is not None:
             self._ignore(f"neighbour state: {reason}")
             return
@@ -399,30 +388,7 @@ def main(argv: list[str] | None = None) -> int:
         return exit_codes.BAD_INPUT
     mission_file, agent_ids, overrides, fault_control = command_line
     stop = init_without_signal_handlers(argv)
-    nodes: list[AgentNode] = []
-    for agent_id in agent_ids:  # one node per agent, as in ROS composition: own name, namespace and topics
-        try:
-            node = AgentNode(mission_file, agent_id, overrides)
-            nodes.append(node)
-            # autostart (the default): configure and activate at once; else a bring-up does (lifecycle_msgs)
-            if node.autostart and node.trigger_configure() != TransitionCallbackReturn.SUCCESS:
-                raise ScenarioError(node.configure_error or "configure failed")
-            if node.autostart:
-                node.trigger_activate()
-        except ScenarioError as exc:
-            print(f"agent {agent_id}: error: {exc}", file=sys.stderr)
-            for node in nodes:
-                node.destroy_node()
-            rclpy.try_shutdown()
-            return exit_codes.BAD_INPUT
-
-    def first_exit_code() -> int | None:
-        return next((n.exit_code for n in nodes if n.exit_code is not None), None)
-
-    group: list[AgentNode] = [*nodes]
-    control = FaultControl({n.config.agent_id: n for n in nodes}, group) if fault_control else None
-    spin_until(group, stop, done=lambda: first_exit_code() is not None, between=control)
-    return first_exit_code() or 0
+    return run_group(partial(AgentNode, mission_file, overrides=overrides), agent_ids, stop, fault_control)
 
 
 if __name__ == "__main__":

@@ -200,6 +200,21 @@ CONSENSUS_NUMBERS = (
 ) + tuple(f"{name}.{axis}" for name in _POINTS for axis in "xyz")
 
 
+PLAUSIBLE_MAGNITUDE = 1e9  # a shared state component beyond this is not a measurement of this world
+
+
+def implausible_state(sender: int, fields: Fields) -> str | None:
+    """Why agent ``sender``'s ConsensusState (its fields) cannot be used, or None: another id, or numbers that are
+    non-finite or beyond PLAUSIBLE_MAGNITUDE."""
+    if fields["agent_id"] != sender:
+        return f"agent_id {fields['agent_id']} on agent {sender}'s topic"
+    numbers = [fields[name] for name in CONSENSUS_NUMBERS]
+    # (a NaN or an infinity makes the sum non-finite; two C loops: the screen runs on every neighbour message)
+    if not math.isfinite(sum(numbers)) or max(map(abs, numbers)) > PLAUSIBLE_MAGNITUDE:
+        return "non-finite or implausibly large values"
+    return None
+
+
 def shared_state(m: Fields, dimension: int = 2) -> SharedState:
     """The SharedState of a ConsensusState's fields; ``dimension`` 3 keeps the altitude (quadrotors)."""
     axes = "xyz"[:dimension]
