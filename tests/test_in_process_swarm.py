@@ -88,6 +88,7 @@ SEARCHES: dict[str, dict[str, dict] | None] = {  # each agent flies its own sear
     "surge_cast": {"surge_cast": {}},  # the single-robot surge-cast, one per agent
     "surge_cast_stepwise": {"surge_cast": {"stepwise": True}},  # its classic stepwise form
     "infotaxis_space_aware": {"infotaxis": {"space_aware": True}},  # the swarm's infotaxis by Loisy & Eloy's cost
+    "infotaxis_averaged": {"infotaxis": {"alternative_models": [{"diffusivity": 2.27, "lifetime_s": 2981.0, "hit_rate": 0.109}]}},
 }
 
 

@@ -13,12 +13,12 @@ from test_plume_methods import LIMITS, SOURCE, plume_scenario
 
 from conftest import SCENARIOS
 from field_server.batch import run_batch
-from field_server.experiments.plume_searchers import INFOTAXIS_SWARM, run_infotaxis
+from field_server.experiments.plume_searchers import AVERAGED_SWARM, INFOTAXIS_SWARM, run_infotaxis
 from swarm_agent.core import infotaxis
 from swarm_agent.core.errors import ScenarioError
 from swarm_agent.core.graph import SwarmGraph
 from swarm_agent.core.scenario import load_scenario, scenario_from_dict
-from swarm_agent.core.scenario.gas_schema import InfotaxisConfig
+from swarm_agent.core.scenario.gas_schema import HitModel, InfotaxisConfig
 
 CONFIG = InfotaxisConfig(grid_radius_m=10.0, decision_s=1.0)
 CELLS = infotaxis.grid(CONFIG)
@@ -64,7 +64,7 @@ def entropy(weights: np.ndarray) -> np.ndarray:
 
 def test_the_chosen_leg_is_the_least_expected_entropy_and_a_sure_posterior_is_homed_on() -> None:
     posterior = np.full((1, len(CELLS)), 1.0 / len(CELLS))
-    wanted, settled = infotaxis.choose_legs(CONFIG, posterior, CELLS, np.zeros((1, 2)), WIND)
+    wanted, settled = infotaxis.choose_legs(CONFIG, posterior, np.zeros((1, 2)), WIND)
     directions = infotaxis.legs(WIND)[0]
     ends = CONFIG.speed * CONFIG.decision_s * directions
     p = -np.expm1(-infotaxis.hit_rates(CONFIG, ends, np.repeat(WIND, 5, axis=0), CELLS))
@@ -73,7 +73,7 @@ def test_the_chosen_leg_is_the_least_expected_entropy_and_a_sure_posterior_is_ho
     assert np.allclose(wanted[0], directions[np.argmin(expected)]) and not settled[0]
     sure = np.zeros((1, len(CELLS)))
     sure[0, np.flatnonzero(np.all(np.isclose(CELLS, [-5.0, 2.0]), axis=1))[0]] = 1.0
-    wanted, settled = infotaxis.choose_legs(CONFIG, sure, CELLS, np.zeros((1, 2)), WIND)
+    wanted, settled = infotaxis.choose_legs(CONFIG, sure, np.zeros((1, 2)), WIND)
     assert settled[0] and np.allclose(wanted[0], np.array([-5.0, 2.0]) / np.hypot(5.0, 2.0))
 
 
@@ -82,7 +82,7 @@ def test_space_aware_legs_minimise_loisy_and_eloys_cost_written_out() -> None:
     config = dataclasses.replace(CONFIG, space_aware=True)
     weights = np.exp(-np.linalg.norm(CELLS - [-6.0, 3.0], axis=1) / 3.0)  # a posterior upwind and to the left
     posterior = (weights / weights.sum())[None, :]
-    wanted, _ = infotaxis.choose_legs(config, posterior, CELLS, np.zeros((1, 2)), WIND)
+    wanted, _ = infotaxis.choose_legs(config, posterior, np.zeros((1, 2)), WIND)
     directions = infotaxis.legs(WIND)[0]
     ends = config.speed * config.decision_s * directions
     p = -np.expm1(-infotaxis.hit_rates(config, ends, np.repeat(WIND, 5, axis=0), CELLS))
@@ -96,6 +96,45 @@ def test_space_aware_legs_minimise_loisy_and_eloys_cost_written_out() -> None:
             cost[k] += joint.sum() * np.log2(mean_legs + 2.0 ** (bits - 1.0) - 0.5)
     assert np.allclose(wanted[0], directions[np.argmin(cost)])
     assert np.argmin(cost) in (1, 2)  # upwind or to the left, where the posterior lies
+
+
+def test_the_posterior_weighs_its_hit_models_by_how_well_they_predicted_the_hits() -> None:
+    """Two models, the config's (R = 3) and a sparse one (R = 0.1): hits drawn from either model's own
+    encounter rate for a source at (-4, 1), read by one robot sweeping 8 m downwind of it for 300 s, leave most
+    of the posterior on the model that drew them (Bayesian model averaging; measured 1.00 and 0.92)."""
+    sparse = HitModel(CONFIG.diffusivity, CONFIG.lifetime_s, 0.1)
+    c = dataclasses.replace(CONFIG, upwind_prior=False, alternative_models=(sparse,))
+    cells, models = infotaxis.support(c)
+    assert cells.shape == (2 * len(CELLS), 2) and models is not None and np.array_equal(np.bincount(models), [len(CELLS)] * 2)
+    source, alone = np.array([[-4.0, 1.0]]), SwarmGraph.star(0)
+    for truth in (0, 1):  # the config's model, the sparse one
+        rng, s = np.random.default_rng(7), infotaxis.InfotaxisState.initial(1, 1, len(cells))
+        for k in range(300):
+            here = np.array([[4.0, 6.0 * np.sin(k / 10.0)]])
+            mu = infotaxis.hit_rates(c, here, WIND, source, np.array([truth]))[0, 0]
+            hit = rng.random() < -np.expm1(-mu)
+            s = infotaxis.step(c, s, 1.0, alone, np.arange(1), here, np.array([float(hit)]), WIND)[1]
+        p = infotaxis.normalised(s.log_posterior)
+        assert p[0, models == truth].sum() > 0.9, p[0, models == truth].sum()
+        over_cells = infotaxis.marginal(c, p)[0]
+        if truth == 0:  # the dense model's hits also place the source (measured: 1.5 m; the sparse one's 5.2 m)
+            assert over_cells @ np.linalg.norm(CELLS - source, axis=1) < 2.5
+
+
+def test_a_model_weighed_twice_changes_nothing() -> None:
+    """The config's model as its own alternative: the posterior over the cells and every leg are the one
+    model's (the joint entropy is the cells' plus log 2)."""
+    twice = dataclasses.replace(CONFIG, alternative_models=(HitModel(CONFIG.diffusivity, CONFIG.lifetime_s, CONFIG.hit_rate),))
+    alone = SwarmGraph.star(0)
+    states = {c: infotaxis.InfotaxisState.initial(1, 1, len(infotaxis.support(c)[0])) for c in (CONFIG, twice)}
+    for k in range(40):
+        here, hit = np.array([[3.0 - 0.2 * k, 0.5 * k % 3.0]]), np.array([float(k % 4 == 0)])
+        legs = {}
+        for c in (CONFIG, twice):
+            legs[c], states[c] = infotaxis.step(c, states[c], 1.0, alone, np.arange(1), here, hit, WIND)
+        assert np.array_equal(legs[CONFIG], legs[twice])
+    one, two = (infotaxis.marginal(c, infotaxis.normalised(states[c].log_posterior)) for c in (CONFIG, twice))
+    assert np.max(np.abs(one - two)) < 1e-12
 
 
 def test_pooled_infotaxis_finds_a_meandering_plumes_source_and_stays_there_within_the_limits() -> None:
@@ -127,13 +166,29 @@ def test_the_shipped_swarm_infotaxis_is_the_benchmarks() -> None:
     assert np.array_equal(run_batch(sc).positions, searched.positions)
 
 
+def test_the_shipped_averaged_infotaxis_is_the_benchmarks() -> None:
+    """scenarios/beyond/infotaxis_averaged.yaml holds the benchmark's AVERAGED_SWARM: four hit models."""
+    info = load_scenario(SCENARIOS / "beyond/infotaxis_averaged.yaml").mission.infotaxis
+    assert info is not None and len(info.alternative_models) == 3
+    assert dataclasses.replace(info, grid_centre=(0.0, 0.0)) == dataclasses.replace(AVERAGED_SWARM, grid_centre=(0.0, 0.0))
+
+
 def test_bad_infotaxis_sections_name_the_key() -> None:
     data = yaml.safe_load((SCENARIOS / "beyond/infotaxis_swarm.yaml").read_text())
+    model = {"diffusivity": 1.0, "lifetime_s": 9.0, "hit_rate": 0.5}
+    good = dict(data, infotaxis=dict(data["infotaxis"], alternative_models=[model]))
+    read = scenario_from_dict(good).mission.infotaxis
+    assert read is not None and read.alternative_models == (HitModel(1.0, 9.0, 0.5),)
     for change, message in (
         ({"cell_m": 0.1}, "infotaxis.cell_m: a grid of half-width 40.0 m at 0.1 m has 641601 cells"),
         ({"grid_centre": [1.0]}, "infotaxis.grid_centre: expected a list of 2 numbers"),
         ({"settle_mass": 2.0}, "infotaxis.settle_mass: 2.0 is a share of the posterior"),
         ({"pool": True}, "infotaxis.pool: unknown key"),
+        ({"alternative_models": {"hit_rate": 1.0}}, "infotaxis.alternative_models: expected a list"),
+        ({"alternative_models": [{"diffusivity": 1.0, "lifetime_s": 9.0}]}, "alternative_models[0].hit_rate: missing"),
+        ({"alternative_models": [model, dict(model, hit_rate=-1)]}, "alternative_models[1].hit_rate: -1 must be positive"),
+        ({"alternative_models": [dict(model, rate=2)]}, "infotaxis.alternative_models[0].rate: unknown key"),
+        ({"alternative_models": [model] * 6}, "6561 cells, 45927 with 6 alternative_models; at most 40000"),
     ):
         bad = dict(data, infotaxis=dict(data["infotaxis"], **change))
         with pytest.raises(ScenarioError, match=re.escape(message)):

@@ -232,6 +232,7 @@ METHOD_COLOURS = {
     "infotaxis_n": "gold",
     "infotaxis_swarm": "black",
     "infotaxis_swarm_calibrated": "slateblue",
+    "infotaxis_swarm_averaged": "teal",
 }
 
 

@@ -17,7 +17,7 @@ import numpy as np
 from field_server.batch import run_batch
 from field_server.trajectories import Trajectories
 from swarm_agent.core.scenario import FormationScaleConfig, Scenario, checks
-from swarm_agent.core.scenario.gas_schema import InfotaxisConfig, SurgeCastConfig
+from swarm_agent.core.scenario.gas_schema import HitModel, InfotaxisConfig, SurgeCastConfig
 
 # The benchmark's surge-cast: core.surge_cast's defaults. field_server.experiments.plume_tuning's grid (48 combinations, seed
 # 1001) found none better beyond chance: 0-2 of 30 single-robot successes each (docs/beyond.md, section 7).
@@ -41,6 +41,15 @@ CALIBRATED_SWARM = {
     "filament_intermittent": replace(INFOTAXIS_SWARM, diffusivity=2.27, lifetime_s=2981.0, hit_rate=0.109),
     "filament_two_sources": replace(INFOTAXIS_SWARM, diffusivity=0.852, lifetime_s=2981.0, hit_rate=1.67),  # meandering's
 }
+# The swarm's infotaxis weighing the benchmark's model and the three classes' fits at once, none known to be the
+# plume's: the hits and misses choose (Bayesian model averaging, core.infotaxis; docs/beyond.md, section 14).
+AVERAGED_SWARM = replace(
+    INFOTAXIS_SWARM,
+    alternative_models=tuple(
+        HitModel(c.diffusivity, c.lifetime_s, c.hit_rate)
+        for c in (CALIBRATED_SWARM[k] for k in ("filament_laminar", "filament_meandering", "filament_intermittent"))
+    ),
+)
 
 
 def run_surge_cast(scenario: Scenario, config: SurgeCastConfig = SURGE_CAST, record_every: int = 1) -> Trajectories:

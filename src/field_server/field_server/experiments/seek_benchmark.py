@@ -23,7 +23,8 @@ swarm's start centroid, core.surge_cast) and ``surge_cast_n`` (as many independe
 swarm has agents; scored by the one that does best), ``surge_cast_stepwise`` and its ``_n`` (the classic
 stepwise form, core.stepwise_surge_cast), ``infotaxis`` and ``infotaxis_n`` (the same for
 core.infotaxis) and ``infotaxis_swarm`` (the swarm's agents searching by infotaxis, each pooling its
-graph neighbours' hits; scored by the centroid). Opt-in (``--methods``): ``infotaxis_swarm_calibrated``, the
+graph neighbours' hits; scored by the centroid) and ``infotaxis_swarm_averaged`` (the same weighing four hit
+models at once, plume_searchers.AVERAGED_SWARM). Opt-in (``--methods``): ``infotaxis_swarm_calibrated``, the
 swarm's infotaxis with its hit model fitted to the class's plumes (plume_searchers.CALIBRATED_SWARM).
 
 A run succeeds when the formation's centroid (a robot) ends within 2 m of a source (the global maximum of
@@ -46,6 +47,7 @@ import dataclasses
 import json
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -56,6 +58,7 @@ from field_server.experiments.baselines import load_source_seeking_scenario
 from field_server.experiments.benchmark_fields import CLASSES, PLUME_CLASSES, draw_field, plume_world
 from field_server.experiments.benchmark_scores import REFERENCE_SPEED, SUCCESS_RADIUS_M, markdown_table, score, summarise
 from field_server.experiments.plume_searchers import (
+    AVERAGED_SWARM,
     CALIBRATED_SWARM,
     INFOTAXIS,
     INFOTAXIS_SWARM,
@@ -80,9 +83,19 @@ COARSE_SCALE = 6.0
 PLUME_METHODS = (
     *("fixed", "adaptive", "true_gradient", "plume_search"),
     *("surge_cast", "surge_cast_n", "surge_cast_stepwise", "surge_cast_stepwise_n"),
-    *("infotaxis", "infotaxis_n", "infotaxis_swarm", "infotaxis_swarm_calibrated"),
+    *("infotaxis", "infotaxis_n", "infotaxis_swarm", "infotaxis_swarm_averaged", "infotaxis_swarm_calibrated"),
 )
 OPT_IN = ("infotaxis_swarm_calibrated",)  # flown when --methods names them (an oracle: it knows the plume's class)
+# The methods that fly plume_searchers' own searches (each robot one, no formation): their settings per class.
+# infotaxis is one robot (its _n N independent ones); the infotaxis_swarm* pool their neighbours' hits.
+SEARCHES: dict[str, Callable[[str], SurgeCastConfig | InfotaxisConfig]] = {
+    "surge_cast": lambda kind: SURGE_CAST,
+    "surge_cast_stepwise": lambda kind: SURGE_CAST_STEPWISE,
+    "infotaxis": lambda kind: INFOTAXIS,
+    "infotaxis_swarm": lambda kind: INFOTAXIS_SWARM,
+    "infotaxis_swarm_averaged": lambda kind: AVERAGED_SWARM,
+    "infotaxis_swarm_calibrated": CALIBRATED_SWARM.__getitem__,
+}
 SCORED_WITH = {"surge_cast_n": "surge_cast", "surge_cast_stepwise_n": "surge_cast_stepwise", "infotaxis_n": "infotaxis"}
 # (each _n is scored from the other's run)
 METHODS = tuple(dict.fromkeys(SWARM_METHODS + PLUME_METHODS))
@@ -142,22 +155,16 @@ def fly(
         moved = np.asarray(base.world.initial_positions, float)
         moved[:, :2] += start
         base = base.replaced(initial_positions=tuple(tuple(float(v) for v in p) for p in moved))
-    if method in ("surge_cast", "surge_cast_stepwise", "infotaxis", "infotaxis_swarm", "infotaxis_swarm_calibrated"):
+    if method in SEARCHES:
         sc = plume_world(base.replaced(field=field, duration_s=duration_s), kind)
-        if method.startswith("surge_cast"):
-            if not isinstance(searcher, SurgeCastConfig | None):
-                raise TypeError(f"{method} takes a SurgeCastConfig, not a {type(searcher).__name__}")
-            default = SURGE_CAST_STEPWISE if method == "surge_cast_stepwise" else SURGE_CAST
-            robots = run_surge_cast(sc, searcher or default, record_every=RECORD_EVERY)
+        default = SEARCHES[method](kind)
+        if not isinstance(searcher, type(default) | None):
+            raise TypeError(f"{method} takes a {type(default).__name__}, not a {type(searcher).__name__}")
+        config = searcher or default
+        if isinstance(config, SurgeCastConfig):
+            robots = run_surge_cast(sc, config, record_every=RECORD_EVERY)
         else:
-            if not isinstance(searcher, InfotaxisConfig | None):
-                raise TypeError(f"{method} takes an InfotaxisConfig, not a {type(searcher).__name__}")
-            pooled = method != "infotaxis"
-            benchmark = (
-                CALIBRATED_SWARM[kind] if method == "infotaxis_swarm_calibrated" else INFOTAXIS_SWARM if pooled else INFOTAXIS
-            )
-            config = searcher or benchmark
-            robots = run_infotaxis(sc, config, pooled=pooled, record_every=RECORD_EVERY)
+            robots = run_infotaxis(sc, config, pooled=method != "infotaxis", record_every=RECORD_EVERY)
         return robots.positions, robots.time, None
     sc, source = method_scenario(base, method, field, duration_s)
     swarm = run_batch(plume_world(sc, kind), gradient_source=source, record_every=RECORD_EVERY)

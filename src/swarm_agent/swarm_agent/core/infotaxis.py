@@ -22,6 +22,11 @@ distances in legs). Once ``settle_mass`` of the posterior lies within ``settle_r
 searcher flies to the mode and stays there while that holds (our stopping rule: the benchmark scores where
 a run ends).
 
+One hit model rarely fits every plume (docs/beyond.md, section 11). With ``alternative_models`` the posterior
+is over (source cell, hit model) pairs, every model a priori as likely: Bayes' rule weighs each model by how
+well it predicted the hits and misses so far (Bayesian model averaging), the legs are chosen on the joint
+entropy and the mode is the source's, summed over the models.
+
 Swarm infotaxis pools hits (``pool_neighbours``): agent i multiplies in the observations of itself and of its
 graph neighbours j, each at j's mean position over the period, from what j shares every step anyway (its
 measured position and concentration, swarm_msgs/ConsensusState), under i's own averaged wind (the neighbours'
@@ -43,12 +48,15 @@ from scipy.special import k0e
 from swarm_agent.core.graph import SwarmGraph
 from swarm_agent.core.scenario.gas_schema import InfotaxisConfig
 
+EXCLUDED_LOG = -1e9  # the upwind prior's log weight of a cell downwind of the start: never a source
+EXCLUDED = 0.5 * EXCLUDED_LOG  # below this a cell is excluded (no observation raises it by 5e8 nats)
+
 
 @dataclass(frozen=True)
 class InfotaxisState:
     """The owned agents' searches, and the current period's observations of every agent they hear."""
 
-    log_posterior: np.ndarray  # (owned, G) unnormalised log posterior of each owned agent over the grid's cells
+    log_posterior: np.ndarray  # (owned, H) unnormalised log posterior of each owned agent over support(config)
     hit: np.ndarray  # (N,) bool, per agent of the swarm: a detection in the current period
     position_sum: np.ndarray  # (N, 2) sum of the period's measured positions, per agent
     samples: np.ndarray  # (N,) int: steps of the period heard from each agent
@@ -58,10 +66,11 @@ class InfotaxisState:
     settled: np.ndarray  # (owned,) bool: flying to / holding the posterior's mode
 
     @staticmethod
-    def initial(owned: int, agents: int, cells: int) -> InfotaxisState:
+    def initial(owned: int, agents: int, hypotheses: int) -> InfotaxisState:  # hypotheses: len(support(config)[0])
         z = np.zeros((owned, 2))
         period = (np.zeros(agents, bool), np.zeros((agents, 2)), np.zeros(agents, int), 0)
-        return InfotaxisState(np.zeros((owned, cells)), *period, np.full((owned, 2), np.nan), z.copy(), np.zeros(owned, bool))
+        posterior = np.zeros((owned, hypotheses))
+        return InfotaxisState(posterior, *period, np.full((owned, 2), np.nan), z.copy(), np.zeros(owned, bool))
 
 
 @functools.lru_cache(maxsize=16)  # (a benchmark flies many fields, each search area once)
@@ -74,17 +83,58 @@ def grid(config: InfotaxisConfig) -> np.ndarray:
     return cells
 
 
-def hit_rates(config: InfotaxisConfig, at: np.ndarray, winds: np.ndarray, cells: np.ndarray) -> np.ndarray:
+def hit_rates(
+    config: InfotaxisConfig, at: np.ndarray, winds: np.ndarray, cells: np.ndarray, models: np.ndarray | None = None
+) -> np.ndarray:
     """mu dt: the expected encounters of one period at ``at`` from a source in each cell, (..., G) for ``at``
-    (..., 2) and ``winds`` (..., 2); a period's hit probability is 1 - exp(-mu dt)."""
-    d, tau = config.diffusivity, config.lifetime_s
+    (..., 2) and ``winds`` (..., 2); a period's hit probability is 1 - exp(-mu dt). ``models`` (G,), ascending:
+    each cell's hit model, an index into ``hit_models(config)`` (None: the config's own, for every cell)."""
+    if models is None:
+        return model_hit_rates(config, hit_models(config)[0], at, winds, cells)
+    bounds = np.searchsorted(models, np.arange(len(hit_models(config)) + 1))
+    blocks = [
+        model_hit_rates(config, model, at, winds, cells[lo:hi])
+        for model, lo, hi in zip(hit_models(config), bounds[:-1], bounds[1:], strict=True)
+    ]
+    return np.concatenate(blocks, axis=-1)
+
+
+def model_hit_rates(
+    config: InfotaxisConfig, model: tuple[float, float, float], at: np.ndarray, winds: np.ndarray, cells: np.ndarray
+) -> np.ndarray:
+    """hit_rates under one model (D, tau, R)."""
+    d, tau, rate = model
     speed2 = np.sum(winds**2, axis=-1)[..., None]
     length = np.sqrt(d * tau / (1.0 + speed2 * tau / (4.0 * d)))  # lambda
     offset = at[..., None, :] - cells  # r - r0
     distance = np.maximum(np.linalg.norm(offset, axis=-1), config.sensor_radius_m)
     x = distance / length
-    log_mu = np.log(config.hit_rate) + np.einsum("...gk,...k->...g", offset, winds) / (2.0 * d) + np.log(k0e(x)) - x
+    log_mu = np.log(rate) + np.einsum("...gk,...k->...g", offset, winds) / (2.0 * d) + np.log(k0e(x)) - x
     return np.exp(np.minimum(log_mu, 30.0)) * config.decision_s
+
+
+def hit_models(config: InfotaxisConfig) -> list[tuple[float, float, float]]:
+    """(D, tau, R) of each model the posterior weighs: the config's own, then its alternative_models."""
+    own = (config.diffusivity, config.lifetime_s, config.hit_rate)
+    return [own, *((m.diffusivity, m.lifetime_s, m.hit_rate) for m in config.alternative_models)]
+
+
+@functools.lru_cache(maxsize=16)
+def support(config: InfotaxisConfig) -> tuple[np.ndarray, np.ndarray | None]:
+    """The posterior's hypotheses: (source cell, hit model) pairs, model-major, as their cells (H, 2) and
+    models (H,) (None with one model: H = G, the grid itself). Read-only."""
+    cells = grid(config)
+    count = 1 + len(config.alternative_models)
+    if count == 1:
+        return cells, None
+    tiled, models = np.tile(cells, (count, 1)), np.repeat(np.arange(count), len(cells))
+    tiled.flags.writeable = models.flags.writeable = False
+    return tiled, models
+
+
+def marginal(config: InfotaxisConfig, posterior: np.ndarray) -> np.ndarray:
+    """The posterior over the grid's cells alone (N, G), summed over the hit models."""
+    return posterior.reshape(len(posterior), 1 + len(config.alternative_models), -1).sum(axis=1)
 
 
 def normalised(log_posterior: np.ndarray) -> np.ndarray:
@@ -116,7 +166,7 @@ def step(
     ``pool_neighbours``); ``agents`` (n,): the rows' agents (indices into the swarm); ``positions`` (n, 2) and
     ``readings`` (n,): the rows' measured positions and concentrations; ``winds`` (owned, 2): the owned agents'
     anemometers."""
-    cells = grid(config)
+    cells, models = support(config)
     owned = len(winds)
     gain = min(period / config.wind_time_s, 1.0)
     first = np.isnan(state.wind[:, 0])
@@ -124,7 +174,7 @@ def step(
     log_posterior = state.log_posterior
     if config.upwind_prior and first.any():
         downwind = np.einsum("ngk,nk->ng", cells[None, :, :] - positions[:owned, None, :], winds) > 0.0
-        log_posterior = np.where(first[:, None] & downwind, -1e9, log_posterior)
+        log_posterior = np.where(first[:, None] & downwind, EXCLUDED_LOG, log_posterior)
     hit, position_sum, samples = state.hit.copy(), state.position_sum.copy(), state.samples.copy()
     hit[agents] |= readings > config.threshold
     position_sum[agents] += positions
@@ -139,30 +189,37 @@ def step(
         pool = agents[np.array([i, *graph.neighbours(i)]) if config.pool_neighbours else np.array([i])]
         heard = pool[samples[pool] > 0]
         where = position_sum[heard] / samples[heard, None]
-        mu = hit_rates(config, where, np.repeat(wind[i : i + 1], len(heard), axis=0), cells)  # (heard, G)
+        live = np.flatnonzero(log_posterior[i] > EXCLUDED)  # (the prior's excluded cells stay excluded)
+        at_models = models[live] if models is not None else None
+        mu = hit_rates(config, where, np.repeat(wind[i : i + 1], len(heard), axis=0), cells[live], at_models)  # (heard, L)
         likelihood = np.where(hit[heard, None], np.log(np.maximum(-np.expm1(-mu), 1e-300)), -mu)
+        total = log_posterior[i, live]
         for row in likelihood:  # in the pool's order: an agent and the batch add the same terms alike
-            log_posterior[i] += row
-    wanted, settled = choose_legs(config, normalised(log_posterior), cells, positions[:owned], wind)
+            total = total + row
+        log_posterior[i, live] = total
+    wanted, settled = choose_legs(config, normalised(log_posterior), positions[:owned], wind)
     cleared = InfotaxisState.initial(owned, len(hit), cells.shape[0])
     return wanted, replace(cleared, log_posterior=log_posterior, wind=wind, wanted=wanted, settled=settled)
 
 
 def choose_legs(
-    config: InfotaxisConfig, posterior: np.ndarray, cells: np.ndarray, positions: np.ndarray, winds: np.ndarray
+    config: InfotaxisConfig, posterior: np.ndarray, positions: np.ndarray, winds: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
     """Each searcher's next leg velocity (N, 2): the least expected entropy (eq. 2 of the paper), or the mode.
 
-    Over the cells a searcher still gives weight (the rest add nothing to either outcome), the entropy of
-    the posterior after outcome o, w = P P(o | cell) normalised by rho_o = sum w, is
-    log rho_o - sum w (log P + log P(o | cell)) / rho_o."""
+    ``posterior`` (N, H) over ``support(config)``. Over the hypotheses a searcher still gives weight (the rest
+    add nothing to either outcome), the entropy of the posterior after outcome o, w = P P(o | h) normalised by
+    rho_o = sum w, is log rho_o - sum w (log P + log P(o | h)) / rho_o. With several hit models it is the
+    entropy over (source, model) pairs, the source's plus the model's given the source."""
+    cells, models = support(config)
     directions = legs(winds)  # (N, 5, 2)
     ends = positions[:, None, :] + config.speed * config.decision_s * directions
     expected = np.zeros(directions.shape[:2])
     for i in range(len(positions)):  # each over its own cells: independent searchers' posteriors differ
         alive = np.flatnonzero(posterior[i] > 1e-12)
         prior = posterior[i, alive]
-        mu = hit_rates(config, ends[i], np.repeat(winds[i : i + 1], 5, axis=0), cells[alive])  # (5, A)
+        at_models = models[alive] if models is not None else None
+        mu = hit_rates(config, ends[i], np.repeat(winds[i : i + 1], 5, axis=0), cells[alive], at_models)  # (5, A)
         p = -np.expm1(-mu)
         likelihoods = np.stack([p, 1.0 - p], axis=1)  # (5 legs, hit / miss, A)
         log_likelihoods = np.stack([np.log(np.maximum(p, 1e-300)), -mu], axis=1)
@@ -174,9 +231,10 @@ def choose_legs(
             expected[i] = expected_entropy(outcomes)
     choice = np.argmin(expected, axis=1)
     wanted = config.speed * directions[np.arange(len(positions)), choice]
-    mode = cells[np.argmax(posterior, axis=1)]  # (N, 2)
-    near = np.linalg.norm(cells[None, :, :] - mode[:, None, :], axis=-1) <= config.settle_radius_m
-    settled = np.sum(np.where(near, posterior, 0.0), axis=1) >= config.settle_mass
+    where, over = grid(config), marginal(config, posterior)
+    mode = where[np.argmax(over, axis=1)]  # (N, 2)
+    near = np.linalg.norm(where[None, :, :] - mode[:, None, :], axis=-1) <= config.settle_radius_m
+    settled = np.sum(np.where(near, over, 0.0), axis=1) >= config.settle_mass
     to_mode = mode - positions
     distance = np.linalg.norm(to_mode, axis=1, keepdims=True)
     homing = to_mode / np.maximum(distance, 1e-9) * np.minimum(config.speed, distance / config.decision_s)

@@ -90,7 +90,7 @@ class OwnState:
         search = mission.plume_search
         plume = PlumeState.initial(search, owned, period) if search is not None else None
         info = mission.infotaxis
-        cells = len(infotaxis.grid(info)) if info is not None else 0
+        cells = len(infotaxis.support(info)[0]) if info is not None else 0
         searches = InfotaxisState.initial(owned, mission.n_agents, cells) if info is not None else None
         control_state = mission.model.initial_control_state(owned, mission.controller, period)
         cast = mission.surge_cast

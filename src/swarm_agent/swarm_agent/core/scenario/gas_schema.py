@@ -82,6 +82,15 @@ class PlumeSearchConfig:
 
 
 @dataclass(frozen=True)
+class HitModel:
+    """One encounter-rate model of infotaxis' hits (core.infotaxis.hit_rates): D, tau and R."""
+
+    diffusivity: float  # D [m^2/s]
+    lifetime_s: float  # tau [s]
+    hit_rate: float  # R [1/s]
+
+
+@dataclass(frozen=True)
 class InfotaxisConfig:
     """infotaxis: each agent moves where it expects to learn most about where the source is, on a posterior
     over a grid fed by its own hits and misses and, pooled, its graph neighbours' (core.infotaxis;
@@ -104,6 +113,9 @@ class InfotaxisConfig:
     upwind_prior: bool = True  # the prior: uniform over the cells upwind of the agent at its first reading
     pool_neighbours: bool = True  # pool the graph neighbours' hits and misses (False: each agent alone)
     space_aware: bool = False  # choose legs by space-aware infotaxis' cost (Loisy & Eloy 2022), not the entropy
+    # more hit models the posterior weighs beside (diffusivity, lifetime_s, hit_rate), each a priori as likely:
+    # the hits and misses tell which fits the plume (Bayesian model averaging; core.infotaxis)
+    alternative_models: tuple[HitModel, ...] = ()
 
 
 @dataclass(frozen=True)

@@ -11,6 +11,7 @@ from swarm_agent.core.scenario.gas_schema import (
     MAX_FILAMENTS,
     MAX_WIND_SAMPLES,
     Filaments,
+    HitModel,
     InfotaxisConfig,
     MoxSensor,
     PlumeSearchConfig,
@@ -151,17 +152,30 @@ def read_infotaxis(sec: Section) -> InfotaxisConfig:
         upwind_prior=sec.flag("upwind_prior", d.upwind_prior),
         pool_neighbours=sec.flag("pool_neighbours", d.pool_neighbours),
         space_aware=sec.flag("space_aware", d.space_aware),
+        alternative_models=read_hit_models(sec, "alternative_models"),
     )
     sec.finish()
     cells = (2.0 * config.grid_radius_m / config.cell_m + 1.0) ** 2
-    if cells > MAX_INFOTAXIS_CELLS:
+    hypotheses = cells * (1 + len(config.alternative_models))
+    if hypotheses > MAX_INFOTAXIS_CELLS:
         raise ScenarioError(
             f"{sec.where('cell_m')}: a grid of half-width {config.grid_radius_m} m at {config.cell_m} m has {cells:.0f} "
-            f"cells; at most {MAX_INFOTAXIS_CELLS}: use larger cells or a smaller grid_radius_m"
+            f"cells, {hypotheses:.0f} with {len(config.alternative_models)} alternative_models; at most "
+            f"{MAX_INFOTAXIS_CELLS}: use larger cells, a smaller grid_radius_m or fewer models"
         )
     if config.settle_mass > 1.0:
         raise ScenarioError(f"{sec.where('settle_mass')}: {config.settle_mass} is a share of the posterior: at most 1")
     return config
+
+
+def read_hit_models(sec: Section, key: str) -> tuple[HitModel, ...]:
+    """A list of hit models, each a mapping of diffusivity, lifetime_s and hit_rate (all required)."""
+    models = []
+    for k, item in enumerate(sec.items(key, [])):
+        m = Section(item, f"{sec.where(key)}[{k}]")
+        models.append(HitModel(*(m.number(name, positive=True) for name in ("diffusivity", "lifetime_s", "hit_rate"))))
+        m.finish()
+    return tuple(models)
 
 
 def read_surge_cast(sec: Section) -> SurgeCastConfig:

@@ -1,0 +1,67 @@
+# Beyond the thesis (docs/beyond.md, section 14): swarm infotaxis as in infotaxis_swarm.yaml, whose posterior
+# is over (source cell, hit model) pairs: the benchmark's model and the three fits of
+# field_server.experiments.hit_model to the laminar, meandering and intermittent plumes (seeds 3001-3003, which
+# the benchmark does not fly), each a priori as likely. The hits and misses weigh the models as they come
+# (field_server.plume_searchers.AVERAGED_SWARM). The bodies are limited to 1 m/s and 1 m/s^2.
+name: infotaxis_averaged
+description: Swarm infotaxis weighing four hit models (Bayesian model averaging) in a meandering filament plume.
+agents:
+  model: double_integrator
+  body: {max_speed: 1.0, max_acceleration: 1.0}
+  initial_positions: [[0, 0], [-0.75, 1.5], [-1.5, 0], [-0.75, -1.5], [0.75, -1.5], [1.5, 0], [0.75, 1.5]]
+formation:
+  offsets: [[0, 0], [-0.75, 1.5], [-1.5, 0], [-0.75, -1.5], [0.75, -1.5], [1.5, 0], [0.75, 1.5]]
+graph:
+  preset: thesis_fig_1_4
+field:
+  filaments:
+    sources: [[-24.0, 18.0]]
+    wind: {speed: 1.0, direction_deg: -36.87, meander_deg: 30.0, meander_time_s: 10.0}
+    release_rate: 1.0
+    filament_amount: 5.0
+    initial_radius: 0.3
+    growth_rate: 0.05
+    turbulence: 0.3
+    lifetime_s: 60.0
+    seed: 3
+sensors:
+  mox: {rise_time_s: 0.8, decay_time_s: 3.0, saturation: 10.0, threshold: 0.2}
+  anemometer: {noise_std: 0.1}
+noise:
+  position_variance: 0.01
+  concentration_variance: 0.0025
+filters:
+  enabled: true
+  kind: modified
+  beta_concentration: 1.0
+  beta_position: 1.2
+  initial_state: zero
+estimator:
+  method: unweighted
+  fallback: average
+  normalise: true
+controller:
+  k_f: 4.0
+  theta: 1.0
+  gamma: 1.5
+  k_t: 2.0
+mode:
+  kind: source_seeking
+infotaxis:
+  speed: 1.0
+  decision_s: 1.0
+  velocity_gain: 2.0
+  grid_centre: [0.0, 0.0]
+  grid_radius_m: 40.0
+  cell_m: 1.0
+  diffusivity: 0.25
+  lifetime_s: 100.0
+  hit_rate: 10.0
+  pool_neighbours: true
+  alternative_models:  # the classes' fits (laminar, meandering, intermittent; seeds 3001-3003)
+    - {diffusivity: 0.0605, lifetime_s: 2981.0, hit_rate: 55.4}
+    - {diffusivity: 0.852, lifetime_s: 2981.0, hit_rate: 1.67}
+    - {diffusivity: 2.27, lifetime_s: 2981.0, hit_rate: 0.109}
+control_period_s: 0.05
+duration_s: 150
+seed: 1
