@@ -23,9 +23,10 @@ swarm's start centroid, core.surge_cast) and ``surge_cast_n`` (as many independe
 swarm has agents; scored by the one that does best), ``surge_cast_stepwise`` and its ``_n`` (the classic
 stepwise form, core.stepwise_surge_cast), ``infotaxis`` and ``infotaxis_n`` (the same for
 core.infotaxis) and ``infotaxis_swarm`` (the swarm's agents searching by infotaxis, each pooling its
-graph neighbours' hits; scored by the centroid) and ``infotaxis_swarm_averaged`` (the same weighing four hit
-models at once, plume_searchers.AVERAGED_SWARM). Opt-in (``--methods``): ``infotaxis_swarm_calibrated``, the
-swarm's infotaxis with its hit model fitted to the class's plumes (plume_searchers.CALIBRATED_SWARM).
+graph neighbours' hits; scored by the centroid). Opt-in (``--methods``): ``infotaxis_swarm_averaged``, the
+swarm's infotaxis weighing four hit models at once (plume_searchers.AVERAGED_SWARM), and
+``infotaxis_swarm_calibrated``, the swarm's infotaxis with its hit model fitted to the class's plumes
+(plume_searchers.CALIBRATED_SWARM).
 
 A run succeeds when the formation's centroid (a robot) ends within 2 m of a source (the global maximum of
 a smooth field). Its arrival ratio is the time it first came within 2 m over the straight-line time at
@@ -85,7 +86,9 @@ PLUME_METHODS = (
     *("surge_cast", "surge_cast_n", "surge_cast_stepwise", "surge_cast_stepwise_n"),
     *("infotaxis", "infotaxis_n", "infotaxis_swarm", "infotaxis_swarm_averaged", "infotaxis_swarm_calibrated"),
 )
-OPT_IN = ("infotaxis_swarm_calibrated",)  # flown when --methods names them (an oracle: it knows the plume's class)
+# Flown when --methods names them: the calibrated swarm is an oracle (it knows the plume's class); the averaged one
+# costs 2.4-2.8 x the swarm's infotaxis (four models), ~20 min more of a default run here (docs/beyond.md, 14).
+OPT_IN = ("infotaxis_swarm_calibrated", "infotaxis_swarm_averaged")
 # The methods that fly plume_searchers' own searches (each robot one, no formation): their settings per class.
 # infotaxis is one robot (its _n N independent ones); the infotaxis_swarm* pool their neighbours' hits.
 SEARCHES: dict[str, Callable[[str], SurgeCastConfig | InfotaxisConfig]] = {
