@@ -9,11 +9,14 @@ interpreter's wakeup file descriptor, which the C-level handler writes whatever
 the main thread is doing. (Seen once in a suite run: an agent stopped by SIGINT
 beside six others spun for 1.5 h in destroy_node -> rmw_destroy_node ->
 destroy_participant -> Fast DDS 2.14's DomainParticipant::set_listener, which
-waits for the participant's listener to be free.)
+waits for the participant's listener to be free.) If the hang holds the
+interpreter's lock, that thread cannot run either: then faulthandler's watchdog
+ends the process LAST_RESORT_S later, exit 1, its threads' tracebacks on stderr.
 """
 
 from __future__ import annotations
 
+import faulthandler
 import os
 import signal
 import sys
@@ -40,6 +43,7 @@ class NodeExecutor(Protocol):
 
 # Beyond the launcher's 10-s grace before SIGKILL and the recorder's drain (DRAIN_LIMIT_S).
 STOP_GRACE_S = 20.0
+LAST_RESORT_S = 3.0  # after STOP_GRACE_S, faulthandler's exit if the grace's own exit could not run
 
 
 class StopFlag:
@@ -63,9 +67,15 @@ class StopFlag:
 
 
 def _exit_if_stuck(woken: int) -> None:
-    """Wait for a stop signal's byte on the wakeup pipe; STOP_GRACE_S later, if still running, exit 128 + N."""
+    """Wait for a stop signal's byte on the wakeup pipe; STOP_GRACE_S later, if still running, exit 128 + N.
+
+    That exit needs the interpreter's lock, which a call into the middleware may hold while it hangs (a
+    suite run saw an agent outlive 30 s after SIGINT). So the stop also arms faulthandler's watchdog, a
+    thread of C that needs no lock: LAST_RESORT_S later still, it writes every thread's traceback to stderr
+    (where it hung) and exits 1."""
     while (number := os.read(woken, 1)[0]) not in STOP_SIGNALS:
         pass
+    faulthandler.dump_traceback_later(STOP_GRACE_S + LAST_RESORT_S, exit=True)
     time.sleep(STOP_GRACE_S)
     os.write(2, f"{sys.argv[0]}: still running {STOP_GRACE_S:g} s after signal {number}: exiting\n".encode())
     os._exit(128 + number)
