@@ -165,11 +165,13 @@ def test_a_run_that_reaches_the_source_and_leaves_it_is_reached_there_at_the_cut
     assert curve["reached"][curve["times_s"].index(35.0)] == 0.0 and curve["reached"][curve["times_s"].index(40.0)] == 1.0
 
 
-@pytest.mark.parametrize("method", ["infotaxis_swarm_calibrated", "infotaxis_swarm_averaged"])
+@pytest.mark.parametrize(
+    "method", ["infotaxis_swarm_calibrated", "infotaxis_swarm_averaged", "infotaxis_swarm_averaged_space_aware"]
+)
 def test_the_opt_in_swarm_infotaxis_methods_fly_when_asked(method: str) -> None:
     (row,), _ = seek_benchmark.run_one(("filament_intermittent", 0, method, 1, 5.0, str(ROOT / seek_benchmark.BASE), 0))
     assert row["method"] == method and row["start_distance_m"] > 15.0
-    assert method not in seek_benchmark.DEFAULT_METHODS  # opt-in: an oracle of the class, or three times the cost
+    assert method not in seek_benchmark.DEFAULT_METHODS  # opt-in: an oracle of the class, or 2.4-2.8 times the cost
     calibrated = seek_benchmark.CALIBRATED_SWARM["filament_intermittent"]
     assert calibrated.hit_rate < seek_benchmark.INFOTAXIS_SWARM.hit_rate / 10  # the intermittent plume's rare hits
     rates = {m.hit_rate for m in seek_benchmark.AVERAGED_SWARM.alternative_models}  # the averaged one weighs the fits

@@ -233,6 +233,7 @@ METHOD_COLOURS = {
     "infotaxis_swarm": "black",
     "infotaxis_swarm_calibrated": "slateblue",
     "infotaxis_swarm_averaged": "teal",
+    "infotaxis_swarm_averaged_space_aware": "darkcyan",
 }
 
 

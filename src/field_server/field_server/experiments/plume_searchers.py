@@ -50,6 +50,9 @@ AVERAGED_SWARM = replace(
         for c in (CALIBRATED_SWARM[k] for k in ("filament_laminar", "filament_meandering", "filament_intermittent"))
     ),
 )
+# The same choosing its legs by space-aware infotaxis' cost (Loisy & Eloy 2022): on seed 1001 it reached the
+# meandering and two-source sources sooner and the intermittent one less often (docs/beyond.md, section 14).
+AVERAGED_SPACE_AWARE_SWARM = replace(AVERAGED_SWARM, space_aware=True)
 
 
 def run_surge_cast(scenario: Scenario, config: SurgeCastConfig = SURGE_CAST, record_every: int = 1) -> Trajectories:

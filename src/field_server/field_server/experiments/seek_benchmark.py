@@ -24,7 +24,8 @@ swarm has agents; scored by the one that does best), ``surge_cast_stepwise`` and
 stepwise form, core.stepwise_surge_cast), ``infotaxis`` and ``infotaxis_n`` (the same for
 core.infotaxis) and ``infotaxis_swarm`` (the swarm's agents searching by infotaxis, each pooling its
 graph neighbours' hits; scored by the centroid). Opt-in (``--methods``): ``infotaxis_swarm_averaged``, the
-swarm's infotaxis weighing four hit models at once (plume_searchers.AVERAGED_SWARM), and
+swarm's infotaxis weighing four hit models at once (plume_searchers.AVERAGED_SWARM), the same by space-aware
+infotaxis' cost (``infotaxis_swarm_averaged_space_aware``), and
 ``infotaxis_swarm_calibrated``, the swarm's infotaxis with its hit model fitted to the class's plumes
 (plume_searchers.CALIBRATED_SWARM).
 
@@ -59,6 +60,7 @@ from field_server.experiments.baselines import load_source_seeking_scenario
 from field_server.experiments.benchmark_fields import CLASSES, PLUME_CLASSES, draw_field, plume_world
 from field_server.experiments.benchmark_scores import REFERENCE_SPEED, SUCCESS_RADIUS_M, markdown_table, score, summarise
 from field_server.experiments.plume_searchers import (
+    AVERAGED_SPACE_AWARE_SWARM,
     AVERAGED_SWARM,
     CALIBRATED_SWARM,
     INFOTAXIS,
@@ -84,11 +86,13 @@ COARSE_SCALE = 6.0
 PLUME_METHODS = (
     *("fixed", "adaptive", "true_gradient", "plume_search"),
     *("surge_cast", "surge_cast_n", "surge_cast_stepwise", "surge_cast_stepwise_n"),
-    *("infotaxis", "infotaxis_n", "infotaxis_swarm", "infotaxis_swarm_averaged", "infotaxis_swarm_calibrated"),
+    *("infotaxis", "infotaxis_n", "infotaxis_swarm", "infotaxis_swarm_averaged", "infotaxis_swarm_averaged_space_aware"),
+    "infotaxis_swarm_calibrated",
 )
 # Flown when --methods names them: the calibrated swarm is an oracle (it knows the plume's class); the averaged one
-# costs 2.4-2.8 x the swarm's infotaxis (four models), ~20 min more of a default run here (docs/beyond.md, 14).
-OPT_IN = ("infotaxis_swarm_calibrated", "infotaxis_swarm_averaged")
+# (and its space-aware form) cost 2.4-2.8 x the swarm's infotaxis (four models), ~20 min more of a default run
+# here each (docs/beyond.md, section 14).
+OPT_IN = ("infotaxis_swarm_calibrated", "infotaxis_swarm_averaged", "infotaxis_swarm_averaged_space_aware")
 # The methods that fly plume_searchers' own searches (each robot one, no formation): their settings per class.
 # infotaxis is one robot (its _n N independent ones); the infotaxis_swarm* pool their neighbours' hits.
 SEARCHES: dict[str, Callable[[str], SurgeCastConfig | InfotaxisConfig]] = {
@@ -97,6 +101,7 @@ SEARCHES: dict[str, Callable[[str], SurgeCastConfig | InfotaxisConfig]] = {
     "infotaxis": lambda kind: INFOTAXIS,
     "infotaxis_swarm": lambda kind: INFOTAXIS_SWARM,
     "infotaxis_swarm_averaged": lambda kind: AVERAGED_SWARM,
+    "infotaxis_swarm_averaged_space_aware": lambda kind: AVERAGED_SPACE_AWARE_SWARM,
     "infotaxis_swarm_calibrated": CALIBRATED_SWARM.__getitem__,
 }
 SCORED_WITH = {"surge_cast_n": "surge_cast", "surge_cast_stepwise_n": "surge_cast_stepwise", "infotaxis_n": "infotaxis"}
