@@ -14,7 +14,8 @@ import pytest
 CHILD = """
 import re, sys, time
 from swarm_agent import spinning
-spinning.STOP_GRACE_S, spinning.LAST_RESORT_S = 0.5, 0.5
+spinning.STOP_GRACE_S = 0.5
+spinning.LAST_RESORT_S = 0.5 if sys.argv[1] == "holding" else 5.0  # free: the grace's own exit comes first
 stop = spinning.StopFlag()
 print("ready", flush=True)
 while not stop.stopped:
@@ -39,6 +40,6 @@ def test_a_stop_ends_the_process_even_when_its_cleanup_hangs(hang: str, code: in
     assert child.returncode == code, err
     assert time.monotonic() - started < 10.0
     if hang == "holding":
-        assert "Timeout" in err and 'File "<string>", line 10' in err, err  # where it hung
+        assert "Timeout" in err and 'File "<string>", line 11' in err, err  # where it hung
     else:
         assert "still running 0.5 s after signal 2: exiting" in err

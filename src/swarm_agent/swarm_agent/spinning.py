@@ -59,6 +59,8 @@ class StopFlag:
         threading.Thread(target=_exit_if_stuck, args=(woken,), name="stop_watch", daemon=True).start()
 
     def _handle(self, number: int, _frame: Any) -> None:
+        if self.signal_number is None:  # armed before the flag lets the cleanup start (see _exit_if_stuck)
+            faulthandler.dump_traceback_later(STOP_GRACE_S + LAST_RESORT_S, exit=True)
         self.signal_number = number
 
     @property
@@ -72,10 +74,10 @@ def _exit_if_stuck(woken: int) -> None:
     That exit needs the interpreter's lock, which a call into the middleware may hold while it hangs (a
     suite run saw an agent outlive 30 s after SIGINT). So the stop also arms faulthandler's watchdog, a
     thread of C that needs no lock: LAST_RESORT_S later still, it writes every thread's traceback to stderr
-    (where it hung) and exits 1."""
+    (where it hung) and exits 1. The signal's handler arms it, in the main thread before it sets the flag:
+    this thread, woken, may not get the lock before the cleanup takes it."""
     while (number := os.read(woken, 1)[0]) not in STOP_SIGNALS:
         pass
-    faulthandler.dump_traceback_later(STOP_GRACE_S + LAST_RESORT_S, exit=True)
     time.sleep(STOP_GRACE_S)
     os.write(2, f"{sys.argv[0]}: still running {STOP_GRACE_S:g} s after signal {number}: exiting\n".encode())
     os._exit(128 + number)
