@@ -89,12 +89,13 @@ def hit_rates(
     """mu dt: the expected encounters of one period at ``at`` from a source in each cell, (..., G) for ``at``
     (..., 2) and ``winds`` (..., 2); a period's hit probability is 1 - exp(-mu dt). ``models`` (G,), ascending:
     each cell's hit model, an index into ``hit_models(config)`` (None: the config's own, for every cell)."""
+    every = hit_models(config)
     if models is None:
-        return model_hit_rates(config, hit_models(config)[0], at, winds, cells)
-    bounds = np.searchsorted(models, np.arange(len(hit_models(config)) + 1))
+        return model_hit_rates(config, every[0], at, winds, cells)
+    bounds = np.searchsorted(models, np.arange(len(every) + 1))
     blocks = [
         model_hit_rates(config, model, at, winds, cells[lo:hi])
-        for model, lo, hi in zip(hit_models(config), bounds[:-1], bounds[1:], strict=True)
+        for model, lo, hi in zip(every, bounds[:-1], bounds[1:], strict=True)
     ]
     return np.concatenate(blocks, axis=-1)
 
@@ -124,7 +125,7 @@ def support(config: InfotaxisConfig) -> tuple[np.ndarray, np.ndarray | None]:
     """The posterior's hypotheses: (source cell, hit model) pairs, model-major, as their cells (H, 2) and
     models (H,) (None with one model: H = G, the grid itself). Read-only."""
     cells = grid(config)
-    count = 1 + len(config.alternative_models)
+    count = len(hit_models(config))
     if count == 1:
         return cells, None
     tiled, models = np.tile(cells, (count, 1)), np.repeat(np.arange(count), len(cells))
@@ -134,7 +135,7 @@ def support(config: InfotaxisConfig) -> tuple[np.ndarray, np.ndarray | None]:
 
 def marginal(config: InfotaxisConfig, posterior: np.ndarray) -> np.ndarray:
     """The posterior over the grid's cells alone (N, G), summed over the hit models."""
-    return posterior.reshape(len(posterior), 1 + len(config.alternative_models), -1).sum(axis=1)
+    return posterior.reshape(len(posterior), len(hit_models(config)), -1).sum(axis=1)
 
 
 def normalised(log_posterior: np.ndarray) -> np.ndarray:
