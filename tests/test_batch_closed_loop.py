@@ -105,6 +105,7 @@ def test_simulate_script_writes_trajectories_summary_and_plot(tmp_path: Path) ->
     assert summary["scenario"] == "default" and summary["steps"] == 6000
     traj = Trajectories.load(out / "trajectories.npz")  # the layout run_swarm.sh writes from a bag
     assert traj.positions.shape == (6001, 7, 2) and traj.tilts.shape == (6001, 7)
-    assert np.load(out / "estimates.npz")["gradients"].shape == (6000, 7, 2)
+    with np.load(out / "estimates.npz") as estimates:
+        assert estimates["gradients"].shape == (6000, 7, 2)
     assert (out / "states.png").exists()
     assert (out / "trajectories.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 
 from conftest import CAN_MAKE_HOSTS, DEFAULT_SOURCE, FAULTS, FORMATION_OFFSETS, MULTIHOST, RUN_SWARM, check_bag, realtime_run
+from field_server.trajectories import Trajectories
 from swarm_runtime.bag_reader import run_metadata
 
 pytestmark = [pytest.mark.ros, pytest.mark.swarm_processes, pytest.mark.wall_clock]
@@ -39,10 +40,10 @@ def test_the_swarm_goes_on_when_an_agent_stalls_agents_die_and_a_restarted_one_r
     assert summary["agents_rejoined"] == [{"id": 3, "time_s": 12.0}] and summary["survivors"] == [1, 2, 3, 4, 6, 7]
     # where the survivors hold the formation: each one's position less its offset, averaged (their centroid lies
     # about 1 m beside it without agent 5's offset); measured: 0.84-0.89 m on average from 20 s (five runs)
-    trajectories, offsets = np.load(out / "trajectories.npz"), np.array(FORMATION_OFFSETS)
+    trajectories, offsets = Trajectories.load(out / "trajectories.npz"), np.array(FORMATION_OFFSETS)
     survivors = [i - 1 for i in summary["survivors"]]
-    centre = (trajectories["positions"][:, survivors, :2] - offsets[survivors]).mean(axis=1)
-    last = np.linalg.norm(centre[trajectories["time"] >= 20.0] - DEFAULT_SOURCE, axis=1)
+    centre = (trajectories.positions[:, survivors, :2] - offsets[survivors]).mean(axis=1)
+    last = np.linalg.norm(centre[trajectories.time >= 20.0] - DEFAULT_SOURCE, axis=1)
     print(json.dumps({"formation_centre_from_20_s": float(last.mean())}))
     assert float(last.mean()) < 1.5 and summary["survivors_final_distance_to_source"] < 2.5, (last.mean(), summary)
     assert summary["survivors_formation_rms_error"] < 0.5, summary
@@ -76,9 +77,9 @@ def test_the_swarm_reaches_the_source_across_hosts_with_packet_loss(tmp_path: Pa
     assert network["hosts"] == 4 and network["loss_percent"] == 5.0 and network["latency_p50_ms"] is not None
     # near the source the centroid wanders with the noise: judged on its average distance over the last 10 s (batch
     # runs without loss, seeds 1-3: 0.29-0.65 m; measured with the loss: 0.35-0.50 m in four runs)
-    trajectories = np.load(out / "trajectories.npz")
-    last = trajectories["time"] >= 20.0
-    wander = np.linalg.norm(trajectories["positions"][last].mean(axis=1)[:, :2] - DEFAULT_SOURCE, axis=1)
+    trajectories = Trajectories.load(out / "trajectories.npz")
+    last = trajectories.time >= 20.0
+    wander = np.linalg.norm(trajectories.positions[last].mean(axis=1)[:, :2] - DEFAULT_SOURCE, axis=1)
     print(json.dumps({"centroid_from_20_s": float(wander.mean())}))
     assert float(wander.mean()) < 1.5, (wander.mean(), summary["final_distance_to_source"])
     assert network["missed_fraction"] > 0.01  # the bridge does drop frames: steps go unanswered
