@@ -198,3 +198,42 @@ def test_bad_infotaxis_sections_name_the_key() -> None:
     no_wind = dict(data, sensors={k: v for k, v in data["sensors"].items() if k != "anemometer"})
     with pytest.raises(ScenarioError, match=re.escape("infotaxis: the agents steer by the wind")):
         scenario_from_dict(no_wind)
+
+
+def closest_pair(positions: np.ndarray) -> np.ndarray:
+    """The distance of the closest two agents at each recorded step, (T,)."""
+    p = positions[:, :, :2]
+    d = np.linalg.norm(p[:, :, None] - p[:, None], axis=-1)
+    d[:, range(p.shape[1]), range(p.shape[1])] = np.inf
+    return d.min(axis=(1, 2))
+
+
+def test_the_shipped_swarm_infotaxis_keeps_its_robots_apart_by_their_proximity_sensors() -> None:
+    """The swarm's infotaxis flies no formation, so its agents meet at the posterior's mode. The shipped scenario's
+    controller.k_a adds eq. (6.3)'s push from the agents each one's proximity sensor sees (within 1.5 m) to its
+    leg. Started 10 m downwind of the source, 40 s: measured, the closest pair stays 0.99 m apart and the centroid
+    ends 2.0 m from the source; without the push, 0.007 m and 3.1 m."""
+    sc = load_scenario(SCENARIOS / "beyond/infotaxis_swarm.yaml")
+    assert sc.mission.senses_nearby_agents and sc.mission.controller.avoidance_radius == 0.5
+    start = np.array(sc.world.initial_positions) + [-16.0, 12.0]
+    sc = sc.replaced(duration_s=40.0, initial_positions=tuple(tuple(p) for p in start.tolist()))
+    apart = run_batch(sc)
+    together = run_batch(sc.replaced(controller=dataclasses.replace(sc.mission.controller, k_a=0.0)))
+    after_start = apart.time > 3.0
+    assert closest_pair(apart.positions)[after_start].min() > 0.45
+    assert closest_pair(together.positions)[after_start].min() < 0.1  # what the push prevents
+    plume = sc.world.field.filaments
+    assert plume is not None
+    assert np.linalg.norm(apart.positions[-1, :, :2].mean(axis=0) - np.array(plume.sources[0])) < 3.0
+
+
+def test_only_an_own_search_keeps_double_integrators_apart() -> None:
+    """controller.k_a on double integrators: an own search reads the proximity sensor for it; the formation's laws
+    have no avoidance for them, so a formation mission with k_a is refused, naming the key."""
+    data = yaml.safe_load((SCENARIOS / "beyond/infotaxis_swarm.yaml").read_text())
+    assert scenario_from_dict(data).mission.senses_nearby_agents
+    no_push = dict(data, controller=dict(data["controller"], k_a=0.0))
+    assert not scenario_from_dict(no_push).mission.senses_nearby_agents
+    formation = {k: v for k, v in data.items() if k != "infotaxis"}
+    with pytest.raises(ScenarioError, match=re.escape("controller.k_a / controller.k_o: avoidance is implemented for")):
+        scenario_from_dict(formation)

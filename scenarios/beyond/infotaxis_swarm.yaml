@@ -46,6 +46,11 @@ controller:
   theta: 1.0
   gamma: 1.5
   k_t: 2.0
+  # the searches fly no formation: each agent keeps 0.5 m from those its proximity sensor (nearby_agents, 1.5 m) sees,
+  # eq. (6.3)'s push added to its leg (core.step); without it they meet at the source's mode (0.002 m apart)
+  k_a: 1.0
+  avoidance_radius: 0.5
+  detection_radius: 1.5
 mode:
   kind: source_seeking
 infotaxis:

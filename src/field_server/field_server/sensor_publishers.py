@@ -36,7 +36,7 @@ class SensorPublishers:
         names = [partial(topics.topic, mission, i) for i in range(1, n + 1)]
         self.odometry = [node.create_publisher(Odometry, name(topics.ODOM), qos) for name in names]
         self.concentration = [node.create_publisher(Concentration, name(topics.CONCENTRATION), qos) for name in names]
-        nearby = mission.model.senses_nearby_agents
+        nearby = mission.senses_nearby_agents
         self.nearby = [node.create_publisher(PoseArray, name(topics.NEARBY_AGENTS), qos) for name in names] if nearby else []
         wind = scenario.world.sensors.has_anemometer
         self.wind = [node.create_publisher(Vector3Stamped, name(topics.WIND), qos) for name in names] if wind else []

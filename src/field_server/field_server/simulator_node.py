@@ -195,7 +195,7 @@ class SimulatorNode(Node):
         if not truth.done:
             schedule.measured()
             m = truth.measure()
-            self.sensors.publish(stamp, m, truth.nearby_agents() if self.model.senses_nearby_agents else None)
+            self.sensors.publish(stamp, m, truth.nearby_agents() if self.scenario.mission.senses_nearby_agents else None)
         shown = truth.shown_positions()  # (x, y, altitude) in a physics world
         odometries = [
             self._odometry(stamp, i, shown[i], truth.velocities[i], truth.headings[i], truth.attitudes[i]) for i in range(self.n)

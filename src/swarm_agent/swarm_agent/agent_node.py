@@ -191,14 +191,14 @@ class AgentNode(LifecycleNode):
         made = self._made
         senses_wind = mission.steers_by_wind
         # the own sensors beside odometry and concentration: (type, topic, callback)
-        self._own_sensors = [(PoseArray, topics.NEARBY_AGENTS, self.on_nearby)] if self.model.senses_nearby_agents else []
+        self._own_sensors = [(PoseArray, topics.NEARBY_AGENTS, self.on_nearby)] if mission.senses_nearby_agents else []
         self._own_sensors += [(Vector3Stamped, topics.WIND, self.on_wind)] if senses_wind else []
         self.schedule: Schedule
         if options.realtime:
             self.schedule = realtime = RealtimeSchedule(
                 period_ns,
                 config.neighbour_ids,
-                self.model.senses_nearby_agents,
+                mission.senses_nearby_agents,
                 self._share,
                 self._act,
                 senses_wind=senses_wind,
@@ -212,7 +212,7 @@ class AgentNode(LifecycleNode):
             made.append(self.create_subscription(Time, topics.MISSION_START, start, topics.MISSION_START_QOS))
         else:
             self.schedule = LockstepSchedule(
-                period_ns, config.neighbour_ids, self.model.senses_nearby_agents, self._share, self._act, senses_wind=senses_wind
+                period_ns, config.neighbour_ids, mission.senses_nearby_agents, self._share, self._act, senses_wind=senses_wind
             )
 
         control = topics.control_subscription_qos(options.realtime)

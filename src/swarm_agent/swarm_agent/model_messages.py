@@ -187,7 +187,7 @@ def run_topics(mission: Mission, clock: bool = True, wind: bool = False) -> dict
     """Every topic of a simulated run and its type (what the recorder subscribes to).
 
     ``clock=False`` for a real-time run, which has no /clock but a mission start; ``wind`` with anemometers."""
-    messages, model = for_mission(mission), mission.model
+    messages = for_mission(mission)
     run: dict[str, type] = {topics.CLOCK: Clock} if clock else {topics.MISSION_START: Time}
     for i in range(1, mission.n_agents + 1):
         run[topics.topic(mission, i, topics.ODOM)] = Odometry
@@ -195,7 +195,7 @@ def run_topics(mission: Mission, clock: bool = True, wind: bool = False) -> dict
         run[topics.topic(mission, i, topics.CONSENSUS)] = ConsensusState
         run[topics.topic(mission, i, messages.command_topic)] = messages.command_type
         run[topics.topic(mission, i, topics.GROUND_TRUTH_ODOM)] = Odometry
-        if model.senses_nearby_agents:
+        if mission.senses_nearby_agents:
             run[topics.topic(mission, i, topics.NEARBY_AGENTS)] = PoseArray
         if wind:
             run[topics.topic(mission, i, topics.WIND)] = Vector3Stamped

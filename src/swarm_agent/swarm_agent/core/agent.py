@@ -187,7 +187,7 @@ class AgentController:
             headings=np.array([heading], dtype=float),
             attitudes=np.asarray(attitude if n_attitude else np.zeros(0), dtype=float).reshape(1, n_attitude),
             nearby_agents=[np.asarray(nearby_agents, dtype=float).reshape(-1, FIELD_DIMENSION)]
-            if self.model.senses_nearby_agents
+            if self.mission.senses_nearby_agents
             else [],
             winds=np.asarray(wind, dtype=float).reshape(1, 2) if wind is not None else None,
         )

@@ -179,3 +179,12 @@ def unicycle_command(
     v = np.cos(e_phi) * magnitude
     w = -k_phi * e_phi + wrap_angle(phi_d - previous_desired_heading) / period
     return v, w, phi_d
+
+
+def agent_pushes(nearby_agents: list[np.ndarray], n: int, s: float, big_s: float, cap: float) -> np.ndarray:
+    """Eq. (6.3)'s repulsion (avoidance_push) from the other agents a proximity sensor sees: ``nearby_agents``
+    per agent i of n, the offsets r_i - r_j (m_i, 2) of those it sees, each at the distance of their centres."""
+    seen = [np.asarray(o, float).reshape(-1, 2) for o in nearby_agents]
+    offsets = np.concatenate(seen) if seen else np.zeros((0, 2))
+    owners = np.repeat(np.arange(len(seen)), [len(o) for o in seen])
+    return avoidance_push(offsets, np.sqrt(np.einsum("mp,mp->m", offsets, offsets)), owners, n, s, big_s, cap)

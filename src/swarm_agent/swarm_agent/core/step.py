@@ -20,7 +20,7 @@ Per owned agent i, in this order (thesis Chs. 2-7; docs/design.md, "One step"):
 4. the command of the active control law (the model's: eqs. (4.2), (4.28), (5.2), (6.2), (7.2),
    (7.17)), from the formation terms on the graph (eq. (4.3), (B.6) or (B.7)); with ``infotaxis`` or
    ``surge_cast``, each agent's own leg of its search (core.infotaxis, core.surge_cast) in place of the
-   formation's laws.
+   formation's laws, plus k_a times eq. (6.3)'s push from the agents its proximity sensor sees (controller.k_a).
 """
 
 from __future__ import annotations
@@ -232,7 +232,8 @@ def advance(mission: Mission, state: OwnState, inputs: StepInputs) -> StepOutput
         wanted, searches = infotaxis.step(
             info, state.infotaxis, period, graph, agents, positions, stack.concentration_inputs, readings.winds
         )
-        commands = surge_cast.accelerations(info.velocity_gain, wanted, stack.velocities[:own])
+        wanted_apart = wanted + _kept_apart(mission, readings, own)
+        commands = surge_cast.accelerations(info.velocity_gain, wanted_apart, stack.velocities[:own])
         return output(commands, dataclasses.replace(state, infotaxis=searches))
     if mission.surge_cast is not None:  # each agent's own surge-cast, no formation (core.surge_cast)
         if readings.winds is None or state.surge_cast is None:
@@ -242,7 +243,8 @@ def advance(mission: Mission, state: OwnState, inputs: StepInputs) -> StepOutput
         wanted, casting = surge_cast.search(
             cast, state.surge_cast, time, period, agents[:own], positions, stack.concentration_inputs[:own], readings.winds
         )
-        commands = surge_cast.accelerations(cast.velocity_gain, wanted, stack.velocities[:own])
+        wanted_apart = wanted + _kept_apart(mission, readings, own)
+        commands = surge_cast.accelerations(cast.velocity_gain, wanted_apart, stack.velocities[:own])
         return output(commands, dataclasses.replace(state, surge_cast=casting))
     scale_state = state.scale
     if scale_state is not None:  # eqs. (B.1)-(B.5): the scales of step k steer step k
@@ -271,6 +273,16 @@ def advance(mission: Mission, state: OwnState, inputs: StepInputs) -> StepOutput
     )
     commands, control_state = mission.model.control(control_step, state.control)
     return output(np.asarray(commands, dtype=float), OwnState(scale_state, control_state, plume=state.plume))
+
+
+def _kept_apart(mission: Mission, readings: OwnReadings, own: int) -> np.ndarray:
+    """What an own search (infotaxis, surge-cast) adds to each owned agent's wanted velocity (owned, 2) to keep
+    it from the agents its proximity sensor sees: k_a times eq. (6.3)'s push (control.agent_pushes), with the
+    controller's radii; zero with k_a = 0 (the benchmark's: its searchers are points)."""
+    c = mission.controller
+    if c.k_a == 0.0:
+        return np.zeros((own, FIELD_DIMENSION))
+    return c.k_a * control.agent_pushes(readings.nearby_agents, own, c.avoidance_radius, c.detection_radius, c.avoidance_cap)
 
 
 def _owned(plume: PlumeShared, own: int) -> PlumeShared:

@@ -56,10 +56,7 @@ class Unicycle(Model):
         """Eq. (6.2) with the pushes of eq. (6.3); ``state`` is the desired heading phi_d (N,) of the last step."""
         c, sensing = step.controller, step.sensing
         n, radii = len(sensing.positions), (c.avoidance_radius, c.detection_radius, c.avoidance_cap)
-        seen = [np.asarray(o, float).reshape(-1, 2) for o in sensing.nearby_agents]
-        nearby = np.concatenate(seen) if seen else np.zeros((0, 2))
-        owners = np.repeat(np.arange(len(seen)), [len(o) for o in seen])
-        push_a = control.avoidance_push(nearby, np.sqrt(np.einsum("mp,mp->m", nearby, nearby)), owners, n, *radii)
+        push_a = control.agent_pushes(sensing.nearby_agents, n, *radii)
         push_o = np.zeros_like(push_a)
         if step.obstacles:
             push_o = control.avoidance_push(*obstacle_offsets(sensing.positions, step.obstacles, c.detection_radius), n, *radii)

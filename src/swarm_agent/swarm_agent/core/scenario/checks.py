@@ -47,11 +47,11 @@ def check_mission(m: Mission) -> None:
             f"mode.kind: {m.mode.kind!r} is not available for {m.model.name} agents (they fly "
             f"{', '.join(m.model.mode_kinds)}); {m.mode.kind} needs {' or '.join(able)} agents"
         )
-    if not m.model.avoids_collisions and (m.obstacles or c.k_a or c.k_o):
+    if not m.model.avoids_collisions and (m.obstacles or c.k_o or (c.k_a and m.own_search is None)):
         able = sorted(model.name for model in REGISTRY.values() if model.avoids_collisions)
         raise ScenarioError(
             f"obstacles / controller.k_a / controller.k_o: avoidance is implemented for {' and '.join(able)} agents only, "
-            f"not {m.model.name}"
+            f"not {m.model.name} (an own search, infotaxis or surge_cast, keeps any agents apart with controller.k_a)"
         )
     if any(p.law == "level_curve" for p in m.mode.phases) and c.k_psi <= 0:
         raise ScenarioError("controller.k_psi: must be positive for level-curve tracking (eq. (7.2))")

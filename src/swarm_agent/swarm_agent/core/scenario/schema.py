@@ -300,6 +300,12 @@ class Mission:
         return "infotaxis" if self.infotaxis is not None else "surge_cast" if self.surge_cast is not None else None
 
     @property
+    def senses_nearby_agents(self) -> bool:
+        """Its agents read a proximity sensor (the nearby_agents topic): the model's own (unicycles), or an own
+        search that keeps its robots apart (controller.k_a > 0; core.step)."""
+        return self.model.senses_nearby_agents or (self.own_search is not None and self.controller.k_a > 0)
+
+    @property
     def steers_by_wind(self) -> bool:
         """Its agents read their anemometers (the plume searches steer upwind)."""
         return self.plume_search is not None or self.own_search is not None
