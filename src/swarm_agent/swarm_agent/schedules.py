@@ -29,6 +29,12 @@ from swarm_agent.throttled_log import ThrottledLog
 MISSION_START = "/mission_start"  # topics.MISSION_START, for the log lines
 LOCKSTEP_STAMP_WINDOW = 2  # lockstep: a neighbour's state is for the step being acted on (or the next)
 NO_NEARBY = np.zeros((0, FIELD_DIMENSION))
+WAITING_WARNED_AFTER = 10  # real time: measurements held up for want of another own sensor before it is said
+WAITED_FOR = {  # what a real-time measurement may wait for besides odometry and concentration, and why
+    "nearby_agents": "the proximity sensor's nearby_agents within half a period of the odometry (unicycles, and own "
+    "searches with controller.k_a > 0)",
+    "wind": "a wind no older than the max age (the mission steers by the wind)",
+}
 
 # share(stamp [ns], step k, odometry, concentration) -> the own state of the step (the node publishes it)
 Share = Callable[[int, int, OdometryReading, float], SharedState]
@@ -156,6 +162,7 @@ class RealtimeSchedule:
         self._concentration: tuple[int, float] | None = None
         self._nearby: tuple[int, np.ndarray] | None = None
         self._wind: tuple[int, np.ndarray] | None = None  # the newest anemometer reading (any rate; max age)
+        self._waiting: dict[str, tuple[int, int]] = {}  # sensor -> (the last measurement it held up, how many in a row)
         self._latest_neighbour: dict[int, tuple[int, SharedState]] = {}
         # receive_delay (real time): a neighbour's state is used only this long after it arrived, the delay of a
         # link where the kernel cannot make one (no netem here); held meanwhile as (arrival, stamp, state).
@@ -213,9 +220,12 @@ class RealtimeSchedule:
         if abs(stamp - psi_stamp) > window or max(stamp, psi_stamp) <= self._last_acted:
             return
         if self.senses_nearby and (self._nearby is None or abs(self._nearby[0] - stamp) > window):
+            self._waits_for("nearby_agents", stamp)
             return
         if self.senses_wind and (self._wind is None or abs(self._wind[0] - stamp) > self.max_age_ns):
+            self._waits_for("wind", stamp)
             return
+        self._waiting.clear()
         wind = self._wind[1] if self._wind is not None else None
         nearby = self._nearby[1] if self._nearby is not None else NO_NEARBY
         self._last_acted = max(stamp, psi_stamp)
@@ -240,6 +250,18 @@ class RealtimeSchedule:
         fresh.sort(key=lambda s: s.agent_id)
         self._report_neighbours({s.agent_id for s in fresh})
         self._act(stamp, (stamp - self._t0) / 1e9, own, fresh, odom, Sensed(nearby, wind))
+
+    def _waits_for(self, sensor: str, stamp: int) -> None:
+        """A measurement (odometry stamped ``stamp`` and its concentration) held up for want of ``sensor``: no step
+        is taken without it, so the robot holds still. Said (every 2 s) once WAITING_WARNED_AFTER measurements in a
+        row have waited: a driver that does not publish the sensor would otherwise leave the agent silent."""
+        last, count = self._waiting.get(sensor, (None, 0))
+        if stamp != last:
+            self._waiting[sensor] = (stamp, count := count + 1)
+        if count >= WAITING_WARNED_AFTER:
+            self._stale_log.warning(
+                sensor, f"{count} measurements in a row wait for {WAITED_FOR[sensor]}: no step without it (docs/robots.md)"
+            )
 
     def _report_neighbours(self, usable: set[int]) -> None:
         """Say when neighbours are lost (heard from, but their newest state is older than the max age: silent, or
