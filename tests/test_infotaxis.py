@@ -234,6 +234,9 @@ def test_only_an_own_search_keeps_double_integrators_apart() -> None:
     assert scenario_from_dict(data).mission.senses_nearby_agents
     no_push = dict(data, controller=dict(data["controller"], k_a=0.0))
     assert not scenario_from_dict(no_push).mission.senses_nearby_agents
+    crowded = dict(data, agents=dict(data["agents"], initial_positions=[[0.3 * i, 0.0] for i in range(7)]))
+    with pytest.raises(ScenarioError, match=r"agents \d and \d start 0.3 m apart, inside the avoidance radius"):
+        scenario_from_dict(crowded)
     formation = {k: v for k, v in data.items() if k != "infotaxis"}
     with pytest.raises(ScenarioError, match=re.escape("controller.k_a / controller.k_o: avoidance is implemented for")):
         scenario_from_dict(formation)

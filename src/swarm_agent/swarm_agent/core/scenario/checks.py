@@ -134,7 +134,7 @@ def check_world(s: Scenario) -> None:
             "two agents cannot share a point (move one of them)"
         )
     c = m.controller
-    if m.model.avoids_collisions and c.k_a > 0 and dist[i, j] <= c.avoidance_radius:
+    if m.senses_nearby_agents and c.k_a > 0 and dist[i, j] <= c.avoidance_radius:  # unicycles, own searches
         raise ScenarioError(
             f"agents.initial_positions: agents {i + 1} and {j + 1} start {dist[i, j]:.3g} m apart, inside the "
             f"avoidance radius controller.avoidance_radius = {c.avoidance_radius} m"
