@@ -13,7 +13,7 @@ from test_plume_methods import LIMITS, SOURCE, plume_scenario
 
 from conftest import SCENARIOS
 from field_server.batch import run_batch
-from field_server.experiments.plume_searchers import AVERAGED_SWARM, INFOTAXIS_SWARM, run_infotaxis
+from field_server.experiments.plume_searchers import AVERAGED_SWARM, INFOTAXIS_SWARM, kept_apart, run_infotaxis
 from swarm_agent.core import infotaxis
 from swarm_agent.core.errors import ScenarioError
 from swarm_agent.core.graph import SwarmGraph
@@ -167,8 +167,11 @@ def test_the_shipped_swarm_infotaxis_is_the_benchmarks() -> None:
 
 
 def test_the_shipped_averaged_infotaxis_is_the_benchmarks() -> None:
-    """scenarios/beyond/infotaxis_averaged.yaml holds the benchmark's AVERAGED_SWARM: four hit models."""
-    info = load_scenario(SCENARIOS / "beyond/infotaxis_averaged.yaml").mission.infotaxis
+    """scenarios/beyond/infotaxis_averaged.yaml holds the benchmark's AVERAGED_SWARM: four hit models; its robots
+    are kept apart as the benchmark's infotaxis_swarm_averaged_apart keeps them (plume_searchers.kept_apart)."""
+    mission = load_scenario(SCENARIOS / "beyond/infotaxis_averaged.yaml").mission
+    info = mission.infotaxis
+    assert mission.controller == kept_apart(mission.controller) and mission.controller.k_a > 0
     assert info is not None and len(info.alternative_models) == 3
     assert dataclasses.replace(info, grid_centre=(0.0, 0.0)) == dataclasses.replace(AVERAGED_SWARM, grid_centre=(0.0, 0.0))
 

@@ -166,7 +166,11 @@ def test_a_run_that_reaches_the_source_and_leaves_it_is_reached_there_at_the_cut
 
 
 @pytest.mark.parametrize(
-    "method", ["infotaxis_swarm_calibrated", "infotaxis_swarm_averaged", "infotaxis_swarm_averaged_space_aware"]
+    "method",
+    [
+        *("infotaxis_swarm_calibrated", "infotaxis_swarm_averaged", "infotaxis_swarm_averaged_space_aware"),
+        "infotaxis_swarm_averaged_apart",
+    ],
 )
 def test_the_opt_in_swarm_infotaxis_methods_fly_when_asked(method: str) -> None:
     (row,), _ = seek_benchmark.run_one(("filament_intermittent", 0, method, 1, 5.0, str(ROOT / seek_benchmark.BASE), 0))

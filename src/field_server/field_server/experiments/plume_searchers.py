@@ -16,7 +16,7 @@ import numpy as np
 
 from field_server.batch import run_batch
 from field_server.trajectories import Trajectories
-from swarm_agent.core.scenario import FormationScaleConfig, Scenario, checks
+from swarm_agent.core.scenario import ControllerConfig, FormationScaleConfig, Scenario, checks
 from swarm_agent.core.scenario.gas_schema import HitModel, InfotaxisConfig, SurgeCastConfig
 
 # The benchmark's surge-cast: core.surge_cast's defaults. field_server.experiments.plume_tuning's grid (48 combinations, seed
@@ -53,6 +53,13 @@ AVERAGED_SWARM = replace(
 # The same choosing its legs by space-aware infotaxis' cost (Loisy & Eloy 2022): on seed 1001 it reached the
 # meandering and two-source sources sooner and the intermittent one less often (docs/beyond.md, section 14).
 AVERAGED_SPACE_AWARE_SWARM = replace(AVERAGED_SWARM, space_aware=True)
+
+
+def kept_apart(controller: ControllerConfig) -> ControllerConfig:
+    """``controller`` with the push that keeps own searchers apart in the shipped infotaxis scenarios (k_a = 1,
+    eq. (6.3) within 0.5-1.5 m of what each robot's proximity sensor sees; core.step). The benchmark's searchers
+    are points (k_a = 0) but for the methods that say otherwise (seek_benchmark.PUSHED_APART)."""
+    return replace(controller, k_a=1.0, avoidance_radius=0.5, detection_radius=1.5)
 
 
 def run_surge_cast(scenario: Scenario, config: SurgeCastConfig = SURGE_CAST, record_every: int = 1) -> Trajectories:

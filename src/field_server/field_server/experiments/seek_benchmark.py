@@ -67,6 +67,7 @@ from field_server.experiments.plume_searchers import (
     INFOTAXIS_SWARM,
     SURGE_CAST,
     SURGE_CAST_STEPWISE,
+    kept_apart,
     run_infotaxis,
     run_surge_cast,
 )
@@ -88,11 +89,15 @@ PLUME_METHODS = (
     *("surge_cast", "surge_cast_n", "surge_cast_stepwise", "surge_cast_stepwise_n"),
     *("infotaxis", "infotaxis_n", "infotaxis_swarm", "infotaxis_swarm_averaged", "infotaxis_swarm_averaged_space_aware"),
     "infotaxis_swarm_calibrated",
+    "infotaxis_swarm_averaged_apart",
 )
 # Flown when --methods names them: the calibrated swarm is an oracle (it knows the plume's class); the averaged one
 # (and its space-aware form) cost 2.4-2.8 x the swarm's infotaxis (four models), ~20 min more of a default run
 # here each (docs/beyond.md, section 14).
-OPT_IN = ("infotaxis_swarm_calibrated", "infotaxis_swarm_averaged", "infotaxis_swarm_averaged_space_aware")
+OPT_IN = (
+    *("infotaxis_swarm_calibrated", "infotaxis_swarm_averaged", "infotaxis_swarm_averaged_space_aware"),
+    "infotaxis_swarm_averaged_apart",  # the averaged swarm as the shipped scenario flies it, its robots kept apart
+)
 # The methods that fly plume_searchers' own searches (each robot one, no formation): their settings per class.
 # infotaxis is one robot (its _n N independent ones); the infotaxis_swarm* pool their neighbours' hits.
 SEARCHES: dict[str, Callable[[str], SurgeCastConfig | InfotaxisConfig]] = {
@@ -103,7 +108,9 @@ SEARCHES: dict[str, Callable[[str], SurgeCastConfig | InfotaxisConfig]] = {
     "infotaxis_swarm_averaged": lambda kind: AVERAGED_SWARM,
     "infotaxis_swarm_averaged_space_aware": lambda kind: AVERAGED_SPACE_AWARE_SWARM,
     "infotaxis_swarm_calibrated": CALIBRATED_SWARM.__getitem__,
+    "infotaxis_swarm_averaged_apart": lambda kind: AVERAGED_SWARM,
 }
+PUSHED_APART = ("infotaxis_swarm_averaged_apart",)  # flown with plume_searchers.kept_apart (the rest: points)
 SCORED_WITH = {"surge_cast_n": "surge_cast", "surge_cast_stepwise_n": "surge_cast_stepwise", "infotaxis_n": "infotaxis"}
 # (each _n is scored from the other's run)
 METHODS = tuple(dict.fromkeys(SWARM_METHODS + PLUME_METHODS))
@@ -164,6 +171,8 @@ def fly(
         moved[:, :2] += start
         base = base.replaced(initial_positions=tuple(tuple(float(v) for v in p) for p in moved))
     if method in SEARCHES:
+        if method in PUSHED_APART:
+            base = base.replaced(controller=kept_apart(base.mission.controller))
         sc = plume_world(base.replaced(field=field, duration_s=duration_s), kind)
         default = SEARCHES[method](kind)
         if not isinstance(searcher, type(default) | None):
