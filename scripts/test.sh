@@ -13,6 +13,9 @@ selection=()
 if [[ "${1:-}" == "--fast" ]]; then selection=(-m "not ros and not nodes and not long"); shift; fi
 # Tests that start ROS processes see only this machine, on a domain of their own.
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
+# One BLAS thread per process, as every run's processes have (swarm_runtime.launcher): two pytest workers on two
+# cores whose BLAS pools spin against each other took 40 s each for two 1-2 s tests (--fast: 77 s against 30 s).
+export OPENBLAS_NUM_THREADS="${OPENBLAS_NUM_THREADS:-1}" OMP_NUM_THREADS="${OMP_NUM_THREADS:-1}" MKL_NUM_THREADS="${MKL_NUM_THREADS:-1}"
 echo "== ruff"
 .venv/bin/ruff check src tests
 .venv/bin/ruff format --check src tests
