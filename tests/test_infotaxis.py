@@ -14,6 +14,7 @@ from test_plume_methods import LIMITS, SOURCE, plume_scenario
 from conftest import SCENARIOS
 from field_server.batch import run_batch
 from field_server.experiments.plume_searchers import AVERAGED_SWARM, INFOTAXIS_SWARM, kept_apart, run_infotaxis
+from field_server.metrics import min_interagent_distance
 from swarm_agent.core import infotaxis
 from swarm_agent.core.errors import ScenarioError
 from swarm_agent.core.graph import SwarmGraph
@@ -203,14 +204,6 @@ def test_bad_infotaxis_sections_name_the_key() -> None:
         scenario_from_dict(no_wind)
 
 
-def closest_pair(positions: np.ndarray) -> np.ndarray:
-    """The distance of the closest two agents at each recorded step, (T,)."""
-    p = positions[:, :, :2]
-    d = np.linalg.norm(p[:, :, None] - p[:, None], axis=-1)
-    d[:, range(p.shape[1]), range(p.shape[1])] = np.inf
-    return d.min(axis=(1, 2))
-
-
 def test_the_shipped_swarm_infotaxis_keeps_its_robots_apart_by_their_proximity_sensors() -> None:
     """The swarm's infotaxis flies no formation, so its agents meet at the posterior's mode. The shipped scenario's
     controller.k_a adds eq. (6.3)'s push from the agents each one's proximity sensor sees (within 1.5 m) to its
@@ -223,8 +216,8 @@ def test_the_shipped_swarm_infotaxis_keeps_its_robots_apart_by_their_proximity_s
     apart = run_batch(sc)
     together = run_batch(sc.replaced(controller=dataclasses.replace(sc.mission.controller, k_a=0.0)))
     after_start = apart.time > 3.0
-    assert closest_pair(apart.positions)[after_start].min() > 0.45
-    assert closest_pair(together.positions)[after_start].min() < 0.1  # what the push prevents
+    assert min_interagent_distance(apart.positions[after_start]) > 0.45
+    assert min_interagent_distance(together.positions[after_start]) < 0.1  # what the push prevents
     plume = sc.world.field.filaments
     assert plume is not None
     assert np.linalg.norm(apart.positions[-1, :, :2].mean(axis=0) - np.array(plume.sources[0])) < 3.0

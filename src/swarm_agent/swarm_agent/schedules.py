@@ -253,7 +253,7 @@ class RealtimeSchedule:
 
     def _waits_for(self, sensor: str, stamp: int) -> None:
         """A measurement (odometry stamped ``stamp`` and its concentration) held up for want of ``sensor``: no step
-        is taken without it, so the robot holds still. Said (every 2 s) once WAITING_WARNED_AFTER measurements in a
+        is taken without it, so no command goes out. Said (every 2 s) once WAITING_WARNED_AFTER measurements in a
         row have waited: a driver that does not publish the sensor would otherwise leave the agent silent."""
         last, count = self._waiting.get(sensor, (None, 0))
         if stamp != last:

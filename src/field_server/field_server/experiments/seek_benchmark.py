@@ -25,7 +25,8 @@ stepwise form, core.stepwise_surge_cast), ``infotaxis`` and ``infotaxis_n`` (the
 core.infotaxis) and ``infotaxis_swarm`` (the swarm's agents searching by infotaxis, each pooling its
 graph neighbours' hits; scored by the centroid). Opt-in (``--methods``): ``infotaxis_swarm_averaged``, the
 swarm's infotaxis weighing four hit models at once (plume_searchers.AVERAGED_SWARM), the same by space-aware
-infotaxis' cost (``infotaxis_swarm_averaged_space_aware``), and
+infotaxis' cost (``infotaxis_swarm_averaged_space_aware``), the same with its robots kept apart as the shipped
+scenarios keep them (``infotaxis_swarm_averaged_apart``: plume_searchers.kept_apart), and
 ``infotaxis_swarm_calibrated``, the swarm's infotaxis with its hit model fitted to the class's plumes
 (plume_searchers.CALIBRATED_SWARM).
 
