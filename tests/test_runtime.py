@@ -141,7 +141,11 @@ def test_an_agent_that_dies_stops_the_run_and_is_named(tmp_path: Path) -> None:
     assert proc.returncode == 1
     assert "agent 3" in err and "SIGKILL" in err
     assert stray_node_processes() == []
-    check_bag(tmp_path / "run" / "run.mcap")
+    try:
+        check_bag(tmp_path / "run" / "run.mcap")
+    except AssertionError as exc:  # (seen once in a CI run and never again: what the recorder did, to tell why)
+        recorder_log = (tmp_path / "run" / "logs" / "recorder.log").read_text()
+        raise AssertionError(f"{exc}\nlauncher:\n{err}\nrecorder.log:\n{recorder_log}") from None
 
 
 def test_replay_while_recording_again_gives_the_same_messages_in_the_same_order(
