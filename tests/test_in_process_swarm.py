@@ -89,6 +89,14 @@ SEARCHES: dict[str, dict[str, dict] | None] = {  # each agent flies its own sear
     "surge_cast_stepwise": {"surge_cast": {"stepwise": True}},  # its classic stepwise form
     "infotaxis_space_aware": {"infotaxis": {"space_aware": True}},  # the swarm's infotaxis by Loisy & Eloy's cost
     "infotaxis_averaged": {"infotaxis": {"alternative_models": [{"diffusivity": 2.27, "lifetime_s": 2981.0, "hit_rate": 0.109}]}},
+    # with the intermittent plume's measured hit table (as scenarios/beyond/infotaxis_tables.yaml weighs it)
+    "infotaxis_tabled": {
+        "infotaxis": {
+            "alternative_models": yaml.safe_load((SCENARIOS / "beyond/infotaxis_tables.yaml").read_text())["infotaxis"][
+                "alternative_models"
+            ][2:]
+        }
+    },
 }
 
 

@@ -18,6 +18,7 @@ from conftest import ROOT
 from field_server.experiments import benchmark_fields, benchmark_scores, seek_benchmark
 from field_server.fields import ScalarField
 from swarm_agent.core.scenario import load_scenario
+from swarm_agent.core.scenario.gas_schema import HitModel
 
 SMALL = ["--count", "1", "--duration", "5"]
 
@@ -169,7 +170,7 @@ def test_a_run_that_reaches_the_source_and_leaves_it_is_reached_there_at_the_cut
     "method",
     [
         *("infotaxis_swarm_calibrated", "infotaxis_swarm_averaged", "infotaxis_swarm_averaged_space_aware"),
-        "infotaxis_swarm_averaged_apart",
+        *("infotaxis_swarm_averaged_apart", "infotaxis_swarm_tabled"),
     ],
 )
 def test_the_opt_in_swarm_infotaxis_methods_fly_when_asked(method: str) -> None:
@@ -178,8 +179,15 @@ def test_the_opt_in_swarm_infotaxis_methods_fly_when_asked(method: str) -> None:
     assert method not in seek_benchmark.DEFAULT_METHODS  # opt-in: an oracle of the class, or 2.4-2.8 times the cost
     calibrated = seek_benchmark.CALIBRATED_SWARM["filament_intermittent"]
     assert calibrated.hit_rate < seek_benchmark.INFOTAXIS_SWARM.hit_rate / 10  # the intermittent plume's rare hits
-    rates = {m.hit_rate for m in seek_benchmark.AVERAGED_SWARM.alternative_models}  # the averaged one weighs the fits
+    rates = {m.hit_rate for m in seek_benchmark.AVERAGED_SWARM.alternative_models if isinstance(m, HitModel)}  # the fits
     assert calibrated.hit_rate in rates and len(rates) == 3
+
+
+def test_every_method_has_its_colour_in_the_figures() -> None:
+    from field_server.plotting import METHOD_COLOURS
+
+    assert set(seek_benchmark.METHODS) <= set(METHOD_COLOURS)
+    assert len(set(METHOD_COLOURS.values())) == len(METHOD_COLOURS)  # and no two methods share one
 
 
 def test_the_grid_of_nine_starts_moves_the_swarm_and_keeps_the_field() -> None:

@@ -46,10 +46,13 @@ def sensor_grid() -> np.ndarray:
     return np.stack([xs.ravel(), ys.ravel()], axis=1)
 
 
-def measured_hits(kind: str, seed: int, decision_s: float, duration_s: float = DURATION_S) -> tuple[np.ndarray, int]:
-    """Per sensor the number of periods with a detection, and the number of periods, in one plume."""
+def measured_hits(
+    kind: str, seed: int, decision_s: float, duration_s: float = DURATION_S, sensors: np.ndarray | None = None
+) -> tuple[np.ndarray, int]:
+    """Per sensor (default: sensor_grid()) the number of periods with a detection, and the number of periods,
+    in one plume."""
     plume = FilamentPlume(plume_classes.plume(kind, ((0.0, 0.0),), 0.0, seed), PERIOD_S)
-    sensors = sensor_grid()
+    sensors = sensor_grid() if sensors is None else sensors
     mox = MoxResponse(plume_classes.MOX, len(sensors), PERIOD_S)
     per_period = round(decision_s / PERIOD_S)
     periods = round(duration_s / decision_s)

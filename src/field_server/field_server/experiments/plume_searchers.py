@@ -10,13 +10,15 @@ sensors, noise, the bodies' limits) the swarm's runs use, so every method meets 
 
 from __future__ import annotations
 
+import functools
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 
 from field_server.batch import run_batch
 from field_server.trajectories import Trajectories
-from swarm_agent.core.scenario import ControllerConfig, FormationScaleConfig, Scenario, checks
+from swarm_agent.core.scenario import ControllerConfig, FormationScaleConfig, Scenario, checks, load_scenario
 from swarm_agent.core.scenario.gas_schema import HitModel, InfotaxisConfig, SurgeCastConfig
 
 # The benchmark's surge-cast: core.surge_cast's defaults. field_server.experiments.plume_tuning's grid (48 combinations, seed
@@ -53,6 +55,20 @@ AVERAGED_SWARM = replace(
 # The same choosing its legs by space-aware infotaxis' cost (Loisy & Eloy 2022): on seed 1001 it reached the
 # meandering and two-source sources sooner and the intermittent one less often (docs/beyond.md, section 14).
 AVERAGED_SPACE_AWARE_SWARM = replace(AVERAGED_SWARM, space_aware=True)
+
+TABLES_SCENARIO = Path(__file__).resolve().parents[4] / "scenarios" / "beyond" / "infotaxis_tables.yaml"
+
+
+@functools.cache
+def tabled_swarm() -> InfotaxisConfig:
+    """The averaged swarm with the intermittent plume's measured hit table (field_server.experiments.hit_table,
+    seeds 3001-3003) in place of its fitted model, as scenarios/beyond/infotaxis_tables.yaml holds it: on the
+    tuning seed 1001 it ended at the intermittent source in 10 of 12 fields, the averaged swarm in 7
+    (docs/beyond.md, section 15)."""
+    info = load_scenario(TABLES_SCENARIO).mission.infotaxis
+    if info is None:
+        raise ValueError(f"{TABLES_SCENARIO} has no infotaxis section")
+    return replace(info, grid_centre=INFOTAXIS_SWARM.grid_centre)
 
 
 def kept_apart(controller: ControllerConfig) -> ControllerConfig:

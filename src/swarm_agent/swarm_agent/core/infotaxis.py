@@ -43,10 +43,11 @@ import functools
 from dataclasses import dataclass, replace
 
 import numpy as np
+from scipy.interpolate import RegularGridInterpolator
 from scipy.special import k0e
 
 from swarm_agent.core.graph import SwarmGraph
-from swarm_agent.core.scenario.gas_schema import InfotaxisConfig
+from swarm_agent.core.scenario.gas_schema import HitModel, HitTable, InfotaxisConfig
 
 EXCLUDED_LOG = -1e9  # the upwind prior's log weight of a cell downwind of the start: never a source
 EXCLUDED = 0.5 * EXCLUDED_LOG  # below this a cell is excluded (no observation raises it by 5e8 nats)
@@ -101,23 +102,51 @@ def hit_rates(
 
 
 def model_hit_rates(
-    config: InfotaxisConfig, model: tuple[float, float, float], at: np.ndarray, winds: np.ndarray, cells: np.ndarray
+    config: InfotaxisConfig, model: HitModel | HitTable, at: np.ndarray, winds: np.ndarray, cells: np.ndarray
 ) -> np.ndarray:
-    """hit_rates under one model (D, tau, R)."""
-    d, tau, rate = model
+    """hit_rates under one model: the encounter rate of the module's docstring, or a measured table."""
+    if isinstance(model, HitTable):
+        return table_hit_rates(config, model, at, winds, cells)
     speed2 = np.sum(winds**2, axis=-1)[..., None]
-    length = np.sqrt(d * tau / (1.0 + speed2 * tau / (4.0 * d)))  # lambda
+    length = np.sqrt(model.diffusivity * model.lifetime_s / (1.0 + speed2 * model.lifetime_s / (4.0 * model.diffusivity)))
     offset = at[..., None, :] - cells  # r - r0
     distance = np.maximum(np.linalg.norm(offset, axis=-1), config.sensor_radius_m)
     x = distance / length
-    log_mu = np.log(rate) + np.einsum("...gk,...k->...g", offset, winds) / (2.0 * d) + np.log(k0e(x)) - x
+    drift = np.einsum("...gk,...k->...g", offset, winds) / (2.0 * model.diffusivity)
+    log_mu = np.log(model.hit_rate) + drift + np.log(k0e(x)) - x
     return np.exp(np.minimum(log_mu, 30.0)) * config.decision_s
 
 
-def hit_models(config: InfotaxisConfig) -> list[tuple[float, float, float]]:
-    """(D, tau, R) of each model the posterior weighs: the config's own, then its alternative_models."""
-    own = (config.diffusivity, config.lifetime_s, config.hit_rate)
-    return [own, *((m.diffusivity, m.lifetime_s, m.hit_rate) for m in config.alternative_models)]
+TABLE_FLOOR = 1e-3  # a table's probabilities are kept within [this, 1 - this]: a measured 0 (or 1) of a few thousand
+# periods is a finite sample, and a single hit (or miss) must not rule a cell out for good
+
+
+def table_hit_rates(config: InfotaxisConfig, table: HitTable, at: np.ndarray, winds: np.ndarray, cells: np.ndarray) -> np.ndarray:
+    """hit_rates under a measured table: P(hit) at the offset r - r0 in the frame of the searcher's wind
+    (along: downwind, across: either side), linear between the table's offsets, its last row farther
+    downwind, TABLE_FLOOR upwind of its first row and beyond its last offset across; mu dt = -log(1 - P) per
+    ``table.period_s``, scaled to ``decision_s`` (periods independent)."""
+    speed = np.linalg.norm(winds, axis=-1, keepdims=True)
+    down = np.where(speed > 1e-9, winds / np.maximum(speed, 1e-9), np.array([1.0, 0.0]))
+    offset = at[..., None, :] - cells
+    along = np.einsum("...gk,...k->...g", offset, down)
+    across = np.abs(offset[..., 0] * down[..., None, 1] - offset[..., 1] * down[..., None, 0])
+    lo, hi = table.along_m[0], table.across_m[-1]
+    inside = np.stack([np.clip(along, lo, table.along_m[-1]), np.minimum(across, hi)], axis=-1)
+    p = _interpolator(table)(inside.reshape(-1, 2)).reshape(along.shape)
+    p = np.where((along < lo) | (across > hi), TABLE_FLOOR, p)
+    return -np.log1p(-p) * (config.decision_s / table.period_s)
+
+
+@functools.lru_cache(maxsize=16)
+def _interpolator(table: HitTable) -> RegularGridInterpolator:
+    probability = np.clip(np.array(table.probability), TABLE_FLOOR, 1.0 - TABLE_FLOOR)
+    return RegularGridInterpolator((np.array(table.along_m), np.array(table.across_m)), probability)
+
+
+def hit_models(config: InfotaxisConfig) -> list[HitModel | HitTable]:
+    """The models the posterior weighs: the config's own encounter rate, then its alternative_models."""
+    return [HitModel(config.diffusivity, config.lifetime_s, config.hit_rate), *config.alternative_models]
 
 
 @functools.lru_cache(maxsize=16)

@@ -91,6 +91,18 @@ class HitModel:
 
 
 @dataclass(frozen=True)
+class HitTable:
+    """A measured hit model (core.infotaxis.table_hit_rates): the probability of a hit in one period of
+    ``period_s`` at each offset from the source, along the mean wind (downwind positive) and across it (either
+    side alike), as field_server.experiments.hit_model measures it in a plume."""
+
+    along_m: tuple[float, ...]  # ascending [m]
+    across_m: tuple[float, ...]  # ascending from 0 [m]
+    probability: tuple[tuple[float, ...], ...]  # (along, across)
+    period_s: float = 1.0  # the period the probabilities were counted over [s]
+
+
+@dataclass(frozen=True)
 class InfotaxisConfig:
     """infotaxis: each agent moves where it expects to learn most about where the source is, on a posterior
     over a grid fed by its own hits and misses and, pooled, its graph neighbours' (core.infotaxis;
@@ -115,7 +127,7 @@ class InfotaxisConfig:
     space_aware: bool = False  # choose legs by space-aware infotaxis' cost (Loisy & Eloy 2022), not the entropy
     # more hit models the posterior weighs beside (diffusivity, lifetime_s, hit_rate), each a priori as likely:
     # the hits and misses tell which fits the plume (Bayesian model averaging; core.infotaxis)
-    alternative_models: tuple[HitModel, ...] = ()
+    alternative_models: tuple[HitModel | HitTable, ...] = ()
 
 
 @dataclass(frozen=True)

@@ -12,6 +12,7 @@ from swarm_agent.core.scenario.gas_schema import (
     MAX_WIND_SAMPLES,
     Filaments,
     HitModel,
+    HitTable,
     InfotaxisConfig,
     MoxSensor,
     PlumeSearchConfig,
@@ -168,14 +169,48 @@ def read_infotaxis(sec: Section) -> InfotaxisConfig:
     return config
 
 
-def read_hit_models(sec: Section, key: str) -> tuple[HitModel, ...]:
-    """A list of hit models, each a mapping of diffusivity, lifetime_s and hit_rate (all required)."""
-    models = []
+def read_hit_models(sec: Section, key: str) -> tuple[HitModel | HitTable, ...]:
+    """A list of hit models, each a mapping of diffusivity, lifetime_s and hit_rate (all required), or a measured
+    table: along_m, across_m, probability (and period_s)."""
+    models: list[HitModel | HitTable] = []
     for k, item in enumerate(sec.items(key, [])):
         m = Section(item, f"{sec.where(key)}[{k}]")
-        models.append(HitModel(*(m.number(name, positive=True) for name in ("diffusivity", "lifetime_s", "hit_rate"))))
+        if m.has("probability"):
+            models.append(read_hit_table(m))
+        else:
+            models.append(HitModel(*(m.number(name, positive=True) for name in ("diffusivity", "lifetime_s", "hit_rate"))))
         m.finish()
     return tuple(models)
+
+
+def read_hit_table(m: Section) -> HitTable:
+    """A measured hit table: offsets ascending (across from 0), one probability in [0, 1] per (along, across)."""
+    along, across = (read_axis(m, name) for name in ("along_m", "across_m"))
+    if across[0] < 0.0:
+        where = m.where("across_m")
+        raise ScenarioError(f"{where}: starts at {across[0]}; the offsets across the wind count from 0 (either side alike)")
+    rows = m.items("probability")
+    if len(rows) != len(along):
+        raise ScenarioError(f"{m.where('probability')}: {len(rows)} rows; one per along_m offset ({len(along)})")
+    probability = []
+    for i, row in enumerate(rows):
+        where = f"{m.where('probability')}[{i}]"
+        if not isinstance(row, list) or len(row) != len(across):
+            raise ScenarioError(f"{where}: expected {len(across)} probabilities, one per across_m offset, got {short(row)}")
+        values = tuple(read_number(v, f"{where}[{j}]", minimum=0.0) for j, v in enumerate(row))
+        if max(values) > 1.0:
+            raise ScenarioError(f"{where}: {max(values)} is a probability: at most 1")
+        probability.append(values)
+    return HitTable(along, across, tuple(probability), m.number("period_s", HitTable.period_s, positive=True))
+
+
+def read_axis(m: Section, key: str) -> tuple[float, ...]:
+    """A table's offsets: at least two, strictly ascending."""
+    values = m.items(key)
+    axis = tuple(read_number(v, f"{m.where(key)}[{k}]") for k, v in enumerate(values))
+    if len(axis) < 2 or any(b <= a for a, b in zip(axis, axis[1:], strict=False)):
+        raise ScenarioError(f"{m.where(key)}: {short(values)}: at least two offsets, strictly ascending")
+    return axis
 
 
 def read_surge_cast(sec: Section) -> SurgeCastConfig:
