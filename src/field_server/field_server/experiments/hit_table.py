@@ -7,7 +7,8 @@ likelihood instead: per plume class, on the calibration seeds (field_server.expe
 the benchmark does not fly), the share of 1-s periods with a detection at each offset of a grid of fixed MOX
 sensors from 6 m upwind to 40 m downwind of the source and 12 m to either side, finer near the source; the two
 sides averaged (the plume is symmetric about its mean wind). FILE gets, as YAML, the tables in the form a
-scenario's ``infotaxis.alternative_models`` reads them (core.infotaxis.table_hit_rates).
+scenario's ``infotaxis.alternative_models`` reads them (core.infotaxis.table_hit_rates), and FILE.png the tables
+beside the encounter rates fitted to the same classes.
 """
 
 from __future__ import annotations
@@ -20,8 +21,9 @@ import numpy as np
 import yaml
 
 from field_server.experiments import plume_classes
-from field_server.experiments.hit_model import CLASSES, SEEDS, measured_hits
-from field_server.experiments.plume_searchers import INFOTAXIS_SWARM
+from field_server.experiments.hit_model import CLASSES, SEEDS, measured_hits, predicted
+from field_server.experiments.plume_searchers import CALIBRATED_SWARM, INFOTAXIS_SWARM
+from field_server.plotting import plt
 from swarm_agent.core.scenario.gas_schema import HitTable
 
 TABLE_ALONG_M = (-6.0, -4.0, -3.0, -2.0, -1.0, -0.5, 0.0, 0.5, 1.0, 2.0, 3.0, 5.0, 7.5, 10.0, 15.0, 20.0, 30.0, 40.0)
@@ -55,6 +57,28 @@ def as_yaml(tables: dict[str, HitTable]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def plot_tables(tables: dict[str, HitTable], path: Path) -> None:
+    """Per class: the table on the wind's axis and across it 2 m and 10 m downwind (dots), beside the encounter
+    rate fitted to the class (field_server.experiments.hit_model; lines)."""
+    fig, axes = plt.subplots(1, len(tables), figsize=(4.2 * len(tables), 3.6), squeeze=False)
+    for ax, (kind, table) in zip(axes[0], tables.items(), strict=True):
+        p = np.array(table.probability)
+        along, across = np.array(table.along_m), np.array(table.across_m)
+        fine = np.linspace(along[0], along[-1], 300)
+        fitted = CALIBRATED_SWARM[kind]
+        ax.plot(along, p[:, 0], "ko", ms=4, label="measured, on the axis")
+        ax.plot(fine, predicted(fitted, np.column_stack([fine, np.zeros_like(fine)])), "k-", lw=1, label="fitted, on the axis")
+        for x, colour in ((2.0, "tab:red"), (10.0, "tab:blue")):
+            row = int(np.flatnonzero(along == x)[0])
+            ax.plot(across, p[row], "o", color=colour, ms=3, label=f"measured, {x:g} m downwind, across [m]")
+            ax.plot(across, predicted(fitted, np.column_stack([np.full_like(across, x), across])), "-", color=colour, lw=1)
+        ax.set(xlabel="offset from the source [m]", ylabel="P(hit) per period", ylim=(0, 1.02), title=kind)
+        ax.legend(fontsize=6)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="measure_hit_tables.sh", description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=Path("runs/hit_tables.yaml"))
@@ -70,12 +94,13 @@ def main(argv: list[str] | None = None) -> int:
     tables = {kind: measured_table(kind) for kind in kinds}
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(as_yaml(tables))
+    plot_tables(tables, args.out.with_suffix(".png"))
     for kind, table in tables.items():
         axis = np.array(table.probability)[:, 0]
         on_axis = zip(table.along_m, axis, strict=True)
         shown = ", ".join(f"{x:g} m {p:.2f}" for x, p in on_axis if x in (-2.0, 0.0, 2.0, 5.0, 10.0, 20.0, 40.0))
         print(f"{kind}: P(hit) on the axis: {shown}")
-    print(f"wrote {args.out}")
+    print(f"wrote {args.out} and {args.out.with_suffix('.png')}")
     return 0
 
 

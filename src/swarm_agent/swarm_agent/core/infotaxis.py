@@ -25,7 +25,9 @@ a run ends).
 One hit model rarely fits every plume (docs/beyond.md, section 11). With ``alternative_models`` the posterior
 is over (source cell, hit model) pairs, every model a priori as likely: Bayes' rule weighs each model by how
 well it predicted the hits and misses so far (Bayesian model averaging), the legs are chosen on the joint
-entropy and the mode is the source's, summed over the models.
+entropy and the mode is the source's, summed over the models. A model is an encounter rate (HitModel: D, tau, R)
+or a measured table (HitTable: P(hit) per period at offsets along and across the wind from the source,
+``table_hit_rates``; docs/beyond.md, section 15), for a plume no encounter rate fits.
 
 Swarm infotaxis pools hits (``pool_neighbours``): agent i multiplies in the observations of itself and of its
 graph neighbours j, each at j's mean position over the period, from what j shares every step anyway (its
