@@ -6,12 +6,14 @@ from __future__ import annotations
 
 import dataclasses
 import re
+from pathlib import Path
 
 import numpy as np
 import pytest
 import yaml
 
 from conftest import SCENARIOS
+from field_server.experiments import hit_table
 from field_server.experiments.plume_searchers import AVERAGED_SWARM, tabled_swarm
 from swarm_agent.core import infotaxis
 from swarm_agent.core.errors import ScenarioError
@@ -114,3 +116,20 @@ def test_bad_hit_tables_name_the_key() -> None:
         bad = dict(data, infotaxis=dict(data["infotaxis"], alternative_models=[dict(table, **change)]))
         with pytest.raises(ScenarioError, match=re.escape(message)):
             scenario_from_dict(bad)
+
+
+def test_a_measured_table_reads_back_into_a_scenario_as_it_was_measured(tmp_path: Path) -> None:
+    """field_server.experiments.hit_table on a laminar plume (30 s per calibration seed): hits on the axis
+    downwind, none upwind or far across; its YAML is what a scenario's alternative_models reads."""
+    table = hit_table.measured_table("filament_laminar", duration_s=30.0)
+    p = np.array(table.probability)
+    assert p.shape == (len(table.along_m), len(table.across_m)) and table.across_m[0] == 0.0
+    along = {x: k for k, x in enumerate(table.along_m)}
+    assert p[along[5.0], 0] > 0.8 and p[along[-2.0]].max() == 0.0 and p[along[5.0], -1] == 0.0
+    models = yaml.safe_load(hit_table.as_yaml({"filament_laminar": table}))
+    data = yaml.safe_load((SCENARIOS / "beyond/infotaxis_swarm.yaml").read_text())
+    data["infotaxis"]["alternative_models"] = models
+    read = scenario_from_dict(data).mission.infotaxis
+    assert read is not None and read.alternative_models == (table,)
+    hit_table.plot_tables({"filament_laminar": table}, tmp_path / "tables.png")
+    assert (tmp_path / "tables.png").stat().st_size > 10_000

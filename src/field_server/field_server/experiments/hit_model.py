@@ -132,9 +132,11 @@ def plot_hit_model(report: dict, path: Path) -> None:
     plt.close(fig)
 
 
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="calibrate_hit_model.sh", description=__doc__.splitlines()[0])
-    parser.add_argument("--out", type=Path, default=Path("runs/hit_model"))
+def class_options(prog: str, doc: str, out: Path, argv: list[str] | None) -> tuple[Path, list[str]] | None:
+    """The command line of the scripts that measure the plume classes: --out and --classes; None (the error
+    printed) for a class that is not one."""
+    parser = argparse.ArgumentParser(prog=prog, description=doc.splitlines()[0])
+    parser.add_argument("--out", type=Path, default=out)
     parser.add_argument(
         "--classes", default=",".join(CLASSES), help=f"comma-separated plume classes (default {','.join(CLASSES)})"
     )
@@ -143,11 +145,19 @@ def main(argv: list[str] | None = None) -> int:
     unknown = [k for k in kinds if k not in plume_classes.CLASSES]
     if unknown or not kinds:
         print(f"error: --classes among {', '.join(plume_classes.CLASSES)} ({', '.join(unknown)}?)", file=sys.stderr)
+        return None
+    return args.out, kinds
+
+
+def main(argv: list[str] | None = None) -> int:
+    options = class_options("calibrate_hit_model.sh", __doc__ or "", Path("runs/hit_model"), argv)
+    if options is None:
         return 2
+    out, kinds = options
     report = {kind: calibrate(kind) for kind in kinds}
-    args.out.mkdir(parents=True, exist_ok=True)
-    (args.out / "hit_model.json").write_text(json.dumps({"seeds": SEEDS, "classes": report}, indent=1) + "\n")
-    plot_hit_model(report, args.out / "hit_model.png")
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "hit_model.json").write_text(json.dumps({"seeds": SEEDS, "classes": report}, indent=1) + "\n")
+    plot_hit_model(report, out / "hit_model.png")
     print("| class | model | D [m^2/s] | tau [s] | R [1/s] | log-likelihood |")
     print("|---|---|---|---|---|---|")
     for kind, r in report.items():

@@ -13,15 +13,13 @@ beside the encounter rates fitted to the same classes.
 
 from __future__ import annotations
 
-import argparse
 import sys
 from pathlib import Path
 
 import numpy as np
 import yaml
 
-from field_server.experiments import plume_classes
-from field_server.experiments.hit_model import CLASSES, SEEDS, measured_hits, predicted
+from field_server.experiments.hit_model import DURATION_S, SEEDS, class_options, measured_hits, predicted
 from field_server.experiments.plume_searchers import CALIBRATED_SWARM, INFOTAXIS_SWARM
 from field_server.plotting import plt
 from swarm_agent.core.scenario.gas_schema import HitTable
@@ -30,12 +28,12 @@ TABLE_ALONG_M = (-6.0, -4.0, -3.0, -2.0, -1.0, -0.5, 0.0, 0.5, 1.0, 2.0, 3.0, 5.
 TABLE_ACROSS_M = tuple(float(y) for y in range(0, 13))  # measured on both sides, -12 to 12 m
 
 
-def measured_table(kind: str) -> HitTable:
+def measured_table(kind: str, duration_s: float = DURATION_S) -> HitTable:
     """One class's table: P(hit) per period of infotaxis' decision_s at each (along, across) offset."""
     across_both = np.array([-y for y in TABLE_ACROSS_M[:0:-1]] + list(TABLE_ACROSS_M))
     xs, ys = np.meshgrid(TABLE_ALONG_M, across_both, indexing="ij")
     sensors = np.stack([xs.ravel(), ys.ravel()], axis=1)
-    runs = [measured_hits(kind, seed, INFOTAXIS_SWARM.decision_s, sensors=sensors) for seed in SEEDS]
+    runs = [measured_hits(kind, seed, INFOTAXIS_SWARM.decision_s, duration_s, sensors) for seed in SEEDS]
     share = (np.sum([h for h, _ in runs], axis=0) / sum(n for _, n in runs)).reshape(xs.shape)
     middle = len(TABLE_ACROSS_M) - 1  # the column across = 0
     folded = 0.5 * (share[:, middle:] + share[:, middle::-1])
@@ -80,27 +78,20 @@ def plot_tables(tables: dict[str, HitTable], path: Path) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="measure_hit_tables.sh", description=__doc__.splitlines()[0])
-    parser.add_argument("--out", type=Path, default=Path("runs/hit_tables.yaml"))
-    parser.add_argument(
-        "--classes", default=",".join(CLASSES), help=f"comma-separated plume classes (default {','.join(CLASSES)})"
-    )
-    args = parser.parse_args(argv)
-    kinds = [k for k in args.classes.split(",") if k]
-    unknown = [k for k in kinds if k not in plume_classes.CLASSES]
-    if unknown or not kinds:
-        print(f"error: --classes among {', '.join(plume_classes.CLASSES)} ({', '.join(unknown)}?)", file=sys.stderr)
+    options = class_options("measure_hit_tables.sh", __doc__ or "", Path("runs/hit_tables.yaml"), argv)
+    if options is None:
         return 2
+    out, kinds = options
     tables = {kind: measured_table(kind) for kind in kinds}
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(as_yaml(tables))
-    plot_tables(tables, args.out.with_suffix(".png"))
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(as_yaml(tables))
+    plot_tables(tables, out.with_suffix(".png"))
     for kind, table in tables.items():
         axis = np.array(table.probability)[:, 0]
         on_axis = zip(table.along_m, axis, strict=True)
         shown = ", ".join(f"{x:g} m {p:.2f}" for x, p in on_axis if x in (-2.0, 0.0, 2.0, 5.0, 10.0, 20.0, 40.0))
         print(f"{kind}: P(hit) on the axis: {shown}")
-    print(f"wrote {args.out} and {args.out.with_suffix('.png')}")
+    print(f"wrote {out} and {out.with_suffix('.png')}")
     return 0
 
 
