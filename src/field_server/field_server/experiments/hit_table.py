@@ -1,5 +1,5 @@
 """Measured hit tables for infotaxis: ``scripts/measure_hit_tables.sh [--classes C1,C2] [--out FILE]``
-(docs/beyond.md, section 15). Takes about three minutes per class.
+(docs/beyond.md, section 15). Takes two to three minutes per class.
 
 No encounter-rate model fits the intermittent plume near its source (docs/beyond.md, section 14: its hits peak
 at the source itself, 0.56 of the periods, where the fitted model gives at most 0.22). A table measures the

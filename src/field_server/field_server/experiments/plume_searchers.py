@@ -63,7 +63,7 @@ TABLES_SCENARIO = Path(__file__).resolve().parents[4] / "scenarios" / "beyond" /
 def tabled_swarm() -> InfotaxisConfig:
     """The averaged swarm with the intermittent plume's measured hit table (field_server.experiments.hit_table,
     seeds 3001-3003) in place of its fitted model, as scenarios/beyond/infotaxis_tables.yaml holds it: on the
-    tuning seed 1001 it ended at the intermittent source in 10 of 12 fields, the averaged swarm in 7
+    tuning seed 1001 it ended at the intermittent source in 9 of 12 fields, the averaged swarm in 7
     (docs/beyond.md, section 15)."""
     info = load_scenario(TABLES_SCENARIO).mission.infotaxis
     if info is None:

@@ -94,7 +94,7 @@ class HitModel:
 class HitTable:
     """A measured hit model (core.infotaxis.table_hit_rates): the probability of a hit in one period of
     ``period_s`` at each offset from the source, along the mean wind (downwind positive) and across it (either
-    side alike), as field_server.experiments.hit_model measures it in a plume."""
+    side alike), as field_server.experiments.hit_table measures it in a plume."""
 
     along_m: tuple[float, ...]  # ascending [m]
     across_m: tuple[float, ...]  # ascending from 0 [m]
