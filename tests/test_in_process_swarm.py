@@ -89,6 +89,8 @@ SEARCHES: dict[str, dict[str, dict] | None] = {  # each agent flies its own sear
     "surge_cast_stepwise": {"surge_cast": {"stepwise": True}},  # its classic stepwise form
     "infotaxis_space_aware": {"infotaxis": {"space_aware": True}},  # the swarm's infotaxis by Loisy & Eloy's cost
     "infotaxis_averaged": {"infotaxis": {"alternative_models": [{"diffusivity": 2.27, "lifetime_s": 2981.0, "hit_rate": 0.109}]}},
+    # settled early (a tenth of the posterior near its mode), each agent still probes around the mode
+    "infotaxis_probing": {"infotaxis": {"probe_radius_m": 2.0, "settle_mass": 0.1}},
     # with the intermittent plume's measured hit table (as scenarios/beyond/infotaxis_tables.yaml weighs it)
     "infotaxis_tabled": {
         "infotaxis": {

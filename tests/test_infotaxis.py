@@ -78,6 +78,33 @@ def test_the_chosen_leg_is_the_least_expected_entropy_and_a_sure_posterior_is_ho
     assert settled[0] and np.allclose(wanted[0], np.array([-5.0, 2.0]) / np.hypot(5.0, 2.0))
 
 
+def test_a_settled_searcher_that_probes_flies_the_cheapest_leg_that_ends_near_the_mode() -> None:
+    """probe_radius_m: settled on a mode at itself (0.6 of the posterior; 0.4 two cells upwind), a searcher holds
+    without it, and with it flies the least expected entropy among the legs that end near the mode (all five
+    within 2 m, only "stay" within 0.5 m); one far from its mode still flies to it."""
+    posterior = np.zeros((1, len(CELLS)))
+    for cell, weight in (([0.0, 0.0], 0.6), ([-2.0, 0.0], 0.4)):
+        posterior[0, np.flatnonzero(np.all(np.isclose(CELLS, cell), axis=1))[0]] = weight
+    here = np.zeros((1, 2))
+    wanted, settled = infotaxis.choose_legs(CONFIG, posterior, here, WIND)
+    assert settled[0] and np.allclose(wanted[0], 0.0)  # at the mode: it holds
+    directions = infotaxis.legs(WIND)[0]
+    support = np.flatnonzero(posterior[0])
+    p = -np.expm1(-infotaxis.hit_rates(CONFIG, directions, np.repeat(WIND, 5, axis=0), CELLS[support]))
+    prior = posterior[0, support]
+    rho = p @ prior
+    expected = rho * entropy(prior * p) + (1 - rho) * entropy(prior * (1 - p))
+    probing = dataclasses.replace(CONFIG, probe_radius_m=2.0)
+    wanted, settled = infotaxis.choose_legs(probing, posterior, here, WIND)
+    assert settled[0] and np.allclose(wanted[0], directions[np.argmin(expected)])
+    assert np.allclose(wanted[0], [-1.0, 0.0])  # upwind, between the two hypotheses: the leg that tells them apart
+    wanted, _ = infotaxis.choose_legs(dataclasses.replace(CONFIG, probe_radius_m=0.5), posterior, here, WIND)
+    assert np.allclose(wanted[0], 0.0)  # only "stay" ends within 0.5 m
+    far = np.array([[6.0, 0.0]])  # 6 m downwind: no leg ends within 2 m of the mode
+    wanted, settled = infotaxis.choose_legs(probing, posterior, far, WIND)
+    assert settled[0] and np.allclose(wanted[0], [-1.0, 0.0])  # homing at full speed
+
+
 def test_space_aware_legs_minimise_loisy_and_eloys_cost_written_out() -> None:
     """J = log2(D + 2^(H - 1) - 1/2) expected over hit and miss, H in bits, D the mean distance in legs."""
     config = dataclasses.replace(CONFIG, space_aware=True)
@@ -187,6 +214,7 @@ def test_bad_infotaxis_sections_name_the_key() -> None:
         ({"cell_m": 0.1}, "infotaxis.cell_m: a grid of half-width 40.0 m at 0.1 m has 641601 cells"),
         ({"grid_centre": [1.0]}, "infotaxis.grid_centre: expected a list of 2 numbers"),
         ({"settle_mass": 2.0}, "infotaxis.settle_mass: 2.0 is a share of the posterior"),
+        ({"probe_radius_m": -1.0}, "infotaxis.probe_radius_m: -1.0 must be at least 0.0"),
         ({"pool": True}, "infotaxis.pool: unknown key"),
         ({"alternative_models": {"hit_rate": 1.0}}, "infotaxis.alternative_models: expected a list"),
         ({"alternative_models": [{"diffusivity": 1.0, "lifetime_s": 9.0}]}, "alternative_models[0].hit_rate: missing"),

@@ -236,6 +236,7 @@ METHOD_COLOURS = {
     "infotaxis_swarm_averaged_space_aware": "darkcyan",
     "infotaxis_swarm_averaged_apart": "olivedrab",
     "infotaxis_swarm_tabled": "mediumvioletred",
+    "infotaxis_swarm_probing": "darkgoldenrod",
 }
 
 

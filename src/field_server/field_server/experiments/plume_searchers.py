@@ -71,6 +71,16 @@ def tabled_swarm() -> InfotaxisConfig:
     return replace(info, grid_centre=INFOTAXIS_SWARM.grid_centre)
 
 
+PROBE_RADIUS_M = 2.0  # the probing swarm's: the settle radius (1 m held 17 of seed 1001's 20 meandering fields, 2 m 19)
+
+
+def probing_swarm() -> InfotaxisConfig:
+    """The tabled swarm whose settled agents keep probing within PROBE_RADIUS_M of the mode instead of holding on
+    it (core.infotaxis.choose_legs): on the tuning seed 1001 it held 19 of 20 meandering fields at 150 s, the
+    tabled swarm 16 (docs/beyond.md, section 16)."""
+    return replace(tabled_swarm(), probe_radius_m=PROBE_RADIUS_M)
+
+
 def kept_apart(controller: ControllerConfig) -> ControllerConfig:
     """``controller`` with the push that keeps own searchers apart in the shipped infotaxis scenarios (k_a = 1,
     eq. (6.3) within 0.5-1.5 m of what each robot's proximity sensor sees; core.step). The benchmark's searchers

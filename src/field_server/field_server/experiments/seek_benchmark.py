@@ -28,8 +28,9 @@ swarm's infotaxis weighing four hit models at once (plume_searchers.AVERAGED_SWA
 infotaxis' cost (``infotaxis_swarm_averaged_space_aware``), the same with its robots kept apart as the shipped
 scenarios keep them (``infotaxis_swarm_averaged_apart``: plume_searchers.kept_apart), the same with the
 intermittent plume's measured hit table in place of its fitted model (``infotaxis_swarm_tabled``:
-plume_searchers.tabled_swarm), and ``infotaxis_swarm_calibrated``, the swarm's infotaxis with its hit model
-fitted to the class's plumes (plume_searchers.CALIBRATED_SWARM).
+plume_searchers.tabled_swarm), the tabled swarm whose settled agents keep probing around the mode
+(``infotaxis_swarm_probing``: plume_searchers.probing_swarm), and ``infotaxis_swarm_calibrated``, the swarm's
+infotaxis with its hit model fitted to the class's plumes (plume_searchers.CALIBRATED_SWARM).
 
 A run succeeds when the formation's centroid (a robot) ends within 2 m of a source (the global maximum of
 a smooth field). Its arrival ratio is the time it first came within 2 m over the straight-line time at
@@ -70,6 +71,7 @@ from field_server.experiments.plume_searchers import (
     SURGE_CAST,
     SURGE_CAST_STEPWISE,
     kept_apart,
+    probing_swarm,
     run_infotaxis,
     run_surge_cast,
     tabled_swarm,
@@ -94,6 +96,7 @@ PLUME_METHODS = (
     "infotaxis_swarm_calibrated",
     "infotaxis_swarm_averaged_apart",
     "infotaxis_swarm_tabled",
+    "infotaxis_swarm_probing",
 )
 # Flown when --methods names them: the calibrated swarm is an oracle (it knows the plume's class); the averaged one
 # (and its space-aware form) cost 2.4-2.8 x the swarm's infotaxis (four models), ~20 min more of a default run
@@ -102,6 +105,7 @@ OPT_IN = (
     *("infotaxis_swarm_calibrated", "infotaxis_swarm_averaged", "infotaxis_swarm_averaged_space_aware"),
     "infotaxis_swarm_averaged_apart",  # the averaged swarm as the shipped scenario flies it, its robots kept apart
     "infotaxis_swarm_tabled",  # the averaged swarm with the intermittent plume's measured hit table (as costly)
+    "infotaxis_swarm_probing",  # the tabled swarm, its settled agents probing around the mode (as costly)
 )
 # The methods that fly plume_searchers' own searches (each robot one, no formation): their settings per class.
 # infotaxis is one robot (its _n N independent ones); the infotaxis_swarm* pool their neighbours' hits.
@@ -115,6 +119,7 @@ SEARCHES: dict[str, Callable[[str], SurgeCastConfig | InfotaxisConfig]] = {
     "infotaxis_swarm_calibrated": CALIBRATED_SWARM.__getitem__,
     "infotaxis_swarm_averaged_apart": lambda kind: AVERAGED_SWARM,
     "infotaxis_swarm_tabled": lambda kind: tabled_swarm(),
+    "infotaxis_swarm_probing": lambda kind: probing_swarm(),
 }
 PUSHED_APART = ("infotaxis_swarm_averaged_apart",)  # flown with plume_searchers.kept_apart (the rest: points)
 SCORED_WITH = {"surge_cast_n": "surge_cast", "surge_cast_stepwise_n": "surge_cast_stepwise", "infotaxis_n": "infotaxis"}

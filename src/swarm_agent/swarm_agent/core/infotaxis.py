@@ -20,7 +20,10 @@ standing on it; ``Outcomes`` carries the term for a searcher that has one, as in
 docs/beyond.md, section 10). With ``space_aware`` the cost is Loisy & Eloy's J instead (``space_aware_cost``,
 distances in legs). Once ``settle_mass`` of the posterior lies within ``settle_radius_m`` of its mode, the
 searcher flies to the mode and stays there while that holds (our stopping rule: the benchmark scores where
-a run ends).
+a run ends). With ``probe_radius_m`` it keeps probing instead: of the legs that end within that distance of
+the mode it flies the one of least cost, and homes only when none does. A posterior can settle on a mode
+short of the source (a plume denser than its model says it should be there, seen by searchers that stand
+still); a leg upwind of such a mode meets the hits that refute it (docs/beyond.md, section 16).
 
 One hit model rarely fits every plume (docs/beyond.md, section 11). With ``alternative_models`` the posterior
 is over (source cell, hit model) pairs, every model a priori as likely: Bayes' rule weighs each model by how
@@ -237,7 +240,8 @@ def step(
 def choose_legs(
     config: InfotaxisConfig, posterior: np.ndarray, positions: np.ndarray, winds: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Each searcher's next leg velocity (N, 2): the least expected entropy (eq. 2 of the paper), or the mode.
+    """Each searcher's next leg velocity (N, 2): the least expected entropy (eq. 2 of the paper), or, settled,
+    the mode (with ``probe_radius_m``, the least of the legs that end near it).
 
     ``posterior`` (N, H) over ``support(config)``. Over the hypotheses a searcher still gives weight (the rest
     add nothing to either outcome), the entropy of the posterior after outcome o, w = P P(o | h) normalised by
@@ -261,8 +265,8 @@ def choose_legs(
             expected[i] = space_aware_cost(outcomes, moves)
         else:
             expected[i] = expected_entropy(outcomes)
-    choice = np.argmin(expected, axis=1)
-    wanted = config.speed * directions[np.arange(len(positions)), choice]
+    rows = np.arange(len(positions))
+    wanted = config.speed * directions[rows, np.argmin(expected, axis=1)]
     where, over = grid(config), marginal(config, posterior)
     mode = where[np.argmax(over, axis=1)]  # (N, 2)
     near = np.linalg.norm(where[None, :, :] - mode[:, None, :], axis=-1) <= config.settle_radius_m
@@ -270,6 +274,10 @@ def choose_legs(
     to_mode = mode - positions
     distance = np.linalg.norm(to_mode, axis=1, keepdims=True)
     homing = to_mode / np.maximum(distance, 1e-9) * np.minimum(config.speed, distance / config.decision_s)
+    if config.probe_radius_m > 0.0:  # settled, the cheapest leg that ends near the mode (none there: home)
+        inside = np.linalg.norm(ends - mode[:, None, :], axis=-1) <= config.probe_radius_m  # (N, 5)
+        probe = config.speed * directions[rows, np.argmin(np.where(inside, expected, np.inf), axis=1)]
+        homing = np.where(inside.any(axis=1)[:, None], probe, homing)
     return np.where(settled[:, None], homing, wanted), settled
 
 

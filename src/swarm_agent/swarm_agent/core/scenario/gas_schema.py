@@ -122,6 +122,9 @@ class InfotaxisConfig:
     wind_time_s: float = 20.0  # the anemometer's averaging time [s]
     settle_mass: float = 0.5
     settle_radius_m: float = 2.0
+    # settled, a searcher keeps choosing legs by their cost among those that end this close to the mode [m]; with
+    # none there, or 0, it flies to the mode and holds (core.infotaxis.choose_legs)
+    probe_radius_m: float = 0.0
     upwind_prior: bool = True  # the prior: uniform over the cells upwind of the agent at its first reading
     pool_neighbours: bool = True  # pool the graph neighbours' hits and misses (False: each agent alone)
     space_aware: bool = False  # choose legs by space-aware infotaxis' cost (Loisy & Eloy 2022), not the entropy

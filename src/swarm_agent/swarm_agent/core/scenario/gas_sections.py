@@ -150,6 +150,7 @@ def read_infotaxis(sec: Section) -> InfotaxisConfig:
         wind_time_s=sec.number("wind_time_s", d.wind_time_s, positive=True),
         settle_mass=sec.number("settle_mass", d.settle_mass, positive=True),
         settle_radius_m=sec.number("settle_radius_m", d.settle_radius_m, positive=True),
+        probe_radius_m=sec.number("probe_radius_m", d.probe_radius_m, minimum=0.0),
         upwind_prior=sec.flag("upwind_prior", d.upwind_prior),
         pool_neighbours=sec.flag("pool_neighbours", d.pool_neighbours),
         space_aware=sec.flag("space_aware", d.space_aware),
