@@ -63,14 +63,19 @@ def entropy(weights: np.ndarray) -> np.ndarray:
     return -np.sum(q * np.log(q), axis=-1)
 
 
+def expected_entropy_written_out(prior: np.ndarray, cells: np.ndarray, ends: np.ndarray) -> np.ndarray:
+    """Eq. 2 without its found term, for a searcher's five leg ends under WIND: sum over hit and miss of
+    P(outcome) S(posterior | outcome), ``prior`` (A,) over ``cells`` (A, 2)."""
+    p = -np.expm1(-infotaxis.hit_rates(CONFIG, ends, np.repeat(WIND, 5, axis=0), cells))
+    rho = p @ prior
+    return rho * entropy(prior * p) + (1 - rho) * entropy(prior * (1 - p))
+
+
 def test_the_chosen_leg_is_the_least_expected_entropy_and_a_sure_posterior_is_homed_on() -> None:
     posterior = np.full((1, len(CELLS)), 1.0 / len(CELLS))
     wanted, settled = infotaxis.choose_legs(CONFIG, posterior, np.zeros((1, 2)), WIND)
     directions = infotaxis.legs(WIND)[0]
-    ends = CONFIG.speed * CONFIG.decision_s * directions
-    p = -np.expm1(-infotaxis.hit_rates(CONFIG, ends, np.repeat(WIND, 5, axis=0), CELLS))
-    rho = p @ posterior[0]
-    expected = rho * entropy(posterior * p) + (1 - rho) * entropy(posterior * (1 - p))
+    expected = expected_entropy_written_out(posterior[0], CELLS, CONFIG.speed * CONFIG.decision_s * directions)
     assert np.allclose(wanted[0], directions[np.argmin(expected)]) and not settled[0]
     sure = np.zeros((1, len(CELLS)))
     sure[0, np.flatnonzero(np.all(np.isclose(CELLS, [-5.0, 2.0]), axis=1))[0]] = 1.0
@@ -90,10 +95,7 @@ def test_a_settled_searcher_that_probes_flies_the_cheapest_leg_that_ends_near_th
     assert settled[0] and np.allclose(wanted[0], 0.0)  # at the mode: it holds
     directions = infotaxis.legs(WIND)[0]
     support = np.flatnonzero(posterior[0])
-    p = -np.expm1(-infotaxis.hit_rates(CONFIG, directions, np.repeat(WIND, 5, axis=0), CELLS[support]))
-    prior = posterior[0, support]
-    rho = p @ prior
-    expected = rho * entropy(prior * p) + (1 - rho) * entropy(prior * (1 - p))
+    expected = expected_entropy_written_out(posterior[0, support], CELLS[support], directions)  # legs of 1 m
     probing = dataclasses.replace(CONFIG, probe_radius_m=2.0)
     wanted, settled = infotaxis.choose_legs(probing, posterior, here, WIND)
     assert settled[0] and np.allclose(wanted[0], directions[np.argmin(expected)])
