@@ -1,6 +1,6 @@
 """Infotaxis in its paper's grid world (field_server.experiments.infotaxis_gridworld; docs/beyond.md,
 section 10): the model's numbers, the costs of core.infotaxis against a direct transcription of their
-equations, and the arrival times against the published near-optimal one."""
+equations, and the arrival times against OTTO's evaluation of the same world and the near-optimal policy."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ import pytest
 from scipy.special import k0
 from scipy.stats import poisson
 
-from field_server.experiments.infotaxis_gridworld import PUBLISHED, GridWorld, evaluate, main
+from field_server.experiments.infotaxis_gridworld import OPTIMUM, POLICIES, REFERENCES, GridWorld, Search, evaluate, main
 from swarm_agent.core.infotaxis import Outcomes, expected_entropy, space_aware_cost
 
 
@@ -69,18 +69,32 @@ def test_the_costs_are_their_equations_written_out() -> None:
     assert space_aware_cost(outcomes, distances) == pytest.approx(by_hand, rel=1e-12)
 
 
-def test_space_aware_infotaxis_arrives_within_ten_percent_of_the_published_optimum_and_infotaxis_later() -> None:
-    """No policy beats the optimum on average (7.15 steps, OTTO, 1-D, L = 2, I = 2): space-aware infotaxis,
-    which Loisy & Eloy find near-optimal, must land just above it; a mean below it would mean our world is
-    not theirs. Infotaxis, suboptimal, later; both almost surely arrive."""
+def test_a_searcher_certain_of_the_source_beside_it_steps_onto_it() -> None:
+    """Once the posterior is certain every move leaves it so: stepping onto the source and stepping away both
+    cost 0 in eq. 2, and the tie goes to the move that finds it (without that, 1.1 % of 1-D episodes went back
+    and forth beside the source for good)."""
     world = GridWorld(1, 2.0, 2.0)
-    optimum = PUBLISHED[(1, 2.0, 2.0)].mean_arrival_steps
+    n = world.cells_per_axis()
+    search = Search(world, n)
+    posterior = np.zeros(n)
+    posterior[n - 1] = 1.0
+    assert search.choose(posterior, (n - 2,), POLICIES["infotaxis"]) == (n - 1,)  # (n - 3 is the first move)
+
+
+def test_infotaxis_agrees_with_ottos_evaluation_and_space_aware_lands_just_above_the_optimum() -> None:
+    """1-D, L = 2, I = 2: infotaxis within 10 % of OTTO's mean arrival (or in its interval), no episode failing
+    and never arriving within 10 % as rarely (without the tie rule: 3 of these 300 fail, 1.2e-5); space-aware infotaxis, which Loisy & Eloy find near-optimal, just above the optimum (7.15 steps),
+    never below it (that would mean our world is not theirs), and sooner than infotaxis."""
+    world = GridWorld(1, 2.0, 2.0)
+    info = evaluate(world, "infotaxis", 300, seed=5)
+    otto = REFERENCES[(1, 2.0, 2.0, "infotaxis")]
+    assert otto.agrees(info)["mean_arrival_steps"] and info["failed_episodes"] == 0  # OTTO: none of 16000
+    assert info["p_never_arrives"] == pytest.approx(otto.p_never_arrives, rel=0.1)
+    optimum = OPTIMUM[(1, 2.0, 2.0)].mean_arrival_steps
     aware = evaluate(world, "space_aware", 300, seed=5)
     lo, hi = aware["mean_arrival_interval"]
     assert lo < optimum * 1.1 and hi > optimum  # the optimum's +10 % band and the interval meet
-    assert aware["p_never_arrives"] < 1e-4
-    info = evaluate(world, "infotaxis", 300, seed=5)
-    assert info["mean_arrival_interval"][0] > hi and info["p_never_arrives"] < 1e-4
+    assert aware["p_never_arrives"] < 1e-6 and info["mean_arrival_interval"][0] > hi
 
 
 def test_the_command_writes_the_table(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

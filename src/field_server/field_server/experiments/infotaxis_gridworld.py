@@ -3,7 +3,8 @@
 against its papers, not a swarm method: it does not fly through core.step, but its choices are made by the
 functions the swarm's infotaxis uses (core.infotaxis.Outcomes, expected_entropy, space_aware_cost).
 
-``scripts/reproduce_infotaxis.sh [--episodes N] [--out DIR]`` writes the table of docs/beyond.md, section 10.
+``scripts/reproduce_infotaxis.sh [--episodes N] [--out DIR]`` writes the table of docs/beyond.md, section 10: ours
+beside OTTO's evaluation of the same world and policy (REFERENCES), and whether each figure agrees.
 
 The world (Loisy & Eloy, section 2; the OTTO package's documentation states the same):
 - an n-dimensional grid of cells (n = 1 or 2 here); the searcher starts at its centre and each step moves to
@@ -18,10 +19,15 @@ The world (Loisy & Eloy, section 2; the OTTO package's documentation states the 
   prediction, sum_x P(h | x) p(x); the episode's chance of finding the source on step t is P(T >= t) p(x_t),
   and it goes on until P(T > t) < 1e-6, or fails (a step budget, or the searcher going back and forth more than
   8 times). The mean arrival time is E[T] of the episodes that end, the probability of never arriving the
-  episodes' mean P(T > t_end) over all.
+  episodes' mean P(T > t_end) over all;
+- ties: moves whose costs lie within 1e-10 of the least are tied, and the one likeliest to find the source wins
+  (then the first). Infotaxis needs it: once the posterior is certain, every move leaves it certain, so
+  stepping onto the source and stepping away both cost 0 (eq. 2); OTTO breaks that tie the same way (a sure
+  find costs -1e-10 there). Without it 1.1 % of 1-D episodes went back and forth beside the source, for good.
 
 Sizes as OTTO sets them: H = ceil(mu(1) + sqrt(mu(1))) + 1 outcomes; the grid is the smallest whose ball holds
-all but 1e-3 of p0 for every h0; the step budget 4 N in 1-D, else 5 10^n L (mu(1) >= 1).
+all but 1e-3 of p0 for every h0; the step budget 4 N in 1-D, else 5 10^n L, divided by sqrt(mu(L)) where
+mu(L) < 1 (10 N^n where mu(L) < 1e-3).
 """
 
 from __future__ import annotations
@@ -42,6 +48,7 @@ from swarm_agent.core.infotaxis import Outcomes, expected_entropy, space_aware_c
 
 STOP_P = 1e-6  # an episode ends once the source has been found with probability 1 - STOP_P
 STUCK_REPEATS = 8  # more back-and-forth moves than this in a row: stuck, a failure
+TIE = 1e-10  # moves whose costs differ by less are tied (OTTO's EPSILON_CHOICE): the likeliest to find the source wins
 
 Policy = Callable[[Outcomes, np.ndarray], np.ndarray]  # (outcomes, distances (K, A) in moves) -> cost (K,)
 POLICIES: dict[str, Policy] = {  # what each move is worth: the least wins
@@ -103,7 +110,12 @@ class GridWorld:
         return 2 * int(math.ceil(radius)) + 1
 
     def step_budget(self, n: int) -> int:
-        return 4 * n if self.dims == 1 else int(round(5 * 10**self.dims * self.size))
+        if self.dims == 1:
+            return 4 * n
+        at_size = float(self.mean_hits(np.array(self.size)))  # the mean hits one L from the source
+        if at_size < 1e-3:
+            return 10 * n**self.dims
+        return int(round(5 * 10**self.dims * self.size / math.sqrt(min(at_size, 1.0))))
 
 
 class Search:
@@ -143,7 +155,9 @@ class Search:
             found[k] = alive == self.flat(e)
         outcomes = Outcomes.of(prior, likelihoods, log_likelihoods, found)
         distances = np.stack([self.window(self.manhattan, e)[alive] for e in ends])
-        return ends[int(np.argmin(policy(outcomes, distances)))]
+        cost = policy(outcomes, distances)
+        tied = np.flatnonzero(cost <= cost.min() + TIE)
+        return ends[int(tied[np.argmax(outcomes.found[tied])])]
 
     def episode(self, policy: Policy, rng: np.random.Generator) -> tuple[float, float]:
         """One search: (E[T] over its outcomes given it ends, P(it never ends))."""
@@ -186,6 +200,7 @@ def evaluate(world: GridWorld, policy: str, episodes: int, seed: int) -> dict:
     weights = 1.0 - never
     mean = float(np.sum(weights * arrival) / np.sum(weights))
     half = 1.96 * float(np.std(arrival, ddof=1)) / math.sqrt(episodes)
+    never_half = 1.96 * float(np.std(never, ddof=1)) / math.sqrt(episodes)
     return {
         "dims": world.dims,
         "size": world.size,
@@ -197,22 +212,62 @@ def evaluate(world: GridWorld, policy: str, episodes: int, seed: int) -> dict:
         "hit_outcomes": world.outcomes,
         "mean_arrival_steps": mean,
         "mean_arrival_interval": [mean - half, mean + half],
+        "failed_episodes": int(np.sum(never >= STOP_P)),  # stuck or out of steps
         "p_never_arrives": float(np.mean(never)),
-        "p_never_arrives_upper_95": float(np.mean(never) + 1.96 * np.std(never, ddof=1) / math.sqrt(episodes)),
+        "p_never_arrives_lower_95": float(max(np.mean(never) - never_half, 0.0)),
+        "p_never_arrives_upper_95": float(np.mean(never) + never_half),
     }
 
 
 @dataclass(frozen=True)
-class Published:
-    policy: str
+class Reference:
+    """A figure from outside this project for one world and policy: the mean arrival [steps] with its 95 %
+    interval, and the probability of never arriving with its own (None where the source gives none)."""
+
+    source: str
     mean_arrival_steps: float
-    p_never_arrives_below: float
+    mean_arrival_interval: tuple[float, float] | None
+    p_never_arrives: float | None
+    p_never_arrives_interval: tuple[float, float] | None
+    failed: str | None = None  # its failed episodes (stuck or out of steps), "k / episodes"
+
+    def agrees(self, row: dict) -> dict[str, bool]:
+        """Whether ``row`` (an ``evaluate`` result) meets each of this reference's figures: within 10 % of it, or
+        the two 95 % intervals overlap (docs/beyond.md, section 10)."""
+        checks = {
+            "mean_arrival_steps": agreeing(
+                row["mean_arrival_steps"], row["mean_arrival_interval"], self.mean_arrival_steps, self.mean_arrival_interval
+            )
+        }
+        if self.p_never_arrives is not None:
+            ours = (row["p_never_arrives_lower_95"], row["p_never_arrives_upper_95"])
+            checks["p_never_arrives"] = agreeing(
+                row["p_never_arrives"], ours, self.p_never_arrives, self.p_never_arrives_interval
+            )
+        return checks
 
 
-# The published values reachable from here (OTTO's README, for the world of its learn defaults: the near-optimal
-# policy its deep reinforcement learning reaches). No policy can arrive sooner on average, so a method's mean
-# below it (beyond its interval) would mean our world differs from the paper's.
-PUBLISHED = {(1, 2.0, 2.0): Published("optimal (near-optimal deep RL, OTTO's README)", 7.15, 1e-6)}
+def agreeing(ours: float, our_interval: tuple[float, float], theirs: float, their_interval: tuple[float, float] | None) -> bool:
+    lo, hi = their_interval if their_interval is not None else (theirs, theirs)
+    return abs(ours - theirs) <= 0.1 * abs(theirs) or (our_interval[0] <= hi and lo <= our_interval[1])
+
+
+# OTTO's own evaluation: Loisy & Eloy's package (github.com/C0PEP0D/otto, commit 1467029), otto/evaluate/evaluate.py
+# with its defaults but for the world and the policy (POLICY 0: infotaxis, 1: space-aware infotaxis), run on this
+# machine on 2026-12-24: episodes until the mean's error is below 1 %. Its printed mean and 95 % half-width; P(never)
+# and its interval from its per-episode p_not_found (docs/figures/infotaxis_gridworld/otto: its statistics and
+# parameters, and summary.json, what was drawn from its per-episode monitoring file). Their tables and
+# dataset are not reachable from here; this is the code that made them.
+OTTO = "OTTO's evaluate.py (Loisy & Eloy's code, commit 1467029), run here"
+REFERENCES = {
+    (1, 2.0, 2.0, "infotaxis"): Reference(OTTO, 13.042, (12.893, 13.191), 1.985e-7, (1.947e-7, 2.024e-7), "0 / 16000"),
+    (1, 2.0, 2.0, "space_aware"): Reference(OTTO, 7.294, (7.218, 7.370), 2.081e-7, (2.042e-7, 2.121e-7), "0 / 16000"),
+    (2, 1.0, 1.0, "infotaxis"): Reference(OTTO, 14.022, (13.747, 14.297), 1.675e-4, (0.629e-4, 2.721e-4), "18 / 6400"),
+    (2, 1.0, 1.0, "space_aware"): Reference(OTTO, 13.542, (13.286, 13.798), 4.257e-7, (4.002e-7, 4.513e-7), "1 / 6400"),
+}
+# The near-optimal policy of OTTO's README for the world of its learn defaults (deep reinforcement learning): no
+# policy can arrive sooner on average, so a mean below it (beyond its interval) would mean our world is not theirs.
+OPTIMUM = {(1, 2.0, 2.0): Reference("optimal (near-optimal deep RL, OTTO's README)", 7.15, None, None, None)}
 SETTINGS = ((1, 2.0, 2.0), (2, 1.0, 1.0))
 
 
@@ -225,20 +280,26 @@ def main(argv: list[str] | None = None) -> int:
     if args.episodes < 2:
         parser.error("--episodes must be at least 2 (the interval needs two)")
     rows = [evaluate(GridWorld(*s), p, args.episodes, args.seed) for s in SETTINGS for p in POLICIES]
-    args.out.mkdir(parents=True, exist_ok=True)
-    (args.out / "infotaxis_gridworld.json").write_text(
-        json.dumps({"rows": rows, "published": {str(k): asdict(v) for k, v in PUBLISHED.items()}}, indent=1)
-    )
-    print("| n | L | I | policy | mean arrival [steps] (95 %) | P(never) | published (same world) |")
-    print("|---|---|---|---|---|---|---|")
     for r in rows:
-        ref = PUBLISHED.get((r["dims"], r["size"], r["intensity"]))
-        cite = f"{ref.policy}: {ref.mean_arrival_steps}" if ref else "not reachable here"
+        ref = REFERENCES.get((r["dims"], r["size"], r["intensity"], r["policy"]))
+        r["reference"] = {**asdict(ref), "agrees": ref.agrees(r)} if ref else None
+    args.out.mkdir(parents=True, exist_ok=True)
+    optimum = {str(k): asdict(v) for k, v in OPTIMUM.items()}
+    (args.out / "infotaxis_gridworld.json").write_text(json.dumps({"rows": rows, "optimum": optimum}, indent=1))
+    header = ("n", "L", "I", "policy", "mean arrival [steps] (95 %)", "P(never) (95 %), failed")
+    print("| " + " | ".join((*header, "OTTO, same world: mean; P(never), failed", "agrees")) + " |")
+    print("|---|---|---|---|---|---|---|---|")
+    for r in rows:
         lo, hi = r["mean_arrival_interval"]
         mean = f"{r['mean_arrival_steps']:.2f} ({lo:.2f}-{hi:.2f})"
-        print(
-            f"| {r['dims']} | {r['size']:g} | {r['intensity']:g} | {r['policy']} | {mean} | {r['p_never_arrives']:.1e} | {cite} |"
-        )
+        never = f"{r['p_never_arrives']:.1e} ({r['p_never_arrives_lower_95']:.1e}-{r['p_never_arrives_upper_95']:.1e})"
+        never += f", {r['failed_episodes']} / {r['episodes']}"
+        ref = r["reference"]
+        cite, agrees = "not measured", "-"
+        if ref is not None:
+            cite = f"{ref['mean_arrival_steps']:.2f}; {ref['p_never_arrives']:.1e}, {ref['failed']}"
+            agrees = ", ".join(f"{k}: {'yes' if v else 'NO'}" for k, v in ref["agrees"].items())
+        print(f"| {r['dims']} | {r['size']:g} | {r['intensity']:g} | {r['policy']} | {mean} | {never} | {cite} | {agrees} |")
     return 0
 
 
