@@ -91,6 +91,8 @@ SEARCHES: dict[str, dict[str, dict] | None] = {  # each agent flies its own sear
     "infotaxis_averaged": {"infotaxis": {"alternative_models": [{"diffusivity": 2.27, "lifetime_s": 2981.0, "hit_rate": 0.109}]}},
     # settled early (a tenth of the posterior near its mode), each agent still probes around the mode
     "infotaxis_probing": {"infotaxis": {"probe_radius_m": 2.0, "settle_mass": 0.1}},
+    # the same on the complete graph: every agent hears (and pools) every other (docs/beyond.md, section 17)
+    "infotaxis_probing_complete": {"infotaxis": {"probe_radius_m": 2.0, "settle_mass": 0.1}, "graph": {"generator": "complete"}},
     # with the intermittent plume's measured hit table (as scenarios/beyond/infotaxis_tables.yaml weighs it)
     "infotaxis_tabled": {
         "infotaxis": {
@@ -115,6 +117,7 @@ def test_a_search_of_its_own_flown_by_the_nodes_equals_the_batch_run(tmp_path: P
     change = SEARCHES[search]
     if change is not None and "infotaxis" in change:
         data["infotaxis"] |= change["infotaxis"]
+        data |= {key: value for key, value in change.items() if key != "infotaxis"}
     elif change is not None:
         del data["infotaxis"]
         data |= change

@@ -41,6 +41,15 @@ def test_generated_graphs_are_undirected_connected_and_as_asked() -> None:
     assert graph.is_connected(delaunay) and graph.assumption_1_violations(delaunay, points) == []
     ring = graph.adjacency(10, generators.ring_edges(10))
     assert ring.sum(axis=1).tolist() == [2] * 10 and graph.is_connected(ring)
+    complete = graph.adjacency(7, generators.complete_edges(7))
+    assert complete.sum() == 7 * 6 and np.array_equal(complete, 1 - np.eye(7))  # every pair, no self-loop
+
+
+def test_a_scenario_on_the_complete_graph_links_every_pair() -> None:
+    data = yaml.safe_load((SCENARIOS / "beyond" / "infotaxis_swarm.yaml").read_text())
+    data["graph"] = {"generator": "complete"}
+    edges = scenario_from_dict(data).mission.edges
+    assert sorted(edges) == [(i, j) for i in range(1, 8) for j in range(i + 1, 8)]
 
 
 def swarm_100() -> dict[str, Any]:

@@ -171,6 +171,7 @@ def test_a_run_that_reaches_the_source_and_leaves_it_is_reached_there_at_the_cut
     [
         *("infotaxis_swarm_calibrated", "infotaxis_swarm_averaged", "infotaxis_swarm_averaged_space_aware"),
         *("infotaxis_swarm_averaged_apart", "infotaxis_swarm_tabled", "infotaxis_swarm_probing"),
+        "infotaxis_swarm_probing_complete",
     ],
 )
 def test_the_opt_in_swarm_infotaxis_methods_fly_when_asked(method: str) -> None:

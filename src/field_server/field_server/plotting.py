@@ -237,6 +237,7 @@ METHOD_COLOURS = {
     "infotaxis_swarm_averaged_apart": "olivedrab",
     "infotaxis_swarm_tabled": "mediumvioletred",
     "infotaxis_swarm_probing": "darkgoldenrod",
+    "infotaxis_swarm_probing_complete": "peru",
 }
 
 

@@ -18,7 +18,7 @@ import numpy as np
 
 from field_server.batch import run_batch
 from field_server.trajectories import Trajectories
-from swarm_agent.core.scenario import ControllerConfig, FormationScaleConfig, Scenario, checks, load_scenario
+from swarm_agent.core.scenario import ControllerConfig, FormationScaleConfig, Scenario, checks, generators, load_scenario
 from swarm_agent.core.scenario.gas_schema import HitModel, InfotaxisConfig, SurgeCastConfig
 
 # The benchmark's surge-cast: core.surge_cast's defaults. field_server.experiments.plume_tuning's grid (48 combinations, seed
@@ -79,6 +79,12 @@ def probing_swarm() -> InfotaxisConfig:
     it (core.infotaxis.choose_legs): on the tuning seed 1001 it held 19 of 20 meandering fields at 150 s, the
     tabled swarm 16 (docs/beyond.md, section 16)."""
     return replace(tabled_swarm(), probe_radius_m=PROBE_RADIUS_M)
+
+
+def heard_by_all(scenario: Scenario) -> Scenario:
+    """``scenario`` on the complete graph (core.scenario.generators.complete_edges): each agent hears every other,
+    so the swarm's infotaxis pools every agent's hits (docs/beyond.md, section 17)."""
+    return scenario.replaced(edges=tuple(generators.complete_edges(len(scenario.world.initial_positions))))
 
 
 def kept_apart(controller: ControllerConfig) -> ControllerConfig:

@@ -29,8 +29,10 @@ infotaxis' cost (``infotaxis_swarm_averaged_space_aware``), the same with its ro
 scenarios keep them (``infotaxis_swarm_averaged_apart``: plume_searchers.kept_apart), the same with the
 intermittent plume's measured hit table in place of its fitted model (``infotaxis_swarm_tabled``:
 plume_searchers.tabled_swarm), the tabled swarm whose settled agents keep probing around the mode
-(``infotaxis_swarm_probing``: plume_searchers.probing_swarm), and ``infotaxis_swarm_calibrated``, the swarm's
-infotaxis with its hit model fitted to the class's plumes (plume_searchers.CALIBRATED_SWARM).
+(``infotaxis_swarm_probing``: plume_searchers.probing_swarm), the same on the complete graph, every agent pooling
+every agent's hits (``infotaxis_swarm_probing_complete``: plume_searchers.heard_by_all), and
+``infotaxis_swarm_calibrated``, the swarm's infotaxis with its hit model fitted to the class's plumes
+(plume_searchers.CALIBRATED_SWARM).
 
 A run succeeds when the formation's centroid (a robot) ends within 2 m of a source (the global maximum of
 a smooth field). Its arrival ratio is the time it first came within 2 m over the straight-line time at
@@ -70,6 +72,7 @@ from field_server.experiments.plume_searchers import (
     INFOTAXIS_SWARM,
     SURGE_CAST,
     SURGE_CAST_STEPWISE,
+    heard_by_all,
     kept_apart,
     probing_swarm,
     run_infotaxis,
@@ -97,6 +100,7 @@ PLUME_METHODS = (
     "infotaxis_swarm_averaged_apart",
     "infotaxis_swarm_tabled",
     "infotaxis_swarm_probing",
+    "infotaxis_swarm_probing_complete",
 )
 # Flown when --methods names them: the calibrated swarm is an oracle (it knows the plume's class); the averaged one
 # (and its space-aware form) cost 2.4-2.8 x the swarm's infotaxis (four models), ~20 min more of a default run
@@ -106,6 +110,7 @@ OPT_IN = (
     "infotaxis_swarm_averaged_apart",  # the averaged swarm as the shipped scenario flies it, its robots kept apart
     "infotaxis_swarm_tabled",  # the averaged swarm with the intermittent plume's measured hit table (as costly)
     "infotaxis_swarm_probing",  # the tabled swarm, its settled agents probing around the mode (as costly)
+    "infotaxis_swarm_probing_complete",  # the probing swarm on the complete graph (1.6 x as costly)
 )
 # The methods that fly plume_searchers' own searches (each robot one, no formation): their settings per class.
 # infotaxis is one robot (its _n N independent ones); the infotaxis_swarm* pool their neighbours' hits.
@@ -120,8 +125,12 @@ SEARCHES: dict[str, Callable[[str], SurgeCastConfig | InfotaxisConfig]] = {
     "infotaxis_swarm_averaged_apart": lambda kind: AVERAGED_SWARM,
     "infotaxis_swarm_tabled": lambda kind: tabled_swarm(),
     "infotaxis_swarm_probing": lambda kind: probing_swarm(),
+    "infotaxis_swarm_probing_complete": lambda kind: probing_swarm(),
 }
-PUSHED_APART = ("infotaxis_swarm_averaged_apart",)  # flown with plume_searchers.kept_apart (the rest: points)
+BASE_CHANGES: dict[str, Callable[[Scenario], Scenario]] = {  # the methods that fly a changed base mission
+    "infotaxis_swarm_averaged_apart": lambda base: base.replaced(controller=kept_apart(base.mission.controller)),
+    "infotaxis_swarm_probing_complete": heard_by_all,  # (the rest: points, on the base mission's graph)
+}
 SCORED_WITH = {"surge_cast_n": "surge_cast", "surge_cast_stepwise_n": "surge_cast_stepwise", "infotaxis_n": "infotaxis"}
 # (each _n is scored from the other's run)
 METHODS = tuple(dict.fromkeys(SWARM_METHODS + PLUME_METHODS))
@@ -182,8 +191,8 @@ def fly(
         moved[:, :2] += start
         base = base.replaced(initial_positions=tuple(tuple(float(v) for v in p) for p in moved))
     if method in SEARCHES:
-        if method in PUSHED_APART:
-            base = base.replaced(controller=kept_apart(base.mission.controller))
+        if method in BASE_CHANGES:
+            base = BASE_CHANGES[method](base)
         sc = plume_world(base.replaced(field=field, duration_s=duration_s), kind)
         default = SEARCHES[method](kind)
         if not isinstance(searcher, type(default) | None):

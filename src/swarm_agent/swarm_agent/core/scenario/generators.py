@@ -12,7 +12,7 @@ import numpy as np
 from scipy.spatial import Delaunay, cKDTree
 
 FORMATIONS = ("triangular_lattice", "square_lattice", "ring")
-GRAPHS = ("knn", "delaunay", "ring", "radius")
+GRAPHS = ("knn", "delaunay", "ring", "radius", "complete")
 START_POSITIONS = ("cluster",)
 
 
@@ -73,6 +73,11 @@ def delaunay_edges(points: np.ndarray) -> list[tuple[int, int]]:
 def ring_edges(count: int) -> list[tuple[int, int]]:
     """1-2, 2-3, ..., N-1."""
     return [(i, i + 1) for i in range(1, count)] + [(1, count)]
+
+
+def complete_edges(count: int) -> list[tuple[int, int]]:
+    """Every pair: each agent hears every other (1-based, sorted)."""
+    return [(i, j) for i in range(1, count + 1) for j in range(i + 1, count + 1)]
 
 
 def radius_edges(points: np.ndarray, radius: float) -> list[tuple[int, int]]:

@@ -115,7 +115,8 @@ def read_offsets(fo: Section, n: int, dimension: int, counted_by: str) -> tuple[
 
 
 def read_generated_edges(gr: Section, offsets: tuple[tuple[float, ...], ...]) -> tuple[tuple[int, int], ...]:
-    """graph: {generator: knn (k) | delaunay | ring | radius (radius)}, on the formation offsets (in the plane)."""
+    """graph: {generator: knn (k) | delaunay | ring | radius (radius) | complete}, on the formation offsets (in the
+    plane)."""
     kind = gr.choice("generator", generators.GRAPHS)
     points = np.array(offsets)[:, :FIELD_DIMENSION]
     n = len(points)
@@ -128,6 +129,8 @@ def read_generated_edges(gr: Section, offsets: tuple[tuple[float, ...], ...]) ->
             raise ScenarioError(f"graph.generator: delaunay needs offsets that span the plane ({exc})") from None
     elif kind == "ring":
         edges = generators.ring_edges(n)
+    elif kind == "complete":
+        edges = generators.complete_edges(n)
     else:
         edges = generators.radius_edges(points, gr.number("radius", positive=True))
     return tuple(edges)
