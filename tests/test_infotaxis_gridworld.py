@@ -83,7 +83,7 @@ def test_a_searcher_certain_of_the_source_beside_it_steps_onto_it() -> None:
 
 def test_infotaxis_agrees_with_ottos_evaluation_and_space_aware_lands_just_above_the_optimum() -> None:
     """1-D, L = 2, I = 2: infotaxis within 10 % of OTTO's mean arrival (or in its interval), no episode failing
-    and never arriving within 10 % as rarely (without the tie rule: 3 of these 300 fail, 1.2e-5); space-aware
+    and never arriving within 10 % as rarely (without the tie rule: 2 of these 300 fail, 1.2e-5); space-aware
     infotaxis, which Loisy & Eloy find near-optimal, just above the optimum (7.15 steps), never below it (that
     would mean our world is not theirs), and sooner than infotaxis."""
     world = GridWorld(1, 2.0, 2.0)
