@@ -58,6 +58,7 @@ VARIANTS = {  # name+variant: a shipped scenario with changes
         ("beyond/spatial_noise_adaptive", 30.0),
         ("beyond/spatial_noise_adaptive+wide_first", 10.0),
         ("beyond/free_formation", 10.0),
+        ("beyond/basin_hopping", 35.0),  # the first maximum at ~22 s, then the first leg
     ],
 )
 def test_a_lockstep_run_of_the_nodes_equals_the_batch_run(tmp_path: Path, name: str, duration: float) -> None:
@@ -76,6 +77,8 @@ def test_a_lockstep_run_of_the_nodes_equals_the_batch_run(tmp_path: Path, name: 
         assert np.max(np.abs(listener.series("formation_scale") - batch.formation_scales)) < 1e-9
     if sc.mission.formation_scale.enabled:  # the run must have widened for the comparison to mean something
         assert batch.formation_scales.max() > 2.0
+    if sc.mission.basin_hopping is not None:  # ... or concluded a maximum and left it on a leg
+        assert listener.series("basin_hops").max() >= 1
 
 
 def wind_velocity(m: Vector3Stamped) -> np.ndarray:

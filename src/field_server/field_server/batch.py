@@ -134,7 +134,10 @@ def run_batch(scenario: Scenario, gradient_source: str = "distributed", record_e
         if k == 0 and consensus.starts_at_first_measurement(flt):
             filt_pos, filt_psi = meas.positions.copy(), meas.concentrations.copy()
         scales = state.scale.scale if state.scale is not None else unit_scales
-        stack = StackInputs(meas.positions, filt_pos, meas.concentrations, filt_psi, meas.velocities, scales, offsets, plume)
+        hops = state.hopping.hops if state.hopping is not None else None  # basin hopping's shared h_i
+        stack = StackInputs(
+            meas.positions, filt_pos, meas.concentrations, filt_psi, meas.velocities, scales, offsets, plume, hops=hops
+        )
         nearby = truth.nearby_agents() if m.senses_nearby_agents else []
         readings = OwnReadings(meas.headings, meas.attitudes, nearby, meas.winds)
         override = _override(gradient_source, truth)

@@ -223,6 +223,7 @@ METHOD_COLOURS = {
     "centralised": "tab:purple",
     "wide": "tab:orange",
     "free": "tab:cyan",
+    "basin_hopping": "darkgreen",
     "plume_search": "tab:olive",
     "surge_cast": "tab:brown",
     "surge_cast_n": "tab:pink",

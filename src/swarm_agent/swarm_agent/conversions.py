@@ -182,6 +182,7 @@ def consensus_state(stamp_ns: int, s: SharedState) -> Fields:
         "plume_anchor.x": float(s.plume_anchor[0]),
         "plume_anchor.y": float(s.plume_anchor[1]),
         "plume_anchor_valid": bool(s.plume_anchor_valid),
+        "basin_hops": int(s.basin_hops),
     }
     for name, values in zip(_POINTS, (s.position_input, s.position_state, s.velocity), strict=True):
         for axis, v in zip("xyz", values.tolist(), strict=False):  # (planar: no z)
@@ -235,6 +236,7 @@ def shared_state(m: Fields, dimension: int = 2) -> SharedState:
         plume_detection_s=m["plume_detection_s"],
         plume_anchor=(m["plume_anchor.x"], m["plume_anchor.y"]),
         plume_anchor_valid=m["plume_anchor_valid"],
+        basin_hops=m["basin_hops"],
     )
 
 

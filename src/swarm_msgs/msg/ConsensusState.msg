@@ -40,6 +40,11 @@ float64 plume_detection_s
 geometry_msgs/Point plume_anchor
 bool plume_anchor_valid
 
+# Basin hopping's count of the maxima concluded (docs/beyond.md, section 18; swarm_agent.core.basin_hopping, eq.
+# (H.2)), shared by max-consensus so that the formation leaves a maximum as one; 0 without the mission's
+# basin_hopping.
+uint32 basin_hops
+
 # The sequence of the swarm command (swarm_msgs/MissionCommand) the agent flew at its last step; 0: none
 # (the mission's own plan).
 uint32 command_sequence

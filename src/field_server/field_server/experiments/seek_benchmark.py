@@ -83,15 +83,18 @@ from field_server.fields import ScalarField
 from field_server.filament_plume import FilamentPlume
 from field_server.plotting import plot_arrivals, plot_benchmark_class
 from swarm_agent.core.errors import ScenarioError
-from swarm_agent.core.scenario import FieldConfig, FormationScaleConfig, Scenario, load_scenario
+from swarm_agent.core.scenario import BasinHoppingConfig, FieldConfig, FormationScaleConfig, Scenario, load_scenario
 from swarm_agent.core.scenario.gas_schema import InfotaxisConfig, PlumeSearchConfig
 from swarm_agent.core.surge_cast import SurgeCastConfig
 
 BASE = "scenarios/beyond/spatial_noise_adaptive.yaml"
-SWARM_METHODS = ("fixed", "adaptive", "coarse_to_fine", "true_gradient", "centralised", "wide", "free")
+SWARM_METHODS = ("fixed", "adaptive", "coarse_to_fine", "true_gradient", "centralised", "wide", "free", "basin_hopping")
 # coarse_to_fine: the adaptive scale started at its widest, S = 6 (docs/beyond.md; swept on seed 1001, 30 fields
 # of multi_source: S = 4, 6, 8 succeeded in 22, 24 and 23; the adaptive scale from 1 in 19, 20 and 23)
 COARSE_SCALE = 6.0
+# basin_hopping: its legs end at this share of the budget (search_s), so that it is back at its best maximum by the
+# end (105 s of 150: no loss on one_source and plume, seed 1001's 30 fields; docs/beyond.md, section 18)
+HOPPING_SEARCH_SHARE = 0.7
 PLUME_METHODS = (
     *("fixed", "adaptive", "true_gradient", "plume_search"),
     *("surge_cast", "surge_cast_n", "surge_cast_stepwise", "surge_cast_stepwise_n"),
@@ -155,6 +158,9 @@ def method_scenario(base: Scenario, method: str, field: FieldConfig, duration_s:
     if method == "wide":
         offsets = tuple(tuple(adaptive.max_scale * v for v in o) for o in base.mission.offsets)
         return sc.replaced(offsets=offsets), "distributed"
+    if method == "basin_hopping":  # the fixed formation, leaving each maximum for legs (core.basin_hopping)
+        hopping = BasinHoppingConfig(search_s=HOPPING_SEARCH_SHARE * duration_s)
+        return sc.replaced(basin_hopping=hopping), "distributed"
     if method == "plume_search":
         return sc.replaced(plume_search=PlumeSearchConfig()), "distributed"
     if method == "free":

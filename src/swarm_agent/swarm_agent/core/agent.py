@@ -77,6 +77,7 @@ class SharedState:
     plume_detection_s: float = NEVER  # the plume search's memory (core.plume_search): its latest detection [s],
     plume_anchor: tuple[float, float] = (0.0, 0.0)  # the most upwind point where gas rose [m] ...
     plume_anchor_valid: bool = False  # ... if it knows one
+    basin_hops: int = 0  # basin hopping's h_i (core.basin_hopping); 0 without it
 
 
 @dataclass(frozen=True)
@@ -131,6 +132,7 @@ class AgentController:
             plume_detection_s=float(self._plume.detections[0]),
             plume_anchor=(float(self._plume.anchors[0, 0]), float(self._plume.anchors[0, 1])),
             plume_anchor_valid=bool(self._plume.anchor_valid[0]),
+            basin_hops=int(self._state.hopping.hops[0]) if self._state.hopping is not None else 0,
         )
 
     def _star(self, neighbour_ids: tuple[int, ...]) -> tuple[SwarmGraph, np.ndarray]:
@@ -182,6 +184,7 @@ class AgentController:
             if self.mission.plume_search is not None
             else None,
             agents=np.array([r.agent_id - 1 for r in rows]),
+            hops=np.array([r.basin_hops for r in rows]) if self.mission.basin_hopping is not None else None,
         )
         readings = OwnReadings(
             headings=np.array([heading], dtype=float),

@@ -16,7 +16,8 @@ Per owned agent i, in this order (thesis Chs. 2-7; docs/design.md, "One step"):
    neighbours' data of step k);
 3. the adaptive formation scale, eqs. (B.1)-(B.5) (docs/beyond.md), when the mission has it: the
    scales of step k steer step k; with ``plume_search``, the plume search's direction (core.plume_search)
-   takes the normalised gradient's place;
+   takes the normalised gradient's place, with ``basin_hopping`` the legs' and the return's while they last
+   (core.basin_hopping);
 4. the command of the active control law (the model's: eqs. (4.2), (4.28), (5.2), (6.2), (7.2),
    (7.17)), from the formation terms on the graph (eq. (4.3), (B.6) or (B.7)); with ``infotaxis`` or
    ``surge_cast``, each agent's own leg of its search (core.infotaxis, core.surge_cast) in place of the
@@ -32,7 +33,18 @@ from typing import Any
 
 import numpy as np
 
-from swarm_agent.core import consensus, control, flocking, formation_scale, gradient, infotaxis, plume_search, surge_cast
+from swarm_agent.core import (
+    basin_hopping,
+    consensus,
+    control,
+    flocking,
+    formation_scale,
+    gradient,
+    infotaxis,
+    plume_search,
+    surge_cast,
+)
+from swarm_agent.core.basin_hopping import HopState
 from swarm_agent.core.formation_scale import ScaleState
 from swarm_agent.core.graph import SwarmGraph
 from swarm_agent.core.infotaxis import InfotaxisState
@@ -59,6 +71,7 @@ class StackInputs:
     offsets: np.ndarray  # (n, p) formation offsets r_F
     plume: PlumeShared | None = None  # the plume search's memory (mission.plume_search); None without it
     agents: np.ndarray | None = None  # (n,) the rows' agents, 0-based (infotaxis' bookkeeping); None: rows 0..n-1
+    hops: np.ndarray | None = None  # (n,) basin hopping's h_j (mission.basin_hopping); None without it
 
 
 @dataclass(frozen=True)
@@ -81,6 +94,7 @@ class OwnState:
     plume: PlumeState | None = None  # the plume search's own state; None without it
     infotaxis: InfotaxisState | None = None  # the infotaxis searches' state (mission.infotaxis); None without it
     surge_cast: SurgeCastState | StepwiseState | None = None  # the surge-cast searches' (mission.surge_cast); None without
+    hopping: HopState | None = None  # basin hopping's (mission.basin_hopping); None without it
 
     @staticmethod
     def initial(mission: Mission, owned: int) -> OwnState:
@@ -95,7 +109,8 @@ class OwnState:
         control_state = mission.model.initial_control_state(owned, mission.controller, period)
         cast = mission.surge_cast
         casting = surge_cast.initial_state(cast, owned, period) if cast is not None else None
-        return OwnState(scale, control_state, plume=plume, infotaxis=searches, surge_cast=casting)
+        hopping = HopState.initial(owned) if mission.basin_hopping is not None else None
+        return OwnState(scale, control_state, plume=plume, infotaxis=searches, surge_cast=casting, hopping=hopping)
 
 
 @dataclass(frozen=True)
@@ -110,6 +125,7 @@ class StepOutput:
     concentration_states: np.ndarray  # (owned,) phi_i[k+1]
     state: OwnState  # after this step
     plume: PlumeShared | None = None  # what the owned agents share of the plume search at step k+1
+    hops: np.ndarray | None = None  # (owned,) what they share of basin hopping at step k+1 (h_i); None without it
 
 
 # A baseline's gradient in place of the estimate: (position estimates (n, 2), concentration estimates (n,))
@@ -207,7 +223,8 @@ def advance(mission: Mission, state: OwnState, inputs: StepInputs) -> StepOutput
         commands = np.asarray(commands, dtype=float)
         if mission.vehicle.limited:  # (per step and agent: nothing to do for an unlimited vehicle)
             commands = mission.model.saturate(commands, mission.vehicle)
-        return StepOutput(commands, g, status, est_psi[:own], next_pos, next_psi, after, owned_plume)
+        hops = after.hopping.hops if after.hopping is not None else None
+        return StepOutput(commands, g, status, est_psi[:own], next_pos, next_psi, after, owned_plume, hops)
 
     if mission.mode.velocity is not None:  # prescribed motion (Secs. 2.3, 3.3): the estimators run, do not steer
         return output(np.tile(np.array(mission.mode.velocity, dtype=float), (own, 1)), state)
@@ -259,6 +276,22 @@ def advance(mission: Mission, state: OwnState, inputs: StepInputs) -> StepOutput
             mission.formation_scale,
             period,
         )
+    hopping = state.hopping
+    if mission.basin_hopping is not None:  # (H.1)-(H.5): the legs and the return steer in the gradient's place
+        if hopping is None or stack.hops is None:
+            raise ValueError("basin hopping steps with the stack's shared hops and its own state")
+        g_used, hopping = basin_hopping.hop_step(
+            mission.basin_hopping,
+            hopping,
+            stack.hops,
+            graph,
+            est_pos[:own, :planar],
+            stack.velocities[:own, :planar],
+            est_psi,
+            g_used,
+            time,
+            period,
+        )
     control_step = ControlStep(
         sensing=sensing,
         neighbourhood=GraphNeighbourhood(graph, stack, state.scale is not None, free_spacing),
@@ -272,7 +305,7 @@ def advance(mission: Mission, state: OwnState, inputs: StepInputs) -> StepOutput
         period=period,
     )
     commands, control_state = mission.model.control(control_step, state.control)
-    return output(np.asarray(commands, dtype=float), OwnState(scale_state, control_state, plume=state.plume))
+    return output(np.asarray(commands, dtype=float), OwnState(scale_state, control_state, plume=state.plume, hopping=hopping))
 
 
 def _kept_apart(mission: Mission, readings: OwnReadings, own: int) -> np.ndarray:

@@ -15,6 +15,7 @@ from swarm_agent.core.scenario.loading import load_mission, load_scenario, missi
 from swarm_agent.core.scenario.schema import (
     COMMAND_KINDS,
     FIELD_DIMENSION,
+    BasinHoppingConfig,
     CommandKind,
     ControllerConfig,
     Disturbance,
@@ -45,6 +46,7 @@ __all__ = [
     "EstimatorConfig",
     "FieldConfig",
     "FilterConfig",
+    "BasinHoppingConfig",
     "FormationScaleConfig",
     "GaussianComponent",
     "Mission",

@@ -23,6 +23,7 @@ from swarm_agent.core.scenario.schema import (
     MAX_AGENTS,
     MAX_DESCRIPTION_CHARS,
     MODE_KINDS,
+    BasinHoppingConfig,
     ControllerConfig,
     EstimatorConfig,
     FilterConfig,
@@ -37,6 +38,7 @@ from swarm_agent.core.scenario.sections import (
     REQUIRED,
     Section,
     per_agent_values,
+    read_number,
     read_points,
     read_vector,
     short,
@@ -220,6 +222,29 @@ def read_formation_scale(sec: Section) -> FormationScaleConfig:
     return scale
 
 
+MAX_LEGS = 12  # basin_hopping.leg_angles_deg: more legs than a mission's minutes could fly
+
+
+def read_basin_hopping(sec: Section) -> BasinHoppingConfig:
+    """basin_hopping: legs away from each maximum, then back to the highest (core.basin_hopping)."""
+    d = BasinHoppingConfig()
+    angles = sec.items("leg_angles_deg", list(d.leg_angles_deg))
+    if len(angles) > MAX_LEGS:
+        raise ScenarioError(f"{sec.where('leg_angles_deg')}: {len(angles)} legs; give at most {MAX_LEGS} (or [] for none)")
+    hopping = BasinHoppingConfig(
+        leg_angles_deg=tuple(read_number(a, f"{sec.where('leg_angles_deg')}[{k}]", limit=360.0) for k, a in enumerate(angles)),
+        leg_m=sec.number("leg_m", d.leg_m, positive=True),
+        stall_speed=sec.number("stall_speed", d.stall_speed, positive=True),
+        velocity_window_s=sec.number("velocity_window_s", d.velocity_window_s, positive=True),
+        warm_up_s=sec.number("warm_up_s", d.warm_up_s, minimum=0.0),
+        margin=sec.number("margin", d.margin, minimum=0.0),
+        arrive_m=sec.number("arrive_m", d.arrive_m, positive=True),
+        search_s=sec.number("search_s", positive=True) if sec.has("search_s") else None,
+    )
+    sec.finish()
+    return hopping
+
+
 def read_robots(top: Section, n: int, model: Model) -> RobotNames:
     """``robots``: ``namespace`` (a pattern with {id}, or a list of one namespace per agent) and
     ``unstamped_commands`` (plain Twist on cmd_vel, for the models commanded in velocity)."""
@@ -319,6 +344,7 @@ def read_mission(top: Section, ag: Section, n: int, counted_by: str, source: str
         if top.has("formation_scale")
         else FormationScaleConfig(),
         plume_search=read_plume_search(top.section("plume_search")) if top.has("plume_search") else None,
+        basin_hopping=read_basin_hopping(top.section("basin_hopping")) if top.has("basin_hopping") else None,
         infotaxis=read_infotaxis(top.section("infotaxis")) if top.has("infotaxis") else None,
         surge_cast=read_surge_cast(top.section("surge_cast")) if top.has("surge_cast") else None,
         source=source,

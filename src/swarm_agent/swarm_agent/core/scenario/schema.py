@@ -191,6 +191,20 @@ class FormationScaleConfig:
 
 
 @dataclass(frozen=True)
+class BasinHoppingConfig:
+    """basin_hopping: leave each maximum climbed to, climb again elsewhere, return to the highest (core.basin_hopping)."""
+
+    leg_angles_deg: tuple[float, ...] = (0.0, 120.0, -120.0)  # alpha_h: the legs' headings from the first climb's (H.4)
+    leg_m: float = 15.0  # a leg's length [m]
+    stall_speed: float = 0.15  # v_s: an averaged speed below this is a stall [m/s] (H.1)
+    velocity_window_s: float = 4.0  # T_v: time constant of the velocity average [s]
+    warm_up_s: float = 8.0  # a stall counts only after climbing this long [s]
+    margin: float = 0.05  # a maximum replaces the best only if higher by this (H.3)
+    arrive_m: float = 1.0  # the return ends this close to the best maximum [m] (H.5)
+    search_s: float | None = None  # from this mission time on, no more legs: back to the best (H.5) [s]; None: no limit
+
+
+@dataclass(frozen=True)
 class ControllerConfig:
     k_f: float
     k_t: float
@@ -286,6 +300,7 @@ class Mission:
     free_spacing: float | None = None  # formation.shape free: no offsets, springs of this rest length (eq. (B.7)) [m]
     formation_scale: FormationScaleConfig = FormationScaleConfig()
     plume_search: PlumeSearchConfig | None = None  # seek a gas plume's source upwind (core.plume_search); None: the gradient
+    basin_hopping: BasinHoppingConfig | None = None  # leave maxima to find a higher one (core.basin_hopping); None: stay
     infotaxis: InfotaxisConfig | None = None  # each agent searches by infotaxis (core.infotaxis), no formation
     surge_cast: SurgeCastConfig | None = None  # each agent surge-casts on its own (core.surge_cast), no formation
     source: str = dataclasses.field(default="<memory>", compare=False)
