@@ -16,7 +16,9 @@ from swarm_agent.core import basin_hopping
 from swarm_agent.core.basin_hopping import CLIMB, LEG, RETURN, HopState
 from swarm_agent.core.errors import ScenarioError
 from swarm_agent.core.graph import SwarmGraph, adjacency
-from swarm_agent.core.scenario import BasinHoppingConfig, load_scenario, scenario_from_dict
+from swarm_agent.core.scenario import BasinHoppingConfig, CommandKind, SwarmCommand, load_scenario, scenario_from_dict
+from swarm_agent.core.step import OwnReadings, OwnState, StackInputs, StepInputs, advance
+from swarm_agent.core.swarm_command import CommandBook
 
 PATH = SwarmGraph.from_adjacency(adjacency(3, ((1, 2), (2, 3))))  # 0 - 1 - 2
 CONFIG = BasinHoppingConfig(leg_angles_deg=(0.0, 90.0), warm_up_s=1.0)
@@ -133,3 +135,22 @@ def test_the_shipped_scenario_leaves_the_decoy_the_thesis_formation_stays_on() -
         ends[name] = float(np.linalg.norm(run.positions[-1, :, :2].mean(axis=0) - source))
     assert ends["thesis"] > 20.0  # on the decoy at (9.4, -0.1)
     assert ends["hopping"] < 1.0
+
+
+def test_on_a_command_to_track_a_level_curve_the_hops_wait_as_they_were() -> None:
+    mission = load_scenario(SCENARIOS / "beyond" / "basin_hopping.yaml").mission
+    n, positions = mission.n_agents, np.array(mission.offsets, float) + [5.0, 0.0]
+    graph = SwarmGraph.from_adjacency(mission.adjacency())
+    values = 2.0 - 0.01 * positions[:, 0]  # a slope: the gradient points to -x, the leg below to +y
+    still = np.zeros((n, 2))  # stalled: seeking, this concludes a maximum (H.1)
+    stack = StackInputs(positions, positions, values, values, still, np.ones(n), positions - [5.0, 0.0], hops=np.ones(n, int))
+    readings = OwnReadings(np.zeros(n), np.zeros((n, 0)), [])
+    centred = stack.offsets - stack.offsets.mean(axis=0)
+    book = CommandBook(mission)
+    book.add(SwarmCommand(sequence=1, kind=CommandKind.TRACK, switch_s=0.0, psi_ref=1.0))
+    climbing = dataclasses.replace(HopState.initial(n), hops=np.ones(n, int), climbed_s=np.full(n, 20.0))
+    state = dataclasses.replace(OwnState.initial(mission, n), hopping=climbing)
+    tracking = advance(mission, state, StepInputs(graph, stack, readings, 1.0, 20, centred, book.flying(1.0))).state.hopping
+    seeking = advance(mission, state, StepInputs(graph, stack, readings, 1.0, 20, centred, None)).state.hopping
+    assert tracking is climbing  # the level-curve law flies; the count, the phase and the memory wait
+    assert seeking is not None and seeking.hops.tolist() == [2] * n and (seeking.phase == LEG).all()

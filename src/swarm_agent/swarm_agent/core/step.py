@@ -277,7 +277,9 @@ def advance(mission: Mission, state: OwnState, inputs: StepInputs) -> StepOutput
             period,
         )
     hopping = state.hopping
-    if mission.basin_hopping is not None:  # (H.1)-(H.5): the legs and the return steer in the gradient's place
+    phase = mission.mode.phase_at(time) if flying is None or flying.phase is None else flying.phase
+    if mission.basin_hopping is not None and phase.law == "source_seeking":  # (H.1)-(H.5): the legs and the return
+        # steer in the gradient's place (tracking a level curve on a swarm command, they wait as they were)
         if hopping is None or stack.hops is None:
             raise ValueError("basin hopping steps with the stack's shared hops and its own state")
         g_used, hopping = basin_hopping.hop_step(
@@ -298,7 +300,7 @@ def advance(mission: Mission, state: OwnState, inputs: StepInputs) -> StepOutput
         gradient=g,
         gradient_used=g_used,
         concentration_estimate=est_psi[:own],
-        phase=mission.mode.phase_at(time) if flying is None or flying.phase is None else flying.phase,
+        phase=phase,
         controller=mission.controller,
         clockwise=mission.mode.clockwise,
         obstacles=mission.obstacles,
