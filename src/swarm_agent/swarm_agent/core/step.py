@@ -125,7 +125,6 @@ class StepOutput:
     concentration_states: np.ndarray  # (owned,) phi_i[k+1]
     state: OwnState  # after this step
     plume: PlumeShared | None = None  # what the owned agents share of the plume search at step k+1
-    hops: np.ndarray | None = None  # (owned,) what they share of basin hopping at step k+1 (h_i); None without it
 
 
 # A baseline's gradient in place of the estimate: (position estimates (n, 2), concentration estimates (n,))
@@ -223,8 +222,7 @@ def advance(mission: Mission, state: OwnState, inputs: StepInputs) -> StepOutput
         commands = np.asarray(commands, dtype=float)
         if mission.vehicle.limited:  # (per step and agent: nothing to do for an unlimited vehicle)
             commands = mission.model.saturate(commands, mission.vehicle)
-        hops = after.hopping.hops if after.hopping is not None else None
-        return StepOutput(commands, g, status, est_psi[:own], next_pos, next_psi, after, owned_plume, hops)
+        return StepOutput(commands, g, status, est_psi[:own], next_pos, next_psi, after, owned_plume)
 
     if mission.mode.velocity is not None:  # prescribed motion (Secs. 2.3, 3.3): the estimators run, do not steer
         return output(np.tile(np.array(mission.mode.velocity, dtype=float), (own, 1)), state)
