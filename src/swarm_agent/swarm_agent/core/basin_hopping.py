@@ -105,9 +105,7 @@ def hop_step(
     mean_velocity = state.mean_velocity + (period / c.velocity_window_s) * (velocities - state.mean_velocity)  # (H.1)
     climbing = state.phase == CLIMB
     stalled = climbing & (state.climbed_s >= c.warm_up_s) & (np.linalg.norm(mean_velocity, axis=-1) < c.stall_speed)
-    heard = np.zeros(own, dtype=np.int64)
-    np.maximum.at(heard, graph.rows, shared_hops[graph.cols].astype(np.int64))
-    hops = np.minimum(legs + 1, np.maximum(state.hops + stalled, heard))  # (H.2)
+    hops = np.minimum(legs + 1, graph.max_with_neighbours(shared_hops, state.hops + stalled))  # (H.2)
     if c.search_s is not None and time >= c.search_s:  # (H.5): the search's time is up
         hops = np.full(own, legs + 1, dtype=np.int64)
     concluded = hops > state.hops
@@ -116,8 +114,8 @@ def hop_step(
     heading, leg_origin = state.heading.copy(), state.leg_origin.copy()
     best_value, best_position = state.best_value.copy(), state.best_position.copy()
     if concluded.any():
-        neighbour_sum = graph.degrees * concentrations[:own] - graph.laplacian @ concentrations  # sum_j a_ij c_j
-        value = (concentrations[:own] + neighbour_sum) / (1.0 + graph.degrees)  # (H.3)
+        neighbour_sum = graph.sum_per_agent(concentrations[graph.cols])  # sum over j in N_i of c_j
+        value = (concentrations[:own] + neighbour_sum) / graph.one_plus_degrees[:, 0]  # (H.3)
         better = concluded & (value > best_value + c.margin)
         best_value[better], best_position[better] = value[better], positions[better]
         first = concluded & np.isnan(heading[:, 0])

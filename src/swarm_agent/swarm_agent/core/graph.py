@@ -185,6 +185,13 @@ class SwarmGraph:
         start, end = np.searchsorted(self.rows, [i, i + 1])  # rows are sorted
         return self.cols[start:end]
 
+    def max_with_neighbours(self, shared: np.ndarray, own: np.ndarray) -> np.ndarray:
+        """max(own_i, shared_j for j in N_i) per owned agent i (max-consensus): ``shared`` (n,) the stack's rows,
+        ``own`` (owned,) each owned agent's own value."""
+        result = np.array(own, copy=True)
+        np.maximum.at(result, self.rows, shared[self.cols].astype(result.dtype))
+        return result
+
     def sum_per_agent(self, per_link: np.ndarray) -> np.ndarray:
         """sum over j in N_i of a per-link quantity (E,) or (E, q) -> (owned,) or (owned, q): one product."""
         return np.asarray(self.incidence @ per_link)

@@ -87,8 +87,7 @@ def search_step(
     history = np.concatenate([state.readings[:, 1:], readings[:, None]], axis=1)
     # max-consensus over each owned agent and its neighbours (the links of the stack's graph)
     rows, cols = np.concatenate([graph.rows, np.arange(own)]), np.concatenate([graph.cols, np.arange(own)])
-    detections = shared.detections[:own].copy()
-    np.maximum.at(detections, rows, shared.detections[cols])
+    detections = graph.max_with_neighbours(shared.detections, shared.detections[:own])
     detections = np.where(rises, time, detections)
     scores = np.where(shared.anchor_valid[cols], np.einsum("ep,ep->e", shared.anchors[cols], upwind[rows]), -np.inf)
     order = np.lexsort((scores, rows))  # by row, then score: each row's best link last

@@ -81,11 +81,12 @@ def _check_formation_scale(m: Mission) -> None:
             f"(this mission is {m.mode.kind}{', with formation_scale' if fs.enabled else ''}); "
             "use mode.kind source_seeking without formation_scale, or remove plume_search"
         )
-    hopping_with = [name for name, on in (("formation_scale", fs.enabled), ("plume_search", m.plume_search is not None)) if on]
-    if m.basin_hopping is not None and (m.mode.kind != "source_seeking" or hopping_with or m.own_search is not None):
+    steering = (("formation_scale", fs.enabled), ("plume_search", m.plume_search is not None), (m.own_search, True))
+    hopping_with = [name for name, on in steering if on and name is not None]  # what else would steer the formation
+    if m.basin_hopping is not None and (m.mode.kind != "source_seeking" or hopping_with):
         raise ScenarioError(
             "basin_hopping: the legs steer a source-seeking formation in place of its gradient (this mission has "
-            f"mode.kind {m.mode.kind}{''.join(', ' + n for n in hopping_with + [m.own_search or ''] if n)}); use mode.kind "
+            f"mode.kind {m.mode.kind}{''.join(', ' + n for n in hopping_with)}); use mode.kind "
             "source_seeking without formation_scale, plume_search, infotaxis and surge_cast, or remove basin_hopping"
         )
     search = m.own_search
